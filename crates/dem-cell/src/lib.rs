@@ -1,0 +1,1 @@
+//! The periodic deformable cell and servo control (SPEC §2).

@@ -1,0 +1,1 @@
+//! Discs, contacts and time integration (SPEC §2).

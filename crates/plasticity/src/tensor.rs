@@ -1,0 +1,413 @@
+//! Symmetric 2D tensors and their Mandel vectors.
+//!
+//! Sign convention (solid mechanics): tension and extension are positive, so a
+//! compressed assembly has `σxx, σyy < 0` and a positive pressure `p`.
+//!
+//! Two forms of the same quantity appear everywhere, and every accessor says
+//! which one it speaks:
+//! - *tensor components* `xx`, `yy`, `xy` (the shear component as it stands in
+//!   the matrix, **not** scaled);
+//! - the *Mandel vector* `[A11, A22, √2·A12]`, in which the Euclidean norm is
+//!   the tensor norm `sqrt(A:A)` and the dot product is the double
+//!   contraction `A:B`.
+
+use std::ops::{Add, AddAssign, Index, Mul, Neg, Sub, SubAssign};
+
+/// `√2`, the Mandel scale of the shear component.
+pub const SQRT_2: f64 = std::f64::consts::SQRT_2;
+
+/// A symmetric 2×2 tensor, stored by its tensor components.
+///
+/// ```
+/// use plasticity::Sym2;
+/// // A biaxially compressed state, y more compressed than x.
+/// let sigma = Sym2::new(-0.8, -1.2, 0.0);
+/// assert!((sigma.pressure() - 1.0).abs() < 1e-15);
+/// assert!((sigma.q() - 0.2).abs() < 1e-15);
+/// assert!((sigma.eta().unwrap() - 0.2).abs() < 1e-15);
+/// // The Mandel vector scales the shear by √2, so norms agree.
+/// let a = Sym2::new(1.0, 2.0, 3.0);
+/// assert!((a.mandel().norm() - a.norm()).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Sym2 {
+    /// Tensor component `A11`.
+    pub xx: f64,
+    /// Tensor component `A22`.
+    pub yy: f64,
+    /// Tensor component `A12 = A21` (not scaled).
+    pub xy: f64,
+}
+
+/// A symmetric 2×2 tensor as its Mandel vector `[A11, A22, √2·A12]`.
+///
+/// Norms and dot products of Mandel vectors are the tensor norm and the
+/// double contraction. The cross product is the 3-vector cross product of the
+/// Mandel components (it defines `q̂ = ŝ × d̂`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Mandel(pub [f64; 3]);
+
+impl Sym2 {
+    /// The zero tensor.
+    pub const ZERO: Sym2 = Sym2 {
+        xx: 0.0,
+        yy: 0.0,
+        xy: 0.0,
+    };
+    /// The identity `δ`.
+    pub const IDENTITY: Sym2 = Sym2 {
+        xx: 1.0,
+        yy: 1.0,
+        xy: 0.0,
+    };
+
+    /// From tensor components (`xy` unscaled).
+    pub const fn new(xx: f64, yy: f64, xy: f64) -> Sym2 {
+        Sym2 { xx, yy, xy }
+    }
+
+    /// From a Mandel vector `[A11, A22, √2·A12]`.
+    pub fn from_mandel(m: Mandel) -> Sym2 {
+        Sym2::new(m.0[0], m.0[1], m.0[2] / SQRT_2)
+    }
+
+    /// The Mandel vector `[A11, A22, √2·A12]`.
+    pub fn mandel(&self) -> Mandel {
+        Mandel([self.xx, self.yy, SQRT_2 * self.xy])
+    }
+
+    /// An isotropic tensor `c·δ`.
+    pub const fn isotropic(c: f64) -> Sym2 {
+        Sym2::new(c, c, 0.0)
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.xx.is_finite() && self.yy.is_finite() && self.xy.is_finite()
+    }
+
+    /// Trace `A11 + A22`.
+    pub fn trace(&self) -> f64 {
+        self.xx + self.yy
+    }
+
+    /// Pressure `p = −tr(σ)/2` (positive in compression).
+    pub fn pressure(&self) -> f64 {
+        -0.5 * (self.xx + self.yy)
+    }
+
+    /// Deviator `s = σ + p·δ`, computed from differences so that it is
+    /// exactly traceless.
+    pub fn deviator(&self) -> Sym2 {
+        let h = 0.5 * (self.xx - self.yy);
+        Sym2::new(h, -h, self.xy)
+    }
+
+    /// Deviatoric invariant `q = sqrt(s:s/2)`; in principal stresses
+    /// `q = |σ1 − σ2|/2`.
+    pub fn q(&self) -> f64 {
+        let h = 0.5 * (self.xx - self.yy);
+        h.hypot(self.xy)
+    }
+
+    /// Stress ratio `η = q/p`, or `None` where `p ≤ 0` (no compression: the
+    /// ratio is undefined for a cohesionless material) or a value is not finite.
+    pub fn eta(&self) -> Option<f64> {
+        let p = self.pressure();
+        let eta = self.q() / p;
+        (p > 0.0 && eta.is_finite()).then_some(eta)
+    }
+
+    /// Tensor norm `|A| = sqrt(A:A)` (equal to the Mandel vector norm).
+    pub fn norm(&self) -> f64 {
+        self.mandel().norm()
+    }
+
+    /// Double contraction `A:B = A11·B11 + A22·B22 + 2·A12·B12`.
+    pub fn ddot(&self, other: &Sym2) -> f64 {
+        self.xx * other.xx + self.yy * other.yy + 2.0 * self.xy * other.xy
+    }
+
+    /// Direction `Â = A/|A|`, or `None` for a zero (or non-finite) tensor.
+    pub fn direction(&self) -> Option<Sym2> {
+        self.mandel().direction().map(Sym2::from_mandel)
+    }
+
+    /// Principal values `(a1, a2)` with `a1 ≥ a2` (algebraically).
+    pub fn principal_values(&self) -> (f64, f64) {
+        let c = 0.5 * (self.xx + self.yy);
+        let r = self.q();
+        (c + r, c - r)
+    }
+
+    /// Angle `θ` of the principal direction of the algebraically larger
+    /// principal value, measured from x, in `(−π/2, π/2]`.
+    pub fn principal_angle(&self) -> f64 {
+        0.5 * (2.0 * self.xy).atan2(self.xx - self.yy)
+    }
+
+    /// `R(θ)·A·R(θ)ᵀ`: the tensor rotated counter-clockwise by `theta`.
+    pub fn rotated(&self, theta: f64) -> Sym2 {
+        let (s, c) = (2.0 * theta).sin_cos();
+        let m = 0.5 * (self.xx + self.yy);
+        let h = 0.5 * (self.xx - self.yy);
+        let h2 = h * c - self.xy * s;
+        let xy = h * s + self.xy * c;
+        Sym2::new(m + h2, m - h2, xy)
+    }
+
+    /// Matrix product `A·B` (not symmetric in general) as `[[r11, r12], [r21, r22]]`.
+    pub fn matmul(&self, other: &Sym2) -> [[f64; 2]; 2] {
+        [
+            [
+                self.xx * other.xx + self.xy * other.xy,
+                self.xx * other.xy + self.xy * other.yy,
+            ],
+            [
+                self.xy * other.xx + self.yy * other.xy,
+                self.xy * other.xy + self.yy * other.yy,
+            ],
+        ]
+    }
+
+    /// As an nalgebra matrix.
+    pub fn to_matrix(&self) -> nalgebra::Matrix2<f64> {
+        nalgebra::Matrix2::new(self.xx, self.xy, self.xy, self.yy)
+    }
+
+    /// The symmetric part `(M + Mᵀ)/2` of an nalgebra matrix.
+    pub fn sym_of_matrix(m: &nalgebra::Matrix2<f64>) -> Sym2 {
+        Sym2::new(m[(0, 0)], m[(1, 1)], 0.5 * (m[(0, 1)] + m[(1, 0)]))
+    }
+
+    /// Direction angle `α = ½·atan2(2·A_xy, A_yy − A_xx)` (Gutierrez et al.
+    /// 1991), in `(−π/2, π/2]`. Unlike the `tan⁻¹` form it is defined where
+    /// `A_yy = A_xx`; for a tensor with no deviatoric part it returns 0.
+    pub fn alpha(&self) -> f64 {
+        0.5 * (2.0 * self.xy).atan2(self.yy - self.xx)
+    }
+}
+
+impl From<nalgebra::Vector3<f64>> for Mandel {
+    fn from(v: nalgebra::Vector3<f64>) -> Mandel {
+        Mandel([v[0], v[1], v[2]])
+    }
+}
+
+impl From<Mandel> for nalgebra::Vector3<f64> {
+    fn from(m: Mandel) -> nalgebra::Vector3<f64> {
+        nalgebra::Vector3::new(m.0[0], m.0[1], m.0[2])
+    }
+}
+
+impl From<Mandel> for Sym2 {
+    fn from(m: Mandel) -> Sym2 {
+        Sym2::from_mandel(m)
+    }
+}
+
+impl From<Sym2> for Mandel {
+    fn from(a: Sym2) -> Mandel {
+        a.mandel()
+    }
+}
+
+impl Mandel {
+    /// The zero vector.
+    pub const ZERO: Mandel = Mandel([0.0; 3]);
+
+    /// From Mandel components `[A11, A22, √2·A12]`.
+    pub const fn new(a11: f64, a22: f64, sqrt2_a12: f64) -> Mandel {
+        Mandel([a11, a22, sqrt2_a12])
+    }
+
+    /// Dot product (the double contraction of the tensors).
+    pub fn dot(&self, other: &Mandel) -> f64 {
+        self.0[0] * other.0[0] + self.0[1] * other.0[1] + self.0[2] * other.0[2]
+    }
+
+    /// Euclidean norm (the tensor norm), without overflow or underflow for
+    /// components anywhere in the `f64` range.
+    pub fn norm(&self) -> f64 {
+        self.0[0].hypot(self.0[1]).hypot(self.0[2])
+    }
+
+    /// Cross product `self × other` of the Mandel 3-vectors.
+    pub fn cross(&self, other: &Mandel) -> Mandel {
+        let [a0, a1, a2] = self.0;
+        let [b0, b1, b2] = other.0;
+        Mandel([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+    }
+
+    /// Unit vector along `self`, or `None` for a zero or non-finite vector.
+    pub fn direction(&self) -> Option<Mandel> {
+        let n = self.norm();
+        (n > 0.0 && n.is_finite()).then(|| *self * (1.0 / n))
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.0.iter().all(|v| v.is_finite())
+    }
+
+    /// The symmetric tensor this vector represents.
+    pub fn tensor(&self) -> Sym2 {
+        Sym2::from_mandel(*self)
+    }
+}
+
+impl Index<usize> for Mandel {
+    type Output = f64;
+    fn index(&self, i: usize) -> &f64 {
+        &self.0[i]
+    }
+}
+
+macro_rules! linear_ops {
+    ($t:ty, $($f:tt),+) => {
+        impl Add for $t {
+            type Output = $t;
+            fn add(self, o: $t) -> $t {
+                let mut r = self;
+                $(r.$f = self.$f + o.$f;)+
+                r
+            }
+        }
+        impl Sub for $t {
+            type Output = $t;
+            fn sub(self, o: $t) -> $t {
+                let mut r = self;
+                $(r.$f = self.$f - o.$f;)+
+                r
+            }
+        }
+        impl Neg for $t {
+            type Output = $t;
+            fn neg(self) -> $t {
+                let mut r = self;
+                $(r.$f = -self.$f;)+
+                r
+            }
+        }
+        impl Mul<f64> for $t {
+            type Output = $t;
+            fn mul(self, k: f64) -> $t {
+                let mut r = self;
+                $(r.$f = self.$f * k;)+
+                r
+            }
+        }
+        impl Mul<$t> for f64 {
+            type Output = $t;
+            fn mul(self, a: $t) -> $t {
+                a * self
+            }
+        }
+        impl AddAssign for $t {
+            fn add_assign(&mut self, o: $t) {
+                *self = *self + o;
+            }
+        }
+        impl SubAssign for $t {
+            fn sub_assign(&mut self, o: $t) {
+                *self = *self - o;
+            }
+        }
+    };
+}
+
+linear_ops!(Sym2, xx, yy, xy);
+
+impl Add for Mandel {
+    type Output = Mandel;
+    fn add(self, o: Mandel) -> Mandel {
+        Mandel([self.0[0] + o.0[0], self.0[1] + o.0[1], self.0[2] + o.0[2]])
+    }
+}
+impl Sub for Mandel {
+    type Output = Mandel;
+    fn sub(self, o: Mandel) -> Mandel {
+        Mandel([self.0[0] - o.0[0], self.0[1] - o.0[1], self.0[2] - o.0[2]])
+    }
+}
+impl Neg for Mandel {
+    type Output = Mandel;
+    fn neg(self) -> Mandel {
+        Mandel([-self.0[0], -self.0[1], -self.0[2]])
+    }
+}
+impl Mul<f64> for Mandel {
+    type Output = Mandel;
+    fn mul(self, k: f64) -> Mandel {
+        Mandel([self.0[0] * k, self.0[1] * k, self.0[2] * k])
+    }
+}
+impl Mul<Mandel> for f64 {
+    type Output = Mandel;
+    fn mul(self, m: Mandel) -> Mandel {
+        m * self
+    }
+}
+impl AddAssign for Mandel {
+    fn add_assign(&mut self, o: Mandel) {
+        *self = *self + o;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compressed_state_invariants() {
+        // σ1 = −0.8 (x), σ2 = −1.2 (y): p = 1, q = 0.2, η = (σ1−σ2)/(σ1+σ2) in magnitudes.
+        let s = Sym2::new(-0.8, -1.2, 0.0);
+        assert_eq!(s.pressure(), 1.0);
+        assert!((s.q() - 0.2).abs() < 1e-15);
+        assert!((s.eta().unwrap() - 0.4 / 2.0).abs() < 1e-15);
+        assert!((s.deviator() - Sym2::new(0.2, -0.2, 0.0)).norm() < 1e-15);
+        assert_eq!(s.deviator().trace(), 0.0, "deviator is exactly traceless");
+        assert_eq!(Sym2::new(1.0, 1.0, 0.0).eta(), None, "tension has no η");
+    }
+
+    #[test]
+    fn mandel_round_trip_and_contraction() {
+        let a = Sym2::new(1.5, -2.0, 0.25);
+        let b = Sym2::new(-0.5, 3.0, -1.25);
+        assert_eq!(Sym2::from_mandel(a.mandel()), a);
+        assert!((a.ddot(&b) - a.mandel().dot(&b.mandel())).abs() < 1e-14);
+    }
+
+    #[test]
+    fn rotation_keeps_invariants_and_matches_matrix_form() {
+        let a = Sym2::new(1.5, -2.0, 0.25);
+        let t = 0.7_f64;
+        let r = nalgebra::Matrix2::new(t.cos(), -t.sin(), t.sin(), t.cos());
+        let expect = Sym2::sym_of_matrix(&(r * a.to_matrix() * r.transpose()));
+        let got = a.rotated(t);
+        assert!((got - expect).norm() < 1e-14);
+        assert!((got.q() - a.q()).abs() < 1e-14);
+        assert!((got.trace() - a.trace()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn alpha_is_defined_where_tan_form_divides_by_zero() {
+        // Pure shear with equal normal components: tan form 2xy/(yy−xx) = ∞.
+        let a = Sym2::new(1.0, 1.0, 0.5);
+        assert!((a.alpha() - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+        assert_eq!(Sym2::ZERO.alpha(), 0.0);
+    }
+
+    #[test]
+    fn norm_survives_extreme_magnitudes() {
+        for k in [1e-300, 1e-12, 1.0, 1e12, 1e300] {
+            let a = Sym2::new(3.0 * k, 4.0 * k, 0.0);
+            assert!((a.norm() / k - 5.0).abs() < 1e-14, "k = {k}");
+            let d = a.direction().unwrap();
+            assert!((d.norm() - 1.0).abs() < 1e-15);
+        }
+        assert_eq!(Sym2::ZERO.direction(), None);
+    }
+}

@@ -1,0 +1,1 @@
+//! Scenes, the loading programme and stress probes (SPEC §3–4).

@@ -1,0 +1,4 @@
+//! The `noncoax` command line.
+fn main() {
+    println!("noncoax");
+}
