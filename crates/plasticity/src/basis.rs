@@ -104,10 +104,11 @@ impl StressBasis {
         if !sigma.is_finite() {
             return Err(BasisError::NonFinite);
         }
+        let sigma = without_overflow(sigma);
         let dev = sigma.deviator();
         let (ds, ns) = (dev.norm(), sigma.norm());
         let ratio = if ns > 0.0 { ds / ns } else { 0.0 };
-        if !(ratio > ISOTROPY_THRESHOLD) {
+        if ratio <= ISOTROPY_THRESHOLD {
             return Err(BasisError::Isotropic { ratio });
         }
         Ok(Self::from_deviator_direction(&dev))
@@ -120,8 +121,8 @@ impl StressBasis {
         if !reference.is_finite() {
             return Err(BasisError::NonFinite);
         }
-        let dev = reference.deviator();
-        if !(dev.norm() > 0.0) {
+        let dev = without_overflow(reference).deviator();
+        if dev.norm() <= 0.0 {
             return Err(BasisError::DegenerateReference);
         }
         Ok(Self::from_deviator_direction(&dev))
@@ -135,6 +136,7 @@ impl StressBasis {
         }
     }
 
+    /// `dev` must be finite, non-zero and of finite norm.
     fn from_deviator_direction(dev: &Sym2) -> StressBasis {
         // `dev` is exactly traceless; scale before normalising so that tiny
         // or huge magnitudes keep full precision.
@@ -174,6 +176,16 @@ impl StressBasis {
     }
 }
 
+/// `a`, or `a·2⁻⁵¹²` (exact) where its norm would overflow, so that norms of
+/// finite tensors near the top of the `f64` range stay finite.
+fn without_overflow(a: &Sym2) -> Sym2 {
+    if a.norm().is_finite() {
+        *a
+    } else {
+        *a * 2f64.powi(-512)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -195,13 +207,9 @@ mod tests {
         // q ∝ [−√2σxy, √2σxy, σxx − σyy]
         let sig = Sym2::new(-0.7, -1.3, 0.2);
         let b = StressBasis::of(&sig).unwrap();
-        let w = Mandel([
-            -SQRT_2 * sig.xy,
-            SQRT_2 * sig.xy,
-            sig.xx - sig.yy,
-        ])
-        .direction()
-        .unwrap();
+        let w = Mandel([-SQRT_2 * sig.xy, SQRT_2 * sig.xy, sig.xx - sig.yy])
+            .direction()
+            .unwrap();
         assert!((b.q - w).norm() < 1e-15);
     }
 
@@ -222,5 +230,15 @@ mod tests {
             StressBasis::of(&Sym2::new(f64::NAN, 0.0, 0.0)),
             Err(BasisError::NonFinite)
         );
+    }
+
+    #[test]
+    fn finite_stresses_near_overflow_give_a_basis() {
+        let big = Sym2::new(-1e308, -1.7e308, 1e308);
+        let b = StressBasis::of(&big).unwrap();
+        let small = StressBasis::of(&(big * 1e-300)).unwrap();
+        assert!((b.s - small.s).norm() < 1e-15);
+        let r = StressBasis::with_reference(&Sym2::new(1.7e308, -1.7e308, 0.0)).unwrap();
+        assert!((r.q.0[2] - 1.0).abs() < 1e-15);
     }
 }

@@ -1,17 +1,58 @@
 //! # plasticity
 //!
-//! Symmetric 2D tensors in Mandel form, the decomposition of any tensor into
-//! parts coaxial and non-coaxial with a stress state, and multi-mechanism
-//! plastic flow rules — the constitutive side of the noncoax study, usable on
-//! its own by a finite-element or material-point code.
+//! One job: the constitutive side of the noncoax study — symmetric 2D
+//! tensors in Mandel form, the decomposition of any tensor into parts
+//! coaxial (in-plane) and non-coaxial (out-of-plane) with a stress state,
+//! and the multi-mechanism plastic flow rules that the study calibrates. A
+//! finite-element or material-point code can take this crate alone and
+//! evaluate the calibrated rule.
 //!
-//! This crate depends on no DEM crate of the workspace, nor on rayon or faer.
+//! It depends on no other crate of the workspace (no DEM, cell, probe or
+//! calibration code), nor on rayon or faer: only nalgebra (conversions),
+//! thiserror (error types) and, behind the `serde` feature, serde.
 //!
-//! Conventions: tension and extension positive; `p = −tr(σ)/2`; Mandel
-//! vectors `[A11, A22, √2·A12]`.
+//! Conventions (SPEC §1): tension and extension positive; `p = −tr(σ)/2`,
+//! `s = σ + p·δ`, `q = sqrt(s:s/2)`, `η = q/p`; Mandel vectors
+//! `[A11, A22, √2·A12]`; `<x> = max(x, 0)`.
+//!
+//! - [`tensor`]: [`Sym2`] (tensor components) and [`Mandel`] (Mandel vector),
+//!   invariants, direction angles `α`.
+//! - [`basis`]: the frame `(d̂, ŝ, q̂)` of a stress ([`StressBasis`]), the split
+//!   `A = A_p + A_q`, [`Components`] `(A_d, A_s, A_q)`.
+//! - [`flow`]: the [`FlowRule`] trait, [`Compliance`], the general
+//!   [`MultiMechanism`] rule and the calibrated [`NonCoaxialRule`]
+//!   `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`.
+//! - [`docs`]: the modelling choices (isotropic states, the compliance of a
+//!   piecewise-linear rule, increments with `dσ_q < 0`).
+//!
+//! ```
+//! use plasticity::{Components, FlowRule, NonCoaxialRule, StressBasis, Sym2};
+//! let sigma = Sym2::new(-0.8, -1.2, 0.1);
+//! let basis = StressBasis::of(&sigma)?;
+//! // Split a stress increment into its coaxial and non-coaxial parts.
+//! let dsigma = Sym2::new(1e-3, -2e-3, 5e-4);
+//! let (in_plane, out_of_plane) = basis.split(&dsigma);
+//! assert!((in_plane + out_of_plane - dsigma).norm() < 1e-18);
+//! // Evaluate a calibrated rule (parameters in the (d̂, ŝ, q̂) frame).
+//! let rule = NonCoaxialRule::new(
+//!     2.0,
+//!     0.5,
+//!     Components::new(0.3, 1.0, 0.0),
+//!     Components::new(0.1, 0.9, 0.4),
+//! )?;
+//! let de_p = rule.plastic_strain(&sigma, &dsigma)?;
+//! assert!(de_p.is_finite());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod basis;
+pub mod docs;
+pub mod flow;
 pub mod tensor;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
-pub use tensor::{Mandel, SQRT_2, Sym2};
+pub use flow::{
+    Compliance, FlowError, FlowRule, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule,
+    QBranch,
+};
+pub use tensor::{Mandel, SQRT_2, Sym2, axis_angle_between};

@@ -183,10 +183,70 @@ impl Sym2 {
     }
 
     /// Direction angle `α = ½·atan2(2·A_xy, A_yy − A_xx)` (Gutierrez et al.
-    /// 1991), in `(−π/2, π/2]`. Unlike the `tan⁻¹` form it is defined where
-    /// `A_yy = A_xx`; for a tensor with no deviatoric part it returns 0.
+    /// 1991), from the tensor components, in radians in `(−π/2, π/2]`.
+    ///
+    /// Unlike the paper's `½·tan⁻¹(2A_xy/(A_yy − A_xx))` it is defined where
+    /// `A_yy = A_xx` and keeps the quadrant. For a tensor with no deviatoric
+    /// part it returns 0 (see [`Sym2::alpha_checked`] for the undefined case);
+    /// a non-finite tensor gives NaN. The difference of two such angles is the
+    /// angle between the principal axes of the two tensors
+    /// ([`axis_angle_between`]). The angle is measured clockwise: rotating a
+    /// tensor counter-clockwise by `θ` ([`Sym2::rotated`]) lowers `α` by `θ`
+    /// (modulo π); for `A_xy = 0`, `α = 0` when `A_yy > A_xx` and `π/2` when
+    /// `A_xx > A_yy`.
     pub fn alpha(&self) -> f64 {
-        0.5 * (2.0 * self.xy).atan2(self.yy - self.xx)
+        // `+ 0.0` turns −0.0 into +0.0, so that atan2 never returns −π (the
+        // range stays half-open) and a tensor with no deviator gives 0.
+        0.5 * (2.0 * self.xy + 0.0).atan2((self.yy - self.xx) + 0.0)
+    }
+
+    /// [`Sym2::alpha`], or `None` where it is undefined: no deviatoric part
+    /// (`A_xx = A_yy` and `A_xy = 0`) or a non-finite component.
+    pub fn alpha_checked(&self) -> Option<f64> {
+        (self.is_finite() && self.q() > 0.0).then(|| self.alpha())
+    }
+
+    /// The mirror image under the reflection `x → −x`: `R·A·Rᵀ` with
+    /// `R = diag(−1, 1)`, which flips the sign of the shear component `xy`
+    /// (tensor and Mandel forms alike). Reflecting `y → −y` gives the same
+    /// tensor.
+    pub const fn mirrored(&self) -> Sym2 {
+        Sym2::new(self.xx, self.yy, -self.xy)
+    }
+}
+
+/// The angle from the principal axes of `b` to those of `a`,
+/// `α(a) − α(b)` brought into `(−π/2, π/2]` (principal axes are lines, so the
+/// angle is defined modulo π), or `None` where either tensor has no
+/// deviatoric part ([`Sym2::alpha_checked`]).
+///
+/// With `a = dε_p` and `b = σ` this is the non-coaxiality angle of a plastic
+/// strain increment.
+///
+/// ```
+/// use plasticity::{Sym2, tensor::axis_angle_between};
+/// let sigma = Sym2::new(-0.8, -1.2, 0.0);
+/// let a = sigma.rotated(0.3);
+/// // α is measured clockwise: a counter-clockwise rotation lowers it.
+/// assert!((axis_angle_between(&a, &sigma).unwrap() + 0.3).abs() < 1e-14);
+/// assert_eq!(axis_angle_between(&Sym2::isotropic(1.0), &sigma), None);
+/// ```
+pub fn axis_angle_between(a: &Sym2, b: &Sym2) -> Option<f64> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let d = a.alpha_checked()? - b.alpha_checked()?;
+    // d ∈ (−π, π); bring it into (−π/2, π/2].
+    Some(if d > FRAC_PI_2 {
+        d - PI
+    } else if d <= -FRAC_PI_2 {
+        d + PI
+    } else {
+        d
+    })
+}
+
+impl From<Sym2> for nalgebra::Matrix2<f64> {
+    fn from(a: Sym2) -> nalgebra::Matrix2<f64> {
+        a.to_matrix()
     }
 }
 
@@ -243,8 +303,10 @@ impl Mandel {
 
     /// Unit vector along `self`, or `None` for a zero or non-finite vector.
     pub fn direction(&self) -> Option<Mandel> {
+        // Divide (rather than multiply by 1/n) so that vectors of subnormal
+        // norm, whose reciprocal overflows, still give a unit vector.
         let n = self.norm();
-        (n > 0.0 && n.is_finite()).then(|| *self * (1.0 / n))
+        (n > 0.0 && n.is_finite()).then(|| Mandel(self.0.map(|v| v / n)))
     }
 
     /// True when every component is finite.
