@@ -1,1 +1,108 @@
-//! Discs, contacts and time integration (SPEC §2).
+//! # dem-core
+//!
+//! The discrete element engine of noncoax: discs, contact detection, the
+//! linear frictional contact law and time integration (SPEC §2).
+//!
+//! It knows nothing of periodic cells, stress, strain or servo control: the
+//! geometry of space comes in through the [`Space`] trait (open space for
+//! unit tests, a periodic deformable cell from `dem-cell`), and measurements
+//! are computed only when a step is asked for them ([`Request`]).
+//!
+//! ```
+//! use dem_core::{ContactLaw, Discs, Execution, Friction, OpenSpace, Params, Request, State, Stepper, Vec2};
+//! // Two discs approaching head-on.
+//! let mut discs = Discs::at_rest(&[Vec2::new(0.0, 0.0), Vec2::new(2.1, 0.0)], &[1.0, 1.0], 1.0);
+//! discs.vel[0] = Vec2::new(0.01, 0.0);
+//! discs.vel[1] = Vec2::new(-0.01, 0.0);
+//! let law = ContactLaw { young: 1.0, stiffness_ratio: 1.0, friction: Friction::Coulomb(0.5) };
+//! let params = Params { law, dt: 0.01, damping: 0.0, skin: 0.1 };
+//! let mut state = State::new(discs, params);
+//! let mut stepper = Stepper::new(Execution::Serial);
+//! for _ in 0..2000 {
+//!     stepper.step(&mut state, &mut OpenSpace, Request::NONE).unwrap();
+//! }
+//! // They bounced: now moving apart.
+//! assert!(state.discs.vel[0].x < 0.0 && state.discs.vel[1].x > 0.0);
+//! ```
+
+pub mod checkpoint;
+pub mod contacts;
+pub mod discs;
+pub mod geom;
+pub mod law;
+pub mod pack;
+pub mod space;
+pub mod step;
+
+pub use checkpoint::CheckpointError;
+pub use contacts::{Contacts, Image};
+pub use discs::{DiscSpec, Discs};
+pub use geom::{Mat2, Vec2};
+pub use law::{ContactLaw, Friction, Params, critical_time_step};
+pub use space::{Lattice, OpenSpace, Space};
+pub use step::{Execution, Measures, Request, StageTimes, Stepper};
+
+use bincode::{Decode, Encode};
+
+/// The whole dynamic state of a simulation: discs, tracked pairs with their
+/// history, parameters, time and step counter. Saving and loading it
+/// reproduces a run bit for bit.
+#[derive(Debug, Clone, PartialEq, Encode, Decode)]
+pub struct State {
+    /// The discs.
+    pub discs: Discs,
+    /// Tracked pairs and contact history.
+    pub contacts: Contacts,
+    /// Contact law and integration parameters.
+    pub params: Params,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+}
+
+impl State {
+    /// A state at time 0 with no pairs tracked yet.
+    pub fn new(discs: Discs, params: Params) -> State {
+        State {
+            discs,
+            contacts: Contacts::default(),
+            params,
+            time: 0.0,
+            step: 0,
+        }
+    }
+}
+
+/// What can stop a step.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    /// A value became NaN or infinite; the disc and quantity are named.
+    #[error(
+        "non-finite {quantity} of disc {disc} at step {step} (time step too large, coincident centres, or NaN input)"
+    )]
+    NonFinite {
+        /// Index of the first disc found with a non-finite value.
+        disc: usize,
+        /// Which quantity.
+        quantity: &'static str,
+        /// Step at which it was caught.
+        step: u64,
+    },
+    /// The periodic lattice is too thin for the neighbour search.
+    #[error(
+        "periodic lattice too small: its height {height:.6e} is below the reach {reach:.6e} of two of the largest discs plus the skin"
+    )]
+    LatticeTooSmall {
+        /// Smallest perpendicular height of the lattice.
+        height: f64,
+        /// `2·r_max + skin`.
+        reach: f64,
+    },
+    /// The lattice matrix is singular or not finite.
+    #[error("the lattice is singular or not finite")]
+    DegenerateLattice,
+    /// The space refused to go on (for example a cell that would shrink too far).
+    #[error("{0}")]
+    Space(String),
+}
