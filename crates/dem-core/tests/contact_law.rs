@@ -180,9 +180,9 @@ fn rigid_rotation_keeps_force_magnitudes() {
         // of the rotation at the half step.
         let th = omega * dt * n as f64;
         let thm = th - 0.5 * omega * dt;
-        for i in 0..2 {
-            s.discs.pos[i] = centre + rot(arm[i], th);
-            s.discs.vel[i] = rot(arm[i], thm).perp() * omega;
+        for (i, &r) in arm.iter().enumerate() {
+            s.discs.pos[i] = centre + rot(r, th);
+            s.discs.vel[i] = rot(r, thm).perp() * omega;
             s.discs.spin[i] = omega;
         }
         stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
