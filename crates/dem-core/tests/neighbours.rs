@@ -60,7 +60,7 @@ fn periodic_grid_finds_exactly_the_brute_force_pairs_under_shear() {
         for (i, x) in discs.pos.iter_mut().enumerate() {
             *x = f.apply(*x);
             if i % 7 == 0 {
-                *x = *x + h.apply_image([1, -2]);
+                *x += h.apply_image([1, -2]);
             }
         }
         let mut state = State::new(discs, params(0.3));
