@@ -90,4 +90,7 @@
 //! component is refused rather than silently dropped, since it means the
 //! parameters came from somewhere other than the in-plane fit of SPEC §6. With
 //! the `serde` feature the rules are stored as their parameters and
-//! validated again on loading, so a file cannot hold an invalid rule.
+//! validated again on loading, so a file cannot hold an invalid rule (unknown
+//! keys are refused too). A saved rule loads bit for bit when the format's
+//! parser rounds floats correctly (serde_json: its `float_roundtrip`
+//! feature); otherwise a value may come back one ulp away, still valid.

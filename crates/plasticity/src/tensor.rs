@@ -145,7 +145,8 @@ impl Sym2 {
     /// Angle `θ` of the principal direction of the algebraically larger
     /// principal value, measured from x, in `(−π/2, π/2]`.
     pub fn principal_angle(&self) -> f64 {
-        0.5 * (2.0 * self.xy).atan2(self.xx - self.yy)
+        // `+ 0.0`: no −0.0 reaches atan2 (see `alpha`).
+        0.5 * (2.0 * self.xy + 0.0).atan2((self.xx - self.yy) + 0.0)
     }
 
     /// `R(θ)·A·R(θ)ᵀ`: the tensor rotated counter-clockwise by `theta`.
@@ -460,6 +461,28 @@ mod tests {
         let a = Sym2::new(1.0, 1.0, 0.5);
         assert!((a.alpha() - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
         assert_eq!(Sym2::ZERO.alpha(), 0.0);
+    }
+
+    #[test]
+    fn angles_of_signed_zero_shear_stay_in_range() {
+        // atan2(−0, x < 0) is −π: a shear of −0.0 gave −π/2, outside (−π/2, π/2].
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        assert_eq!(Sym2::new(1.0, 0.0, -0.0).alpha(), half_pi);
+        assert_eq!(Sym2::new(0.0, 1.0, -0.0).principal_angle(), half_pi);
+        assert_eq!(Sym2::new(-0.0, 0.0, -0.0).principal_angle(), 0.0);
+        assert_eq!(Sym2::new(-0.0, 0.0, -0.0).alpha(), 0.0);
+        assert_eq!(Sym2::new(-0.0, 0.0, -0.0).alpha_checked(), None);
+    }
+
+    #[test]
+    fn mirror_flips_the_shear_only() {
+        let a = Sym2::new(1.5, -2.0, 0.25);
+        assert_eq!(a.mirrored(), Sym2::new(1.5, -2.0, -0.25));
+        let r = nalgebra::Matrix2::new(-1.0, 0.0, 0.0, 1.0);
+        assert_eq!(
+            Sym2::sym_of_matrix(&(r * a.to_matrix() * r.transpose())),
+            a.mirrored()
+        );
     }
 
     #[test]

@@ -1,0 +1,181 @@
+//! The one module of proptest strategies shared by the property tests:
+//! stress states, tensors, increments, rotations and flow rules. All
+//! randomness lives here, so every failure shrinks and replays.
+//!
+//! Magnitudes span `1e-12 ..= 1e12`; tolerances are multiples of
+//! [`f64::EPSILON`] scaled by the magnitudes involved ([`tol`]).
+
+// Each test file uses a different subset of the strategies.
+#![allow(dead_code)]
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+use plasticity::{
+    Components, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule, StressBasis, Sym2,
+};
+use proptest::prelude::*;
+
+/// The tolerance `64·ε_mach·scale`.
+pub fn tol(scale: f64) -> f64 {
+    64.0 * f64::EPSILON * scale
+}
+
+/// `|σ|/|s|`, by which rounding errors of the components of `σ` are
+/// amplified in the direction `ŝ`.
+pub fn conditioning(sigma: &Sym2) -> f64 {
+    sigma.norm() / sigma.deviator().norm()
+}
+
+/// A positive magnitude `10^x`, `x` uniform in `[-12, 12]`.
+pub fn magnitude() -> impl Strategy<Value = f64> {
+    (-12.0..=12.0_f64).prop_map(|x| 10f64.powf(x))
+}
+
+/// A rotation angle (radians): uniform in `[-2π, 2π]`, or one of the special
+/// angles `0, ±π/4, ±π/2, π`.
+pub fn rotation() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -2.0 * PI..=2.0 * PI,
+        1 => prop::sample::select(vec![0.0, FRAC_PI_4, -FRAC_PI_4, FRAC_PI_2, -FRAC_PI_2, PI]),
+    ]
+}
+
+/// The stress `−p·δ + q·(cos 2θ, −cos 2θ, sin 2θ)` (tensor components): mean
+/// pressure `p`, deviatoric invariant `q`, major principal axis at `θ`.
+pub fn stress_from(p: f64, eta: f64, theta: f64) -> Sym2 {
+    let q = eta * p;
+    let (s, c) = (2.0 * theta).sin_cos();
+    Sym2::new(-p + q * c, -p - q * c, q * s)
+}
+
+/// A stress ratio `η`: log-uniform in `[1e-6, 1]` or uniform in `[0, 0.95]`
+/// (bounded away from 0 so that the basis exists).
+pub fn eta() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        (-6.0..=0.0_f64).prop_map(|x| 10f64.powf(x)),
+        (1e-6..=0.95_f64),
+    ]
+}
+
+/// A compressed stress state (`p > 0`, `η` from [`eta`]), sheared (principal
+/// axes at any angle) or coaxial with x, y (`σxy = 0` exactly, either axis
+/// the more compressed).
+pub fn stress() -> impl Strategy<Value = Sym2> {
+    prop_oneof![
+        3 => (magnitude(), eta(), rotation()).prop_map(|(p, e, t)| stress_from(p, e, t)),
+        1 => coaxial_stress(),
+    ]
+}
+
+/// A compressed stress with `σxy = 0` exactly and `σxx ≠ σyy`.
+pub fn coaxial_stress() -> impl Strategy<Value = Sym2> {
+    (magnitude(), eta(), any::<bool>()).prop_map(|(p, e, y_major)| {
+        let q = e * p;
+        let q = if y_major { q } else { -q };
+        Sym2::new(-p + q, -p - q, 0.0)
+    })
+}
+
+/// A stress with a ratio `η` log-uniform in `[1e-12, 1]`: from well inside
+/// to well below the isotropy threshold. Returns `(σ, η, θ)`.
+pub fn near_isotropic_stress() -> impl Strategy<Value = (Sym2, f64, f64)> {
+    (magnitude(), -12.0..=0.0_f64, -FRAC_PI_2..FRAC_PI_2)
+        .prop_map(|(p, x, t)| (stress_from(p, 10f64.powf(x), t), 10f64.powf(x), t))
+}
+
+/// A point uniform on the unit sphere, as `[x, y, z]`.
+pub fn unit3() -> impl Strategy<Value = [f64; 3]> {
+    (-1.0..=1.0_f64, -PI..PI).prop_map(|(z, az)| {
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        [r * az.cos(), r * az.sin(), z]
+    })
+}
+
+/// A unit tensor, direction uniform in Mandel space.
+pub fn unit_tensor() -> impl Strategy<Value = Sym2> {
+    unit3().prop_map(|m| plasticity::Mandel(m).tensor())
+}
+
+/// Frame components of a unit direction, uniform on the sphere.
+pub fn unit_components() -> impl Strategy<Value = Components> {
+    unit3().prop_map(|[d, s, q]| Components::new(d, s, q))
+}
+
+/// An arbitrary symmetric tensor of magnitude over many decades, including
+/// structured ones (zero, signed zeros, isotropic, pure shear, diagonal).
+pub fn tensor() -> impl Strategy<Value = Sym2> {
+    let special = prop::sample::select(vec![
+        Sym2::ZERO,
+        Sym2::new(-0.0, 0.0, -0.0),
+        Sym2::new(1.0, 0.0, -0.0),
+        Sym2::new(0.0, 1.0, -0.0),
+        Sym2::IDENTITY,
+        Sym2::new(0.0, 0.0, 1.0),
+        Sym2::new(0.0, 0.0, -1.0),
+        Sym2::new(1.0, -1.0, 0.0),
+        Sym2::new(-1.0, 1.0, 0.0),
+        Sym2::new(1.0, 1.0, 1e-300),
+    ]);
+    prop_oneof![
+        6 => (unit_tensor(), magnitude()).prop_map(|(u, k)| u * k),
+        1 => (special, magnitude()).prop_map(|(u, k)| u * k),
+    ]
+}
+
+/// A stress increment: magnitude over many decades times a uniform direction.
+pub fn increment() -> impl Strategy<Value = Sym2> {
+    (unit_tensor(), magnitude()).prop_map(|(u, k)| u * k)
+}
+
+/// A calibrated rule: `K1` over six decades, `K2/K1` in `[0, 2]`, `N̂1`
+/// in-plane at any angle, `M̂1` anywhere on the sphere.
+pub fn noncoaxial_rule() -> impl Strategy<Value = NonCoaxialRule> {
+    (
+        (-3.0..=3.0_f64).prop_map(|x| 10f64.powf(x)),
+        0.0..=2.0_f64,
+        -PI..PI,
+        unit_components(),
+    )
+        .prop_map(|(k1, ratio, a, m1)| {
+            NonCoaxialRule::new(k1, ratio * k1, Components::new(a.cos(), a.sin(), 0.0), m1)
+                .expect("valid parameters")
+        })
+}
+
+/// One mechanism with `K` over six decades, any directions, either kind.
+pub fn mechanism() -> impl Strategy<Value = Mechanism> {
+    (
+        (-3.0..=3.0_f64).prop_map(|x| 10f64.powf(x)),
+        unit_tensor(),
+        unit_tensor(),
+        any::<bool>(),
+    )
+        .prop_map(|(k, n, m, lin)| {
+            let kind = if lin {
+                MechanismKind::Linear
+            } else {
+                MechanismKind::Loading
+            };
+            Mechanism::new(k, n, m, kind).expect("valid parameters")
+        })
+}
+
+/// A general rule of zero to four mechanisms.
+pub fn multi_mechanism() -> impl Strategy<Value = MultiMechanism> {
+    prop::collection::vec(mechanism(), 0..=4).prop_map(MultiMechanism::new)
+}
+
+/// The sum of the moduli of a rule: the scale of its strains per unit stress.
+pub fn modulus_scale(rule: &NonCoaxialRule) -> f64 {
+    rule.k1() + rule.k2()
+}
+
+/// The sum of the moduli of a general rule.
+pub fn multi_modulus_scale(rule: &MultiMechanism) -> f64 {
+    rule.mechanisms.iter().map(Mechanism::k).sum()
+}
+
+/// The basis of a stress from [`stress`] (which always has one).
+pub fn basis_of(sigma: &Sym2) -> StressBasis {
+    StressBasis::of(sigma).expect("strategy stresses are not isotropic")
+}
