@@ -40,7 +40,20 @@ pub enum BasisError {
     DegenerateReference,
 }
 
-/// Components `(A_d, A_s, A_q)` of a tensor in the basis `(d̂, ŝ, q̂)`.
+/// Components `(A_d, A_s, A_q)` of a tensor in the basis `(d̂, ŝ, q̂)` of a
+/// stress (frame components, not tensor or Mandel components).
+///
+/// ```
+/// use plasticity::{Components, StressBasis, Sym2};
+/// let b = StressBasis::of(&Sym2::new(-0.8, -1.2, 0.0))?;
+/// let dsigma = Sym2::new(1e-3, -1e-3, 5e-4);
+/// let c = b.components(&dsigma);
+/// // Here ŝ = [1, −1, 0]/√2 and q̂ = [0, 0, 1]: A_s = √2·1e-3, A_q = √2·5e-4.
+/// assert!((c.s - 2f64.sqrt() * 1e-3).abs() < 1e-18);
+/// assert!((c.q - 2f64.sqrt() * 5e-4).abs() < 1e-18);
+/// assert!((b.tensor(&(c * 2.0)) - dsigma * 2.0).norm() < 1e-18);
+/// # Ok::<(), plasticity::BasisError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Components {
@@ -51,6 +64,8 @@ pub struct Components {
     /// Along `q̂` (rotation of principal axes): `A:q̂`.
     pub q: f64,
 }
+
+crate::tensor::linear_ops!(Components, d, s, q);
 
 impl Components {
     /// From `[d, s, q]`.
@@ -76,6 +91,18 @@ impl Components {
 }
 
 /// The orthonormal basis `(d̂, ŝ, q̂)` (Mandel vectors) of a stress state.
+///
+/// ```
+/// use plasticity::{StressBasis, Sym2};
+/// let sigma = Sym2::new(-0.7, -1.3, 0.2);
+/// let b = StressBasis::of(&sigma)?;
+/// let a = Sym2::new(0.3, -0.1, 0.4);
+/// let (a_p, a_q) = b.split(&a);
+/// assert!((a_p + a_q - a).norm() < 1e-15);
+/// assert!(a_q.ddot(&sigma).abs() < 1e-15); // A_q:σ = 0
+/// assert!(a_q.trace().abs() < 1e-15); //      A_q:δ = 0
+/// # Ok::<(), plasticity::BasisError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StressBasis {

@@ -11,7 +11,7 @@
 //!   the tensor norm `sqrt(A:A)` and the dot product is the double
 //!   contraction `A:B`.
 
-use std::ops::{Add, AddAssign, Index, Mul, Neg, Sub, SubAssign};
+use std::ops::{Add, AddAssign, Index, Mul, Neg, Sub};
 
 /// `√2`, the Mandel scale of the shear component.
 pub const SQRT_2: f64 = std::f64::consts::SQRT_2;
@@ -45,6 +45,17 @@ pub struct Sym2 {
 /// Norms and dot products of Mandel vectors are the tensor norm and the
 /// double contraction. The cross product is the 3-vector cross product of the
 /// Mandel components (it defines `q̂ = ŝ × d̂`).
+///
+/// ```
+/// use plasticity::{Mandel, Sym2};
+/// let a = Sym2::new(1.0, 2.0, 3.0);
+/// let m = a.mandel(); // [1, 2, 3√2]
+/// assert!((m[2] - 3.0 * 2f64.sqrt()).abs() < 1e-15);
+/// assert!((m.dot(&Sym2::new(0.5, 0.0, 1.0).mandel()) - a.ddot(&Sym2::new(0.5, 0.0, 1.0))).abs() < 1e-15);
+/// assert_eq!(m.tensor(), Sym2::from_mandel(m));
+/// let v: nalgebra::Vector3<f64> = m.into(); // Mandel components
+/// assert_eq!(Mandel::from(v), m);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Mandel(pub [f64; 3]);
@@ -173,12 +184,13 @@ impl Sym2 {
         ]
     }
 
-    /// As an nalgebra matrix.
+    /// As an nalgebra matrix of tensor components `[[xx, xy], [xy, yy]]`.
     pub fn to_matrix(&self) -> nalgebra::Matrix2<f64> {
         nalgebra::Matrix2::new(self.xx, self.xy, self.xy, self.yy)
     }
 
-    /// The symmetric part `(M + Mᵀ)/2` of an nalgebra matrix.
+    /// The symmetric part `(M + Mᵀ)/2` of an nalgebra matrix of tensor
+    /// components.
     pub fn sym_of_matrix(m: &nalgebra::Matrix2<f64>) -> Sym2 {
         Sym2::new(m[(0, 0)], m[(1, 1)], 0.5 * (m[(0, 1)] + m[(1, 0)]))
     }
@@ -330,7 +342,7 @@ impl Index<usize> for Mandel {
 
 macro_rules! linear_ops {
     ($t:ty, $($f:tt),+) => {
-        impl Add for $t {
+        impl ::std::ops::Add for $t {
             type Output = $t;
             fn add(self, o: $t) -> $t {
                 let mut r = self;
@@ -338,7 +350,7 @@ macro_rules! linear_ops {
                 r
             }
         }
-        impl Sub for $t {
+        impl ::std::ops::Sub for $t {
             type Output = $t;
             fn sub(self, o: $t) -> $t {
                 let mut r = self;
@@ -346,7 +358,7 @@ macro_rules! linear_ops {
                 r
             }
         }
-        impl Neg for $t {
+        impl ::std::ops::Neg for $t {
             type Output = $t;
             fn neg(self) -> $t {
                 let mut r = self;
@@ -354,7 +366,7 @@ macro_rules! linear_ops {
                 r
             }
         }
-        impl Mul<f64> for $t {
+        impl ::std::ops::Mul<f64> for $t {
             type Output = $t;
             fn mul(self, k: f64) -> $t {
                 let mut r = self;
@@ -362,24 +374,26 @@ macro_rules! linear_ops {
                 r
             }
         }
-        impl Mul<$t> for f64 {
+        impl ::std::ops::Mul<$t> for f64 {
             type Output = $t;
             fn mul(self, a: $t) -> $t {
                 a * self
             }
         }
-        impl AddAssign for $t {
+        impl ::std::ops::AddAssign for $t {
             fn add_assign(&mut self, o: $t) {
                 *self = *self + o;
             }
         }
-        impl SubAssign for $t {
+        impl ::std::ops::SubAssign for $t {
             fn sub_assign(&mut self, o: $t) {
                 *self = *self - o;
             }
         }
     };
 }
+
+pub(crate) use linear_ops;
 
 linear_ops!(Sym2, xx, yy, xy);
 

@@ -173,7 +173,7 @@ proptest! {
         prop_assert!((c.apply(&ds) - e).norm() <= tol(modulus_scale(&rule) * ds.norm()));
         // One compliance for the whole ray.
         let ck = rule.compliance(&sigma, &(ds * k)).unwrap();
-        prop_assert!((ck + c * -1.0).norm() <= tol(modulus_scale(&rule)));
+        prop_assert!((ck - c).norm() <= tol(modulus_scale(&rule)));
     }
 
     #[test]
@@ -196,7 +196,7 @@ proptest! {
         if rule.loading(&c).abs() > 1e-3 && c.q.abs() > 1e-3 {
             let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
             let an = rule.compliance(&sigma, &u).unwrap();
-            prop_assert!((fd + an * -1.0).norm() <= 1e-8 * modulus_scale(&rule),
+            prop_assert!((fd - an).norm() <= 1e-8 * modulus_scale(&rule),
                 "fd {fd:?} analytic {an:?}");
         }
     }
@@ -209,7 +209,7 @@ proptest! {
         if rule.mechanisms.iter().all(|m| m.loading(&u).abs() > 1e-3) {
             let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
             let an = rule.compliance(&sigma, &u).unwrap();
-            prop_assert!((fd + an * -1.0).norm() <= 1e-8 * multi_modulus_scale(&rule).max(1e-300));
+            prop_assert!((fd - an).norm() <= 1e-8 * multi_modulus_scale(&rule).max(1e-300));
         }
     }
 
@@ -225,7 +225,7 @@ proptest! {
         let t = tol(modulus_scale(&rule) * ds.norm());
         prop_assert!((em - e).norm() <= t);
         let (c, cm) = (rule.compliance(&sigma, &ds).unwrap(), multi.compliance(&sigma, &ds).unwrap());
-        prop_assert!((cm + c * -1.0).norm() <= tol(modulus_scale(&rule)));
+        prop_assert!((cm - c).norm() <= tol(modulus_scale(&rule)));
         // Mechanism 2 is K2·q̂⊗q̂, linear.
         let m2 = multi.mechanisms[1];
         prop_assert_eq!(m2.kind(), plasticity::MechanismKind::Linear);

@@ -1,6 +1,6 @@
 //! The plastic compliance: a 3×3 matrix acting on Mandel vectors.
 
-use std::ops::{Add, Index, Mul};
+use std::ops::{Add, Index, Mul, Sub};
 
 use crate::basis::StressBasis;
 use crate::tensor::{Mandel, Sym2};
@@ -87,7 +87,7 @@ impl Compliance {
 
     /// The antisymmetric part `(C − Cᵀ)/2`.
     pub fn antisymmetric_part(&self) -> Compliance {
-        (*self + self.transpose() * -1.0) * 0.5
+        (*self - self.transpose()) * 0.5
     }
 
     /// Frobenius norm `sqrt(Σ C_ij²)` (the same in any orthonormal basis).
@@ -162,6 +162,15 @@ impl Add for Compliance {
     }
 }
 
+impl Sub for Compliance {
+    type Output = Compliance;
+    fn sub(self, o: Compliance) -> Compliance {
+        Compliance {
+            rows: std::array::from_fn(|i| std::array::from_fn(|j| self.rows[i][j] - o.rows[i][j])),
+        }
+    }
+}
+
 impl Mul<f64> for Compliance {
     type Output = Compliance;
     fn mul(self, k: f64) -> Compliance {
@@ -208,6 +217,6 @@ mod tests {
         let basis = StressBasis::of(&Sym2::new(-0.7, -1.3, 0.2)).unwrap();
         let c = Compliance::new([[1.0, 2.0, 0.0], [0.0, 3.0, -1.0], [4.0, 0.5, 2.0]]);
         let back = Compliance::from_frame(&basis, &c.in_frame(&basis));
-        assert!((back + c * -1.0).norm() < 1e-14);
+        assert!((back - c).norm() < 1e-14);
     }
 }
