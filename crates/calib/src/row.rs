@@ -1,0 +1,193 @@
+//! The rows of `fits.json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::FitError;
+use crate::fits::HingeStatus;
+use crate::state::{StateFit, Zone};
+
+/// One row of `fits.json`: the fitted parameters of a state, compliances
+/// made dimensionless by the stiffness scale `k̄ = E·r̄` (SPEC §1), with
+/// their bootstrap intervals (`[low, high]` under the same key with `_ci`
+/// appended) and the goodness of the fits.
+///
+/// Every number is finite; what is undefined is `null` (`None`): an R² of
+/// data that do not vary, the intervals without a bootstrap, the `η` of a
+/// state without compression.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitRow {
+    /// The state's name.
+    pub state: String,
+    /// Its stress ratio `η = q/p`, from its stress.
+    pub eta: Option<f64>,
+    /// `K1·k̄`.
+    pub k1_kbar: f64,
+    /// Interval of `K1·k̄`.
+    pub k1_kbar_ci: Option<[f64; 2]>,
+    /// `K2·k̄` as fitted (a negative slope is shown as it is; the rule uses 0).
+    pub k2_kbar: f64,
+    /// Interval of `K2·k̄`.
+    pub k2_kbar_ci: Option<[f64; 2]>,
+    /// `K2/K1`, the significance of non-coaxiality.
+    pub k2_over_k1: f64,
+    /// Interval of `K2/K1`.
+    pub k2_over_k1_ci: Option<[f64; 2]>,
+    /// `M̂1` as `[d, s, q]`.
+    pub m1: [f64; 3],
+    /// Intervals of its components.
+    pub m1_ci: Option<[[f64; 2]; 3]>,
+    /// `N̂1` as `[d, s, q]` (`q = 0`).
+    pub n1: [f64; 3],
+    /// Intervals of its components.
+    pub n1_ci: Option<[[f64; 2]; 3]>,
+    /// R² of the `K1` (hinge) fit of `N̂1:dε_p`.
+    pub r2_in_plane: Option<f64>,
+    /// R² of the `K2` fit of `dε_p:q̂`.
+    pub r2_out_of_plane: Option<f64>,
+    /// Probes in the set.
+    pub n_probes: usize,
+    /// Probes whose runs converged.
+    pub n_converged: usize,
+    /// R² of the constant-compliance fit of the elastic twins.
+    pub elastic_r2: Option<f64>,
+    /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
+    pub elastic_asymmetry: Option<f64>,
+    /// Probes fitted (converged, not null).
+    pub n_used: usize,
+    /// Probes in the loading zone found by the hinge regression.
+    pub n_loading: usize,
+    /// How the hinge regression ended.
+    pub hinge_status: HingeStatus,
+    /// Its iterations.
+    pub hinge_iterations: usize,
+    /// Share of the in-plane plastic strain along `N̂1` (total least squares).
+    pub n1_line_fraction: f64,
+    /// R² of the constant plastic compliance (incremental linearity).
+    pub linear_r2: Option<f64>,
+    /// Relative RMS deviation from the constant plastic compliance.
+    pub linear_relative_rms: Option<f64>,
+    /// Bootstrap resamples drawn (0 without a bootstrap).
+    pub bootstrap_resamples: usize,
+    /// Bootstrap resamples whose fit failed.
+    pub bootstrap_failed: usize,
+    /// `K2·k̄` per bin of loading `<M̂1:dσ̂>` (the unloading zone first).
+    pub k2_bins: Vec<K2BinRow>,
+}
+
+/// `K2·k̄` in one bin of loading (see [`crate::K2Bin`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct K2BinRow {
+    /// Unloading zone or a loading bin.
+    pub zone: Zone,
+    /// Lower edge of `<M̂1:dσ̂>`.
+    pub lo: f64,
+    /// Upper edge.
+    pub hi: f64,
+    /// Probes in the bin.
+    pub n: usize,
+    /// `K2·k̄` in the bin.
+    pub k2_kbar: Option<f64>,
+    /// R² of the bin's fit.
+    pub r2: Option<f64>,
+}
+
+impl FitRow {
+    /// The row of a state fit, compliances scaled by `kbar = E·r̄` (finite,
+    /// `> 0`, else [`FitError::InvalidOption`]). A value that comes out
+    /// non-finite is [`FitError::NonFiniteResult`], so that a row always
+    /// serialises to valid JSON.
+    pub fn new(fit: &StateFit, kbar: f64) -> Result<FitRow, FitError> {
+        if !(kbar.is_finite() && kbar > 0.0) {
+            return Err(FitError::InvalidOption {
+                name: "kbar",
+                reason: "must be finite and positive",
+            });
+        }
+        let iv = fit.bootstrap.as_ref().and_then(|b| b.intervals);
+        let scale = |v: [f64; 2]| [v[0] * kbar, v[1] * kbar];
+        let row = FitRow {
+            state: fit.state.clone(),
+            eta: fit.eta,
+            k1_kbar: fit.k1() * kbar,
+            k1_kbar_ci: iv.map(|i| scale(i.k1)),
+            k2_kbar: fit.k2() * kbar,
+            k2_kbar_ci: iv.map(|i| scale(i.k2)),
+            k2_over_k1: fit.k2_over_k1,
+            k2_over_k1_ci: iv.map(|i| i.k2_over_k1),
+            m1: fit.m1().to_array(),
+            m1_ci: iv.map(|i| i.m1),
+            n1: fit.n1().to_array(),
+            n1_ci: iv.map(|i| i.n1),
+            r2_in_plane: fit.rule.hinge.r2,
+            r2_out_of_plane: fit.rule.k2_fit.as_ref().and_then(|f| f.r2),
+            n_probes: fit.n_probes,
+            n_converged: fit.n_converged,
+            elastic_r2: fit.elastic.r2,
+            elastic_asymmetry: fit.elastic.asymmetry,
+            n_used: fit.used.len(),
+            n_loading: fit.rule.hinge.n_loading,
+            hinge_status: fit.rule.hinge.status,
+            hinge_iterations: fit.rule.hinge.iterations,
+            n1_line_fraction: fit.rule.direction.line_fraction,
+            linear_r2: fit.linear.r2,
+            linear_relative_rms: fit.linear.relative_rms,
+            bootstrap_resamples: fit.bootstrap.map_or(0, |b| b.resamples),
+            bootstrap_failed: fit.bootstrap.map_or(0, |b| b.failed),
+            k2_bins: fit
+                .k2_bins
+                .iter()
+                .map(|b| K2BinRow {
+                    zone: b.zone,
+                    lo: b.lo,
+                    hi: b.hi,
+                    n: b.n,
+                    k2_kbar: b.k2.map(|k| k * kbar),
+                    r2: b.r2,
+                })
+                .collect(),
+        };
+        row.check_finite()?;
+        Ok(row)
+    }
+
+    fn check_finite(&self) -> Result<(), FitError> {
+        let opt = |v: Option<f64>| v.unwrap_or(0.0);
+        let ci = |v: Option<[f64; 2]>| v.unwrap_or([0.0; 2]);
+        let ci3 = |v: Option<[[f64; 2]; 3]>| v.unwrap_or([[0.0; 2]; 3]);
+        let fields: [(&'static str, Vec<f64>); 17] = [
+            ("eta", vec![opt(self.eta)]),
+            ("k1_kbar", vec![self.k1_kbar]),
+            ("k1_kbar_ci", ci(self.k1_kbar_ci).to_vec()),
+            ("k2_kbar", vec![self.k2_kbar]),
+            ("k2_kbar_ci", ci(self.k2_kbar_ci).to_vec()),
+            ("k2_over_k1", vec![self.k2_over_k1]),
+            ("k2_over_k1_ci", ci(self.k2_over_k1_ci).to_vec()),
+            ("m1", self.m1.to_vec()),
+            ("m1_ci", ci3(self.m1_ci).concat()),
+            ("n1", self.n1.to_vec()),
+            ("n1_ci", ci3(self.n1_ci).concat()),
+            ("r2_in_plane", vec![opt(self.r2_in_plane)]),
+            ("r2_out_of_plane", vec![opt(self.r2_out_of_plane)]),
+            ("elastic_r2", vec![opt(self.elastic_r2)]),
+            (
+                "linear",
+                vec![opt(self.linear_r2), opt(self.linear_relative_rms)],
+            ),
+            ("n1_line_fraction", vec![self.n1_line_fraction]),
+            (
+                "k2_bins",
+                self.k2_bins
+                    .iter()
+                    .flat_map(|b| [opt(b.k2_kbar), opt(b.r2)])
+                    .collect(),
+            ),
+        ];
+        match fields
+            .iter()
+            .find(|(_, v)| v.iter().any(|x| !x.is_finite()))
+        {
+            Some((field, _)) => Err(FitError::NonFiniteResult { field }),
+            None => Ok(()),
+        }
+    }
+}
