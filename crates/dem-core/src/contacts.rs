@@ -28,13 +28,9 @@ pub struct Contacts {
     /// Tangential spring force `f_t` along `t = e_z × n` (history); zero for
     /// a pair not in contact.
     pub ft: Vec<f64>,
-    /// Force that `a` exerts on `b` at the last force evaluation (zero when
-    /// not in contact).
-    pub force: Vec<Vec2>,
-    /// Half the overlap `δ/2` at the last force evaluation (zero when not in
-    /// contact): the contact point sits at `x_a + (r_a − δ/2)·n`, so lever
-    /// arms to it sum to the centre distance.
-    pub half_overlap: Vec<f64>,
+    /// Normal force `f_n = k_n·δ` at the last force evaluation; positive
+    /// exactly for the pairs in contact.
+    pub normal_force: Vec<f64>,
     /// Disc positions at the last rebuild.
     pub(crate) ref_pos: Vec<Vec2>,
     /// Lattice at the last rebuild (identity for open space).
@@ -97,12 +93,26 @@ impl Contacts {
 
     /// Indices of the pairs in contact (carrying force).
     pub fn active(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.len()).filter(|&k| self.half_overlap[k] > 0.0)
+        (0..self.len()).filter(|&k| self.normal_force[k] > 0.0)
     }
 
     /// Number of pairs in contact.
     pub fn n_active(&self) -> usize {
         self.active().count()
+    }
+
+    /// Branch vector of pair `k` from the current positions.
+    pub fn branch(&self, k: usize, pos: &[Vec2], lattice: &Mat2) -> Vec2 {
+        branch(pos, lattice, self.a[k], self.b[k], self.image[k])
+    }
+
+    /// Force that `a` exerts on `b` in pair `k`, `f_n·n + f_t·t`, with the
+    /// normal of the current positions (the magnitudes are those of the last
+    /// force evaluation).
+    pub fn force_on_b(&self, k: usize, pos: &[Vec2], lattice: &Mat2) -> Vec2 {
+        let l = self.branch(k, pos, lattice);
+        let n = l * (1.0 / l.norm());
+        n * self.normal_force[k] + n.perp() * self.ft[k]
     }
 
     /// The Verlet skin in use.
@@ -261,8 +271,7 @@ impl Contacts {
         // Merge: carry over the history of pairs that stay tracked.
         let old_len = self.len();
         let mut ft = Vec::with_capacity(scratch.new_keys.len());
-        let mut force = Vec::with_capacity(scratch.new_keys.len());
-        let mut half = Vec::with_capacity(scratch.new_keys.len());
+        let mut normal_force = Vec::with_capacity(scratch.new_keys.len());
         let mut o = 0;
         for &(a, b, c) in &scratch.new_keys {
             let kn = key(a, b, c);
@@ -271,12 +280,10 @@ impl Contacts {
             }
             if o < old_len && key(self.a[o], self.b[o], self.image[o]) == kn {
                 ft.push(self.ft[o]);
-                force.push(self.force[o]);
-                half.push(self.half_overlap[o]);
+                normal_force.push(self.normal_force[o]);
             } else {
                 ft.push(0.0);
-                force.push(Vec2::ZERO);
-                half.push(0.0);
+                normal_force.push(0.0);
             }
         }
         // A pair in contact is always within reach, so none is lost.
@@ -284,8 +291,7 @@ impl Contacts {
         self.b = scratch.new_keys.iter().map(|k| k.1).collect();
         self.image = scratch.new_keys.iter().map(|k| k.2).collect();
         self.ft = ft;
-        self.force = force;
-        self.half_overlap = half;
+        self.normal_force = normal_force;
         self.max_drift = 0.0;
         self.stale = false;
         self.ref_pos.clear();

@@ -102,6 +102,9 @@ pub enum StepError {
     /// The lattice matrix is singular or not finite.
     #[error("the lattice is singular or not finite")]
     DegenerateLattice,
+    /// The tracked pairs do not fit the discs (a corrupted or mismatched state).
+    #[error("invalid contact list: {0}")]
+    InvalidContacts(String),
     /// The space refused to go on (for example a cell that would shrink too far).
     #[error("{0}")]
     Space(String),

@@ -8,28 +8,27 @@
 //!    of pairs), plus whatever measurements were requested;
 //! 3. **control** — [`Space::control`] sees the forces and may set the
 //!    velocity gradient of this step (servo);
-//! 4. **integrate** — each disc's resultant is summed over its pairs in a
-//!    fixed order, damped, and the disc moved (leapfrog), carried by the
-//!    background flow `L·x`; non-finite values are caught here;
+//! 4. **integrate** — each disc's resultant is completed, damped, and the
+//!    disc moved (leapfrog), carried by the background flow `L·x`;
+//!    non-finite values are caught here;
 //! 5. **advance** — the space is carried by the same map `(I + dt·L)`.
 //!
 //! Determinism: every sum runs in an order fixed by the data (pair keys and
-//! fixed-size chunks), never by the thread schedule, so results are bitwise
-//! identical for any number of threads.
+//! fixed-size blocks of discs), never by the thread schedule, so results are
+//! bitwise identical for any number of threads.
+
+// The force kernel indexes disc arrays without bounds checks; every index
+// is validated once per pair list (`Layout::build`). Nothing else is unsafe.
+#![allow(unsafe_code)]
 
 use crate::contacts::{Contacts, GridScratch};
 use crate::discs::Discs;
 use crate::geom::{Mat2, Vec2};
-use crate::law::{Friction, Params};
+use crate::law::{ContactLaw, Friction, Params};
 use crate::space::Space;
 use crate::{State, StepError};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
-
-/// Pairs per chunk of the force stage.
-const PAIR_CHUNK: usize = 4096;
-/// Discs per chunk of the integration stage.
-const DISC_CHUNK: usize = 2048;
 
 /// Measurements a step can make on request (all off by default: the engine
 /// computes only what the caller and the space ask for).
@@ -136,12 +135,128 @@ pub enum Execution {
 pub struct Stepper {
     exec: Execution,
     grid: GridScratch,
-    /// Pairs of each disc, `pair << 1 | (disc is a)`, sorted by pair.
-    adj: Vec<u32>,
-    adj_start: Vec<u32>,
-    /// Rebuild count of the contacts the adjacency was made for.
-    adj_for: Option<(u64, usize)>,
+    layout: Layout,
+    /// `(rebuilds, pairs, discs, E)` of the contacts the layout was made for.
+    layout_for: Option<(u64, usize, usize, u64)>,
+    /// Forces of cross-block pairs on their `b` disc, by cross slot.
+    cross: Vec<(Vec2, f64)>,
+    /// Resultant force and moment of each disc, as summed by the force stage.
+    acc: Vec<Acc>,
     times: StageTimes,
+}
+
+/// Discs are split into fixed blocks of [`BLOCK`] consecutive indices. A
+/// pair whose discs are in one block is *internal* and its force is added to
+/// both discs while it is computed; a pair reaching into a later block is
+/// *cross*: its force on `a` is added at once, its force on `b` is kept in a
+/// cross slot and added when that block is integrated. Every disc thus
+/// receives its contributions in an order fixed by the pair keys and the
+/// block size, whatever the number of threads.
+const BLOCK: usize = 2048;
+
+#[derive(Debug, Default, Clone)]
+struct Layout {
+    /// Pairs whose `a` is in block `B`: `pair_start[B]..pair_start[B + 1]`.
+    pair_start: Vec<usize>,
+    /// Pairs whose `a` is disc `i`: `disc_start[i]..disc_start[i + 1]`.
+    disc_start: Vec<u32>,
+    /// Normal stiffness `k_n` of each pair.
+    stiffness: Vec<f64>,
+    /// First cross slot of the pairs of block `B`.
+    slot_start: Vec<usize>,
+    /// Cross slots reaching into block `B`, `(slot, b)`, by slot:
+    /// `cross_in[cross_in_start[B]..cross_in_start[B + 1]]`.
+    cross_in: Vec<(u32, u32)>,
+    cross_in_start: Vec<usize>,
+    n_slots: usize,
+}
+
+impl Layout {
+    /// The layout of `c` for `n` discs. Checks that every pair names two
+    /// discs that exist, in key order; the force stage relies on it.
+    fn build(
+        c: &Contacts,
+        n: usize,
+        radius: &[f64],
+        law: &ContactLaw,
+    ) -> Result<Layout, StepError> {
+        let lens = [c.b.len(), c.image.len(), c.ft.len(), c.normal_force.len()];
+        if lens.iter().any(|&l| l != c.len()) {
+            return Err(StepError::InvalidContacts(format!(
+                "pair arrays of unequal length: {} keys, {lens:?}",
+                c.len()
+            )));
+        }
+        for k in 0..c.len() {
+            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+            if a >= b || b >= n || (k > 0 && c.a[k - 1] > c.a[k]) {
+                return Err(StepError::InvalidContacts(format!(
+                    "pair {k} ({a}, {b}) is out of range or out of order for {n} discs"
+                )));
+            }
+        }
+        let nblocks = n.div_ceil(BLOCK).max(1);
+        let mut pair_start = vec![0; nblocks + 1];
+        let mut slot_start = vec![0; nblocks + 1];
+        let mut per_block_in = vec![0usize; nblocks + 1];
+        let mut slot = 0;
+        let mut k = 0;
+        for blk in 0..nblocks {
+            pair_start[blk] = k;
+            slot_start[blk] = slot;
+            let end = ((blk + 1) * BLOCK) as u32;
+            while k < c.len() && c.a[k] < end {
+                if c.b[k] >= end {
+                    per_block_in[c.b[k] as usize / BLOCK + 1] += 1;
+                    slot += 1;
+                }
+                k += 1;
+            }
+        }
+        pair_start[nblocks] = k;
+        slot_start[nblocks] = slot;
+        for blk in 0..nblocks {
+            per_block_in[blk + 1] += per_block_in[blk];
+        }
+        let mut cross_in = vec![(0, 0); slot];
+        let mut fill = per_block_in.clone();
+        let mut s = 0;
+        for k in 0..c.len() {
+            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+            if a / BLOCK != b / BLOCK {
+                let blk = b / BLOCK;
+                cross_in[fill[blk]] = (s as u32, b as u32);
+                fill[blk] += 1;
+                s += 1;
+            }
+        }
+        let mut disc_start = vec![0u32; n + 1];
+        for &a in &c.a {
+            disc_start[a as usize + 1] += 1;
+        }
+        for i in 0..n {
+            disc_start[i + 1] += disc_start[i];
+        }
+        let stiffness = (0..c.len())
+            .map(|k| law.normal_stiffness(radius[c.a[k] as usize], radius[c.b[k] as usize]))
+            .collect();
+        Ok(Layout {
+            pair_start,
+            disc_start,
+            stiffness,
+            slot_start,
+            cross_in,
+            cross_in_start: per_block_in,
+            n_slots: slot,
+        })
+    }
+}
+
+/// Resultant force and moment on a disc, accumulated together.
+#[derive(Debug, Clone, Copy, Default)]
+struct Acc {
+    f: Vec2,
+    t: f64,
 }
 
 #[derive(Debug, Clone, Copy, Default)]
@@ -192,10 +307,24 @@ impl Stepper {
                 .contacts
                 .rebuild(&state.discs, lattice, state.params.skin, &mut self.grid)?;
         }
-        let key = (state.contacts.rebuilds, state.contacts.len());
-        if self.adj_for != Some(key) {
-            self.build_adjacency(&state.contacts, state.discs.len());
-            self.adj_for = Some(key);
+        let key = (
+            state.contacts.rebuilds,
+            state.contacts.len(),
+            state.discs.len(),
+            state.params.law.young.to_bits(),
+        );
+        if self.layout_for != Some(key) {
+            self.layout = Layout::build(
+                &state.contacts,
+                state.discs.len(),
+                &state.discs.radius,
+                &state.params.law,
+            )?;
+            self.acc.clear();
+            self.acc.resize(state.discs.len(), Acc::default());
+            self.cross.clear();
+            self.cross.resize(self.layout.n_slots, (Vec2::ZERO, 0.0));
+            self.layout_for = Some(key);
         }
         let t1 = Instant::now();
 
@@ -258,66 +387,64 @@ impl Stepper {
         Ok(measures)
     }
 
-    fn build_adjacency(&mut self, c: &Contacts, n: usize) {
-        self.adj_start.clear();
-        self.adj_start.resize(n + 1, 0);
-        for k in 0..c.len() {
-            self.adj_start[c.a[k] as usize + 1] += 1;
-            self.adj_start[c.b[k] as usize + 1] += 1;
-        }
-        for i in 0..n {
-            self.adj_start[i + 1] += self.adj_start[i];
-        }
-        self.adj.clear();
-        self.adj.resize(2 * c.len(), 0);
-        let mut fill = self.adj_start.clone();
-        for k in 0..c.len() {
-            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
-            self.adj[fill[a] as usize] = (k as u32) << 1 | 1;
-            fill[a] += 1;
-            self.adj[fill[b] as usize] = (k as u32) << 1;
-            fill[b] += 1;
-        }
-    }
-
-    fn forces(&self, state: &mut State, h: &Mat2, l: &Mat2, req: Request) -> PairSums {
+    fn forces(&mut self, state: &mut State, h: &Mat2, l: &Mat2, req: Request) -> PairSums {
         let State {
             discs,
             contacts,
             params,
             ..
         } = state;
+        let lay = &self.layout;
+        let nblocks = lay.pair_start.len() - 1;
+        // Split the per-block outputs into disjoint slices.
+        let mut tasks = Vec::with_capacity(nblocks);
+        {
+            let mut acc = &mut self.acc[..];
+            let (mut ft, mut fnorm) = (&mut contacts.ft[..], &mut contacts.normal_force[..]);
+            let mut cross = &mut self.cross[..];
+            let n = acc.len();
+            for blk in 0..nblocks {
+                let nd = (BLOCK * (blk + 1)).min(n) - (BLOCK * blk).min(n);
+                let np = lay.pair_start[blk + 1] - lay.pair_start[blk];
+                let ns = lay.slot_start[blk + 1] - lay.slot_start[blk];
+                let (f, fr) = acc.split_at_mut(nd);
+                let (a, ar) = ft.split_at_mut(np);
+                let (b, br) = fnorm.split_at_mut(np);
+                let (c, cr) = cross.split_at_mut(ns);
+                tasks.push(BlockForces {
+                    blk,
+                    acc: f,
+                    ft: a,
+                    fnorm: b,
+                    cross: c,
+                });
+                (acc, ft, fnorm, cross) = (fr, ar, br, cr);
+            }
+        }
         let ctx = PairCtx {
-            discs,
-            a: &contacts.a,
+            discs_pos: &discs.pos,
+            discs_vel: &discs.vel,
+            discs_spin: &discs.spin,
+            discs_radius: &discs.radius,
             b: &contacts.b,
             image: &contacts.image,
+            pair_start: &lay.pair_start,
+            disc_start: &lay.disc_start,
+            stiffness: &lay.stiffness,
             h: *h,
             l: *l,
             params: *params,
         };
         let measure = req.moment || req.balance;
-        let chunks = contacts
-            .ft
-            .chunks_mut(PAIR_CHUNK)
-            .zip(contacts.force.chunks_mut(PAIR_CHUNK))
-            .zip(contacts.half_overlap.chunks_mut(PAIR_CHUNK))
-            .enumerate()
-            .map(|(ci, ((ft, force), half))| PairChunk {
-                k0: ci * PAIR_CHUNK,
-                ft,
-                force,
-                half,
-            });
-        let run = |c: PairChunk<'_>| match (measure, req.energy) {
-            (false, false) => ctx.chunk::<false, false>(c),
-            (true, false) => ctx.chunk::<true, false>(c),
-            (false, true) => ctx.chunk::<false, true>(c),
-            (true, true) => ctx.chunk::<true, true>(c),
+        let run = |t: BlockForces<'_>| match (measure, req.energy) {
+            (false, false) => ctx.block::<false, false>(t),
+            (true, false) => ctx.block::<true, false>(t),
+            (false, true) => ctx.block::<false, true>(t),
+            (true, true) => ctx.block::<true, true>(t),
         };
         let sums: Vec<PairSums> = match self.exec {
-            Execution::Serial => chunks.map(run).collect(),
-            Execution::Parallel => chunks.par_bridge_ordered(run),
+            Execution::Serial => tasks.into_iter().map(run).collect(),
+            Execution::Parallel => tasks.into_par_iter().map(run).collect(),
         };
         let mut total = PairSums::default();
         for s in sums {
@@ -344,13 +471,11 @@ impl Stepper {
             ..
         } = state;
         let ctx = DiscCtx {
-            adj: &self.adj,
-            adj_start: &self.adj_start,
-            pair_force: &contacts.force,
-            pair_ft: &contacts.ft,
-            pair_half: &contacts.half_overlap,
+            acc: &self.acc,
+            cross: &self.cross,
+            cross_in: &self.layout.cross_in,
+            cross_in_start: &self.layout.cross_in_start,
             ref_pos: &contacts.ref_pos,
-            radius: &discs.radius,
             mass: &discs.mass,
             inertia: &discs.inertia,
             l: *l,
@@ -390,29 +515,12 @@ impl Stepper {
     }
 }
 
-/// Parallel map over an enumerated iterator of disjoint chunks, collecting
-/// in chunk order.
-trait ParBridgeOrdered<T> {
-    fn par_bridge_ordered<R: Send, F: Fn(T) -> R + Sync + Send>(self, f: F) -> Vec<R>;
-}
-
-impl<I, T> ParBridgeOrdered<T> for I
-where
-    I: Iterator<Item = T>,
-    T: Send,
-{
-    fn par_bridge_ordered<R: Send, F: Fn(T) -> R + Sync + Send>(self, f: F) -> Vec<R> {
-        let items: Vec<T> = self.collect();
-        items.into_par_iter().map(f).collect()
-    }
-}
-
 fn inverse_or_identity(m: &Mat2) -> Mat2 {
     m.inverse().unwrap_or(Mat2::IDENTITY)
 }
 
 /// Diagnose a non-finite contact force: a disc that entered the step with a
-/// non-finite value, else the first pair whose force is not finite.
+/// non-finite value, else the first pair in contact whose discs coincide.
 fn non_finite_input(state: &State) -> StepError {
     let d = &state.discs;
     for i in 0..d.len() {
@@ -433,7 +541,9 @@ fn non_finite_input(state: &State) -> StepError {
         }
     }
     let c = &state.contacts;
-    let k = (0..c.len()).find(|&k| !c.force[k].is_finite()).unwrap_or(0);
+    let k = (0..c.len())
+        .find(|&k| !c.normal_force[k].is_finite() || !c.ft[k].is_finite())
+        .unwrap_or(0);
     StepError::NonFinite {
         disc: c.a.get(k).map_or(usize::MAX, |&a| a as usize),
         quantity: "contact force (coincident centres?)",
@@ -470,110 +580,182 @@ fn first_non_finite(discs: &Discs, step: u64) -> StepError {
     }
 }
 
-/// Per-pair outputs of one chunk of the force stage.
-struct PairChunk<'a> {
-    k0: usize,
+/// Outputs of the force stage for one block of discs.
+struct BlockForces<'a> {
+    blk: usize,
+    acc: &'a mut [Acc],
     ft: &'a mut [f64],
-    force: &'a mut [Vec2],
-    half: &'a mut [f64],
+    fnorm: &'a mut [f64],
+    cross: &'a mut [(Vec2, f64)],
 }
 
 /// Read-only inputs of the force stage.
 struct PairCtx<'a> {
-    discs: &'a Discs,
-    a: &'a [u32],
+    discs_pos: &'a [Vec2],
+    discs_vel: &'a [Vec2],
+    discs_spin: &'a [f64],
+    discs_radius: &'a [f64],
     b: &'a [u32],
     image: &'a [[i32; 2]],
+    pair_start: &'a [usize],
+    disc_start: &'a [u32],
+    stiffness: &'a [f64],
     h: Mat2,
     l: Mat2,
     params: Params,
 }
 
 impl PairCtx<'_> {
-    /// Forces of pairs `k0 .. k0 + ft.len()`.
+    /// Forces of the pairs whose first disc is in block `t.blk`.
     #[inline(never)]
-    fn chunk<const MEASURE: bool, const ENERGY: bool>(&self, c: PairChunk<'_>) -> PairSums {
-        let PairChunk {
-            k0,
+    fn block<const MEASURE: bool, const ENERGY: bool>(&self, t: BlockForces<'_>) -> PairSums {
+        let BlockForces {
+            blk,
+            acc,
             ft,
-            force,
-            half,
-        } = c;
+            fnorm,
+            cross,
+        } = t;
+        acc.fill(Acc::default());
         let mut sums = PairSums::default();
-        let d = self.discs;
-        let (pos, vel, spin, rad) = (&d.pos[..], &d.vel[..], &d.spin[..], &d.radius[..]);
+        let (pos, vel, spin, rad) = (
+            self.discs_pos,
+            self.discs_vel,
+            self.discs_spin,
+            self.discs_radius,
+        );
+        let n_discs = pos.len();
+        assert!(vel.len() == n_discs && spin.len() == n_discs && rad.len() == n_discs);
         let law = self.params.law;
         let dt = self.params.dt;
+        let base = blk * BLOCK;
+        let end = base + acc.len();
+        let k0 = self.pair_start[blk];
         let n = ft.len();
-        let (ka, kb, kc) = (
-            &self.a[k0..k0 + n],
+        let (kb, kc, kn_all) = (
             &self.b[k0..k0 + n],
             &self.image[k0..k0 + n],
+            &self.stiffness[k0..k0 + n],
         );
-        for k in 0..n {
-            let (ia, ib) = (ka[k] as usize, kb[k] as usize);
-            let c = kc[k];
-            let shift = if c == [0, 0] {
-                Vec2::ZERO
-            } else {
-                self.h.apply_image(c)
-            };
-            let sep = pos[ib] + shift - pos[ia];
-            let d2 = sep.norm2();
-            let (ra, rb) = (rad[ia], rad[ib]);
-            let rs = ra + rb;
-            if d2 >= rs * rs {
-                // Open: no force, history lost.
-                ft[k] = 0.0;
-                force[k] = Vec2::ZERO;
-                half[k] = 0.0;
+        let (fnorm, kb, kc, kn_all) = (&mut fnorm[..n], &kb[..n], &kc[..n], &kn_all[..n]);
+        let affine = self.l != Mat2::ZERO;
+        let mut slot = 0;
+        for ia in base..end {
+            let (p0, p1) = (
+                self.disc_start[ia] as usize - k0,
+                self.disc_start[ia + 1] as usize - k0,
+            );
+            if p0 == p1 {
                 continue;
             }
-            let dist = d2.sqrt();
-            let nrm = sep * (1.0 / dist);
-            let tng = nrm.perp();
-            let kn = law.young * 2.0 * ra * rb / rs;
-            let overlap = rs - dist;
-            let f_n = kn * overlap;
-            let h = 0.5 * overlap;
-            let kt = kn * law.stiffness_ratio;
-            let f_t = match law.friction {
-                Friction::Frictionless => 0.0,
-                friction => {
-                    let vrel = vel[ib] - vel[ia] + self.l.apply(sep);
-                    // Lever arms to the contact point sum to `dist`, so a
-                    // rigid rotation of the pair makes no slip.
-                    let vt = vrel.dot(tng) - (spin[ia] * (ra - h) + spin[ib] * (rb - h));
-                    let trial = ft[k] - kt * vt * dt;
-                    match friction {
-                        Friction::Coulomb(mu) => {
-                            let cap = mu * f_n;
-                            trial.clamp(-cap, cap)
-                        }
-                        _ => trial,
-                    }
-                }
+            // Disc a's resultant is kept in registers over its pairs; its
+            // earlier contributions (as the `b` of pairs with smaller keys)
+            // are already in `acc`, so the sum runs in pair order.
+            // SAFETY: `Layout::build` checked `a ≤ b < n_discs` for every
+            // pair; `ia` lies in this block, so `ia − base` indexes `acc`,
+            // and so does `ib − base` when `ib < end` (an internal pair).
+            let (xa, va, wa, ra) = unsafe {
+                (
+                    *pos.get_unchecked(ia),
+                    *vel.get_unchecked(ia),
+                    *spin.get_unchecked(ia),
+                    *rad.get_unchecked(ia),
+                )
             };
-            let f = nrm * f_n + tng * f_t;
-            ft[k] = f_t;
-            force[k] = f;
-            half[k] = h;
-            sums.finite += f.x + f.y;
-            if MEASURE {
-                sums.moment += f.outer(sep);
-                sums.fsum += f_n.hypot(f_t);
-                sums.count += 1;
+            let mut own = unsafe { *acc.get_unchecked(ia - base) };
+            for k in p0..p1 {
+                let ib = kb[k] as usize;
+                // SAFETY: as above.
+                let (xb, rb) = unsafe { (*pos.get_unchecked(ib), *rad.get_unchecked(ib)) };
+                let internal = ib < end;
+                let c = kc[k];
+                let shift = if c == [0, 0] {
+                    Vec2::ZERO
+                } else {
+                    self.h.apply_image(c)
+                };
+                let sep = xb + shift - xa;
+                let d2 = sep.norm2();
+                let rs = ra + rb;
+                if d2 >= rs * rs {
+                    // Open: no force, history lost.
+                    ft[k] = 0.0;
+                    fnorm[k] = 0.0;
+                    if !internal {
+                        cross[slot] = (Vec2::ZERO, 0.0);
+                        slot += 1;
+                    }
+                    continue;
+                }
+                let dist = d2.sqrt();
+                let nrm = sep * (1.0 / dist);
+                let tng = nrm.perp();
+                let kn = kn_all[k];
+                let overlap = rs - dist;
+                let f_n = kn * overlap;
+                // The contact point sits in the middle of the overlap: lever
+                // arms r − δ/2 sum to the centre distance, so a rigid
+                // rotation of the pair makes no slip.
+                let h = 0.5 * overlap;
+                let kt = kn * law.stiffness_ratio;
+                let f_t = match law.friction {
+                    Friction::Frictionless => 0.0,
+                    friction => {
+                        // SAFETY: as above.
+                        let (vb, wb) = unsafe { (*vel.get_unchecked(ib), *spin.get_unchecked(ib)) };
+                        let mut vrel = vb - va;
+                        if affine {
+                            vrel += self.l.apply(sep);
+                        }
+                        let vt = vrel.dot(tng) - (wa * (ra - h) + wb * (rb - h));
+                        let trial = ft[k] - kt * vt * dt;
+                        match friction {
+                            Friction::Coulomb(mu) => {
+                                let cap = mu * f_n;
+                                trial.max(-cap).min(cap)
+                            }
+                            _ => trial,
+                        }
+                    }
+                };
+                let f = nrm * f_n + tng * f_t;
+                ft[k] = f_t;
+                fnorm[k] = f_n;
+                // The moment of the tangential force about each centre has
+                // the same sign for both discs: −(r − δ/2)·f_t.
+                own.f -= f;
+                own.t -= (ra - h) * f_t;
+                if internal {
+                    // SAFETY: internal pairs have `base ≤ ib < end`.
+                    let ab = unsafe { acc.get_unchecked_mut(ib - base) };
+                    ab.f += f;
+                    ab.t -= (rb - h) * f_t;
+                } else {
+                    cross[slot] = (f, -((rb - h) * f_t));
+                    slot += 1;
+                }
+                sums.finite += f.x + f.y;
+                if MEASURE {
+                    sums.moment += f.outer(sep);
+                    sums.fsum += f_n.hypot(f_t);
+                    sums.count += 1;
+                }
+                if ENERGY {
+                    sums.elastic +=
+                        0.5 * f_n * f_n / kn + if kt > 0.0 { 0.5 * f_t * f_t / kt } else { 0.0 };
+                }
             }
-            if ENERGY {
-                sums.elastic +=
-                    0.5 * f_n * f_n / kn + if kt > 0.0 { 0.5 * f_t * f_t / kt } else { 0.0 };
+            // SAFETY: as above.
+            unsafe {
+                *acc.get_unchecked_mut(ia - base) = own;
             }
         }
+        debug_assert_eq!(slot, cross.len());
         sums
     }
 }
 
-/// Mutable per-disc arrays of one chunk.
+/// Mutable per-disc arrays of one block.
 struct DiscChunk<'a> {
     i0: usize,
     pos: &'a mut [Vec2],
@@ -592,10 +774,10 @@ fn split_discs<'a>(
     mut force: &'a mut [Vec2],
     mut torque: &'a mut [f64],
 ) -> Vec<DiscChunk<'a>> {
-    let mut out = Vec::with_capacity(pos.len() / DISC_CHUNK + 1);
+    let mut out = Vec::with_capacity(pos.len() / BLOCK + 1);
     let mut i0 = 0;
     while !pos.is_empty() {
-        let m = DISC_CHUNK.min(pos.len());
+        let m = BLOCK.min(pos.len());
         let (p, pr) = pos.split_at_mut(m);
         let (v, vr) = vel.split_at_mut(m);
         let (a, ar) = angle.split_at_mut(m);
@@ -619,13 +801,11 @@ fn split_discs<'a>(
 
 /// Read-only inputs of the integration stage.
 struct DiscCtx<'a> {
-    adj: &'a [u32],
-    adj_start: &'a [u32],
-    pair_force: &'a [Vec2],
-    pair_ft: &'a [f64],
-    pair_half: &'a [f64],
+    acc: &'a [Acc],
+    cross: &'a [(Vec2, f64)],
+    cross_in: &'a [(u32, u32)],
+    cross_in_start: &'a [usize],
     ref_pos: &'a [Vec2],
-    radius: &'a [f64],
     mass: &'a [f64],
     inertia: &'a [f64],
     l: Mat2,
@@ -634,15 +814,10 @@ struct DiscCtx<'a> {
     damping: f64,
 }
 
+/// `sgn(x)` ∈ {−1, 0, 1}, without branches.
 #[inline(always)]
 fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    f64::from(i8::from(x > 0.0) - i8::from(x < 0.0))
 }
 
 impl DiscCtx<'_> {
@@ -655,54 +830,62 @@ impl DiscCtx<'_> {
 
     #[inline(never)]
     fn chunk<const BALANCE: bool, const ENERGY: bool>(&self, c: DiscChunk<'_>) -> DiscSums {
+        let i0 = c.i0;
+        let m = c.pos.len();
+        // Resultants from the force stage, then the forces of cross-block
+        // pairs on the discs of this block, by slot.
+        for (j, a) in self.acc[i0..i0 + m].iter().enumerate() {
+            c.force[j] = a.f;
+            c.torque[j] = a.t;
+        }
+        let blk = i0 / BLOCK;
+        for &(slot, b) in &self.cross_in[self.cross_in_start[blk]..self.cross_in_start[blk + 1]] {
+            let (f, tq) = self.cross[slot as usize];
+            let j = b as usize - i0;
+            c.force[j] += f;
+            c.torque[j] += tq;
+        }
         let mut sums = DiscSums::default();
         let dt = self.dt;
-        for j in 0..c.pos.len() {
-            let i = c.i0 + j;
-            // Sum the pair forces of disc i in pair order.
-            let (s0, s1) = (self.adj_start[i] as usize, self.adj_start[i + 1] as usize);
-            let r = self.radius[i];
-            let mut f = Vec2::ZERO;
-            let mut tq = 0.0;
-            for &e in &self.adj[s0..s1] {
-                let k = (e >> 1) as usize;
-                let fk = self.pair_force[k];
-                if e & 1 == 1 {
-                    f -= fk;
-                } else {
-                    f += fk;
-                }
-                // Moment of the tangential force about the centre, lever
-                // arm r − δ/2 (same sign for both discs of a pair).
-                tq -= (r - self.pair_half[k]) * self.pair_ft[k];
-            }
-            c.force[j] = f;
-            c.torque[j] = tq;
+        let it = c
+            .pos
+            .iter_mut()
+            .zip(c.vel.iter_mut())
+            .zip(c.spin.iter_mut())
+            .zip(c.angle.iter_mut())
+            .zip(c.force.iter().zip(c.torque.iter()))
+            .zip(
+                self.mass[i0..i0 + m]
+                    .iter()
+                    .zip(&self.inertia[i0..i0 + m])
+                    .zip(&self.ref_pos[i0..i0 + m]),
+            );
+        for (((((x, v), w), angle), (&f, &tq)), ((&mass, &inertia), &x_ref)) in it {
             if BALANCE {
                 sums.resultant += f.norm();
             }
-            let m = self.mass[i];
-            let inertia = self.inertia[i];
-            let v0 = c.vel[j];
-            let w0 = c.spin[j];
-            let acc = Vec2::new(self.damp(f.x / m, v0.x), self.damp(f.y / m, v0.y));
+            let v0 = *v;
+            let w0 = *w;
+            let acc = Vec2::new(self.damp(f.x / mass, v0.x), self.damp(f.y / mass, v0.y));
             let alpha = self.damp(tq / inertia, w0);
             let v1 = v0 + acc * dt;
             let w1 = w0 + alpha * dt;
             if ENERGY {
                 let vm = (v0 + v1) * 0.5;
                 let wm = 0.5 * (w0 + w1);
-                sums.kinetic += 0.5 * m * vm.norm2() + 0.5 * inertia * wm * wm;
+                sums.kinetic += 0.5 * mass * vm.norm2() + 0.5 * inertia * wm * wm;
             }
-            let x0 = c.pos[j];
+            let x0 = *x;
             let x1 = x0 + (v1 + self.l.apply(x0)) * dt;
-            c.vel[j] = v1;
-            c.spin[j] = w1;
-            c.pos[j] = x1;
-            c.angle[j] += w1 * dt;
-            let drift = x1 - self.g.apply(self.ref_pos[i]);
+            *v = v1;
+            *w = w1;
+            *x = x1;
+            *angle += w1 * dt;
+            let drift = x1 - self.g.apply(x_ref);
             sums.max_drift2 = sums.max_drift2.max(drift.norm2());
-            sums.finite += x1.x + x1.y + v1.x + v1.y + w1 + f.x + f.y + tq;
+            // Chokepoint: a non-finite force, velocity or position of this
+            // disc makes its new position or spin non-finite.
+            sums.finite += (x1.x + x1.y) + w1;
         }
         sums
     }

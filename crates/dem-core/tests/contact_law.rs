@@ -82,8 +82,7 @@ fn shear_pair(friction: Friction) -> Vec<(f64, f64, f64)> {
         // Keep the normal overlap fixed: move b along y only.
         s.discs.pos[1].x = 2.0 - overlap;
         stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
-        let (f, ft) = (s.contacts.force[0], s.contacts.ft[0]);
-        let f_n = (f.norm2() - ft * ft).sqrt();
+        let (f_n, ft) = (s.contacts.normal_force[0], s.contacts.ft[0]);
         // The leapfrog velocity of step n is that of the displacement ending
         // at the force evaluation: n + 1 increments of v·dt so far.
         out.push(((n + 1) as f64 * v * dt, ft, f_n));
@@ -168,10 +167,7 @@ fn rigid_rotation_keeps_force_magnitudes() {
     stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
     let centre = (s.discs.pos[0] + s.discs.pos[1]) * 0.5;
     let arm = [s.discs.pos[0] - centre, s.discs.pos[1] - centre];
-    let (ft0, fn0) = (
-        s.contacts.ft[0],
-        s.contacts.force[0].norm2() - s.contacts.ft[0].powi(2),
-    );
+    let (ft0, fn0) = (s.contacts.ft[0], s.contacts.normal_force[0]);
     assert!(ft0.abs() > 5e-4);
     let omega = 1e-3;
     let steps = ((PI / 2.0) / (omega * dt)).round() as usize;
@@ -187,17 +183,15 @@ fn rigid_rotation_keeps_force_magnitudes() {
         }
         stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
     }
-    let fn1 = s.contacts.force[0].norm2() - s.contacts.ft[0].powi(2);
+    let fn1 = s.contacts.normal_force[0];
     assert!(
         (s.contacts.ft[0] - ft0).abs() < 1e-9 * ft0.abs().max(1.0),
         "tangential force changed: {ft0} → {}",
         s.contacts.ft[0]
     );
     assert!(
-        (fn1.sqrt() - fn0.sqrt()).abs() < 1e-9,
-        "normal force changed: {} → {}",
-        fn0.sqrt(),
-        fn1.sqrt()
+        (fn1 - fn0).abs() < 1e-9,
+        "normal force changed: {fn0} → {fn1}"
     );
     // And the force really turned with the pair.
     let n_now =
