@@ -67,18 +67,16 @@ pub struct DirectionFit {
 /// `strains`, field `deps_p`); [`FitError::NoLoadingProbes`] where every
 /// in-plane plastic strain is zero (no probe loaded the mechanism).
 pub fn fit_flow_direction(strains: &[Components]) -> Result<DirectionFit, FitError> {
+    if let Some(index) = strains
+        .iter()
+        .position(|e| !(e.d.is_finite() && e.s.is_finite()))
+    {
+        return Err(FitError::NonFinite {
+            index,
+            field: "deps_p",
+        });
+    }
     let points: Vec<[f64; 2]> = strains.iter().map(|e| [e.d, e.s]).collect();
-    check_finite(
-        &points.iter().flatten().copied().collect::<Vec<_>>(),
-        "deps_p",
-    )
-    .map_err(|e| match e {
-        FitError::NonFinite { index, field } => FitError::NonFinite {
-            index: index / 2,
-            field,
-        },
-        other => other,
-    })?;
     let axis = lstsq::principal_axis("n1", &points)?.ok_or(FitError::NoLoadingProbes {
         loading: 0,
         needed: 1,
@@ -193,7 +191,10 @@ pub fn fit_hinge(
         });
     }
     check_finite(y, "y")?;
-    if let Some(index) = x.iter().position(|c| !c.norm().is_finite()) {
+    if let Some(index) = x
+        .iter()
+        .position(|c| !c.to_array().iter().all(|v| v.is_finite()))
+    {
         return Err(FitError::NonFinite { index, field: "x" });
     }
     if in_plane {

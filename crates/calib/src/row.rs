@@ -168,7 +168,10 @@ impl FitRow {
             ("n1_ci", ci3(self.n1_ci).concat()),
             ("r2_in_plane", vec![opt(self.r2_in_plane)]),
             ("r2_out_of_plane", vec![opt(self.r2_out_of_plane)]),
-            ("elastic_r2", vec![opt(self.elastic_r2)]),
+            (
+                "elastic_r2",
+                vec![opt(self.elastic_r2), opt(self.elastic_asymmetry)],
+            ),
             (
                 "linear",
                 vec![opt(self.linear_r2), opt(self.linear_relative_rms)],

@@ -7,12 +7,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::FitError;
 use crate::fits::{
     DirectionFit, HingeFit, LinearFit, SlopeFit, fit_flow_direction, fit_hinge, fit_linear,
     fit_slope,
 };
 use crate::probe::{ProbeSet, Selection};
+use crate::{FitError, RANK_TOLERANCE};
 
 /// The fewest probes a state fit accepts: the number of parameters of the
 /// loading mechanism and of the constant compliance's columns.
@@ -158,14 +158,18 @@ pub(crate) fn fit_rule_on(
         .collect();
     let hinge = fit_hinge(&x, &y, form.m1_in_plane, max_iterations, warm)?;
     let (k2_fit, k2) = if form.with_k2 {
-        let xq: Vec<f64> = sel.dsigma.iter().map(|s| s.q).collect();
-        let yq: Vec<f64> = sel.deps_p.iter().map(|e| e.q).collect();
-        let f = fit_slope("k2", &xq, &yq)?;
+        let all: Vec<usize> = (0..sel.len()).collect();
+        let f = out_of_plane_slope("k2", sel, &all)?;
         let k = f.slope;
         (Some(f), k)
     } else {
         (None, 0.0)
     };
+    if !(k2.is_finite() && hinge.k1.is_finite() && hinge.m1.norm().is_finite()) {
+        return Err(FitError::NonFiniteResult {
+            field: "k1, k2, m1",
+        });
+    }
     let rule = NonCoaxialRule::new(hinge.k1, k2.max(0.0), n1, hinge.m1)?;
     Ok(RuleFit {
         form,
@@ -175,6 +179,32 @@ pub(crate) fn fit_rule_on(
         k2_fit,
         k2,
     })
+}
+
+/// The slope of `dε_p,q` against `dσ_q` over the probes `idx` of `sel`,
+/// refused as rank deficient where no probe has an out-of-plane stress
+/// increment above [`RANK_TOLERANCE`] times the largest increment (a single
+/// column has no scale of its own to judge its rank by).
+fn out_of_plane_slope(
+    fit: &'static str,
+    sel: &Selection,
+    idx: &[usize],
+) -> Result<SlopeFit, FitError> {
+    let xq: Vec<f64> = idx.iter().map(|&i| sel.dsigma[i].q).collect();
+    let yq: Vec<f64> = idx.iter().map(|&i| sel.deps_p[i].q).collect();
+    let scale = idx
+        .iter()
+        .map(|&i| sel.dsigma[i].norm())
+        .fold(0.0_f64, f64::max);
+    let qmax = xq.iter().map(|v| v.abs()).fold(0.0_f64, f64::max);
+    if qmax <= RANK_TOLERANCE * scale {
+        return Err(FitError::RankDeficient {
+            fit,
+            rank: 0,
+            needed: 1,
+        });
+    }
+    fit_slope(fit, &xq, &yq)
 }
 
 /// Which part of the probes a [`K2Bin`] holds.
@@ -326,6 +356,11 @@ pub fn fit_state(set: &ProbeSet, opts: &FitOptions) -> Result<StateFit, FitError
     let deps_e: Vec<Sym2> = samples.iter().map(|s| s.deps_e).collect();
     let linear = fit_linear(&dsigma, &deps_p)?;
     let elastic = fit_linear(&dsigma, &deps_e)?;
+    if !(linear.compliance.is_finite() && elastic.compliance.is_finite()) {
+        return Err(FitError::NonFiniteResult {
+            field: "linear compliance",
+        });
+    }
     let k2_bins = bins(&sel, &rule, opts.k2_bins);
     let bootstrap = (opts.bootstrap > 0).then(|| bootstrap(&sel, &rule, opts));
     Ok(StateFit {
@@ -362,9 +397,7 @@ fn bins(sel: &Selection, fit: &RuleFit, count: usize) -> Vec<K2Bin> {
         .collect();
     let fit_bin = |zone: Zone, lo: f64, hi: f64, member: &dyn Fn(usize) -> bool| {
         let idx: Vec<usize> = (0..sel.len()).filter(|&i| member(i)).collect();
-        let xq: Vec<f64> = idx.iter().map(|&i| sel.dsigma[i].q).collect();
-        let yq: Vec<f64> = idx.iter().map(|&i| sel.deps_p[i].q).collect();
-        let f = fit_slope("k2_bin", &xq, &yq).ok();
+        let f = out_of_plane_slope("k2_bin", sel, &idx).ok();
         K2Bin {
             zone,
             lo,
