@@ -105,7 +105,8 @@ pub enum StepError {
     /// The tracked pairs do not fit the discs (a corrupted or mismatched state).
     #[error("invalid contact list: {0}")]
     InvalidContacts(String),
-    /// The space refused to go on (for example a cell that would shrink too far).
-    #[error("{0}")]
-    Space(String),
+    /// The space refused to go on (for example a cell that would shrink too
+    /// far); the space's own error is kept for callers to inspect.
+    #[error(transparent)]
+    Space(Box<dyn std::error::Error + Send + Sync>),
 }

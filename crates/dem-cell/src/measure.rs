@@ -1,0 +1,162 @@
+//! Measurements of an assembly in a periodic cell: Love–Weber stress, the
+//! affine stiffness of the contact network, and the state summary
+//! (porosity, coordination, fabric).
+
+use dem_core::{Mat2, State};
+use plasticity::{Mandel, SQRT_2, Sym2};
+
+/// Love–Weber stress `σ = −(1/A) Σ_c f_c ⊗ l_c` from a contact moment
+/// `M = Σ f ⊗ l` (force of `a` on `b`, branch from `a` to `b`): tension
+/// positive, so pressed contacts give negative normal stress. Returns the
+/// symmetric part and the asymmetry `|σ12 − σ21|/(2·|σ|)` (zero for a
+/// packing in equilibrium; a diagnostic).
+pub fn love_weber(moment: &Mat2, area: f64) -> (Sym2, f64) {
+    let s = *moment * (-1.0 / area);
+    let sym = Sym2::new(s.xx, s.yy, 0.5 * (s.xy + s.yx));
+    let norm = sym.norm();
+    let asym = if norm > 0.0 {
+        0.5 * (s.xy - s.yx).abs() / norm
+    } else {
+        0.0
+    };
+    (sym, asym)
+}
+
+/// The affine stiffness of the contact network as a symmetric 3×3 matrix on
+/// Mandel vectors: the stress change `dσ = K·dε` if every contact followed a
+/// homogeneous strain increment `dε`,
+/// `K = (1/A)·Σ_c |l|²·(k_n·N⊗N + k_t·T⊗T)` with `N` the Mandel vector of
+/// `n⊗n` and `T` that of `sym(t⊗n)`; `k_t` counts only where the contact can
+/// resist sliding. Sliding and rearrangement make the real response softer,
+/// so a servo driven by it does not overshoot.
+pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
+    let c = &state.contacts;
+    let law = state.params.law;
+    let frictional = law.friction.mu() > 0.0;
+    let mut k = nalgebra::Matrix3::zeros();
+    for i in c.active() {
+        let l = c.branch(i, &state.discs.pos, h);
+        let d2 = l.norm2();
+        let n = l * (1.0 / d2.sqrt());
+        let t = n.perp();
+        let kn = law.normal_stiffness(
+            state.discs.radius[c.a[i] as usize],
+            state.discs.radius[c.b[i] as usize],
+        );
+        let nv = nalgebra::Vector3::new(n.x * n.x, n.y * n.y, SQRT_2 * n.x * n.y);
+        k += nv * nv.transpose() * (kn * d2);
+        if frictional {
+            let tv = nalgebra::Vector3::new(
+                t.x * n.x,
+                t.y * n.y,
+                SQRT_2 * 0.5 * (t.x * n.y + t.y * n.x),
+            );
+            k += tv * tv.transpose() * (kn * law.stiffness_ratio * d2);
+        }
+    }
+    k / h.det()
+}
+
+/// A state's summary (SPEC §2, "Measurements per state").
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Summary {
+    /// Solid fraction complement `1 − Σπr²/A`.
+    pub porosity: f64,
+    /// Number of contacts.
+    pub n_contacts: usize,
+    /// Coordination number `2·N_c/N` over all discs.
+    pub coordination: f64,
+    /// Coordination number without rattlers (discs left with fewer than two
+    /// contacts, removed repeatedly).
+    pub coordination_no_rattlers: f64,
+    /// Number of rattlers.
+    pub rattlers: usize,
+    /// Fabric tensor `Φ = (1/N_c) Σ n⊗n` (tensor components).
+    pub fabric: [f64; 3],
+    /// Rothenburg–Bathurst anisotropy `a = 2(Φ1 − Φ2)`.
+    pub anisotropy: f64,
+    /// Direction of the major principal fabric axis from x (rad).
+    pub fabric_angle: f64,
+}
+
+/// Porosity, coordination (with and without rattlers) and fabric of the
+/// contacts of `state` in a cell `h`.
+pub fn summary(state: &State, h: &Mat2) -> Summary {
+    let c = &state.contacts;
+    let n = state.discs.len();
+    let mut degree = vec![0u32; n];
+    let mut phi = [0.0f64; 3];
+    let active: Vec<usize> = c.active().collect();
+    for &k in &active {
+        degree[c.a[k] as usize] += 1;
+        degree[c.b[k] as usize] += 1;
+        let l = c.branch(k, &state.discs.pos, h);
+        let nn = l * (1.0 / l.norm());
+        phi[0] += nn.x * nn.x;
+        phi[1] += nn.y * nn.y;
+        phi[2] += nn.x * nn.y;
+    }
+    let nc = active.len();
+    if nc > 0 {
+        for v in &mut phi {
+            *v /= nc as f64;
+        }
+    }
+    // Rattlers: remove discs with fewer than two contacts until none is left.
+    let mut rattler = vec![false; n];
+    loop {
+        let mut changed = false;
+        for i in 0..n {
+            if !rattler[i] && degree[i] < 2 {
+                rattler[i] = true;
+                changed = true;
+                for &k in &active {
+                    let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+                    if a == i && !rattler[b] {
+                        degree[b] -= 1;
+                    } else if b == i && !rattler[a] {
+                        degree[a] -= 1;
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let kept = rattler.iter().filter(|r| !**r).count();
+    let kept_contacts = active
+        .iter()
+        .filter(|&&k| !rattler[c.a[k] as usize] && !rattler[c.b[k] as usize])
+        .count();
+    let fabric = Sym2::new(phi[0], phi[1], phi[2]);
+    let (f1, f2) = fabric.principal_values();
+    Summary {
+        porosity: 1.0 - state.discs.solid_area() / h.det(),
+        n_contacts: nc,
+        coordination: if n > 0 {
+            2.0 * nc as f64 / n as f64
+        } else {
+            0.0
+        },
+        coordination_no_rattlers: if kept > 0 {
+            2.0 * kept_contacts as f64 / kept as f64
+        } else {
+            0.0
+        },
+        rattlers: n - kept,
+        fabric: phi,
+        anisotropy: if nc > 0 { 2.0 * (f1 - f2) } else { 0.0 },
+        fabric_angle: fabric.principal_angle(),
+    }
+}
+
+/// Mandel vector of a tensor as an nalgebra vector.
+pub(crate) fn mvec(a: &Sym2) -> nalgebra::Vector3<f64> {
+    a.mandel().into()
+}
+
+/// Tensor of an nalgebra Mandel vector.
+pub(crate) fn mtensor(v: &nalgebra::Vector3<f64>) -> Sym2 {
+    Sym2::from_mandel(Mandel::from(*v))
+}

@@ -1,0 +1,407 @@
+//! Mixed stress / strain-rate control of the cell.
+//!
+//! Each of the three independent components xx, yy, xy of the cell's strain
+//! rate is either prescribed ([`Control::StrainRate`]) or driven so that the
+//! matching stress component follows a target ([`Control::Stress`]). Values of
+//! the xy component are *tensor* components (`σxy`, `ε̇xy`), not Mandel ones.
+//!
+//! The law, every step: with the stress error `e = τ − σ` of the controlled
+//! components, the affine stiffness `K` of the contact network (Mandel form,
+//! refreshed every `stiffness_interval` steps) and the prescribed rates
+//! `D_R`, choose `D_S` so that the affine response closes a fraction `gain`
+//! of the error in this step:
+//! `K_SS·D_S·dt = gain·e_S − K_SR·D_R·dt`, then clamp every component to
+//! `±max_rate`. Since affine stiffness bounds the real one from above, the
+//! servo approaches a target from one side, without ringing.
+
+use crate::measure::{mtensor, mvec};
+use bincode::{Decode, Encode};
+use nalgebra::{Matrix3, Vector3};
+use plasticity::Sym2;
+
+/// A stress target that may move in time.
+#[derive(Debug, Clone, Copy, PartialEq, Encode, Decode, serde::Serialize, serde::Deserialize)]
+pub enum Target {
+    /// A fixed value.
+    Fixed(f64),
+    /// Linear from `from` (at step `start`) to `to` (at `start + steps`), then held.
+    Ramp {
+        /// Value at `start`.
+        from: f64,
+        /// Value from `start + steps` on.
+        to: f64,
+        /// First step of the ramp.
+        start: u64,
+        /// Length of the ramp in steps.
+        steps: u64,
+    },
+    /// Hold the mean pressure `p`: the target of this normal component is
+    /// `−2p − σ_other`, the other normal component as measured. Only for xx
+    /// or yy.
+    Pressure(f64),
+}
+
+impl Target {
+    /// The target at `step`, given the measured stress.
+    pub fn value(&self, step: u64, component: usize, sigma: &Sym2) -> f64 {
+        match *self {
+            Target::Fixed(v) => v,
+            Target::Ramp {
+                from,
+                to,
+                start,
+                steps,
+            } => {
+                if step <= start || steps == 0 {
+                    if step >= start + steps { to } else { from }
+                } else if step >= start + steps {
+                    to
+                } else {
+                    from + (to - from) * ((step - start) as f64 / steps as f64)
+                }
+            }
+            Target::Pressure(p) => {
+                let other = if component == 0 { sigma.yy } else { sigma.xx };
+                -2.0 * p - other
+            }
+        }
+    }
+
+    /// The value the target settles at (for tolerances and reports).
+    pub fn final_value(&self, component: usize, sigma: &Sym2) -> f64 {
+        match *self {
+            Target::Ramp { to, .. } => to,
+            t => t.value(u64::MAX, component, sigma),
+        }
+    }
+}
+
+/// How one strain-rate component is set.
+#[derive(Debug, Clone, Copy, PartialEq, Encode, Decode, serde::Serialize, serde::Deserialize)]
+pub enum Control {
+    /// Prescribed strain rate (tensor component).
+    StrainRate(f64),
+    /// Driven to follow a stress target (tensor component).
+    Stress(Target),
+}
+
+/// Servo gains, caps and tolerances.
+#[derive(Debug, Clone, Copy, PartialEq, Encode, Decode, serde::Serialize, serde::Deserialize)]
+pub struct ServoConfig {
+    /// Fraction of the stress error the affine response closes per step (0, 1].
+    pub gain: f64,
+    /// Largest strain-rate component a stress-controlled component may take.
+    pub max_rate: f64,
+    /// Steps between refreshes of the affine stiffness estimate.
+    pub stiffness_interval: u64,
+    /// Stiffness added to the estimate's diagonal so that a packing with no
+    /// contacts is still driven (at the rate cap).
+    pub stiffness_floor: f64,
+    /// A stress-controlled component is on target when its error is at most
+    /// `stress_tol` times the pressure.
+    pub stress_tol: f64,
+    /// Steps without a 0.1 % improvement of the largest relative error after
+    /// which the servo reports [`ServoStatus::Stalled`].
+    pub stall_steps: u64,
+}
+
+/// What the servo can say about its targets.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Encode, Decode, serde::Serialize, serde::Deserialize,
+)]
+pub enum ServoStatus {
+    /// Not (yet) on target, error still decreasing.
+    Converging,
+    /// Every stress-controlled component within tolerance (also the status
+    /// when nothing is stress controlled).
+    Reached,
+    /// No progress for `stall_steps` steps.
+    Stalled,
+}
+
+/// The servo: controls, configuration and its running estimates.
+#[derive(Debug, Clone, PartialEq, Encode, Decode)]
+pub struct Servo {
+    /// Controls of xx, yy, xy.
+    pub controls: [Control; 3],
+    /// Gains, caps, tolerances.
+    pub config: ServoConfig,
+    stiffness: [[f64; 3]; 3],
+    stiffness_at: Option<u64>,
+    /// Last measured stress (tensor components xx, yy, xy).
+    stress: [f64; 3],
+    /// Asymmetry of the last measured stress.
+    asymmetry: f64,
+    /// Largest error of a controlled component relative to the pressure.
+    error: f64,
+    best_error: f64,
+    best_at: u64,
+    status: ServoStatus,
+    measured: bool,
+}
+
+impl Servo {
+    /// A servo with the given controls.
+    pub fn new(controls: [Control; 3], config: ServoConfig) -> Servo {
+        Servo {
+            controls,
+            config,
+            stiffness: [[0.0; 3]; 3],
+            stiffness_at: None,
+            stress: [0.0; 3],
+            asymmetry: 0.0,
+            error: f64::INFINITY,
+            best_error: f64::INFINITY,
+            best_at: 0,
+            status: ServoStatus::Converging,
+            measured: false,
+        }
+    }
+
+    /// Replace the controls (a new stage); progress tracking restarts.
+    pub fn set_controls(&mut self, controls: [Control; 3]) {
+        self.controls = controls;
+        self.best_error = f64::INFINITY;
+        self.error = f64::INFINITY;
+        self.status = ServoStatus::Converging;
+        self.stiffness_at = None;
+    }
+
+    /// True when some component is stress controlled (the stress must then
+    /// be measured every step).
+    pub fn needs_stress(&self) -> bool {
+        self.controls
+            .iter()
+            .any(|c| matches!(c, Control::Stress(_)))
+    }
+
+    /// True when the stiffness estimate is due at `step`.
+    pub fn stiffness_due(&self, step: u64) -> bool {
+        match self.stiffness_at {
+            None => true,
+            Some(at) => step >= at + self.config.stiffness_interval.max(1),
+        }
+    }
+
+    /// Store a fresh stiffness estimate made at `step`.
+    pub fn set_stiffness(&mut self, k: &Matrix3<f64>, step: u64) {
+        for i in 0..3 {
+            for j in 0..3 {
+                self.stiffness[i][j] = k[(i, j)];
+            }
+        }
+        self.stiffness_at = Some(step);
+    }
+
+    /// Last measured stress, if the stress has been measured.
+    pub fn stress(&self) -> Option<Sym2> {
+        self.measured
+            .then(|| Sym2::new(self.stress[0], self.stress[1], self.stress[2]))
+    }
+
+    /// Asymmetry of the last measured stress.
+    pub fn asymmetry(&self) -> f64 {
+        self.asymmetry
+    }
+
+    /// Status after the last update.
+    pub fn status(&self) -> ServoStatus {
+        self.status
+    }
+
+    /// Largest error of a controlled component relative to the pressure.
+    pub fn error(&self) -> f64 {
+        self.error
+    }
+
+    /// The strain rate of this step from the measured stress (or `None`
+    /// where nothing is stress controlled), updating status.
+    pub fn update(&mut self, step: u64, sigma: Option<(Sym2, f64)>, dt: f64) -> Sym2 {
+        let rates = |c: &Control| match *c {
+            Control::StrainRate(r) => r,
+            Control::Stress(_) => 0.0,
+        };
+        let Some((sigma, asym)) = sigma else {
+            self.status = ServoStatus::Reached;
+            self.error = 0.0;
+            let c = &self.controls;
+            return Sym2::new(rates(&c[0]), rates(&c[1]), rates(&c[2]));
+        };
+        self.stress = [sigma.xx, sigma.yy, sigma.xy];
+        self.asymmetry = asym;
+        self.measured = true;
+        let comps = [sigma.xx, sigma.yy, sigma.xy];
+        let mut err = Sym2::ZERO;
+        let mut prescribed = Sym2::ZERO;
+        let mut controlled = [false; 3];
+        let mut scale: f64 = sigma.pressure().abs();
+        for (i, c) in self.controls.iter().enumerate() {
+            match *c {
+                Control::StrainRate(r) => set(&mut prescribed, i, r),
+                Control::Stress(t) => {
+                    controlled[i] = true;
+                    set(&mut err, i, t.value(step, i, &sigma) - comps[i]);
+                    if i < 2 {
+                        scale = scale.max(0.5 * t.final_value(i, &sigma).abs());
+                    }
+                }
+            }
+        }
+        let scale = scale.max(f64::MIN_POSITIVE);
+        let e = mvec(&err);
+        let d_r = mvec(&prescribed);
+        let mut k = Matrix3::from_fn(|i, j| self.stiffness[i][j]);
+        for i in 0..3 {
+            k[(i, i)] += self.config.stiffness_floor;
+        }
+        // Reduced system on the controlled components: rows and columns of
+        // the others replaced by identity with a zero right-hand side.
+        let rhs_full = e * self.config.gain / dt - k * d_r;
+        let mut a = Matrix3::identity();
+        let mut rhs = Vector3::zeros();
+        for i in 0..3 {
+            if controlled[i] {
+                rhs[i] = rhs_full[i];
+                for j in 0..3 {
+                    a[(i, j)] = if controlled[j] { k[(i, j)] } else { 0.0 };
+                }
+            }
+        }
+        let d_s = a.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+        let mut d = d_r;
+        for i in 0..3 {
+            if controlled[i] {
+                d[i] = d_s[i];
+            }
+        }
+        let mut d = mtensor(&d);
+        let cap = self.config.max_rate;
+        for (i, &is) in controlled.iter().enumerate() {
+            if is {
+                let v = get(&d, i);
+                set(&mut d, i, v.clamp(-cap, cap));
+            }
+        }
+        // Status.
+        let rel = [err.xx, err.yy, err.xy]
+            .iter()
+            .zip(controlled)
+            .filter(|(_, c)| *c)
+            .map(|(v, _)| v.abs() / scale)
+            .fold(0.0, f64::max);
+        self.error = rel;
+        if rel < self.best_error * (1.0 - 1e-3) {
+            self.best_error = rel;
+            self.best_at = step;
+        }
+        self.status = if rel <= self.config.stress_tol {
+            ServoStatus::Reached
+        } else if step > self.best_at + self.config.stall_steps {
+            ServoStatus::Stalled
+        } else {
+            ServoStatus::Converging
+        };
+        d
+    }
+}
+
+fn set(a: &mut Sym2, i: usize, v: f64) {
+    match i {
+        0 => a.xx = v,
+        1 => a.yy = v,
+        _ => a.xy = v,
+    }
+}
+
+fn get(a: &Sym2, i: usize) -> f64 {
+    match i {
+        0 => a.xx,
+        1 => a.yy,
+        _ => a.xy,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config() -> ServoConfig {
+        ServoConfig {
+            gain: 0.5,
+            max_rate: 1.0,
+            stiffness_interval: 10,
+            stiffness_floor: 0.0,
+            stress_tol: 1e-6,
+            stall_steps: 1000,
+        }
+    }
+
+    /// A linear elastic "material" with stiffness K: the servo must reach
+    /// mixed targets in all three components.
+    #[test]
+    fn reaches_mixed_targets_on_a_linear_material() {
+        let k = Matrix3::new(3.0, 1.0, 0.2, 1.0, 2.0, -0.1, 0.2, -0.1, 1.5);
+        let mut servo = Servo::new(
+            [
+                Control::Stress(Target::Fixed(-0.5)),
+                Control::StrainRate(-1e-3),
+                Control::Stress(Target::Fixed(0.05)),
+            ],
+            config(),
+        );
+        servo.set_stiffness(&(k * 0.5), 0); // underestimate: still converges
+        let mut eps = Vector3::zeros();
+        let dt = 0.01;
+        for step in 0..5000 {
+            let sigma = mtensor(&(k * eps));
+            let d = servo.update(step, Some((sigma, 0.0)), dt);
+            eps += mvec(&d) * dt;
+            assert!((d.yy + 1e-3).abs() < 1e-15, "prescribed rate kept");
+        }
+        let sigma = mtensor(&(k * eps));
+        assert!((sigma.xx + 0.5).abs() < 1e-6, "{sigma:?}");
+        assert!((sigma.xy - 0.05).abs() < 1e-6, "{sigma:?}");
+    }
+
+    #[test]
+    fn ramps_and_pressure_targets() {
+        let r = Target::Ramp {
+            from: 1.0,
+            to: 3.0,
+            start: 10,
+            steps: 4,
+        };
+        let s = Sym2::ZERO;
+        assert_eq!(r.value(0, 0, &s), 1.0);
+        assert_eq!(r.value(12, 0, &s), 2.0);
+        assert_eq!(r.value(99, 0, &s), 3.0);
+        let p = Target::Pressure(2.0);
+        let sig = Sym2::new(-1.0, -3.5, 0.0);
+        assert_eq!(p.value(0, 0, &sig), -0.5);
+        assert_eq!(p.value(0, 1, &sig), -3.0);
+    }
+
+    #[test]
+    fn rate_cap_holds_and_stall_is_reported() {
+        let mut cfg = config();
+        cfg.max_rate = 1e-4;
+        cfg.stall_steps = 50;
+        cfg.stiffness_floor = 1.0;
+        let mut servo = Servo::new(
+            [
+                Control::Stress(Target::Fixed(-1.0)),
+                Control::Stress(Target::Fixed(-1.0)),
+                Control::StrainRate(0.0),
+            ],
+            cfg,
+        );
+        // A "material" that never responds: stress stays zero.
+        let mut status = ServoStatus::Converging;
+        for step in 0..200 {
+            let d = servo.update(step, Some((Sym2::ZERO, 0.0)), 0.01);
+            assert!(d.xx.abs() <= 1e-4 && d.yy.abs() <= 1e-4);
+            status = servo.status();
+        }
+        assert_eq!(status, ServoStatus::Stalled);
+    }
+}
