@@ -107,7 +107,12 @@ pub enum HingeStatus {
     /// a stationary point of the hinge objective.
     Converged,
     /// The loading zone came back to an assignment seen before without
-    /// settling; the best iterate (lowest objective) is kept.
+    /// settling. This is what happens when the minimum of the objective lies
+    /// on a kink, with a probe exactly on the boundary of the zone: no
+    /// self-consistent zone exists, and the zone flips that probe in and out
+    /// while the objective still decreases by ever smaller amounts. The
+    /// iterate kept is the best one (the objective never increases), which
+    /// is then within the last decrease of the minimum.
     Cycling,
     /// No step along the refit direction lowers the objective although the
     /// zone is not self-consistent (a minimum at a kink of the objective);

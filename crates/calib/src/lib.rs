@@ -49,6 +49,6 @@ pub use lstsq::RANK_TOLERANCE;
 pub use probe::{ProbeSample, ProbeSet, Selection};
 pub use row::{FitRow, K2BinRow};
 pub use state::{
-    Bootstrap, FitOptions, Intervals, K2Bin, MIN_PROBES, RuleFit, RuleForm, StateFit, Zone,
-    fit_rule, fit_state,
+    Bootstrap, FitOptions, Intervals, K2Bin, MIN_PROBES, NEGLIGIBLE_STRAIN, RuleFit, RuleForm,
+    StateFit, Zone, fit_rule, fit_state,
 };

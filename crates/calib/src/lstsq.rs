@@ -1,5 +1,5 @@
 //! Dense least squares with faer: the only module of the workspace that
-//! speaks to a linear-algebra library.
+//! uses faer.
 //!
 //! Every fit of the crate reduces to one of two problems, both solved with
 //! the thin singular value decomposition of the design matrix (faer's

@@ -91,6 +91,7 @@ impl ProbeSet {
             indices: Vec::new(),
             dsigma: Vec::new(),
             deps_p: Vec::new(),
+            strain_scale: 0.0,
         };
         for (index, s) in self.samples.iter().enumerate() {
             if !(s.converged || use_unconverged) {
@@ -102,6 +103,7 @@ impl ProbeSet {
             if s.is_null() {
                 continue;
             }
+            sel.strain_scale = sel.strain_scale.max(s.deps.norm()).max(s.deps_e.norm());
             sel.indices.push(index);
             sel.dsigma.push(basis.components(&s.dsigma));
             sel.deps_p.push(basis.components(&s.deps_p()));
@@ -121,6 +123,10 @@ pub struct Selection {
     pub dsigma: Vec<Components>,
     /// Their plastic strain increments, frame components.
     pub deps_p: Vec<Components>,
+    /// The largest norm of a total or elastic strain increment among them:
+    /// the scale against which a plastic strain counts as negligible
+    /// ([`crate::NEGLIGIBLE_STRAIN`]).
+    pub strain_scale: f64,
 }
 
 impl Selection {
@@ -142,6 +148,7 @@ impl Selection {
             indices: picks.iter().map(|&k| self.indices[k]).collect(),
             dsigma: picks.iter().map(|&k| self.dsigma[k]).collect(),
             deps_p: picks.iter().map(|&k| self.deps_p[k]).collect(),
+            strain_scale: self.strain_scale,
         }
     }
 }

@@ -14,6 +14,13 @@ use crate::fits::{
 use crate::probe::{ProbeSet, Selection};
 use crate::{FitError, RANK_TOLERANCE};
 
+/// Plastic strains whose norm is at or below this fraction of the largest
+/// total or elastic strain increment of the probes count as zero: they are
+/// the rounding of `dε − dε_e`, not a response. A set whose in-plane plastic
+/// strains are all negligible has no loading probes
+/// ([`FitError::NoLoadingProbes`]).
+pub const NEGLIGIBLE_STRAIN: f64 = 1e-10;
+
 /// The fewest probes a state fit accepts: the number of parameters of the
 /// loading mechanism and of the constant compliance's columns.
 pub const MIN_PROBES: usize = 3;
@@ -126,7 +133,8 @@ pub struct RuleFit {
 /// `x = (dσ_d, dσ_s, |dσ_q|)`: the absolute value because the rule is
 /// evaluated with `|dσ_q|` (the mirror symmetry of `plasticity`), so that
 /// probes with a slightly negative achieved `dσ_q` are read as the rule
-/// reads them. `K2` is the slope through the origin of `dε_p,q` against
+/// reads them. (A set whose in-plane plastic strains are all negligible,
+/// [`NEGLIGIBLE_STRAIN`], has no loading probes.) `K2` is the slope through the origin of `dε_p,q` against
 /// `dσ_q`. A negative fitted `K2` is reported as it is in
 /// [`RuleFit::k2`] and clamped to 0 in the rule (a modulus is `≥ 0`).
 pub fn fit_rule(set: &ProbeSet, form: RuleForm, opts: &FitOptions) -> Result<RuleFit, FitError> {
@@ -146,6 +154,17 @@ pub(crate) fn fit_rule_on(
             fit: "state",
             needed: MIN_PROBES,
             got: sel.len(),
+        });
+    }
+    let in_plane = sel
+        .deps_p
+        .iter()
+        .map(|e| e.d.hypot(e.s))
+        .fold(0.0_f64, f64::max);
+    if in_plane <= NEGLIGIBLE_STRAIN * sel.strain_scale {
+        return Err(FitError::NoLoadingProbes {
+            loading: 0,
+            needed: 1,
         });
     }
     let direction = fit_flow_direction(&sel.deps_p)?;

@@ -1,0 +1,389 @@
+//! Every degenerate input returns its documented error or status: never a
+//! panic, never NaN.
+
+use calib::synthetic::{SyntheticProbes, isotropic_compliance};
+use calib::{
+    FitError, FitOptions, FitRow, HingeStatus, ProbeSample, ProbeSet, fit_hinge, fit_linear,
+    fit_slope, fit_state,
+};
+use plasticity::{BasisError, Components, NonCoaxialRule, StressBasis, Sym2};
+use proptest::prelude::*;
+
+fn sigma() -> Sym2 {
+    Sym2::new(-0.8, -1.2, 0.1)
+}
+
+fn rule() -> NonCoaxialRule {
+    NonCoaxialRule::new(
+        2.0,
+        0.6,
+        Components::new(0.3, 1.0, 0.0),
+        Components::new(0.1, 0.9, 0.4),
+    )
+    .unwrap()
+}
+
+fn generator() -> SyntheticProbes {
+    SyntheticProbes::new(sigma(), isotropic_compliance(0.5, 1.2))
+}
+
+fn quick() -> FitOptions {
+    FitOptions {
+        bootstrap: 0,
+        ..FitOptions::default()
+    }
+}
+
+fn full_set() -> ProbeSet {
+    generator().generate("s", &rule()).unwrap()
+}
+
+#[test]
+fn too_few_probes() {
+    let mut set = full_set();
+    set.samples.truncate(2);
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::TooFewProbes {
+            fit: "state",
+            needed: 3,
+            got: 2
+        }
+    );
+    set.samples.clear();
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::TooFewProbes {
+            fit: "state",
+            needed: 3,
+            got: 0
+        }
+    );
+    // Unconverged probes do not count.
+    let mut set = full_set();
+    for s in &mut set.samples[1..] {
+        s.converged = false;
+    }
+    assert!(matches!(
+        fit_state(&set, &quick()),
+        Err(FitError::TooFewProbes { got: 1, .. })
+    ));
+}
+
+/// The probes of the SPEC set that unload mechanism 1.
+fn unloading_set(noise: f64) -> ProbeSet {
+    let r = rule();
+    let basis = StressBasis::of(&sigma()).unwrap();
+    let dirs: Vec<Sym2> = generator()
+        .directions()
+        .unwrap()
+        .into_iter()
+        .map(|d| d.unit)
+        .filter(|u| r.loading(&basis.components(u)) < -1e-3)
+        .collect();
+    assert!(dirs.len() > 40);
+    let mut g = generator();
+    g.noise = noise;
+    // Noise relative to the (zero) in-plane plastic strain would vanish;
+    // scale it on the out-of-plane strain the set does have.
+    g.generate_along("s", &r, &dirs).unwrap()
+}
+
+#[test]
+fn all_unloading_probes() {
+    assert_eq!(
+        fit_state(&unloading_set(0.0), &quick()).unwrap_err(),
+        FitError::NoLoadingProbes {
+            loading: 0,
+            needed: 1
+        }
+    );
+    // With noise, a "mechanism" can be fitted to the noise: the fit reports
+    // it with an R² near zero rather than failing.
+    match fit_state(&unloading_set(0.05), &quick()) {
+        Ok(fit) => {
+            let r2 = fit.rule.hinge.r2.unwrap();
+            assert!(r2 < 0.3, "R² of a fit to noise: {r2}");
+        }
+        Err(e) => assert!(matches!(e, FitError::NoLoadingProbes { .. }), "{e}"),
+    }
+}
+
+#[test]
+fn collinear_and_coplanar_directions() {
+    let basis = StressBasis::of(&sigma()).unwrap();
+    let u = basis.tensor(&Components::new(0.2, 0.9, 0.3));
+    // All along one direction, with varying magnitude and sense.
+    let dirs: Vec<Sym2> = (0..30).map(|i| u * (f64::from(i % 7) + 0.5)).collect();
+    let set = generator().generate_along("s", &rule(), &dirs).unwrap();
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::RankDeficient {
+            fit: "hinge",
+            rank: 1,
+            needed: 3
+        }
+    );
+    // Both senses of an in-plane direction: still one line.
+    let v = basis.tensor(&Components::new(0.2, 0.9, 0.0));
+    let dirs: Vec<Sym2> = (0..30).map(|i| v * (f64::from(i % 7) - 2.5)).collect();
+    let set = generator().generate_along("s", &rule(), &dirs).unwrap();
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::RankDeficient {
+            fit: "hinge",
+            rank: 1,
+            needed: 3
+        }
+    );
+    // In-plane probes only (the ring φ = 0): M̂1's q̂ component is not
+    // determined.
+    let mut g = generator();
+    g.rings = 1;
+    let dirs: Vec<Sym2> = g.directions().unwrap()[..25]
+        .iter()
+        .map(|d| d.unit)
+        .collect();
+    let set = g.generate_along("s", &rule(), &dirs).unwrap();
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::RankDeficient {
+            fit: "hinge",
+            rank: 2,
+            needed: 3
+        }
+    );
+    // The constant compliance refuses the same directions.
+    let ds: Vec<Sym2> = set.samples.iter().map(|s| s.dsigma).collect();
+    let de: Vec<Sym2> = set.samples.iter().map(|s| s.deps).collect();
+    assert!(matches!(
+        fit_linear(&ds, &de),
+        Err(FitError::RankDeficient {
+            fit: "linear",
+            rank: 2,
+            needed: 3
+        })
+    ));
+}
+
+#[test]
+fn non_finite_values_are_named() {
+    for (field, index) in [("dsigma", 5), ("deps", 17), ("deps_e", 150)] {
+        let mut set = full_set();
+        let s = &mut set.samples[index];
+        match field {
+            "dsigma" => s.dsigma.xy = f64::NAN,
+            "deps" => s.deps.yy = f64::INFINITY,
+            _ => s.deps_e.xx = f64::NEG_INFINITY,
+        }
+        assert_eq!(
+            fit_state(&set, &quick()).unwrap_err(),
+            FitError::NonFinite { index, field }
+        );
+    }
+    let mut set = full_set();
+    set.sigma.xx = f64::NAN;
+    assert_eq!(
+        fit_state(&set, &quick()).unwrap_err(),
+        FitError::Basis(BasisError::NonFinite)
+    );
+}
+
+#[test]
+fn isotropic_state_has_no_frame() {
+    let mut set = full_set();
+    set.sigma = Sym2::isotropic(-1.0);
+    assert!(matches!(
+        fit_state(&set, &quick()),
+        Err(FitError::Basis(BasisError::Isotropic { .. }))
+    ));
+}
+
+#[test]
+fn invalid_options_and_scale() {
+    let set = full_set();
+    let bad = FitOptions {
+        confidence: 0.0,
+        ..FitOptions::default()
+    };
+    assert!(matches!(
+        fit_state(&set, &bad),
+        Err(FitError::InvalidOption {
+            name: "confidence",
+            ..
+        })
+    ));
+    let fit = fit_state(&set, &quick()).unwrap();
+    for kbar in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            FitRow::new(&fit, kbar),
+            Err(FitError::InvalidOption { name: "kbar", .. })
+        ));
+    }
+}
+
+#[test]
+fn building_blocks_refuse_bad_input() {
+    assert_eq!(
+        fit_linear(&[Sym2::ZERO; 3], &[Sym2::ZERO; 2]).unwrap_err(),
+        FitError::LengthMismatch { dsigma: 3, deps: 2 }
+    );
+    let ds = [Sym2::new(1.0, 0.0, 0.0), Sym2::new(0.0, 1.0, 0.0)];
+    assert_eq!(
+        fit_linear(&ds, &ds).unwrap_err(),
+        FitError::TooFewProbes {
+            fit: "linear",
+            needed: 3,
+            got: 2
+        }
+    );
+    assert_eq!(
+        fit_slope("k2", &[0.0, 0.0], &[1.0, 2.0]).unwrap_err(),
+        FitError::RankDeficient {
+            fit: "k2",
+            rank: 0,
+            needed: 1
+        }
+    );
+    assert_eq!(
+        fit_slope("k2", &[1.0, f64::NAN], &[1.0, 2.0]).unwrap_err(),
+        FitError::NonFinite {
+            index: 1,
+            field: "x"
+        }
+    );
+    // A zero response: the compliance is zero and R² undefined, not NaN.
+    let ds = [
+        Sym2::new(1.0, 0.0, 0.0),
+        Sym2::new(0.0, 1.0, 0.0),
+        Sym2::new(0.0, 0.0, 1.0),
+    ];
+    let fit = fit_linear(&ds, &[Sym2::ZERO; 3]).unwrap();
+    assert_eq!(
+        (fit.r2, fit.asymmetry, fit.relative_rms),
+        (None, None, None)
+    );
+    assert_eq!(fit.compliance.norm(), 0.0);
+    // The hinge with all-negative y has no loading probe.
+    let x: Vec<Components> = (0..10)
+        .map(|i| {
+            let t = f64::from(i);
+            Components::new(t.cos(), t.sin(), 0.1 * t)
+        })
+        .collect();
+    assert!(matches!(
+        fit_hinge(&x, &[-1.0; 10], false, 50, None),
+        Err(FitError::NoLoadingProbes { needed: 3, .. })
+    ));
+}
+
+#[test]
+fn an_iteration_cap_is_a_status_not_an_error() {
+    // Noisy probes whose zone needs more than one refit from every start.
+    let mut g = generator();
+    g.noise = 0.2;
+    g.seed = 4;
+    let set = g.generate("s", &rule()).unwrap();
+    let capped = FitOptions {
+        max_iterations: 1,
+        ..quick()
+    };
+    let fit = fit_state(&set, &capped).unwrap();
+    assert_eq!(fit.rule.hinge.status, HingeStatus::MaxIterations);
+    assert_eq!(fit.rule.hinge.iterations, 1);
+    assert!(fit.k1().is_finite() && fit.rule.hinge.r2.unwrap().is_finite());
+    let free = fit_state(&set, &quick()).unwrap();
+    assert_ne!(free.rule.hinge.status, HingeStatus::MaxIterations);
+    assert!(free.rule.hinge.iterations > 1);
+}
+
+#[test]
+fn a_cycling_zone_is_a_status_and_keeps_a_good_fit() {
+    // At high noise the optimum often has a probe on the zone's boundary,
+    // and the zone flips it in and out: the fit says so and keeps its best
+    // iterate, which is as good as a converged fit at that noise.
+    let mut statuses = Vec::new();
+    for seed in 0..20 {
+        let mut g = generator();
+        g.noise = 0.2;
+        g.seed = seed;
+        let set = g.generate("s", &rule()).unwrap();
+        let fit = fit_state(&set, &quick()).unwrap();
+        assert!((fit.k1() - 2.0).abs() < 0.1 && (fit.m1() - rule().m1()).norm() < 0.05);
+        statuses.push(fit.rule.hinge.status);
+        if fit.rule.hinge.status == HingeStatus::Cycling {
+            let row = serde_json::to_value(FitRow::new(&fit, 1.0).unwrap()).unwrap();
+            assert_eq!(row["hinge_status"], "cycling");
+        }
+    }
+    assert!(statuses.contains(&HingeStatus::Cycling), "{statuses:?}");
+    assert!(statuses.contains(&HingeStatus::Converged), "{statuses:?}");
+}
+
+#[test]
+fn bootstrap_of_a_fragile_set_counts_its_failures() {
+    // Six probes of which only three load: most resamples lose a loading
+    // direction and fail; the failures are counted, not fatal.
+    let basis = StressBasis::of(&sigma()).unwrap();
+    let r = rule();
+    let mut dirs: Vec<Sym2> = generator()
+        .directions()
+        .unwrap()
+        .into_iter()
+        .map(|d| d.unit)
+        .collect();
+    dirs.sort_by(|a, b| {
+        r.loading(&basis.components(b))
+            .total_cmp(&r.loading(&basis.components(a)))
+    });
+    let mut few: Vec<Sym2> = vec![dirs[0], dirs[40], dirs[60]];
+    few.extend(dirs[dirs.len() - 3..].iter().copied());
+    let set = generator().generate_along("s", &r, &few).unwrap();
+    let opts = FitOptions {
+        bootstrap: 50,
+        ..FitOptions::default()
+    };
+    let fit = fit_state(&set, &opts).unwrap();
+    let b = fit.bootstrap.unwrap();
+    assert!(b.failed > 0 && b.failed <= 50);
+    let row = FitRow::new(&fit, 1.0).unwrap();
+    assert_eq!(row.bootstrap_failed, b.failed);
+    serde_json::to_string(&row).unwrap();
+}
+
+fn sym2() -> impl Strategy<Value = Sym2> {
+    let v = prop_oneof![
+        Just(0.0),
+        -1.0..1.0,
+        (-1.0..1.0f64).prop_map(|x| x * 1e-12),
+        (-1.0..1.0f64).prop_map(|x| x * 1e12),
+    ];
+    (v.clone(), v.clone(), v).prop_map(|(a, b, c)| Sym2::new(a, b, c))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Arbitrary probe tables (zeros, tiny and huge values, any length) never
+    /// make the fit panic, and whatever it returns serialises as finite JSON.
+    #[test]
+    fn arbitrary_probes_never_panic(
+        samples in prop::collection::vec((sym2(), sym2(), sym2(), any::<bool>()), 0..12),
+    ) {
+        let set = ProbeSet::new(
+            "p",
+            sigma(),
+            samples
+                .into_iter()
+                .map(|(a, b, c, conv)| ProbeSample::new(a, b, c, conv))
+                .collect(),
+        );
+        let opts = FitOptions { bootstrap: 8, ..FitOptions::default() };
+        if let Ok(fit) = fit_state(&set, &opts) {
+            if let Ok(row) = FitRow::new(&fit, 1.0) {
+                let text = serde_json::to_string(&row).unwrap();
+                prop_assert!(!text.contains("NaN") && !text.contains("inf"));
+            }
+        }
+    }
+}
