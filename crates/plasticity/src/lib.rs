@@ -22,6 +22,7 @@
 //! - [`flow`]: the [`FlowRule`] trait, [`Compliance`], the general
 //!   [`MultiMechanism`] rule and the calibrated [`NonCoaxialRule`]
 //!   `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`.
+//! - [`directions`]: the stress-probe direction set on `(d̂, ŝ, q̂)`.
 //! - [`docs`]: the modelling choices (isotropic states, the compliance of a
 //!   piecewise-linear rule, increments with `dσ_q < 0`).
 //!
@@ -46,11 +47,13 @@
 //! ```
 
 pub mod basis;
+pub mod directions;
 pub mod docs;
 pub mod flow;
 pub mod tensor;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
+pub use directions::{ProbeDirection, probe_directions};
 pub use flow::{
     Compliance, FlowError, FlowRule, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule,
     QBranch,
