@@ -306,7 +306,7 @@ pub struct StateFit {
     /// Indices (into the set) of the probes fitted.
     pub used: Vec<usize>,
     /// The fitted rule `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q` and its fits.
-    pub rule: RuleFit,
+    pub rule_fit: RuleFit,
     /// `K2/K1` (unclamped `K2`).
     pub k2_over_k1: f64,
     /// The constant compliance fitted to the plastic strains of all used
@@ -324,23 +324,23 @@ pub struct StateFit {
 impl StateFit {
     /// The fitted rule.
     pub fn rule(&self) -> &NonCoaxialRule {
-        &self.rule.rule
+        &self.rule_fit.rule
     }
     /// `K1`.
     pub fn k1(&self) -> f64 {
-        self.rule.hinge.k1
+        self.rule_fit.hinge.k1
     }
     /// `K2` as fitted (not clamped).
     pub fn k2(&self) -> f64 {
-        self.rule.k2
+        self.rule_fit.k2
     }
     /// `M̂1` (frame components).
     pub fn m1(&self) -> Components {
-        self.rule.hinge.m1
+        self.rule_fit.hinge.m1
     }
     /// `N̂1` (frame components).
     pub fn n1(&self) -> Components {
-        self.rule.direction.n1
+        self.rule_fit.direction.n1
     }
 }
 
@@ -390,7 +390,7 @@ pub fn fit_state(set: &ProbeSet, opts: &FitOptions) -> Result<StateFit, FitError
         n_probes: set.samples.len(),
         n_converged: set.n_converged(),
         used: sel.indices.clone(),
-        rule,
+        rule_fit: rule,
         k2_over_k1,
         linear,
         elastic,

@@ -257,6 +257,32 @@ mod tests {
     }
 
     #[test]
+    fn noise_level_is_the_rms_noise_to_signal_ratio() {
+        let rule = plasticity::NonCoaxialRule::new(
+            2.0,
+            0.5,
+            plasticity::Components::new(0.3, 1.0, 0.0),
+            plasticity::Components::new(0.1, 0.9, 0.4),
+        )
+        .unwrap();
+        let mut g =
+            SyntheticProbes::new(Sym2::new(-0.8, -1.2, 0.0), isotropic_compliance(0.5, 1.2));
+        g.per_ring = 200;
+        let clean = g.generate("s", &rule).unwrap();
+        g.noise = 0.1;
+        let noisy = g.generate("s", &rule).unwrap();
+        let ms = |f: &dyn Fn(usize) -> f64| {
+            (0..clean.samples.len()).map(|i| f(i).powi(2)).sum::<f64>() / clean.samples.len() as f64
+        };
+        let noise = ms(&|i| (noisy.samples[i].deps - clean.samples[i].deps).norm());
+        let signal = ms(&|i| clean.samples[i].deps_p().norm());
+        let ratio = (noise / signal).sqrt();
+        assert!((ratio - 0.1).abs() < 0.01, "{ratio}");
+        assert_eq!(noisy.samples[7].deps_e, clean.samples[7].deps_e);
+        assert_eq!(noisy.samples[7].dsigma, clean.samples[7].dsigma);
+    }
+
+    #[test]
     fn gaussian_has_unit_mean_square() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let n = 20000;

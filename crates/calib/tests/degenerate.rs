@@ -102,7 +102,7 @@ fn all_unloading_probes() {
     // it with an R² near zero rather than failing.
     match fit_state(&unloading_set(0.05), &quick()) {
         Ok(fit) => {
-            let r2 = fit.rule.hinge.r2.unwrap();
+            let r2 = fit.rule_fit.hinge.r2.unwrap();
             assert!(r2 < 0.3, "R² of a fit to noise: {r2}");
         }
         Err(e) => assert!(matches!(e, FitError::NoLoadingProbes { .. }), "{e}"),
@@ -289,12 +289,12 @@ fn an_iteration_cap_is_a_status_not_an_error() {
         ..quick()
     };
     let fit = fit_state(&set, &capped).unwrap();
-    assert_eq!(fit.rule.hinge.status, HingeStatus::MaxIterations);
-    assert_eq!(fit.rule.hinge.iterations, 1);
-    assert!(fit.k1().is_finite() && fit.rule.hinge.r2.unwrap().is_finite());
+    assert_eq!(fit.rule_fit.hinge.status, HingeStatus::MaxIterations);
+    assert_eq!(fit.rule_fit.hinge.iterations, 1);
+    assert!(fit.k1().is_finite() && fit.rule_fit.hinge.r2.unwrap().is_finite());
     let free = fit_state(&set, &quick()).unwrap();
-    assert_ne!(free.rule.hinge.status, HingeStatus::MaxIterations);
-    assert!(free.rule.hinge.iterations > 1);
+    assert_ne!(free.rule_fit.hinge.status, HingeStatus::MaxIterations);
+    assert!(free.rule_fit.hinge.iterations > 1);
 }
 
 #[test]
@@ -310,8 +310,8 @@ fn a_cycling_zone_is_a_status_and_keeps_a_good_fit() {
         let set = g.generate("s", &rule()).unwrap();
         let fit = fit_state(&set, &quick()).unwrap();
         assert!((fit.k1() - 2.0).abs() < 0.1 && (fit.m1() - rule().m1()).norm() < 0.05);
-        statuses.push(fit.rule.hinge.status);
-        if fit.rule.hinge.status == HingeStatus::Cycling {
+        statuses.push(fit.rule_fit.hinge.status);
+        if fit.rule_fit.hinge.status == HingeStatus::Cycling {
             let row = serde_json::to_value(FitRow::new(&fit, 1.0).unwrap()).unwrap();
             assert_eq!(row["hinge_status"], "cycling");
         }

@@ -61,13 +61,13 @@ fn noise_free_probes_give_the_generating_parameters() {
         worst_error(&fit, &rule())
     );
     assert!((fit.k2_over_k1 - 0.8 / 3.0).abs() < 1e-8);
-    assert_eq!(fit.rule.hinge.status, HingeStatus::Converged);
-    assert!(fit.rule.hinge.r2.unwrap() > 1.0 - 1e-12);
-    assert!(fit.rule.k2_fit.as_ref().unwrap().r2.unwrap() > 1.0 - 1e-12);
-    assert!(fit.rule.direction.line_fraction > 1.0 - 1e-12);
+    assert_eq!(fit.rule_fit.hinge.status, HingeStatus::Converged);
+    assert!(fit.rule_fit.hinge.r2.unwrap() > 1.0 - 1e-12);
+    assert!(fit.rule_fit.k2_fit.as_ref().unwrap().r2.unwrap() > 1.0 - 1e-12);
+    assert!(fit.rule_fit.direction.line_fraction > 1.0 - 1e-12);
     // The set holds unloading probes, and the fit left them unloaded.
     let n = set.samples.len();
-    assert!(fit.rule.hinge.n_loading > 20 && fit.rule.hinge.n_loading < n - 20);
+    assert!(fit.rule_fit.hinge.n_loading > 20 && fit.rule_fit.hinge.n_loading < n - 20);
     assert_eq!(fit.n_probes, 151);
     assert_eq!(fit.n_converged, 151);
     assert_eq!(fit.used.len(), 151);
@@ -169,7 +169,7 @@ fn the_loading_zone_is_the_fit_s_own() {
         .iter()
         .map(|&l| l > 0.0)
         .collect();
-    assert_eq!(fit.rule.hinge.loading, want);
+    assert_eq!(fit.rule_fit.hinge.loading, want);
 
     // With noise, half of the unloading probes show a positive strain along
     // N̂1; the zone found by the fit still agrees with the true one away
@@ -185,7 +185,7 @@ fn the_loading_zone_is_the_fit_s_own() {
             continue;
         }
         let truly = lam[k] > 0.0;
-        fit_wrong += usize::from(fit.rule.hinge.loading[k] != truly);
+        fit_wrong += usize::from(fit.rule_fit.hinge.loading[k] != truly);
         let y = n1.dot(&basis.components(&s.deps_p()));
         sign_wrong += usize::from((y > 0.0) != truly);
     }
