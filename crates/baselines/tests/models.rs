@@ -255,10 +255,7 @@ fn score_splits_probes_by_their_out_of_plane_part() {
         assert!((v.unwrap() - 0.5).abs() < 1e-12);
     }
     // In-plane probes only: the out-of-plane group is empty, its error None.
-    let dirs: Vec<Sym2> = generator().directions().unwrap()[..25]
-        .iter()
-        .map(|d| d.unit)
-        .collect();
+    let dirs: Vec<Sym2> = generator().directions().unwrap()[..25].to_vec();
     let ring = generator()
         .generate_along("s", &non_coaxial(), &dirs)
         .unwrap();
@@ -320,7 +317,7 @@ fn rules_implement_the_flow_rule_trait() {
     let s = sigma();
     let b = basis();
     for dir in generator().directions().unwrap() {
-        let ds = dir.unit * 1e-2;
+        let ds = dir * 1e-2;
         for rule in [&coaxial() as &dyn FlowRule, &hashiguchi()] {
             let de = rule.plastic_strain(&s, &ds).unwrap();
             let c = rule.compliance(&s, &ds).unwrap();

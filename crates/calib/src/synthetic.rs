@@ -14,69 +14,20 @@
 //!     Components::new(-0.2, 0.9, 0.35),
 //! )?;
 //! let probes = SyntheticProbes::new(Sym2::new(-0.85, -1.15, 0.0), isotropic_compliance(0.5, 1.2));
-//! let set = probes.generate("eta=0.15", &rule)?;
+//! let set = probes.generate("eta=0.15", &rule)?; // the SPEC §4 set
 //! assert_eq!(set.samples.len(), 151);
 //! let fit = fit_state(&set, &FitOptions { bootstrap: 0, ..FitOptions::default() })?;
 //! assert!((fit.k1() - 3.0).abs() < 1e-9 && (fit.k2() - 0.8).abs() < 1e-9);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use plasticity::{BasisError, Compliance, FlowError, FlowRule, Mandel, StressBasis, Sym2};
+use plasticity::{
+    BasisError, Compliance, FlowError, FlowRule, Mandel, StressBasis, Sym2, probe_directions,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::probe::{ProbeSample, ProbeSet};
-
-/// One probe direction of the SPEC §4 set.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProbeDirection {
-    /// Elevation `φ` above the in-plane plane `(d̂, ŝ)`, radians.
-    pub elevation: f64,
-    /// Azimuth `θ` from `d̂` towards `ŝ`, radians.
-    pub azimuth: f64,
-    /// The unit increment `cos φ·(cos θ·d̂ + sin θ·ŝ) + sin φ·q̂` (tensor).
-    pub unit: Sym2,
-}
-
-/// The probe directions of SPEC §4 in the frame `basis`: `rings` rings at
-/// elevations `φ_k = k·90°/rings` (`k = 0 … rings−1`; six rings give 0°, 15°,
-/// …, 75°) with `per_ring` azimuths `θ_j = j·360°/per_ring` each, and the
-/// pole `φ = 90°` (pure out-of-plane increment): `rings·per_ring + 1`
-/// directions. With `full_sphere`, the mirrored rings `φ = −φ_k` (`k ≥ 1`)
-/// and the pole `φ = −90°` are added, `(2·rings − 1)·per_ring + 2` in all.
-/// The order is ring by ring, upward, then the pole, then (full sphere) the
-/// lower rings and pole. `rings = 0` gives the pole(s) only.
-pub fn probe_directions(
-    basis: &StressBasis,
-    rings: usize,
-    per_ring: usize,
-    full_sphere: bool,
-) -> Vec<ProbeDirection> {
-    use std::f64::consts::{FRAC_PI_2, TAU};
-    let dir = |phi: f64, theta: f64| {
-        let (sp, cp) = phi.sin_cos();
-        let (st, ct) = theta.sin_cos();
-        let m: Mandel = basis.d * (cp * ct) + basis.s * (cp * st) + basis.q * sp;
-        ProbeDirection {
-            elevation: phi,
-            azimuth: theta,
-            unit: m.tensor(),
-        }
-    };
-    let ring = |phi: f64| (0..per_ring).map(move |j| dir(phi, j as f64 * TAU / per_ring as f64));
-    let step = if rings > 0 {
-        FRAC_PI_2 / rings as f64
-    } else {
-        0.0
-    };
-    let mut out: Vec<ProbeDirection> = (0..rings).flat_map(|k| ring(k as f64 * step)).collect();
-    out.push(dir(FRAC_PI_2, 0.0));
-    if full_sphere {
-        out.extend((1..rings).flat_map(|k| ring(-(k as f64) * step)));
-        out.push(dir(-FRAC_PI_2, 0.0));
-    }
-    out
-}
 
 /// An isotropic elastic compliance on Mandel vectors,
 /// `C = c_v·d̂⊗d̂ + c_d·(I − d̂⊗d̂)`: `volumetric` on the isotropic direction,
@@ -145,15 +96,18 @@ impl SyntheticProbes {
         }
     }
 
-    /// The direction set of this generator.
-    pub fn directions(&self) -> Result<Vec<ProbeDirection>, BasisError> {
+    /// The unit stress increments of this generator's direction set: the
+    /// SPEC §4 set of [`plasticity::probe_directions`] (with the pole, and
+    /// the lower half with `full_sphere`), in its order, as tensors at the
+    /// state's frame.
+    pub fn directions(&self) -> Result<Vec<Sym2>, BasisError> {
         let basis = StressBasis::of(&self.sigma)?;
-        Ok(probe_directions(
-            &basis,
-            self.rings,
-            self.per_ring,
-            self.full_sphere,
-        ))
+        Ok(
+            probe_directions(self.rings, self.per_ring, true, self.full_sphere)
+                .iter()
+                .map(|d| d.increment(&basis, 1.0))
+                .collect(),
+        )
     }
 
     /// The probe set of `rule` over this generator's direction set.
@@ -162,8 +116,7 @@ impl SyntheticProbes {
         state: &str,
         rule: &R,
     ) -> Result<ProbeSet, FlowError> {
-        let dirs: Vec<Sym2> = self.directions()?.iter().map(|d| d.unit).collect();
-        self.generate_along(state, rule, &dirs)
+        self.generate_along(state, rule, &self.directions()?)
     }
 
     /// The probe set of `rule` for the given directions, each scaled by
@@ -220,30 +173,31 @@ mod tests {
 
     #[test]
     fn spec_direction_set() {
-        let basis = StressBasis::of(&Sym2::new(-0.8, -1.2, 0.0)).unwrap();
-        let half = probe_directions(&basis, 6, 25, false);
+        let sigma = Sym2::new(-0.8, -1.2, 0.1);
+        let basis = StressBasis::of(&sigma).unwrap();
+        let mut g = SyntheticProbes::new(sigma, isotropic_compliance(1.0, 1.0));
+        let half = g.directions().unwrap();
         assert_eq!(half.len(), 151);
-        let full = probe_directions(&basis, 6, 25, true);
+        g.full_sphere = true;
+        let full = g.directions().unwrap();
         assert_eq!(full.len(), 277);
-        for d in &full {
-            assert!((d.unit.norm() - 1.0).abs() < 1e-14);
-            let c = basis.components(&d.unit);
-            assert!((c.q - d.elevation.sin()).abs() < 1e-14);
+        for u in &full {
+            assert!((u.norm() - 1.0).abs() < 1e-14);
         }
-        let elevations: Vec<f64> = half
-            .iter()
-            .step_by(25)
-            .map(|d| d.elevation.to_degrees())
-            .collect();
-        for (got, want) in elevations
-            .iter()
-            .zip([0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0])
-        {
-            assert!((got - want).abs() < 1e-12);
+        // Rings of 25 at φ = 0°, 15°, …, 75°, then the pole q̂.
+        for (k, ring) in half[..150].chunks(25).enumerate() {
+            let phi = (15.0 * k as f64).to_radians();
+            for u in ring {
+                assert!((basis.components(u).q - phi.sin()).abs() < 1e-14);
+            }
         }
-        // The pole is the pure out-of-plane direction q̂.
-        assert!((half[150].unit - basis.q.tensor()).norm() < 1e-15);
-        assert!(half.iter().all(|d| basis.components(&d.unit).q >= -1e-15));
+        assert!((half[150] - basis.q.tensor()).norm() < 1e-15);
+        assert!(full.iter().any(|u| basis.components(u).q < -0.9));
+        let set = g
+            .generate("s", &plasticity::MultiMechanism::default())
+            .unwrap();
+        assert!((set.samples[3].dsigma - full[3] * g.radius).norm() < 1e-18);
+        assert!((g.radius - 1e-2).abs() < 1e-15, "Δσ = 1e-2·p");
     }
 
     #[test]

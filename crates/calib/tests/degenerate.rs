@@ -78,7 +78,6 @@ fn unloading_set(noise: f64) -> ProbeSet {
         .directions()
         .unwrap()
         .into_iter()
-        .map(|d| d.unit)
         .filter(|u| r.loading(&basis.components(u)) < -1e-3)
         .collect();
     assert!(dirs.len() > 40);
@@ -140,10 +139,7 @@ fn collinear_and_coplanar_directions() {
     // determined.
     let mut g = generator();
     g.rings = 1;
-    let dirs: Vec<Sym2> = g.directions().unwrap()[..25]
-        .iter()
-        .map(|d| d.unit)
-        .collect();
+    let dirs: Vec<Sym2> = g.directions().unwrap()[..25].to_vec();
     let set = g.generate_along("s", &rule(), &dirs).unwrap();
     assert_eq!(
         fit_state(&set, &quick()).unwrap_err(),
@@ -326,12 +322,7 @@ fn bootstrap_of_a_fragile_set_counts_its_failures() {
     // direction and fail; the failures are counted, not fatal.
     let basis = StressBasis::of(&sigma()).unwrap();
     let r = rule();
-    let mut dirs: Vec<Sym2> = generator()
-        .directions()
-        .unwrap()
-        .into_iter()
-        .map(|d| d.unit)
-        .collect();
+    let mut dirs: Vec<Sym2> = generator().directions().unwrap();
     dirs.sort_by(|a, b| {
         r.loading(&basis.components(b))
             .total_cmp(&r.loading(&basis.components(a)))

@@ -150,12 +150,7 @@ fn the_loading_zone_is_the_fit_s_own() {
     // the boundary, where a threshold on the strain would have to guess).
     let truth = rule();
     let basis = StressBasis::of(&sigma()).unwrap();
-    let mut dirs: Vec<Sym2> = probes(0.0, 0)
-        .directions()
-        .unwrap()
-        .iter()
-        .map(|d| d.unit)
-        .collect();
+    let mut dirs: Vec<Sym2> = probes(0.0, 0).directions().unwrap();
     // A direction in the boundary plane M̂1:u = 0, then tilted by ±1e-4.
     let m = basis.tensor(&truth.m1());
     let w = basis.tensor(&Components::new(1.0, 0.0, 0.0));
