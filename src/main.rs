@@ -1,4 +1,266 @@
-//! The `noncoax` command line.
-fn main() {
-    println!("noncoax");
+//! The `noncoax` command line: runs the study's stages on a run folder.
+
+use noncoax::pipeline;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use probe::RunDir;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "noncoax",
+    version,
+    about = "Non-coaxial plastic flow of 2D granular assemblies: DEM, stress probes, flow-rule calibration"
+)]
+struct Cli {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The whole study: prepare, probe, fit (and report), resuming where a
+    /// previous run stopped.
+    Study {
+        /// Scene: an embedded name (quick, default, paper) or a TOML file.
+        #[arg(long, default_value = "default")]
+        scene: String,
+        /// Run folder (default runs/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Make the packing, compact it, load it and store states.
+    Prepare {
+        /// Scene: an embedded name (quick, default, paper) or a TOML file.
+        #[arg(default_value = "default")]
+        scene: String,
+        /// Run folder (default runs/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Stress-probe the stored states of a run (resumes).
+    Probe {
+        /// The run folder.
+        run: PathBuf,
+    },
+    /// Fit the flow rule and the baselines to the probes of a run.
+    Fit {
+        /// The run folder.
+        run: PathBuf,
+    },
+    /// Measure engine throughput on a dense packing (particle-steps per second).
+    Bench {
+        /// Discs.
+        #[arg(long, default_value_t = 16000)]
+        n: usize,
+        /// Steps to time.
+        #[arg(long, default_value_t = 2000)]
+        steps: u64,
+        /// Threads of the engine (1: serial engine).
+        #[arg(long = "engine-threads", alias = "t", default_value_t = 1)]
+        engine_threads: usize,
+        /// Also time one thread in the same process and report the ratio.
+        #[arg(long)]
+        baseline: bool,
+        /// Print one JSON line.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Print an embedded scene (or a scene file with defaults filled in).
+    Scene {
+        /// Scene name or file.
+        #[arg(long)]
+        print: String,
+    },
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("setting up the thread pool")?;
+    }
+    match cli.command {
+        Command::Study { scene, out } => study(&scene, out),
+        Command::Prepare { scene, out } => {
+            let loaded = pipeline::load_scene(&scene)?;
+            let run = run_dir(&loaded.scene, out);
+            prepare(&loaded, &run)
+        }
+        Command::Probe { run } => {
+            let checks = pipeline::probe(&RunDir::new(run))?;
+            print_checks(&checks);
+            Ok(())
+        }
+        Command::Fit { run } => {
+            let (fits, _) = pipeline::fit(&RunDir::new(run))?;
+            print_fits(&fits);
+            Ok(())
+        }
+        Command::Bench {
+            n,
+            steps,
+            engine_threads,
+            baseline,
+            json,
+        } => {
+            let threads = cli.threads.unwrap_or(engine_threads).max(engine_threads);
+            bench(n, steps, threads, baseline, json)
+        }
+        Command::Scene { print } => {
+            match probe::scene::Scene::embedded_text(&print) {
+                Some(text) => print!("{text}"),
+                None => print!("{}", pipeline::load_scene(&print)?.scene.to_toml()),
+            }
+            Ok(())
+        }
+    }
+}
+
+fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
+    RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
+}
+
+fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
+    let p0 = loaded.scene.p0();
+    let prepared = probe::prepare(&loaded.scene, run).context("prepare")?;
+    if prepared.resumed_complete {
+        println!("{}: states already prepared", run.root().display());
+    }
+    for s in &prepared.states {
+        println!(
+            "{:>8}  η {:.4}  p/p0 {:.5}  porosity {:.4}  z {:.3} ({:.3} w/o rattlers)  a {:.3}  steps {}  {}",
+            s.name,
+            s.eta,
+            s.p / p0,
+            s.porosity,
+            s.coordination,
+            s.coordination_no_rattlers,
+            s.anisotropy,
+            s.steps,
+            if s.converged {
+                "converged"
+            } else {
+                "NOT CONVERGED"
+            }
+        );
+    }
+    Ok(())
+}
+
+fn print_checks(checks: &[pipeline::Checks]) {
+    for c in checks {
+        let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.4}"));
+        println!(
+            "{:>8}  η {:.3}  elastic R² {}  asymmetry {}  homogeneity {}  drift {}  converged {}/{}",
+            c.state,
+            c.eta,
+            f(c.elastic_r2),
+            f(c.elastic_asymmetry),
+            f(c.homogeneity_ratio),
+            f(c.null_drift_ratio),
+            c.n_converged,
+            c.n_probes
+        );
+    }
+}
+
+fn print_fits(fits: &[calib::FitRow]) {
+    for f in fits {
+        println!(
+            "{:>8}  η {:.3}  K1·k̄ {:.4}  K2·k̄ {:.4}  K2/K1 {:.3}  M1 [{:.3}, {:.3}, {:.3}]  N1 [{:.3}, {:.3}, {:.3}]",
+            f.state,
+            f.eta.unwrap_or(0.0),
+            f.k1_kbar,
+            f.k2_kbar,
+            f.k2_over_k1,
+            f.m1[0],
+            f.m1[1],
+            f.m1[2],
+            f.n1[0],
+            f.n1[1],
+            f.n1[2]
+        );
+    }
+}
+
+fn bench(n: usize, steps: u64, threads: usize, baseline: bool, json: bool) -> Result<()> {
+    let dir = probe::bench::cache_dir();
+    let a = probe::bench::packing(n, &dir)?;
+    let t = probe::bench::time_steps(&a, steps, threads, dem_core::Request::NONE)?;
+    let base = if baseline && threads > 1 {
+        Some(probe::bench::time_steps(
+            &a,
+            steps,
+            1,
+            dem_core::Request::NONE,
+        )?)
+    } else {
+        None
+    };
+    let mut v = serde_json::to_value(&t)?;
+    if let Some(b) = &base {
+        v["baseline_particle_steps_per_s"] = b.particle_steps_per_s.into();
+        v["speedup"] = (t.particle_steps_per_s / b.particle_steps_per_s).into();
+    }
+    if json {
+        println!("{}", serde_json::to_string(&v)?);
+    } else {
+        println!(
+            "n {}  threads {}  {:.2} M particle-steps/s  ({} steps in {:.2} s, {:.2} contacts/disc, {} rebuilds; forces {:.0} %, integrate {:.0} %, neighbours {:.0} %)",
+            t.n,
+            t.threads,
+            t.particle_steps_per_s / 1e6,
+            t.steps,
+            t.wall_s,
+            t.contacts_per_particle,
+            t.rebuilds,
+            100.0 * t.forces_share,
+            100.0 * t.integrate_share,
+            100.0 * t.neighbours_share
+        );
+        if let Some(b) = base {
+            println!(
+                "one thread: {:.2} M particle-steps/s; speedup {:.2}",
+                b.particle_steps_per_s / 1e6,
+                t.particle_steps_per_s / b.particle_steps_per_s
+            );
+        }
+    }
+    Ok(())
+}
+
+fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
+    let loaded = pipeline::load_scene(scene)?;
+    let run = run_dir(&loaded.scene, out);
+    println!(
+        "study of scene `{}` in {}",
+        loaded.scene.name,
+        run.root().display()
+    );
+    let t = Instant::now();
+    prepare(&loaded, &run)?;
+    let t_prepare = t.elapsed();
+    let t = Instant::now();
+    let checks = pipeline::probe(&run)?;
+    print_checks(&checks);
+    let t_probe = t.elapsed();
+    let t = Instant::now();
+    let (fits, _) = pipeline::fit(&run)?;
+    print_fits(&fits);
+    let t_fit = t.elapsed();
+    println!(
+        "wall time: prepare {:.1} s, probe {:.1} s, fit {:.1} s",
+        t_prepare.as_secs_f64(),
+        t_probe.as_secs_f64(),
+        t_fit.as_secs_f64()
+    );
+    Ok(())
 }

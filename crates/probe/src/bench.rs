@@ -1,0 +1,118 @@
+//! Dense packings for throughput measurements, cached on disk.
+//!
+//! The packing of a benchmark is the compacted state of the `default` scene
+//! with `n` discs (frictionless isotropic compaction to `p0/k̄ = 5e-3`, so
+//! about two contacts per disc and overlaps of about 0.5 % of the radius),
+//! then timed with the shearing friction in a fixed cell — the setting of the
+//! LAMMPS granular reference runs.
+
+use crate::ProbeError;
+use crate::programme::{compacted, execution_for};
+use crate::scene::Scene;
+use dem_cell::{Assembly, Control};
+use dem_core::{Execution, Request, Stepper};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The scene of a benchmark packing of `n` discs.
+pub fn scene(n: usize) -> Scene {
+    let mut s = Scene::resolve("default").expect("the embedded default scene is valid");
+    s.packing.n = n;
+    s.name = format!("bench-{n}");
+    s
+}
+
+/// Where packings are cached: `$NONCOAX_BENCH_CACHE`, else
+/// `target/noncoax-bench`.
+pub fn cache_dir() -> PathBuf {
+    std::env::var_os("NONCOAX_BENCH_CACHE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("target").join("noncoax-bench"))
+}
+
+/// The compacted benchmark packing of `n` discs, made once and cached in
+/// `dir`.
+pub fn packing(n: usize, dir: &Path) -> Result<Assembly, ProbeError> {
+    let path = dir.join(format!("packing-n{n}-v1.bin"));
+    if let Ok(a) = Assembly::load(&path) {
+        return Ok(a);
+    }
+    let scene = scene(n);
+    let mut stepper = Stepper::new(execution_for(n));
+    let (mut a, _) = compacted(&scene, &mut stepper)?;
+    a.set_friction(scene.friction.shearing.friction().expect("valid"));
+    a.servo.set_controls([Control::StrainRate(0.0); 3]);
+    a.save(&path)?;
+    Ok(a)
+}
+
+/// One throughput measurement.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Throughput {
+    /// Discs.
+    pub n: usize,
+    /// Threads (1: the serial engine).
+    pub threads: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Wall time of the timed steps.
+    pub wall_s: f64,
+    /// `n·steps/wall_s`.
+    pub particle_steps_per_s: f64,
+    /// Pairs in contact per disc.
+    pub contacts_per_particle: f64,
+    /// Pair-list rebuilds during the timed steps.
+    pub rebuilds: u64,
+    /// Share of the wall time in the force stage.
+    pub forces_share: f64,
+    /// Share in the integration stage.
+    pub integrate_share: f64,
+    /// Share in neighbour decisions and rebuilds.
+    pub neighbours_share: f64,
+}
+
+/// Time `steps` steps of `a` (a copy is stepped) with `threads` threads.
+pub fn time_steps(
+    a: &Assembly,
+    steps: u64,
+    threads: usize,
+    request: Request,
+) -> Result<Throughput, ProbeError> {
+    let mut a = a.clone();
+    let exec = if threads <= 1 {
+        Execution::Serial
+    } else {
+        Execution::Parallel
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| ProbeError::Scene(format!("thread pool: {e}")))?;
+    let n = a.state.discs.len();
+    pool.install(|| {
+        let mut stepper = Stepper::new(exec);
+        // One untimed step builds the pair list and layout.
+        a.step(&mut stepper, Request::NONE)?;
+        let r0 = a.state.contacts.rebuilds;
+        let t0 = stepper.times();
+        let start = Instant::now();
+        for _ in 0..steps {
+            a.step(&mut stepper, request)?;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        let t1 = stepper.times();
+        let share = |x: std::time::Duration, y: std::time::Duration| (x - y).as_secs_f64() / wall;
+        Ok(Throughput {
+            n,
+            threads: threads.max(1),
+            steps,
+            wall_s: wall,
+            particle_steps_per_s: (n as f64 * steps as f64) / wall,
+            contacts_per_particle: a.state.contacts.n_active() as f64 / n as f64,
+            rebuilds: a.state.contacts.rebuilds - r0,
+            forces_share: share(t1.forces, t0.forces),
+            integrate_share: share(t1.integrate, t0.integrate),
+            neighbours_share: share(t1.neighbours, t0.neighbours),
+        })
+    })
+}

@@ -1,0 +1,480 @@
+//! Stress probes (SPEC §4): from a stored state, move the stress target
+//! linearly from `σ` to `σ + dσ`, hold it until equilibrium, and record the
+//! achieved stress increment and the strain increment; the same with sliding
+//! suppressed gives the elastic twin.
+//!
+//! Every probe run is an independent [`Task`] that reads the state's
+//! checkpoint and writes one result file atomically; a task whose result
+//! exists is not run again, so an interrupted set resumes where it stopped,
+//! and the results are the same whatever the number of threads or machines.
+
+use crate::directions;
+use crate::programme::{StateRecord, execution_for, servo_config};
+use crate::run::{RunDir, read_json, write_csv, write_json};
+use crate::scene::Scene;
+use crate::{ProbeError, progress};
+use dem_cell::{Assembly, Control, Stage, Target};
+use dem_core::Stepper;
+use plasticity::{ProbeDirection, StressBasis, Sym2};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// Which friction a probe run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Twin {
+    /// The real friction: total strain.
+    Total,
+    /// Sliding suppressed: elastic strain.
+    Elastic,
+}
+
+/// What a probe run is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kind {
+    /// A direction of the set, at the probe size.
+    Direction,
+    /// A direction of the set at twice the probe size (homogeneity check).
+    Double,
+    /// `dσ = 0` for a fixed duration (drift).
+    Null,
+}
+
+/// One probe run to do.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Task {
+    /// Stored state it starts from.
+    pub state: String,
+    /// What it is for.
+    pub kind: Kind,
+    /// Index of the direction in the scene's whole set (0 for a null probe).
+    pub direction: usize,
+    /// Friction.
+    pub twin: Twin,
+}
+
+impl Task {
+    /// File name of its result, unique within the state.
+    pub fn file_name(&self) -> String {
+        let twin = match self.twin {
+            Twin::Total => "total",
+            Twin::Elastic => "elastic",
+        };
+        match self.kind {
+            Kind::Direction => format!("d{:04}-{twin}.json", self.direction),
+            Kind::Double => format!("h{:04}-{twin}.json", self.direction),
+            Kind::Null => format!("null-{twin}.json"),
+        }
+    }
+
+    /// Path of its result.
+    pub fn result_path(&self, run: &RunDir) -> PathBuf {
+        run.probe_dir(&self.state).join(self.file_name())
+    }
+}
+
+/// The outcome of one probe run. Stresses and strains as tensor components
+/// `[xx, yy, xy]`; strain from the cell at the start of the probe.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProbeResult {
+    /// The task.
+    pub task: Task,
+    /// Stress at the start (measured).
+    pub sigma0: [f64; 3],
+    /// Target stress increment.
+    pub target: [f64; 3],
+    /// Achieved stress increment (measured).
+    pub dsigma: [f64; 3],
+    /// Strain increment.
+    pub deps: [f64; 3],
+    /// Steps taken.
+    pub steps: u64,
+    /// Whether equilibrium was reached within the step cap.
+    pub converged: bool,
+    /// Unbalanced-force ratio at the end.
+    pub unbalanced: Option<f64>,
+    /// Largest stress error at the end, relative to the pressure.
+    pub stress_error: f64,
+}
+
+fn arr(a: &Sym2) -> [f64; 3] {
+    [a.xx, a.yy, a.xy]
+}
+
+/// Tensor of `[xx, yy, xy]`.
+pub fn sym(a: &[f64; 3]) -> Sym2 {
+    Sym2::new(a[0], a[1], a[2])
+}
+
+/// The states a scene probes: the stored states of `records` named by
+/// `probes.states`, or all stored ones.
+pub fn probed_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
+    let names = scene.state_names();
+    records
+        .iter()
+        .filter(|r| names.contains(&r.name))
+        .filter(|r| scene.probes.states.is_empty() || scene.probes.states.contains(&r.name))
+        .collect()
+}
+
+/// Every probe run of the scene for the given states, in a fixed order.
+pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
+    let p = &scene.probes;
+    let twins: &[Twin] = if p.elastic_twin {
+        &[Twin::Total, Twin::Elastic]
+    } else {
+        &[Twin::Total]
+    };
+    let mut out = Vec::new();
+    for s in states {
+        for d in directions::selected(p) {
+            for &twin in twins {
+                out.push(Task {
+                    state: s.name.clone(),
+                    kind: Kind::Direction,
+                    direction: d.index,
+                    twin,
+                });
+            }
+        }
+        for d in directions::homogeneity(p) {
+            out.push(Task {
+                state: s.name.clone(),
+                kind: Kind::Double,
+                direction: d.index,
+                twin: Twin::Total,
+            });
+        }
+        if p.null_probe {
+            out.push(Task {
+                state: s.name.clone(),
+                kind: Kind::Null,
+                direction: 0,
+                twin: Twin::Total,
+            });
+        }
+    }
+    out
+}
+
+/// Steps of a null probe: the ramp and three times as long again, the span
+/// of a typical probe.
+pub fn null_steps(scene: &Scene) -> u64 {
+    4 * scene.probes.ramp_steps
+}
+
+/// Run one probe from the state checkpoint in `run` and return its result
+/// (not written).
+pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+    let path = run.state(&task.state);
+    if !path.exists() {
+        return Err(ProbeError::MissingState(format!(
+            "no checkpoint {} for state {}: run `noncoax prepare` first",
+            path.display(),
+            task.state
+        )));
+    }
+    let mut a = Assembly::load(&path)?;
+    let p = &scene.probes;
+    let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
+    let pressure = sigma0.pressure();
+    let basis = StressBasis::of(&sigma0).map_err(|e| {
+        ProbeError::Scene(format!(
+            "state {} cannot be probed: {e} (probe stored states with η > 0)",
+            task.state
+        ))
+    })?;
+    let all = directions::all(p);
+    let dir: &ProbeDirection = all.get(task.direction).ok_or_else(|| {
+        ProbeError::Scene(format!(
+            "direction {} not in the set of {}",
+            task.direction,
+            all.len()
+        ))
+    })?;
+    let size = match task.kind {
+        Kind::Direction => p.size * pressure,
+        Kind::Double => 2.0 * p.size * pressure,
+        Kind::Null => 0.0,
+    };
+    let target = dir.increment(&basis, size);
+    let friction = match task.twin {
+        Twin::Total => scene.friction.shearing,
+        Twin::Elastic => scene.friction.elastic,
+    }
+    .friction()
+    .expect("scene validated");
+    let start = a.state.step;
+    let ramp = |c: f64, d: f64| {
+        Control::Stress(Target::Ramp {
+            from: c,
+            to: c + d,
+            start,
+            steps: p.ramp_steps,
+        })
+    };
+    let controls = [
+        ramp(sigma0.xx, target.xx),
+        ramp(sigma0.yy, target.yy),
+        ramp(sigma0.xy, target.xy),
+    ];
+    a.servo.config = servo_config(scene, scene.servo.max_inertial, p.stress_tol);
+    a.reset_reference();
+    let (max_steps, min_steps, tol) = match task.kind {
+        Kind::Null => (null_steps(scene), null_steps(scene), 0.0),
+        _ => (p.max_steps, p.ramp_steps, p.unbalanced_tol),
+    };
+    let stage = Stage {
+        friction,
+        controls,
+        max_steps,
+        check_interval: p.check_interval,
+        unbalanced_tol: tol,
+        min_steps,
+    };
+    let mut stepper = Stepper::new(execution_for(scene.packing.n));
+    let out = a.run_stage(&mut stepper, &stage, |_, _| true)?;
+    let sigma1 = a.servo.stress().expect("probes are stress controlled");
+    Ok(ProbeResult {
+        task: task.clone(),
+        sigma0: arr(&sigma0),
+        target: arr(&target),
+        dsigma: arr(&(sigma1 - sigma0)),
+        deps: arr(&a.strain()),
+        steps: out.steps,
+        // A null probe runs for its fixed duration by design.
+        converged: out.converged || task.kind == Kind::Null,
+        unbalanced: out.unbalanced,
+        stress_error: out.stress_error,
+    })
+}
+
+/// Run the tasks not yet done, in parallel on the current rayon pool, each
+/// result written as soon as it is known. Returns how many were run.
+pub fn run_tasks(scene: &Scene, run: &RunDir, tasks: &[Task]) -> Result<usize, ProbeError> {
+    let todo: Vec<&Task> = tasks
+        .iter()
+        .filter(|t| !t.result_path(run).exists())
+        .collect();
+    if todo.is_empty() {
+        return Ok(0);
+    }
+    let bar = progress::probe_bar("probes", tasks.len() as u64);
+    bar.set_position((tasks.len() - todo.len()) as u64);
+    todo.par_iter()
+        .map(|t| {
+            let r = run_task(scene, run, t)?;
+            write_json(&t.result_path(run), &r)?;
+            bar.inc(1);
+            Ok(())
+        })
+        .collect::<Result<Vec<()>, ProbeError>>()?;
+    bar.finish_and_clear();
+    Ok(todo.len())
+}
+
+/// Read the result of a task.
+pub fn read_result(run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+    read_json(&task.result_path(run))
+}
+
+/// One row of `RUN/probes/<state>.csv`: a direction with its total and
+/// elastic runs. Stress and strain as tensor components (xy unscaled), in
+/// the units of the scene; `dsig` is the achieved increment of the total run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProbeRow {
+    /// Direction index in the scene's set.
+    pub index: usize,
+    /// Ring number.
+    pub ring: usize,
+    /// Elevation `φ` (degrees).
+    pub elevation_deg: f64,
+    /// Azimuth `θ` (degrees).
+    pub azimuth_deg: f64,
+    /// Target `dσ_xx`.
+    pub target_dsig_xx: f64,
+    /// Target `dσ_yy`.
+    pub target_dsig_yy: f64,
+    /// Target `dσ_xy`.
+    pub target_dsig_xy: f64,
+    /// Achieved `dσ_xx`.
+    pub dsig_xx: f64,
+    /// Achieved `dσ_yy`.
+    pub dsig_yy: f64,
+    /// Achieved `dσ_xy`.
+    pub dsig_xy: f64,
+    /// Total strain `dε_xx`.
+    pub deps_xx: f64,
+    /// Total strain `dε_yy`.
+    pub deps_yy: f64,
+    /// Total strain `dε_xy`.
+    pub deps_xy: f64,
+    /// Elastic strain `dε^e_xx`.
+    pub deps_e_xx: f64,
+    /// Elastic strain `dε^e_yy`.
+    pub deps_e_yy: f64,
+    /// Elastic strain `dε^e_xy`.
+    pub deps_e_xy: f64,
+    /// Plastic strain `dε^p_xx = dε_xx − dε^e_xx`.
+    pub deps_p_xx: f64,
+    /// Plastic strain `dε^p_yy`.
+    pub deps_p_yy: f64,
+    /// Plastic strain `dε^p_xy`.
+    pub deps_p_xy: f64,
+    /// Achieved `dσ` of the elastic twin, xx.
+    pub dsig_e_xx: f64,
+    /// Achieved `dσ` of the elastic twin, yy.
+    pub dsig_e_yy: f64,
+    /// Achieved `dσ` of the elastic twin, xy.
+    pub dsig_e_xy: f64,
+    /// Steps of the total run.
+    pub steps: u64,
+    /// Steps of the elastic run.
+    pub steps_elastic: u64,
+    /// The total run reached equilibrium.
+    pub converged: bool,
+    /// The elastic run reached equilibrium.
+    pub converged_elastic: bool,
+}
+
+/// Gather the results of a state into its table (one row per direction) and
+/// write `RUN/probes/<state>.csv`. Every result must exist.
+pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<ProbeRow>, ProbeError> {
+    let mut rows = Vec::new();
+    for d in directions::selected(&scene.probes) {
+        let task = |twin| Task {
+            state: state.to_owned(),
+            kind: Kind::Direction,
+            direction: d.index,
+            twin,
+        };
+        let t = read_result(run, &task(Twin::Total))?;
+        let e = if scene.probes.elastic_twin {
+            Some(read_result(run, &task(Twin::Elastic))?)
+        } else {
+            None
+        };
+        let de_e = e.as_ref().map_or([0.0; 3], |e| e.deps);
+        let ds_e = e.as_ref().map_or([0.0; 3], |e| e.dsigma);
+        rows.push(ProbeRow {
+            index: d.index,
+            ring: d.ring,
+            elevation_deg: d.elevation_deg,
+            azimuth_deg: d.azimuth_deg,
+            target_dsig_xx: t.target[0],
+            target_dsig_yy: t.target[1],
+            target_dsig_xy: t.target[2],
+            dsig_xx: t.dsigma[0],
+            dsig_yy: t.dsigma[1],
+            dsig_xy: t.dsigma[2],
+            deps_xx: t.deps[0],
+            deps_yy: t.deps[1],
+            deps_xy: t.deps[2],
+            deps_e_xx: de_e[0],
+            deps_e_yy: de_e[1],
+            deps_e_xy: de_e[2],
+            deps_p_xx: t.deps[0] - de_e[0],
+            deps_p_yy: t.deps[1] - de_e[1],
+            deps_p_xy: t.deps[2] - de_e[2],
+            dsig_e_xx: ds_e[0],
+            dsig_e_yy: ds_e[1],
+            dsig_e_xy: ds_e[2],
+            steps: t.steps,
+            steps_elastic: e.as_ref().map_or(0, |e| e.steps),
+            converged: t.converged,
+            converged_elastic: e.as_ref().is_none_or(|e| e.converged),
+        });
+    }
+    write_csv(&run.probe_csv(state), &rows)?;
+    Ok(rows)
+}
+
+/// The engine self-checks of a state that need no fitting: first-order
+/// homogeneity and drift. (Elastic linearity needs a least-squares fit and
+/// is added by the caller.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BasicChecks {
+    /// Mean over the doubled directions of `|dε(2Δσ)| / (2·|dε(Δσ)|)`
+    /// (1 for a first-order homogeneous response); `None` without doubled
+    /// probes.
+    pub homogeneity_ratio: Option<f64>,
+    /// `|dε_null| / median |dε|` over the total probes; `None` without a
+    /// null probe.
+    pub null_drift_ratio: Option<f64>,
+    /// Steps of the null probe.
+    pub null_steps: Option<u64>,
+    /// Median steps of the total probes.
+    pub median_steps: u64,
+    /// Probes in the table.
+    pub n_probes: usize,
+    /// Probes whose total and elastic runs both converged.
+    pub n_converged: usize,
+}
+
+/// Homogeneity and drift checks of a state from its results.
+pub fn basic_checks(
+    scene: &Scene,
+    run: &RunDir,
+    state: &str,
+    rows: &[ProbeRow],
+) -> Result<BasicChecks, ProbeError> {
+    let norm = |a: &[f64; 3]| sym(a).norm();
+    let mut ratios = Vec::new();
+    for d in directions::homogeneity(&scene.probes) {
+        let single = rows.iter().find(|r| r.index == d.index);
+        let double = read_result(
+            run,
+            &Task {
+                state: state.to_owned(),
+                kind: Kind::Double,
+                direction: d.index,
+                twin: Twin::Total,
+            },
+        )?;
+        if let Some(r) = single {
+            let n1 = norm(&[r.deps_xx, r.deps_yy, r.deps_xy]);
+            if n1 > 0.0 {
+                ratios.push(norm(&double.deps) / (2.0 * n1));
+            }
+        }
+    }
+    let mut sizes: Vec<f64> = rows
+        .iter()
+        .map(|r| norm(&[r.deps_xx, r.deps_yy, r.deps_xy]))
+        .collect();
+    sizes.sort_by(f64::total_cmp);
+    let median = sizes.get(sizes.len() / 2).copied().unwrap_or(0.0);
+    let mut steps: Vec<u64> = rows.iter().map(|r| r.steps).collect();
+    steps.sort_unstable();
+    let (null_drift_ratio, null_steps) = if scene.probes.null_probe {
+        let null = read_result(
+            run,
+            &Task {
+                state: state.to_owned(),
+                kind: Kind::Null,
+                direction: 0,
+                twin: Twin::Total,
+            },
+        )?;
+        (
+            (median > 0.0).then(|| norm(&null.deps) / median),
+            Some(null.steps),
+        )
+    } else {
+        (None, None)
+    };
+    Ok(BasicChecks {
+        homogeneity_ratio: (!ratios.is_empty())
+            .then(|| ratios.iter().sum::<f64>() / ratios.len() as f64),
+        null_drift_ratio,
+        null_steps,
+        median_steps: steps.get(steps.len() / 2).copied().unwrap_or(0),
+        n_probes: rows.len(),
+        n_converged: rows
+            .iter()
+            .filter(|r| r.converged && r.converged_elastic)
+            .count(),
+    })
+}

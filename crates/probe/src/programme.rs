@@ -1,0 +1,455 @@
+//! The loading programme of SPEC §3: packing, frictionless isotropic
+//! compaction, isobaric deviatoric loading and stored states.
+
+use crate::run::{RunDir, write_csv, write_json};
+use crate::scene::{Scene, state_name};
+use crate::{ProbeError, progress};
+use bincode::{Decode, Encode};
+use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig, Stage, StageOutcome, Target};
+use dem_core::pack::random_loose;
+use dem_core::{
+    ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, critical_time_step,
+};
+use plasticity::Sym2;
+use serde::{Deserialize, Serialize};
+
+/// Checkpoint kind of the loading progress.
+const PROGRESS_KIND: &str = "noncoax/loading";
+const PROGRESS_VERSION: u32 = 1;
+
+/// Name of the compacted (isotropic) state.
+pub const ISOTROPIC: &str = "iso";
+
+/// One row of the loading curve. Strains from the compacted state, stresses
+/// tension positive; `axial_strain = −ε_yy` and `volumetric_strain =
+/// −(ε_xx + ε_yy)` are positive in compression.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Encode, Decode)]
+pub struct LoadingRow {
+    /// Step count.
+    pub step: u64,
+    /// `−ε_yy`.
+    pub axial_strain: f64,
+    /// `−(ε_xx + ε_yy)`.
+    pub volumetric_strain: f64,
+    /// `ε_xx`.
+    pub eps_xx: f64,
+    /// `ε_yy`.
+    pub eps_yy: f64,
+    /// `ε_xy` (tensor component).
+    pub eps_xy: f64,
+    /// `σ_xx`.
+    pub sigma_xx: f64,
+    /// `σ_yy`.
+    pub sigma_yy: f64,
+    /// `σ_xy`.
+    pub sigma_xy: f64,
+    /// Pressure `p`.
+    pub p: f64,
+    /// `q`.
+    pub q: f64,
+    /// `η = q/p`.
+    pub eta: f64,
+    /// Porosity.
+    pub porosity: f64,
+    /// Coordination number.
+    pub coordination: f64,
+    /// Coordination number without rattlers.
+    pub coordination_no_rattlers: f64,
+    /// Fabric anisotropy `a`.
+    pub anisotropy: f64,
+    /// Unbalanced-force ratio.
+    pub unbalanced: f64,
+    /// Kinetic energy over `p0·A` (a measure of how quasi-static the loading is).
+    pub kinetic_ratio: f64,
+    /// Name of the state stored at this row, or empty.
+    pub stored: String,
+}
+
+/// What `states.json` holds for each state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Encode, Decode)]
+pub struct StateRecord {
+    /// Name (`iso`, `eta015`, …).
+    pub name: String,
+    /// Stress ratio `q/p`.
+    pub eta: f64,
+    /// Pressure.
+    pub p: f64,
+    /// `q`.
+    pub q: f64,
+    /// Stress, tensor components `[xx, yy, xy]`.
+    pub sigma: [f64; 3],
+    /// Porosity.
+    pub porosity: f64,
+    /// Coordination number.
+    pub coordination: f64,
+    /// Coordination number without rattlers.
+    pub coordination_no_rattlers: f64,
+    /// Fabric anisotropy `a = 2(Φ1 − Φ2)`.
+    pub anisotropy: f64,
+    /// Unbalanced-force ratio at the end of the stage.
+    pub unbalanced: f64,
+    /// Steps of the stage that brought it to equilibrium.
+    pub steps: u64,
+    /// Whether that stage reached equilibrium.
+    pub converged: bool,
+    /// Step count of the assembly at the state.
+    pub step: u64,
+    /// Axial strain `−ε_yy` from the compacted state.
+    pub axial_strain: f64,
+    /// Stiffness scale `k̄ = E·r̄`.
+    pub kbar: f64,
+}
+
+/// Everything needed to resume the loading.
+#[derive(Debug, Clone, PartialEq, Encode, Decode)]
+struct Progress {
+    assembly: Assembly,
+    /// Index of the next stored ratio.
+    next: usize,
+    rows: Vec<LoadingRow>,
+    records: Vec<StateRecord>,
+    /// True once the loading stage has been configured (a resumed run must
+    /// not configure it again: that would reset the servo's estimates).
+    started: bool,
+    /// True when the programme is complete.
+    done: bool,
+}
+
+/// The engine execution a scene of this size should use: one thread per
+/// run for small packings, the rayon pool for large ones (the results are the
+/// same either way).
+pub fn execution_for(n: usize) -> Execution {
+    if n >= 8000 {
+        Execution::Parallel
+    } else {
+        Execution::Serial
+    }
+}
+
+/// The servo configuration of the scene at a rate cap given as an inertial
+/// number, with stress tolerance `stress_tol`.
+pub fn servo_config(scene: &Scene, max_inertial: f64, stress_tol: f64) -> ServoConfig {
+    ServoConfig {
+        gain: scene.servo.gain,
+        max_rate: scene.strain_rate(max_inertial),
+        stiffness_interval: scene.servo.stiffness_interval,
+        stiffness_floor: 1e-4 * scene.contact.young,
+        stress_tol,
+        stall_steps: scene.servo.stall_steps,
+    }
+}
+
+/// Full stress control with fixed targets.
+pub fn stress_controls(sigma: &Sym2) -> [Control; 3] {
+    [
+        Control::Stress(Target::Fixed(sigma.xx)),
+        Control::Stress(Target::Fixed(sigma.yy)),
+        Control::Stress(Target::Fixed(sigma.xy)),
+    ]
+}
+
+/// The loose packing of the scene, at rest, with compaction friction and
+/// an isotropic target.
+pub fn loose_assembly(scene: &Scene) -> Result<Assembly, ProbeError> {
+    let p = &scene.packing;
+    let loose = random_loose(p.n, p.r_min, p.r_max, p.loose_fraction, scene.seed)
+        .map_err(|e| ProbeError::Scene(format!("packing: {e}")))?;
+    let discs = Discs::at_rest(&loose.centres, &loose.radii, p.density);
+    let law = ContactLaw {
+        young: scene.contact.young,
+        stiffness_ratio: scene.contact.stiffness_ratio,
+        friction: friction(scene.friction.compaction.friction()),
+    };
+    let dt = scene.integration.dt_safety
+        * critical_time_step(&law, discs.min_mass(), discs.max_radius());
+    let params = Params {
+        law,
+        dt,
+        damping: scene.integration.damping,
+        skin: scene.integration.skin * scene.mean_radius(),
+    };
+    let p0 = scene.p0();
+    let iso = Sym2::isotropic(-p0);
+    Ok(Assembly::new(
+        State::new(discs, params),
+        Cell::rectangle(loose.side, loose.side),
+        Servo::new(
+            stress_controls(&iso),
+            servo_config(
+                scene,
+                scene.servo.max_inertial_compaction,
+                scene.compaction.stress_tol,
+            ),
+        ),
+    ))
+}
+
+fn friction(f: Option<Friction>) -> Friction {
+    f.expect("scene validated")
+}
+
+/// The loose packing of `scene`, compacted isotropically to `p0` with the
+/// compaction friction until equilibrium.
+pub fn compacted(
+    scene: &Scene,
+    stepper: &mut Stepper,
+) -> Result<(Assembly, StageOutcome), ProbeError> {
+    let mut a = loose_assembly(scene)?;
+    let p0 = scene.p0();
+    let c = &scene.compaction;
+    let stage = Stage {
+        friction: friction(scene.friction.compaction.friction()),
+        controls: stress_controls(&Sym2::isotropic(-p0)),
+        max_steps: c.max_steps,
+        check_interval: c.check_interval,
+        unbalanced_tol: c.unbalanced_tol,
+        min_steps: 0,
+    };
+    let bar = progress::stage_bar("compaction", c.max_steps);
+    let out = a.run_stage(stepper, &stage, |a, m| {
+        bar.set_position(a.state.step);
+        bar.set_message(format!(
+            "p/p0 {:.4}  unbalanced {:.1e}",
+            a.servo.stress().map_or(0.0, |s| s.pressure() / p0),
+            m.unbalanced().unwrap_or(f64::NAN)
+        ));
+        true
+    })?;
+    bar.finish_and_clear();
+    if !out.converged {
+        return Err(ProbeError::NotConverged {
+            stage: "compaction".into(),
+            detail: format!("{out:?}; raise compaction.max_steps or loosen its tolerances"),
+        });
+    }
+    Ok((a, out))
+}
+
+/// The stress at ratio `eta` on the isobaric path: `p = p0`, `σxy = 0`,
+/// y the major (more compressed) direction.
+pub fn target_stress(p0: f64, eta: f64) -> Sym2 {
+    Sym2::new(-p0 * (1.0 - eta), -p0 * (1.0 + eta), 0.0)
+}
+
+fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
+    let (sigma, _) = a.stress();
+    let s = a.summary();
+    StateRecord {
+        name: name.to_owned(),
+        eta: sigma.eta().unwrap_or(0.0),
+        p: sigma.pressure(),
+        q: sigma.q(),
+        sigma: [sigma.xx, sigma.yy, sigma.xy],
+        porosity: s.porosity,
+        coordination: s.coordination,
+        coordination_no_rattlers: s.coordination_no_rattlers,
+        anisotropy: s.anisotropy,
+        unbalanced: out.unbalanced.unwrap_or(f64::MAX).min(f64::MAX),
+        steps: out.steps,
+        converged: out.converged,
+        step: a.state.step,
+        axial_strain: -a.strain().yy,
+        kbar: a.kbar(),
+    }
+}
+
+fn row(a: &Assembly, unbalanced: f64, p0: f64, stored: &str) -> LoadingRow {
+    let sigma = a.servo.stress().unwrap_or_else(|| a.stress().0);
+    let eps = a.strain();
+    let s = a.summary();
+    LoadingRow {
+        step: a.state.step,
+        axial_strain: -eps.yy,
+        volumetric_strain: -(eps.xx + eps.yy),
+        eps_xx: eps.xx,
+        eps_yy: eps.yy,
+        eps_xy: eps.xy,
+        sigma_xx: sigma.xx,
+        sigma_yy: sigma.yy,
+        sigma_xy: sigma.xy,
+        p: sigma.pressure(),
+        q: sigma.q(),
+        eta: sigma.eta().unwrap_or(0.0),
+        porosity: s.porosity,
+        coordination: s.coordination,
+        coordination_no_rattlers: s.coordination_no_rattlers,
+        anisotropy: s.anisotropy,
+        unbalanced,
+        kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.area()),
+        stored: stored.to_owned(),
+    }
+}
+
+/// What `prepare` did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prepared {
+    /// Every state stored, the compacted one first.
+    pub states: Vec<StateRecord>,
+    /// True when the run was already complete and nothing was computed.
+    pub resumed_complete: bool,
+    /// Rows of the loading curve.
+    pub rows: usize,
+}
+
+fn save_progress(run: &RunDir, p: &Progress) -> Result<(), ProbeError> {
+    write_csv(&run.loading_csv(), &p.rows)?;
+    write_json(&run.states_json(), &p.records)?;
+    dem_core::checkpoint::save(
+        &run.loading_checkpoint(),
+        PROGRESS_KIND,
+        PROGRESS_VERSION,
+        p,
+    )
+    .map_err(ProbeError::from)
+}
+
+/// Run the loading programme of `scene` into `run`, resuming from its last
+/// checkpoint if the folder holds one. Writes `scene.toml`, `loading.csv`,
+/// `states.json` and `states/<name>.bin`.
+pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
+    std::fs::create_dir_all(run.root()).map_err(|source| ProbeError::Io {
+        path: run.root().to_owned(),
+        source,
+    })?;
+    crate::check_scene_matches(scene, run)?;
+    crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    let mut stepper = Stepper::new(execution_for(scene.packing.n));
+    let p0 = scene.p0();
+    let mut prog: Progress = if run.loading_checkpoint().exists() {
+        dem_core::checkpoint::load(&run.loading_checkpoint(), PROGRESS_KIND, PROGRESS_VERSION)?.0
+    } else {
+        // Packing and compaction.
+        let (mut a, out) = compacted(scene, &mut stepper)?;
+        a.save(&run.state(ISOTROPIC))?;
+        let rec = record(&a, ISOTROPIC, &out);
+        a.reset_reference();
+        let rows = vec![row(&a, out.unbalanced.unwrap_or(0.0), p0, ISOTROPIC)];
+        let p = Progress {
+            assembly: a,
+            next: 0,
+            rows,
+            records: vec![rec],
+            started: false,
+            done: false,
+        };
+        save_progress(run, &p)?;
+        p
+    };
+    if prog.done {
+        return Ok(Prepared {
+            rows: prog.rows.len(),
+            states: prog.records,
+            resumed_complete: true,
+        });
+    }
+    load_and_store(scene, run, &mut stepper, &mut prog)?;
+    prog.done = true;
+    save_progress(run, &prog)?;
+    Ok(Prepared {
+        rows: prog.rows.len(),
+        states: prog.records,
+        resumed_complete: false,
+    })
+}
+
+fn loading_controls(scene: &Scene) -> [Control; 3] {
+    [
+        Control::Stress(Target::Pressure(scene.p0())),
+        Control::StrainRate(-scene.strain_rate(scene.loading.inertial_number)),
+        Control::Stress(Target::Fixed(0.0)),
+    ]
+}
+
+fn load_and_store(
+    scene: &Scene,
+    run: &RunDir,
+    stepper: &mut Stepper,
+    prog: &mut Progress,
+) -> Result<(), ProbeError> {
+    let l = &scene.loading;
+    let p0 = scene.p0();
+    let ratios = &l.stored_ratios;
+    let shearing = friction(scene.friction.shearing.friction());
+    if !prog.started {
+        let a = &mut prog.assembly;
+        a.set_friction(shearing);
+        a.servo.config = servo_config(scene, scene.servo.max_inertial, l.stress_tol);
+        a.servo.set_controls(loading_controls(scene));
+        prog.started = true;
+    }
+    let target_eta = ratios.last().copied().unwrap_or(0.0);
+    let bar = progress::stage_bar("loading", 1000);
+    let mut since_checkpoint = 0u64;
+    let storing = !l.curve_only;
+    loop {
+        if storing && prog.next >= ratios.len() {
+            break;
+        }
+        let a = &mut prog.assembly;
+        let record_now = a.state.step % l.record_interval == 0;
+        let req = Request {
+            balance: record_now,
+            ..Request::NONE
+        };
+        let m = a.step(stepper, req)?;
+        since_checkpoint += 1;
+        let sigma = a.servo.stress().expect("loading is stress controlled");
+        let eta = sigma.eta().unwrap_or(0.0);
+        let axial = -a.strain().yy;
+        if record_now {
+            prog.rows
+                .push(row(a, m.unbalanced().unwrap_or(0.0), p0, ""));
+            bar.set_position((1000.0 * (eta / target_eta.max(1e-9)).min(1.0)) as u64);
+            bar.set_message(format!("η {eta:.3}  axial strain {axial:.4}"));
+        }
+        if storing && eta >= ratios[prog.next] {
+            let name = state_name(ratios[prog.next]);
+            let target = target_stress(p0, ratios[prog.next]);
+            let stage = Stage {
+                friction: shearing,
+                controls: stress_controls(&target),
+                max_steps: l.max_steps,
+                check_interval: scene.compaction.check_interval,
+                unbalanced_tol: l.unbalanced_tol,
+                min_steps: 0,
+            };
+            bar.set_message(format!("storing {name}"));
+            let out = a.run_stage(stepper, &stage, |_, _| true)?;
+            if !out.converged {
+                return Err(ProbeError::NotConverged {
+                    stage: format!("stored state {name}"),
+                    detail: format!(
+                        "{out:?}; raise loading.max_steps or loosen loading.unbalanced_tol/stress_tol"
+                    ),
+                });
+            }
+            a.save(&run.state(&name))?;
+            prog.records.push(record(a, &name, &out));
+            prog.rows
+                .push(row(a, out.unbalanced.unwrap_or(0.0), p0, &name));
+            prog.next += 1;
+            a.servo.set_controls(loading_controls(scene));
+            save_progress(run, prog)?;
+            since_checkpoint = 0;
+            continue;
+        }
+        if axial > l.max_axial_strain {
+            if !storing {
+                break;
+            }
+            return Err(ProbeError::NotConverged {
+                stage: "loading".into(),
+                detail: format!(
+                    "axial strain {axial:.4} passed loading.max_axial_strain with η = {eta:.3} below the stored ratio {}; the packing's peak is lower",
+                    ratios[prog.next]
+                ),
+            });
+        }
+        if since_checkpoint >= l.checkpoint_interval {
+            save_progress(run, prog)?;
+            since_checkpoint = 0;
+        }
+    }
+    bar.finish_and_clear();
+    Ok(())
+}

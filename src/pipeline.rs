@@ -1,0 +1,187 @@
+//! The study's stages on a run folder: prepare → probe → fit (→ report).
+//! Each stage reads what the previous one wrote, so any can be rerun alone.
+
+use anyhow::{Context, Result, bail};
+use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
+use plasticity::Sym2;
+use probe::probes::{self, ProbeRow};
+use probe::run::{read_csv, read_json, write_json};
+use probe::{RunDir, Scene, StateRecord};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// A scene with its fit options checked.
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// Its calibration options.
+    pub fit: FitOptions,
+}
+
+/// Resolve a scene (embedded name or file) and check its `[fit]` table.
+pub fn load_scene(name_or_path: &str) -> Result<Loaded> {
+    let scene = Scene::resolve(name_or_path)?;
+    let fit = fit_options(&scene, name_or_path)?;
+    Ok(Loaded { scene, fit })
+}
+
+fn fit_options(scene: &Scene, origin: &str) -> Result<FitOptions> {
+    let opts: FitOptions = toml::Value::Table(scene.fit.clone())
+        .try_into()
+        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit] table: {e}"))?;
+    opts.validate()
+        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit]: {e}"))?;
+    Ok(opts)
+}
+
+/// The scene a run folder was made with.
+pub fn run_scene(run: &RunDir) -> Result<Loaded> {
+    let path = run.scene();
+    if !path.exists() {
+        bail!(
+            "{} is not a run folder (no scene.toml): run `noncoax prepare` or `noncoax study` first",
+            run.root().display()
+        );
+    }
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let scene = Scene::from_toml(&text, &path.display().to_string())?;
+    let fit = fit_options(&scene, &path.display().to_string())?;
+    Ok(Loaded { scene, fit })
+}
+
+/// The states recorded in `RUN/states.json`.
+pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
+    Ok(read_json(&run.states_json())?)
+}
+
+/// One object of `RUN/checks.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    /// State.
+    pub state: String,
+    /// Its stress ratio.
+    pub eta: f64,
+    /// R² of a constant compliance fitted to the elastic twins.
+    pub elastic_r2: Option<f64>,
+    /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
+    pub elastic_asymmetry: Option<f64>,
+    /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
+    pub homogeneity_ratio: Option<f64>,
+    /// Null-probe strain over the median probe strain.
+    pub null_drift_ratio: Option<f64>,
+    /// Probes in the table.
+    pub n_probes: usize,
+    /// Probes whose runs converged.
+    pub n_converged: usize,
+    /// Steps of the null probe.
+    pub null_steps: Option<u64>,
+    /// Median steps of a probe.
+    pub median_steps: u64,
+}
+
+/// The probe table of a state as a calibration set.
+pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> ProbeSet {
+    let samples = rows
+        .iter()
+        .map(|r| {
+            ProbeSample::new(
+                Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
+                Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
+                Sym2::new(r.deps_e_xx, r.deps_e_yy, r.deps_e_xy),
+                r.converged && r.converged_elastic,
+            )
+        })
+        .collect();
+    ProbeSet::new(record.name.clone(), probes::sym(&record.sigma), samples)
+}
+
+/// Run (or resume) every probe of the run, gather the tables and write the
+/// engine self-checks.
+pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
+    let Loaded { scene, .. } = run_scene(run)?;
+    let records = states(run)?;
+    let probed = probes::probed_states(&scene, &records);
+    if probed.is_empty() {
+        bail!(
+            "{} has no stored state to probe (the scene stores {:?}; loading.curve_only = {})",
+            run.root().display(),
+            scene.state_names(),
+            scene.loading.curve_only
+        );
+    }
+    let tasks = probes::tasks(&scene, &probed);
+    let t0 = Instant::now();
+    let ran = probes::run_tasks(&scene, run, &tasks)?;
+    if ran > 0 {
+        eprintln!(
+            "ran {ran} probe runs in {:.1} s ({} already done)",
+            t0.elapsed().as_secs_f64(),
+            tasks.len() - ran
+        );
+    }
+    let mut all = Vec::new();
+    for rec in probed {
+        let rows = probes::gather_state(&scene, run, &rec.name)?;
+        let basic = probes::basic_checks(&scene, run, &rec.name, &rows)?;
+        let (elastic_r2, elastic_asymmetry) = if scene.probes.elastic_twin {
+            let set = probe_set(rec, &rows);
+            let (ds, de): (Vec<Sym2>, Vec<Sym2>) = set
+                .samples
+                .iter()
+                .filter(|s| s.converged)
+                .map(|s| (s.dsigma, s.deps_e))
+                .unzip();
+            match calib::fit_linear(&ds, &de) {
+                Ok(f) => (f.r2, f.asymmetry),
+                Err(e) => {
+                    eprintln!("{}: elastic linearity not measured: {e}", rec.name);
+                    (None, None)
+                }
+            }
+        } else {
+            (None, None)
+        };
+        all.push(Checks {
+            state: rec.name.clone(),
+            eta: rec.eta,
+            elastic_r2,
+            elastic_asymmetry,
+            homogeneity_ratio: basic.homogeneity_ratio,
+            null_drift_ratio: basic.null_drift_ratio,
+            n_probes: basic.n_probes,
+            n_converged: basic.n_converged,
+            null_steps: basic.null_steps,
+            median_steps: basic.median_steps,
+        });
+    }
+    write_json(&run.checks_json(), &all)?;
+    Ok(all)
+}
+
+/// Fit every probed state and compare the baselines: `RUN/fits.json` and
+/// `RUN/baselines.json`.
+pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
+    let Loaded { scene, fit } = run_scene(run)?;
+    let records = states(run)?;
+    let mut fits = Vec::new();
+    let mut table = Vec::new();
+    for rec in probes::probed_states(&scene, &records) {
+        let path = run.probe_csv(&rec.name);
+        let rows: Vec<ProbeRow> = read_csv(&path)
+            .with_context(|| format!("probe table of {}: run `noncoax probe` first", rec.name))?;
+        let set = probe_set(rec, &rows);
+        let state_fit =
+            calib::fit_state(&set, &fit).with_context(|| format!("fitting state {}", rec.name))?;
+        fits.push(
+            FitRow::new(&state_fit, rec.kbar).with_context(|| format!("state {}", rec.name))?,
+        );
+        table.extend(
+            baselines::compare(&set, rec.kbar, &fit)
+                .with_context(|| format!("baselines of state {}", rec.name))?,
+        );
+    }
+    write_json(&run.root().join("fits.json"), &fits)?;
+    write_json(&run.root().join("baselines.json"), &table)?;
+    Ok((fits, table))
+}

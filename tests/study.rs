@@ -1,0 +1,260 @@
+//! End to end on a tiny scene: prepare → probe → fit, checking physics and
+//! the promises of the run folder (determinism across threads, resuming).
+
+use noncoax::pipeline;
+use plasticity::{StressBasis, Sym2};
+use probe::probes::ProbeRow;
+use probe::run::read_csv;
+use probe::{RunDir, Scene};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A few hundred discs, one stored state (η = 0.3), nine directions: the
+/// in-plane ring at θ = 0°, 90°, 180°, 270°, one ring at 45° and the pole.
+fn tiny_scene() -> Scene {
+    let mut s = Scene::resolve("quick").unwrap();
+    s.name = "tiny".into();
+    s.packing.n = 300;
+    s.loading.stored_ratios = vec![0.3];
+    s.probes.rings = 2;
+    s.probes.per_ring = 4;
+    s.probes.homogeneity_directions = 2;
+    s
+}
+
+fn write_scene(dir: &Path, scene: &Scene) -> PathBuf {
+    let path = dir.join("tiny.toml");
+    std::fs::write(&path, scene.to_toml()).unwrap();
+    path
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let t = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &t);
+        } else {
+            std::fs::copy(e.path(), t).unwrap();
+        }
+    }
+}
+
+fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn tiny_study_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene();
+    let a = RunDir::new(tmp.path().join("a"));
+    let prepared = probe::prepare(&scene, &a).unwrap();
+
+    // The loading programme: compaction to p0, isobaric path, η past 0.3.
+    let p0 = scene.p0();
+    let iso = &prepared.states[0];
+    assert!(iso.converged && (iso.p / p0 - 1.0).abs() < 2.0 * scene.compaction.stress_tol);
+    let curve: Vec<probe::LoadingRow> = read_csv(&a.loading_csv()).unwrap();
+    for r in &curve {
+        assert!(
+            (r.p / p0 - 1.0).abs() < 2e-3,
+            "p drifted on the isobaric path: {}",
+            r.p / p0
+        );
+        assert!(r.sigma_xy.abs() < 1e-3 * p0, "σxy = {}", r.sigma_xy);
+    }
+    let state = &prepared.states[1];
+    assert!(
+        state.converged && (state.eta - 0.3).abs() < 1e-3,
+        "{state:?}"
+    );
+
+    // Probes on one and two threads, in two copies of the prepared run.
+    let b = RunDir::new(tmp.path().join("b"));
+    copy_dir(a.root(), b.root());
+    let checks = on_pool(1, || pipeline::probe(&a).unwrap());
+    on_pool(2, || pipeline::probe(&b).unwrap());
+    let csv = |r: &RunDir| std::fs::read(r.probe_csv("eta030")).unwrap();
+    assert!(
+        csv(&a) == csv(&b),
+        "1 and 2 threads give different probe tables"
+    );
+
+    // Physics of the probe table.
+    let rows: Vec<ProbeRow> = read_csv(&a.probe_csv("eta030")).unwrap();
+    assert_eq!(rows.len(), 9);
+    assert!(rows.iter().all(|r| r.converged && r.converged_elastic));
+    let sigma = Sym2::new(state.sigma[0], state.sigma[1], state.sigma[2]);
+    let basis = StressBasis::of(&sigma).unwrap();
+    let c = |xx, yy, xy| basis.components(&Sym2::new(xx, yy, xy));
+    for r in rows.iter().filter(|r| r.elevation_deg == 0.0) {
+        let dp = c(r.deps_p_xx, r.deps_p_yy, r.deps_p_xy);
+        let ds = c(r.dsig_xx, r.dsig_yy, r.dsig_xy);
+        assert!(
+            ds.q.abs() < 1e-2 * ds.norm(),
+            "in-plane probe has out-of-plane dσ"
+        );
+        // Coaxial state, in-plane increment: the out-of-plane plastic strain
+        // is small next to the in-plane one.
+        if dp.in_plane().norm() > 0.0 {
+            assert!(
+                dp.q.abs() < 0.35 * dp.in_plane().norm(),
+                "θ = {}: out-of-plane plastic strain {} vs in-plane {}",
+                r.azimuth_deg,
+                dp.q,
+                dp.in_plane().norm()
+            );
+        }
+    }
+    // Loading along ŝ (θ = 90° on the in-plane ring) strains plastically along ŝ.
+    let along_s = rows
+        .iter()
+        .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == 90.0)
+        .unwrap();
+    let dp = c(along_s.deps_p_xx, along_s.deps_p_yy, along_s.deps_p_xy);
+    let de = c(along_s.deps_e_xx, along_s.deps_e_yy, along_s.deps_e_xy);
+    assert!(dp.s > 0.0, "plastic strain along ŝ: {dp:?}");
+    assert!(de.s > 0.0, "elastic strain along ŝ: {de:?}");
+    // Engine self-checks.
+    let ch = &checks[0];
+    assert!(
+        ch.elastic_r2.unwrap() > 0.999,
+        "elastic R² {:?}",
+        ch.elastic_r2
+    );
+    assert!(ch.elastic_asymmetry.unwrap() < 0.05);
+    let h = ch.homogeneity_ratio.unwrap();
+    assert!((h - 1.0).abs() < 0.2, "homogeneity ratio {h}");
+    assert!(ch.null_drift_ratio.unwrap() < 0.05);
+
+    // Fits and baselines.
+    let (fits, table) = pipeline::fit(&a).unwrap();
+    assert_eq!(fits.len(), 1);
+    let f = &fits[0];
+    assert!(f.k1_kbar > 0.0 && f.k1_kbar.is_finite());
+    assert!(f.n1[1] > 0.5, "N̂1 mostly along ŝ: {:?}", f.n1);
+    assert_eq!(table.len(), 4);
+    assert!(a.root().join("fits.json").exists() && a.root().join("baselines.json").exists());
+}
+
+#[test]
+fn killed_probe_run_resumes_to_the_same_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tiny_scene();
+    let scene_file = write_scene(tmp.path(), &scene);
+    let exe = env!("CARGO_BIN_EXE_noncoax");
+    let full = tmp.path().join("full");
+    let cut = tmp.path().join("cut");
+    let status = Command::new(exe)
+        .args([
+            "prepare",
+            scene_file.to_str().unwrap(),
+            "--out",
+            full.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    copy_dir(&full, &cut);
+    let status = Command::new(exe)
+        .args(["--threads", "2", "probe", full.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    // Start the same probes, kill the process once some results exist.
+    let mut child = Command::new(exe)
+        .args(["--threads", "1", "probe", cut.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    let dir = cut.join("probes").join("eta030");
+    let t0 = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0);
+        if n >= 4 || t0.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done = std::fs::read_dir(&dir).unwrap().count();
+    assert!(
+        !cut.join("probes").join("eta030.csv").exists(),
+        "killed before the table was written"
+    );
+    let status = Command::new(exe)
+        .args(["probe", cut.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let a = std::fs::read(full.join("probes").join("eta030.csv")).unwrap();
+    let b = std::fs::read(cut.join("probes").join("eta030.csv")).unwrap();
+    assert!(
+        a == b,
+        "resumed table differs (killed after {done} result files)"
+    );
+}
+
+#[test]
+fn bad_scene_files_name_the_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = [
+        ("name = \"x\"\n[packing]\nnn = 3\n", "nn"),
+        ("name = \"x\"\n[packing]\nr_min = -1.0\n", "packing.r_min"),
+        ("name = \"x\"\n[packing]\nr_max = nan\n", "packing.r_max"),
+        (
+            "name = \"x\"\n[loading]\nstored_ratios = [0.3, 0.2]\n",
+            "stored_ratios[1]",
+        ),
+        (
+            "name = \"x\"\n[compaction]\npressure_kbar = 0.0\n",
+            "compaction.pressure_kbar",
+        ),
+        (
+            "name = \"x\"\n[probes]\nsize = 1e-5\nstress_tol = 1e-4\n",
+            "probes.stress_tol",
+        ),
+        (
+            "name = \"x\"\n[friction]\nshearing = -0.5\n",
+            "friction.shearing",
+        ),
+        ("name = \"x\"\n[fit]\nbootstrapp = 3\n", "bootstrapp"),
+        (
+            "name = \"x\"\n[probes]\nstates = [\"eta099\"]\n",
+            "probes.states",
+        ),
+    ];
+    for (text, needle) in cases {
+        let path = tmp.path().join("bad.toml");
+        std::fs::write(&path, text).unwrap();
+        let err = match pipeline::load_scene(path.to_str().unwrap()) {
+            Ok(_) => panic!("accepted: {text}"),
+            Err(e) => format!("{e:#}"),
+        };
+        assert!(
+            err.contains(needle),
+            "error for {text:?} does not name {needle}: {err}"
+        );
+    }
+    // A typo'd key names the line too.
+    std::fs::write(
+        tmp.path().join("typo.toml"),
+        "name = \"x\"\n\n[packing]\nn = 10\ndensty = 2.0\n",
+    )
+    .unwrap();
+    let err = format!(
+        "{:#}",
+        pipeline::load_scene(tmp.path().join("typo.toml").to_str().unwrap())
+            .err()
+            .unwrap()
+    );
+    assert!(err.contains("line 5") && err.contains("densty"), "{err}");
+    let missing = format!("{:#}", pipeline::load_scene("no-such-scene").err().unwrap());
+    assert!(missing.contains("no-such-scene"), "{missing}");
+}
