@@ -130,7 +130,7 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
 
 fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
     let p0 = loaded.scene.p0();
-    let prepared = probe::prepare(&loaded.scene, run).context("prepare")?;
+    let prepared = pipeline::prepare(loaded, run).context("prepare")?;
     if prepared.resumed_complete {
         println!("{}: states already prepared", run.root().display());
     }

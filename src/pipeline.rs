@@ -50,6 +50,52 @@ pub fn run_scene(run: &RunDir) -> Result<Loaded> {
     Ok(Loaded { scene, fit })
 }
 
+/// Wall time of each stage of a run, `RUN/timings.json`: the stage's name
+/// and the seconds of its last invocation that computed something (a stage
+/// found complete is not timed again).
+pub type Timings = std::collections::BTreeMap<String, f64>;
+
+/// Record that `stage` took `seconds` in `RUN/timings.json`.
+pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<()> {
+    let path = run.root().join("timings.json");
+    let mut t: Timings = if path.exists() {
+        read_json(&path)?
+    } else {
+        Timings::new()
+    };
+    t.insert(stage.to_owned(), seconds);
+    write_json(&path, &t)?;
+    Ok(())
+}
+
+/// Records the wall time of a stage in `RUN/timings.json` when dropped.
+pub struct StageTimer<'a> {
+    run: &'a RunDir,
+    stage: &'static str,
+    start: Instant,
+}
+
+impl<'a> StageTimer<'a> {
+    /// Start timing `stage`.
+    pub fn new(run: &'a RunDir, stage: &'static str) -> StageTimer<'a> {
+        StageTimer {
+            run,
+            stage,
+            start: Instant::now(),
+        }
+    }
+}
+
+impl Drop for StageTimer<'_> {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            // Timing is a report detail: a failure to write it must not hide
+            // the stage's own result.
+            let _ = record_time(self.run, self.stage, self.start.elapsed().as_secs_f64());
+        }
+    }
+}
+
 /// The states recorded in `RUN/states.json`.
 pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
     Ok(read_json(&run.states_json())?)
@@ -114,6 +160,7 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     let t0 = Instant::now();
     let ran = probes::run_tasks(&scene, run, &tasks)?;
     if ran > 0 {
+        record_time(run, "probe", t0.elapsed().as_secs_f64())?;
         eprintln!(
             "ran {ran} probe runs in {:.1} s ({} already done)",
             t0.elapsed().as_secs_f64(),
@@ -159,10 +206,21 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     Ok(all)
 }
 
+/// Run the loading programme (resuming), timing it.
+pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
+    let start = Instant::now();
+    let prepared = probe::prepare(&loaded.scene, run)?;
+    if !prepared.resumed_complete {
+        record_time(run, "prepare", start.elapsed().as_secs_f64())?;
+    }
+    Ok(prepared)
+}
+
 /// Fit every probed state and compare the baselines: `RUN/fits.json` and
 /// `RUN/baselines.json`.
 pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let Loaded { scene, fit } = run_scene(run)?;
+    let _time = StageTimer::new(run, "fit");
     let records = states(run)?;
     let mut fits = Vec::new();
     let mut table = Vec::new();
