@@ -1,6 +1,6 @@
 //! The `noncoax` command line: runs the study's stages on a run folder.
 
-use noncoax::pipeline;
+use noncoax::{export, pipeline, report};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -53,6 +53,25 @@ enum Command {
         /// The run folder.
         run: PathBuf,
     },
+    /// Build the report of a run (figures, tables, VTK files, report.md)
+    /// from its files.
+    Report {
+        /// The run folder.
+        run: PathBuf,
+    },
+    /// Write a stored state's discs and cell for another code.
+    Export {
+        /// The run folder.
+        run: PathBuf,
+        /// The state (as in RUN/states.json: iso, eta015, …).
+        state: String,
+        /// Format: csv or lammps.
+        #[arg(long, default_value = "csv")]
+        format: export::Format,
+        /// Output file (default RUN/export/<state>.csv or .data).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure engine throughput on a dense packing (particle-steps per second).
     Bench {
         /// Discs.
@@ -102,6 +121,23 @@ fn main() -> Result<()> {
         Command::Fit { run } => {
             let (fits, _) = pipeline::fit(&RunDir::new(run))?;
             print_fits(&fits);
+            Ok(())
+        }
+        Command::Report { run } => {
+            let r = report::report(&RunDir::new(run))?;
+            print_report(&r);
+            Ok(())
+        }
+        Command::Export {
+            run,
+            state,
+            format,
+            out,
+        } => {
+            let run = RunDir::new(run);
+            let out = out.unwrap_or_else(|| export::default_path(&run, &state, format));
+            export::export(&run, &state, format, &out)?;
+            println!("{}", out.display());
             Ok(())
         }
         Command::Bench {
@@ -191,6 +227,15 @@ fn print_fits(fits: &[calib::FitRow]) {
     }
 }
 
+fn print_report(r: &report::Report) {
+    println!(
+        "report: {} ({} files in {:.1} s)",
+        r.markdown.display(),
+        r.files.len(),
+        r.seconds
+    );
+}
+
 fn bench(n: usize, steps: u64, threads: usize, baseline: bool, json: bool) -> Result<()> {
     let dir = probe::bench::cache_dir();
     let a = probe::bench::packing(n, &dir)?;
@@ -256,11 +301,14 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
     let (fits, _) = pipeline::fit(&run)?;
     print_fits(&fits);
     let t_fit = t.elapsed();
+    let r = report::report(&run)?;
     println!(
-        "wall time: prepare {:.1} s, probe {:.1} s, fit {:.1} s",
+        "wall time: prepare {:.1} s, probe {:.1} s, fit {:.1} s, report {:.1} s",
         t_prepare.as_secs_f64(),
         t_probe.as_secs_f64(),
-        t_fit.as_secs_f64()
+        t_fit.as_secs_f64(),
+        r.seconds
     );
+    print_report(&r);
     Ok(())
 }

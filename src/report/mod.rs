@@ -1,0 +1,339 @@
+//! The report of a run (`noncoax report RUN`, the last stage of `noncoax
+//! study`): figures, tables, VTK files and `RUN/report.md`, built from the
+//! run folder alone, without rerunning anything.
+//!
+//! ```text
+//! RUN/report.md                    what a researcher reads first
+//! RUN/figures/<figure>.png, .svg   loading curve, K2/K1 against η, and per
+//!                                  probed state: envelopes, flow, alpha,
+//!                                  in-plane, k1, k2, double-shearing, linearity
+//! RUN/tables/<table>.csv           every table of report.md at full precision
+//! RUN/vtk/<state>-discs.vtu        discs of each stored state
+//! RUN/vtk/<state>-contacts.vtu     its contact force network
+//! RUN/vtk/<state>-cell.vtu         its periodic cell
+//! ```
+//!
+//! The fitted rule is rebuilt from `fits.json` (the rule's `K1`, `K2`, `M̂1`,
+//! `N̂1` in the `(d̂, ŝ, q̂)` frame of the state's stress from `states.json`),
+//! the constant compliance refitted on the probe table with
+//! [`calib::fit_linear`] (a closed-form least-squares fit, not a rerun), and
+//! double shearing built from the `A` of `baselines.json`. `docs/report.md`
+//! describes each file.
+
+pub mod data;
+pub mod figures;
+pub mod plot;
+pub mod tables;
+pub mod vtk;
+
+use anyhow::{Context, Result};
+use probe::RunDir;
+use probe::scene::Mu;
+use rayon::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub use data::RunData;
+
+/// What [`report`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// `RUN/report.md`.
+    pub markdown: PathBuf,
+    /// Every file written, `report.md` last.
+    pub files: Vec<PathBuf>,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// `RUN/figures/`.
+pub fn figures_dir(run: &RunDir) -> PathBuf {
+    run.root().join("figures")
+}
+
+/// `RUN/tables/`.
+pub fn tables_dir(run: &RunDir) -> PathBuf {
+    run.root().join("tables")
+}
+
+/// `RUN/vtk/`.
+pub fn vtk_dir(run: &RunDir) -> PathBuf {
+    run.root().join("vtk")
+}
+
+fn make_dir(path: &Path) -> Result<()> {
+    std::fs::create_dir_all(path).with_context(|| format!("creating {}", path.display()))
+}
+
+/// Build the report of `run` from its files; records its wall time in
+/// `RUN/timings.json` under `report`.
+pub fn report(run: &RunDir) -> Result<Report> {
+    let start = Instant::now();
+    let d = RunData::load(run)?;
+    let (fig_dir, tab_dir, vtk_dir) = (figures_dir(run), tables_dir(run), vtk_dir(run));
+    for dir in [&fig_dir, &tab_dir, &vtk_dir] {
+        make_dir(dir)?;
+    }
+    let mut files = Vec::new();
+
+    // Figures, in parallel (each is independent).
+    let figs = figures::all(&d);
+    let written: Vec<[PathBuf; 2]> = figs
+        .par_iter()
+        .map(|f| f.write(&fig_dir))
+        .collect::<Result<_>>()?;
+    files.extend(written.into_iter().flatten());
+
+    // VTK files of every state with a checkpoint.
+    let checkpoints: Vec<(String, PathBuf)> = d
+        .states
+        .iter()
+        .map(|s| Ok((s.name.clone(), d.checkpoint(&s.name)?)))
+        .collect::<Result<_>>()?;
+    let vtk: Vec<vtk::StateFiles> = checkpoints
+        .par_iter()
+        .map(|(name, path)| {
+            let a = dem_cell::Assembly::load(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            vtk::write_state(&a, name, &vtk_dir)
+        })
+        .collect::<Result<_>>()?;
+    for v in &vtk {
+        files.extend([v.discs.clone(), v.contacts.clone(), v.cell.clone()]);
+    }
+
+    // Tables.
+    let states = tables::states(&d);
+    let checks = tables::checks(&d);
+    let (fit_tables, fits_csv) = tables::fits(&d);
+    let bins = tables::k2_bins(&d);
+    let baselines = tables::baselines(&d);
+    for t in [&states, &checks, &fits_csv, &bins, &baselines] {
+        files.push(t.write(&tab_dir)?);
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let timings = tables::timings(&d, seconds);
+    files.push(timings.write(&tab_dir)?);
+
+    let md = markdown(
+        &d,
+        &Sections {
+            states: &states,
+            checks: &checks,
+            fits: &fit_tables,
+            fits_csv: &fits_csv,
+            bins: &bins,
+            baselines: &baselines,
+            timings: &timings,
+            vtk: &vtk,
+        },
+    );
+    let markdown = run.root().join("report.md");
+    probe::run::write_atomic(&markdown, md.as_bytes())?;
+    files.push(markdown.clone());
+    let seconds = start.elapsed().as_secs_f64();
+    crate::pipeline::record_time(run, "report", seconds)?;
+    Ok(Report {
+        markdown,
+        files,
+        seconds,
+    })
+}
+
+struct Sections<'a> {
+    states: &'a tables::Pair,
+    checks: &'a tables::Pair,
+    fits: &'a [tables::Table],
+    fits_csv: &'a tables::Pair,
+    bins: &'a tables::Pair,
+    baselines: &'a tables::Pair,
+    timings: &'a tables::Pair,
+    vtk: &'a [vtk::StateFiles],
+}
+
+/// A scene input as written (shortest form that reads back).
+fn input(v: f64) -> String {
+    format!("{v}")
+}
+
+fn mu(m: &Mu) -> String {
+    match m {
+        Mu::Value(v) => input(*v),
+        Mu::Named(_) => "no sliding".into(),
+    }
+}
+
+fn rel(run: &RunDir, path: &Path) -> String {
+    path.strip_prefix(run.root())
+        .unwrap_or(path)
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
+fn csv_link(run: &RunDir, pair: &tables::Pair) -> String {
+    let path = tables_dir(run).join(format!("{}.csv", pair.name));
+    let r = rel(run, &path);
+    format!("CSV: [{r}]({r})\n")
+}
+
+fn figure(out: &mut String, stem: &str, caption: &str) {
+    let _ = writeln!(
+        out,
+        "![{caption}](figures/{stem}.png)\n\n*{caption}* ([SVG](figures/{stem}.svg))\n"
+    );
+}
+
+fn markdown(d: &RunData, t: &Sections<'_>) -> String {
+    let s = &d.scene;
+    let run = &d.run;
+    let num = tables::num;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "# Report of run `{}` (scene `{}`)\n",
+        run.root().display(),
+        s.name
+    );
+    let _ = writeln!(
+        o,
+        "Built by `noncoax report` from the run folder alone. Conventions (SPEC §1): tension and extension positive; `p = −tr σ/2`, `q = |s|/√2`, `η = q/p`; tensors as Mandel vectors `[A11, A22, √2·A12]`; stiffness scale `k̄ = E·r̄`.\n"
+    );
+
+    o.push_str("## Scene\n\n");
+    let p = &s.packing;
+    let _ = writeln!(
+        o,
+        "- {} discs, radii uniform in [{}, {}], areal density {}; seed {}.",
+        p.n,
+        input(p.r_min),
+        input(p.r_max),
+        input(p.density),
+        s.seed
+    );
+    let _ = writeln!(
+        o,
+        "- Linear contacts, E = {}, k_t/k_n = {}, so k̄ = E·r̄ = {}; friction μ: compaction {}, shearing {}, elastic twins {}; local damping {}, time step {} × critical.",
+        input(s.contact.young),
+        input(s.contact.stiffness_ratio),
+        num(s.kbar()),
+        mu(&s.friction.compaction),
+        mu(&s.friction.shearing),
+        mu(&s.friction.elastic),
+        input(s.integration.damping),
+        input(s.integration.dt_safety)
+    );
+    let ratios: Vec<String> = s.loading.stored_ratios.iter().map(|&r| input(r)).collect();
+    let _ = writeln!(
+        o,
+        "- Isotropic compaction to p0/k̄ = {} (p0 = {}), then isobaric loading (y compressed) at inertial number {}; stored states at η = {}.",
+        input(s.compaction.pressure_kbar),
+        num(s.p0()),
+        input(s.loading.inertial_number),
+        ratios.join(", ")
+    );
+    let n_dir = probe::directions::selected(&s.probes).len();
+    let _ = writeln!(
+        o,
+        "- Probes: {} directions ({} rings × {}{}{}) of size Δσ = {}·p{}; fit with {} bootstrap resamples, {} % intervals.\n",
+        n_dir,
+        s.probes.rings,
+        s.probes.per_ring,
+        if s.probes.pole { " + pole" } else { "" },
+        if s.probes.full_sphere {
+            ", full sphere"
+        } else {
+            ", half sphere dσ_q ≥ 0"
+        },
+        input(s.probes.size),
+        if s.probes.elastic_twin {
+            ", each with its elastic twin (sliding suppressed)"
+        } else {
+            ""
+        },
+        d.fit_options.bootstrap,
+        input(100.0 * d.fit_options.confidence)
+    );
+
+    o.push_str("## States\n\n");
+    o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain from the compacted state.\n\n");
+    o.push_str(&t.states.md.markdown());
+    o.push('\n');
+    o.push_str(&csv_link(run, t.states));
+    o.push('\n');
+    figure(
+        &mut o,
+        "loading",
+        "Loading curve: η and volumetric strain against axial strain, stored states marked",
+    );
+
+    o.push_str("## Engine self-checks\n\n");
+    o.push_str("Elastic twins fitted by a constant compliance (R² near 1 and asymmetry near 0: the elastic response is incrementally linear and nearly symmetric); first-order homogeneity `|dε(2Δσ)|/(2|dε(Δσ)|)` (1 when homogeneous); null-probe drift over the median probe strain.\n\n");
+    o.push_str(&t.checks.md.markdown());
+    o.push('\n');
+    o.push_str(&csv_link(run, t.checks));
+    o.push('\n');
+
+    o.push_str("## Fitted flow rule\n\n");
+    o.push_str("`dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, fitted per state (`fits.json`). Directions as components in the frame `(d̂, ŝ, q̂)` of the state's stress (`d̂ = [1, 1, 0]/√2`, `ŝ = s/|s|`, `q̂ = ŝ × d̂`); compliances times k̄; `[low, high]` are the bootstrap intervals.\n\n");
+    let captions = ["Moduli", "Directions", "Fit diagnostics"];
+    for (table, caption) in t.fits.iter().zip(captions) {
+        let _ = writeln!(o, "**{caption}**\n");
+        o.push_str(&table.markdown());
+        o.push('\n');
+    }
+    o.push_str(&csv_link(run, t.fits_csv));
+    o.push('\n');
+    figure(
+        &mut o,
+        "k2-over-k1",
+        "K2/K1 and the moduli against η, with intervals",
+    );
+    if !t.bins.md.rows.is_empty() {
+        o.push_str("**K2 per bin of the loading measure** `<M̂1:dσ̂>` (unloading zone first)\n\n");
+        o.push_str(&t.bins.md.markdown());
+        o.push('\n');
+        o.push_str(&csv_link(run, t.bins));
+        o.push('\n');
+    }
+
+    o.push_str("## Comparison with the baselines\n\n");
+    o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`). Double shearing keeps the measured deviatoric plastic strain and predicts its volumetric part, so its error tests its relation alone.\n\n");
+    o.push_str(&t.baselines.md.markdown());
+    o.push('\n');
+    o.push_str(&csv_link(run, t.baselines));
+    o.push('\n');
+
+    o.push_str("## Figures per state\n\n");
+    for st in &d.probed {
+        let _ = writeln!(
+            o,
+            "### State {} (η = {}, Δσ = {}·p)\n",
+            st.name(),
+            num(st.record.eta),
+            input(s.probes.size)
+        );
+        for (prefix, caption) in figures::PER_STATE {
+            figure(&mut o, &format!("{prefix}-{}", st.name()), caption);
+        }
+    }
+
+    o.push_str("## Wall time\n\n");
+    o.push_str(&t.timings.md.markdown());
+    o.push('\n');
+    o.push_str(&csv_link(run, t.timings));
+    o.push('\n');
+
+    o.push_str("## Packings for ParaView and other codes\n\n");
+    o.push_str("Each stored state as VTK unstructured grids (open the discs with the *Point Gaussian* representation scaled by `radius`, or a *Glyph* filter; colour the contacts by `normal_force`):\n\n");
+    for v in t.vtk {
+        let (a, b, c) = (rel(run, &v.discs), rel(run, &v.contacts), rel(run, &v.cell));
+        let _ = writeln!(o, "- [{a}]({a}), [{b}]({b}), [{c}]({c})");
+    }
+    let _ = writeln!(
+        o,
+        "\n`noncoax export {} STATE --format csv|lammps --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file.",
+        run.root().display()
+    );
+    o
+}
