@@ -1,0 +1,351 @@
+//! Export of stored states: the CSV and the LAMMPS data file are read back
+//! and every disc checked against the checkpoint, on a stored state and on
+//! the same packing mapped into a rotated, sheared and moving cell (the
+//! triclinic case).
+
+use dem_cell::Assembly;
+use dem_core::{Mat2, Vec2};
+use noncoax::export::{self, Format, LammpsBox};
+use noncoax::pipeline;
+use probe::{RunDir, Scene};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// A prepared tiny run (no probes needed).
+fn run() -> &'static RunDir {
+    static R: OnceLock<RunDir> = OnceLock::new();
+    R.get_or_init(|| {
+        let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("export-tiny");
+        let _ = std::fs::remove_dir_all(&root);
+        let mut s = Scene::resolve("quick").unwrap();
+        s.name = "tiny-export".into();
+        s.packing.n = 200;
+        s.loading.stored_ratios = vec![0.3];
+        let file = root.with_extension("toml");
+        std::fs::create_dir_all(&root).unwrap();
+        std::fs::write(&file, s.to_toml()).unwrap();
+        let loaded = pipeline::load_scene(file.to_str().unwrap()).unwrap();
+        let run = RunDir::new(&root);
+        pipeline::prepare(&loaded, &run).unwrap();
+        run
+    })
+}
+
+fn density(run: &RunDir) -> f64 {
+    pipeline::run_scene(run).unwrap().scene.packing.density
+}
+
+/// The packing of `a` mapped by `g` (positions, cell), with fluctuation
+/// velocities, spins and a velocity gradient set, so that every conversion
+/// of the export has something to do.
+fn moved(a: &Assembly, g: Mat2) -> Assembly {
+    let mut b = a.clone();
+    let d = &mut b.state.discs;
+    for (i, x) in d.pos.iter_mut().enumerate() {
+        // Unwrapped positions: shift some by a lattice vector first.
+        let shift = a.cell.h.apply_image([(i % 3) as i32 - 1, (i % 2) as i32]);
+        *x = g.apply(*x + shift);
+    }
+    for (i, v) in d.vel.iter_mut().enumerate() {
+        *v = Vec2::new(1e-3 * (i as f64).sin(), -2e-3 * (i as f64 * 0.7).cos());
+    }
+    for (i, w) in d.spin.iter_mut().enumerate() {
+        *w = 1e-2 * (i as f64 * 1.3).sin();
+    }
+    b.cell.h = g.mul_mat(&a.cell.h);
+    b.cell.l = Mat2::new(1e-4, 3e-4, -2e-4, -5e-5);
+    b
+}
+
+/// Rotation by `t` after a simple shear `γ` along x.
+fn rotated_shear(t: f64, gamma: f64) -> Mat2 {
+    let (s, c) = t.sin_cos();
+    Mat2::new(c, -s, s, c).mul_mat(&Mat2::new(1.0, gamma, 0.0, 1.0))
+}
+
+/// Rows of the CSV export and its `# key: values` comment lines.
+fn read_csv(text: &str) -> (BTreeMap<String, Vec<f64>>, Vec<Vec<f64>>) {
+    let mut meta = BTreeMap::new();
+    for line in text.lines().filter(|l| l.starts_with('#')) {
+        if let Some((k, v)) = line[1..].split_once(':') {
+            let nums: Option<Vec<f64>> = v.split_whitespace().map(|x| x.parse().ok()).collect();
+            if let Some(nums) = nums.filter(|n| !n.is_empty()) {
+                meta.insert(k.trim().to_owned(), nums);
+            }
+        }
+    }
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    assert_eq!(
+        r.headers().unwrap().iter().collect::<Vec<_>>(),
+        [
+            "id", "x", "y", "radius", "vx", "vy", "omega", "mass", "angle"
+        ]
+    );
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (meta, rows)
+}
+
+fn check_csv(a: &Assembly, text: &str) {
+    let (meta, rows) = read_csv(text);
+    let d = &a.state.discs;
+    let (ca, cb) = (a.cell.h.column(0), a.cell.h.column(1));
+    assert_eq!(meta["cell vector a"], [ca.x, ca.y]);
+    assert_eq!(meta["cell vector b"], [cb.x, cb.y]);
+    let l = &a.cell.l;
+    assert_eq!(
+        meta["velocity gradient L (xx xy yx yy)"],
+        [l.xx, l.xy, l.yx, l.yy]
+    );
+    assert_eq!(rows.len(), d.len());
+    let inv = a.cell.h.inverse().unwrap();
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], i as f64);
+        let x = Vec2::new(r[1], r[2]);
+        // The same disc, wrapped into the cell.
+        let s = inv.apply(x);
+        let inside = |t: f64| (-1e-12..1.0 + 1e-12).contains(&t);
+        assert!(inside(s.x) && inside(s.y), "disc {i}: {s:?}");
+        let n = inv.apply(d.pos[i] - x);
+        assert!((n.x - n.x.round()).abs() < 1e-9 && (n.y - n.y.round()).abs() < 1e-9);
+        assert_eq!(x, a.cell.wrap(d.pos[i]));
+        assert_eq!(r[3], d.radius[i]);
+        let v = d.vel[i] + a.cell.l.apply(x);
+        assert_eq!([r[4], r[5]], [v.x, v.y], "disc {i}");
+        assert_eq!(r[6], d.spin[i]);
+        assert_eq!(r[7], d.mass[i]);
+        assert_eq!(r[8], d.angle[i]);
+    }
+}
+
+/// A LAMMPS data file as LAMMPS reads it: header counts and box, and the
+/// `Atoms` and `Velocities` sections.
+struct Lammps {
+    atoms: usize,
+    atom_types: usize,
+    bounds: BTreeMap<&'static str, [f64; 2]>,
+    tilt: [f64; 3],
+    rows: Vec<Vec<f64>>,
+    vel: Vec<Vec<f64>>,
+}
+
+fn read_lammps(text: &str) -> Lammps {
+    let mut l = Lammps {
+        atoms: 0,
+        atom_types: 0,
+        bounds: BTreeMap::new(),
+        tilt: [0.0; 3],
+        rows: Vec::new(),
+        vel: Vec::new(),
+    };
+    let mut section = "";
+    // The first line is a title; `#` starts a comment anywhere.
+    for raw in text.lines().skip(1) {
+        let line = raw.split('#').next().unwrap().trim();
+        if line.is_empty() {
+            continue;
+        }
+        match line {
+            "Atoms" => {
+                assert_eq!(raw.trim(), "Atoms # sphere");
+                section = "atoms";
+                continue;
+            }
+            "Velocities" => {
+                section = "velocities";
+                continue;
+            }
+            _ => {}
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let nums =
+            |k: usize| -> Vec<f64> { words[..k].iter().map(|w| w.parse().unwrap()).collect() };
+        match section {
+            "atoms" => l.rows.push(nums(words.len())),
+            "velocities" => l.vel.push(nums(words.len())),
+            _ => match &words[words.len().saturating_sub(2)..] {
+                ["atom", "types"] => l.atom_types = words[0].parse().unwrap(),
+                [_, "atoms"] => l.atoms = words[0].parse().unwrap(),
+                ["xlo", "xhi"] | ["ylo", "yhi"] | ["zlo", "zhi"] => {
+                    let key = match words[2] {
+                        "xlo" => "x",
+                        "ylo" => "y",
+                        _ => "z",
+                    };
+                    let v = nums(2);
+                    l.bounds.insert(key, [v[0], v[1]]);
+                }
+                ["xz", "yz"] => {
+                    assert_eq!(words[3], "xy");
+                    let v = nums(3);
+                    l.tilt = [v[0], v[1], v[2]];
+                }
+                other => panic!("unexpected header line {other:?}"),
+            },
+        }
+    }
+    l
+}
+
+fn check_lammps(a: &Assembly, text: &str, rho: f64, triclinic: bool) {
+    let l = read_lammps(text);
+    let d = &a.state.discs;
+    let n = d.len();
+    assert_eq!(l.atoms, n);
+    assert_eq!(l.atom_types, 1);
+    assert_eq!(l.rows.len(), n);
+    assert_eq!(l.vel.len(), n);
+    assert_eq!(l.bounds["z"], [-0.5, 0.5]);
+    let [x0, x1] = l.bounds["x"];
+    let [y0, y1] = l.bounds["y"];
+    let (lx, ly, xy) = (x1 - x0, y1 - y0, l.tilt[0]);
+    assert_eq!(l.tilt[1..], [0.0, 0.0]);
+    assert_eq!(xy != 0.0, triclinic);
+    assert!(xy.abs() <= 0.5 * lx + 1e-12, "tilt {xy} of {lx}");
+    // The box is the cell rotated so that its first edge lies along +x.
+    let (ca, cb) = (a.cell.h.column(0), a.cell.h.column(1));
+    let theta = ca.y.atan2(ca.x);
+    let (s, c) = theta.sin_cos();
+    let to_box = |v: Vec2| Vec2::new(c * v.x + s * v.y, -s * v.x + c * v.y);
+    let from_box = |v: Vec2| Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y);
+    let tol = 1e-9 * lx;
+    let ra = to_box(ca);
+    assert!((ra.x - lx).abs() < tol && ra.y.abs() < tol);
+    let rb = to_box(cb);
+    assert!((rb.y - ly).abs() < tol);
+    let k = (rb.x - xy) / lx;
+    assert!(
+        (k - k.round()).abs() < 1e-9,
+        "b is not a lattice vector of the box"
+    );
+    assert!((lx * ly - a.cell.area()).abs() < 1e-9 * a.cell.area());
+    let cell_inv = a.cell.h.inverse().unwrap();
+    for i in 0..n {
+        let r = &l.rows[i];
+        assert_eq!(r[0], (i + 1) as f64);
+        assert_eq!(r[1], 1.0);
+        let radius = 0.5 * r[2];
+        assert_eq!(radius, d.radius[i]);
+        let mass = r[3] * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        assert!(
+            (mass - d.mass[i]).abs() < 1e-12 * d.mass[i],
+            "disc {i}: mass"
+        );
+        assert!((mass - rho * std::f64::consts::PI * radius * radius).abs() < 1e-12 * mass);
+        assert_eq!(r[6], 0.0);
+        // Inside the box: reduced coordinates in [0, 1).
+        let (px, py) = (r[4], r[5]);
+        let sb = (py - y0) / ly;
+        let sa = (px - x0 - sb * xy) / lx;
+        let inside = |s: f64| (-1e-12..1.0 + 1e-12).contains(&s);
+        assert!(
+            inside(sa) && inside(sb),
+            "disc {i} outside the box: {sa} {sb}"
+        );
+        // The same disc, up to a lattice vector.
+        let x = from_box(Vec2::new(px, py));
+        let m = cell_inv.apply(d.pos[i] - x);
+        assert!(
+            (m.x - m.x.round()).abs() < 1e-9 && (m.y - m.y.round()).abs() < 1e-9,
+            "disc {i}: {m:?}"
+        );
+        let v = &l.vel[i];
+        assert_eq!(v[0], (i + 1) as f64);
+        let want = d.vel[i] + a.cell.l.apply(x);
+        let got = from_box(Vec2::new(v[1], v[2]));
+        let vs = want.norm().max(1e-300);
+        assert!(
+            (got - want).norm() <= 1e-9 * vs,
+            "disc {i}: {got:?} vs {want:?}"
+        );
+        assert_eq!(v[3..6], [0.0, 0.0, 0.0]);
+        assert_eq!(v[6], d.spin[i]);
+    }
+}
+
+fn stored(run: &RunDir) -> Assembly {
+    Assembly::load(&run.state("eta030")).unwrap()
+}
+
+#[test]
+fn the_csv_export_reads_back_disc_by_disc() {
+    let run = run();
+    let a = stored(run);
+    check_csv(&a, &export::csv(&a, "t", density(run)));
+    let m = moved(&a, rotated_shear(0.7, 0.35));
+    check_csv(&m, &export::csv(&m, "t", density(run)));
+}
+
+#[test]
+fn the_lammps_export_reads_back_disc_by_disc() {
+    let run = run();
+    let rho = density(run);
+    let a = stored(run);
+    let ortho = a.cell.h.xy == 0.0 && a.cell.h.yx == 0.0;
+    check_lammps(&a, &export::lammps(&a, "t", rho).unwrap(), rho, !ortho);
+    // A rotated, strongly sheared, moving cell: restricted triclinic form
+    // with a reduced tilt.
+    for (t, gamma) in [(0.7, 0.35), (-2.5, 1.4), (0.0, -0.8)] {
+        let m = moved(&a, rotated_shear(t, gamma));
+        let bx = LammpsBox::of(&m.cell.h).unwrap();
+        assert!(bx.xy.abs() <= 0.5 * bx.lx + 1e-12);
+        check_lammps(&m, &export::lammps(&m, "t", rho).unwrap(), rho, true);
+    }
+}
+
+#[test]
+fn the_export_command_writes_both_formats() {
+    let run = run();
+    let a = stored(run);
+    let exe = env!("CARGO_BIN_EXE_noncoax");
+    let tmp = tempfile::tempdir().unwrap();
+    for (format, name) in [("csv", "s.csv"), ("lammps", "s.data")] {
+        let out = tmp.path().join(name);
+        let status = Command::new(exe)
+            .args([
+                "export",
+                run.root().to_str().unwrap(),
+                "eta030",
+                "--format",
+                format,
+                "--out",
+            ])
+            .arg(&out)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let text = std::fs::read_to_string(&out).unwrap();
+        match format {
+            "csv" => check_csv(&a, &text),
+            _ => {
+                let ortho = a.cell.h.xy == 0.0 && a.cell.h.yx == 0.0;
+                check_lammps(&a, &text, density(run), !ortho);
+            }
+        }
+    }
+    // The default output path.
+    let status = Command::new(exe)
+        .args(["export", run.root().to_str().unwrap(), "iso"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(export::default_path(run, "iso", Format::Csv).exists());
+    // An unknown state names the ones there are.
+    let out = Command::new(exe)
+        .args(["export", run.root().to_str().unwrap(), "eta099"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("eta099") && err.contains("iso, eta030"),
+        "{err}"
+    );
+    assert!("xyz".parse::<Format>().is_err());
+}
