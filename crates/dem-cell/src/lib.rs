@@ -140,7 +140,12 @@ impl Assembly {
     /// One step, measuring what `request` asks for (the servo adds the
     /// stress when it needs it).
     pub fn step(&mut self, stepper: &mut Stepper, request: Request) -> Result<Measures, CellError> {
-        let min_height = 4.0 * self.state.discs.max_radius();
+        let r_max = self
+            .state
+            .contacts
+            .max_radius()
+            .unwrap_or_else(|| self.state.discs.max_radius());
+        let min_height = 4.0 * r_max;
         let mut space = CellSpace {
             cell: &mut self.cell,
             servo: &mut self.servo,

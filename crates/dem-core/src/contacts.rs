@@ -39,6 +39,8 @@ pub struct Contacts {
     pub(crate) skin: f64,
     /// Largest fluctuation displacement of a disc since the last rebuild.
     pub(crate) max_drift: f64,
+    /// Largest radius at the last rebuild.
+    pub(crate) r_max: f64,
     /// Set when the next step must rebuild regardless of drift.
     pub(crate) stale: bool,
     /// Number of rebuilds so far.
@@ -126,17 +128,23 @@ impl Contacts {
     /// `g = H·H_ref⁻¹` the lattice deformation since then (identity for open
     /// space). A pair at distance `d0 > r_a + r_b + skin` at the rebuild is now
     /// at least `d0·(1 − |g − I|) − 2·max_drift` apart.
-    pub(crate) fn needs_rebuild(&self, lattice: &Mat2, r_max: f64, skin: f64) -> bool {
+    pub(crate) fn needs_rebuild(&self, lattice: &Mat2, skin: f64) -> bool {
         if self.stale || self.ref_pos.is_empty() || skin != self.skin {
             return true;
         }
         let g = lattice.mul_mat(&self.ref_lattice.inverse().unwrap_or(Mat2::IDENTITY));
         let strain = (g - Mat2::IDENTITY).norm();
-        2.0 * self.max_drift + strain * (2.0 * r_max + self.skin) > self.skin
+        2.0 * self.max_drift + strain * (2.0 * self.r_max + self.skin) > self.skin
     }
 
-    /// Force a rebuild at the next step (after the caller moved discs or
-    /// changed the lattice by hand).
+    /// Largest disc radius when the list was last built (`None` before the
+    /// first build).
+    pub fn max_radius(&self) -> Option<f64> {
+        (!self.ref_pos.is_empty()).then_some(self.r_max)
+    }
+
+    /// Force a rebuild at the next step: after the caller moved discs,
+    /// changed radii or changed the lattice by hand.
     pub fn invalidate(&mut self) {
         self.stale = true;
     }
@@ -293,6 +301,7 @@ impl Contacts {
         self.ft = ft;
         self.normal_force = normal_force;
         self.max_drift = 0.0;
+        self.r_max = r_max;
         self.stale = false;
         self.ref_pos.clear();
         self.ref_pos.extend_from_slice(&discs.pos);

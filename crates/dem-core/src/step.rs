@@ -301,8 +301,7 @@ impl Stepper {
         let t0 = Instant::now();
         let lattice = space.lattice();
         let h = lattice.unwrap_or(Mat2::IDENTITY);
-        let r_max = state.discs.max_radius();
-        if state.contacts.needs_rebuild(&h, r_max, state.params.skin) {
+        if state.contacts.needs_rebuild(&h, state.params.skin) {
             state
                 .contacts
                 .rebuild(&state.discs, lattice, state.params.skin, &mut self.grid)?;
@@ -458,7 +457,7 @@ impl Stepper {
     }
 
     fn integrate(
-        &self,
+        &mut self,
         state: &mut State,
         l: &Mat2,
         g_end: &Mat2,
@@ -470,11 +469,17 @@ impl Stepper {
             params,
             ..
         } = state;
+        let Stepper {
+            exec,
+            layout,
+            cross,
+            acc,
+            ..
+        } = self;
         let ctx = DiscCtx {
-            acc: &self.acc,
-            cross: &self.cross,
-            cross_in: &self.layout.cross_in,
-            cross_in_start: &self.layout.cross_in_start,
+            cross,
+            cross_in: &layout.cross_in,
+            cross_in_start: &layout.cross_in_start,
             ref_pos: &contacts.ref_pos,
             mass: &discs.mass,
             inertia: &discs.inertia,
@@ -484,6 +489,7 @@ impl Stepper {
             damping: params.damping,
         };
         let chunks: Vec<DiscChunk<'_>> = split_discs(
+            acc,
             &mut discs.pos,
             &mut discs.vel,
             &mut discs.angle,
@@ -497,7 +503,7 @@ impl Stepper {
             (false, true) => ctx.chunk::<false, true>(c),
             (true, true) => ctx.chunk::<true, true>(c),
         };
-        let sums: Vec<DiscSums> = match self.exec {
+        let sums: Vec<DiscSums> = match *exec {
             Execution::Serial => chunks.into_iter().map(run).collect(),
             Execution::Parallel => chunks.into_par_iter().map(run).collect(),
         };
@@ -687,8 +693,9 @@ impl PairCtx<'_> {
                     }
                     continue;
                 }
+                // sqrt(d2) and 1/d2 run side by side: 1/|l| = sqrt(d2)·(1/d2).
                 let dist = d2.sqrt();
-                let nrm = sep * (1.0 / dist);
+                let nrm = sep * (dist * (1.0 / d2));
                 let tng = nrm.perp();
                 let kn = kn_all[k];
                 let overlap = rs - dist;
@@ -758,6 +765,7 @@ impl PairCtx<'_> {
 /// Mutable per-disc arrays of one block.
 struct DiscChunk<'a> {
     i0: usize,
+    acc: &'a mut [Acc],
     pos: &'a mut [Vec2],
     vel: &'a mut [Vec2],
     angle: &'a mut [f64],
@@ -767,6 +775,7 @@ struct DiscChunk<'a> {
 }
 
 fn split_discs<'a>(
+    mut acc: &'a mut [Acc],
     mut pos: &'a mut [Vec2],
     mut vel: &'a mut [Vec2],
     mut angle: &'a mut [f64],
@@ -778,6 +787,7 @@ fn split_discs<'a>(
     let mut i0 = 0;
     while !pos.is_empty() {
         let m = BLOCK.min(pos.len());
+        let (c, cr) = acc.split_at_mut(m);
         let (p, pr) = pos.split_at_mut(m);
         let (v, vr) = vel.split_at_mut(m);
         let (a, ar) = angle.split_at_mut(m);
@@ -786,6 +796,7 @@ fn split_discs<'a>(
         let (t, tr) = torque.split_at_mut(m);
         out.push(DiscChunk {
             i0,
+            acc: c,
             pos: p,
             vel: v,
             angle: a,
@@ -793,7 +804,7 @@ fn split_discs<'a>(
             force: f,
             torque: t,
         });
-        (pos, vel, angle, spin, force, torque) = (pr, vr, ar, sr, fr, tr);
+        (acc, pos, vel, angle, spin, force, torque) = (cr, pr, vr, ar, sr, fr, tr);
         i0 += m;
     }
     out
@@ -801,7 +812,6 @@ fn split_discs<'a>(
 
 /// Read-only inputs of the integration stage.
 struct DiscCtx<'a> {
-    acc: &'a [Acc],
     cross: &'a [(Vec2, f64)],
     cross_in: &'a [(u32, u32)],
     cross_in_start: &'a [usize],
@@ -832,18 +842,14 @@ impl DiscCtx<'_> {
     fn chunk<const BALANCE: bool, const ENERGY: bool>(&self, c: DiscChunk<'_>) -> DiscSums {
         let i0 = c.i0;
         let m = c.pos.len();
-        // Resultants from the force stage, then the forces of cross-block
-        // pairs on the discs of this block, by slot.
-        for (j, a) in self.acc[i0..i0 + m].iter().enumerate() {
-            c.force[j] = a.f;
-            c.torque[j] = a.t;
-        }
+        // Complete the resultants of the force stage with the forces of
+        // cross-block pairs on the discs of this block, by slot.
         let blk = i0 / BLOCK;
         for &(slot, b) in &self.cross_in[self.cross_in_start[blk]..self.cross_in_start[blk + 1]] {
             let (f, tq) = self.cross[slot as usize];
-            let j = b as usize - i0;
-            c.force[j] += f;
-            c.torque[j] += tq;
+            let a = &mut c.acc[b as usize - i0];
+            a.f += f;
+            a.t += tq;
         }
         let mut sums = DiscSums::default();
         let dt = self.dt;
@@ -853,14 +859,21 @@ impl DiscCtx<'_> {
             .zip(c.vel.iter_mut())
             .zip(c.spin.iter_mut())
             .zip(c.angle.iter_mut())
-            .zip(c.force.iter().zip(c.torque.iter()))
+            .zip(
+                c.acc
+                    .iter()
+                    .zip(c.force.iter_mut().zip(c.torque.iter_mut())),
+            )
             .zip(
                 self.mass[i0..i0 + m]
                     .iter()
                     .zip(&self.inertia[i0..i0 + m])
                     .zip(&self.ref_pos[i0..i0 + m]),
             );
-        for (((((x, v), w), angle), (&f, &tq)), ((&mass, &inertia), &x_ref)) in it {
+        for (((((x, v), w), angle), (acc, (force, torque))), ((&mass, &inertia), &x_ref)) in it {
+            let (f, tq) = (acc.f, acc.t);
+            *force = f;
+            *torque = tq;
             if BALANCE {
                 sums.resultant += f.norm();
             }
@@ -881,8 +894,12 @@ impl DiscCtx<'_> {
             *w = w1;
             *x = x1;
             *angle += w1 * dt;
-            let drift = x1 - self.g.apply(x_ref);
-            sums.max_drift2 = sums.max_drift2.max(drift.norm2());
+            let drift = (x1 - self.g.apply(x_ref)).norm2();
+            // A plain comparison (not `f64::max`, whose NaN handling makes a
+            // long dependency chain); a NaN drift is caught by `finite`.
+            if drift > sums.max_drift2 {
+                sums.max_drift2 = drift;
+            }
             // Chokepoint: a non-finite force, velocity or position of this
             // disc makes its new position or spin non-finite.
             sums.finite += (x1.x + x1.y) + w1;
