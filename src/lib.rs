@@ -8,3 +8,4 @@
 pub mod export;
 pub mod pipeline;
 pub mod report;
+pub mod slurm;

@@ -47,6 +47,15 @@ enum Command {
     Probe {
         /// The run folder.
         run: PathBuf,
+        /// Run only batch `TASK` of the run's job-array plan (`noncoax slurm
+        /// plan`), without gathering the tables.
+        #[arg(long)]
+        task: Option<usize>,
+    },
+    /// Run the probes as a Slurm job array.
+    Slurm {
+        #[command(subcommand)]
+        command: SlurmCommand,
     },
     /// Fit the flow rule and the baselines to the probes of a run.
     Fit {
@@ -113,11 +122,17 @@ fn main() -> Result<()> {
             let run = run_dir(&loaded.scene, out);
             prepare(&loaded, &run)
         }
-        Command::Probe { run } => {
+        Command::Probe { run, task: None } => {
             let checks = pipeline::probe(&RunDir::new(run))?;
             print_checks(&checks);
             Ok(())
         }
+        Command::Probe { run, task: Some(i) } => {
+            let ran = noncoax::slurm::run_batch(&RunDir::new(run), i)?;
+            println!("task {i}: ran {ran} probe runs");
+            Ok(())
+        }
+        Command::Slurm { command } => slurm(command),
         Command::Fit { run } => {
             let (fits, _) = pipeline::fit(&RunDir::new(run))?;
             print_fits(&fits);
@@ -155,6 +170,81 @@ fn main() -> Result<()> {
                 Some(text) => print!("{text}"),
                 None => print!("{}", pipeline::load_scene(&print)?.scene.to_toml()),
             }
+            Ok(())
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum SlurmCommand {
+    /// Write the job-array plan and sbatch script of a prepared run.
+    Plan {
+        /// The run folder.
+        run: PathBuf,
+        /// Probe runs per array task.
+        #[arg(long, default_value_t = 8)]
+        batch: usize,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit of one array task.
+        #[arg(long, default_value = "04:00:00")]
+        time: String,
+        /// Most array tasks running at once.
+        #[arg(long)]
+        max_parallel: Option<usize>,
+        /// Submit the array with sbatch.
+        #[arg(long)]
+        submit: bool,
+    },
+    /// How many array tasks and probe runs are done.
+    Status {
+        /// The run folder.
+        run: PathBuf,
+    },
+}
+
+fn slurm(command: SlurmCommand) -> Result<()> {
+    match command {
+        SlurmCommand::Plan {
+            run,
+            batch,
+            partition,
+            time,
+            max_parallel,
+            submit,
+        } => {
+            let run = RunDir::new(run);
+            let script = noncoax::slurm::plan(
+                &run,
+                &noncoax::slurm::ScriptOptions {
+                    batch,
+                    partition,
+                    time,
+                    max_parallel,
+                },
+            )?;
+            println!("wrote {}", script.display());
+            if submit {
+                let out = std::process::Command::new("sbatch")
+                    .arg(&script)
+                    .output()
+                    .context("running sbatch (is Slurm installed?)")?;
+                if !out.status.success() {
+                    anyhow::bail!("sbatch failed: {}", String::from_utf8_lossy(&out.stderr));
+                }
+                print!("{}", String::from_utf8_lossy(&out.stdout));
+            } else {
+                println!("submit with: sbatch {}", script.display());
+            }
+            Ok(())
+        }
+        SlurmCommand::Status { run } => {
+            let s = noncoax::slurm::status(&RunDir::new(run))?;
+            println!(
+                "{}/{} array tasks done, {}/{} probe runs",
+                s.tasks_done, s.tasks, s.runs_done, s.runs
+            );
             Ok(())
         }
     }

@@ -1,0 +1,162 @@
+//! Probes on a cluster: a Slurm job array whose task `i` runs batch `i` of
+//! the run's probe tasks.
+//!
+//! `noncoax slurm plan RUN` (after `prepare`) writes `RUN/slurm/tasks.json`
+//! (the batches) and `RUN/slurm/probe.sbatch` (the array script). Each array
+//! task runs `noncoax probe RUN --task i`, which runs the probe runs of batch
+//! `i` whose result file does not exist yet and writes each result
+//! atomically, so a failed task is simply resubmitted. When the array is
+//! done, `noncoax probe RUN` finds every result, runs nothing and writes the
+//! tables; `fit` and `report` follow as for a local run. Results are the
+//! same bytes as a local run's: every probe run is computed the same way
+//! from the same checkpoint, wherever it runs.
+
+use crate::pipeline::{run_scene, states};
+use anyhow::{Context, Result, bail};
+use probe::RunDir;
+use probe::probes::{self, Task};
+use probe::run::{read_json, write_atomic, write_json};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The plan of a job array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    /// Probe runs per array task.
+    pub batch: usize,
+    /// The batches; array task `i` runs `batches[i]`.
+    pub batches: Vec<Vec<Task>>,
+}
+
+/// Options of the array script.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScriptOptions {
+    /// Probe runs per array task.
+    pub batch: usize,
+    /// Slurm partition (none: the cluster's default).
+    pub partition: Option<String>,
+    /// Time limit of one array task, `HH:MM:SS`.
+    pub time: String,
+    /// Most array tasks running at once (none: no limit).
+    pub max_parallel: Option<usize>,
+}
+
+fn slurm_dir(run: &RunDir) -> PathBuf {
+    run.root().join("slurm")
+}
+
+fn plan_path(run: &RunDir) -> PathBuf {
+    slurm_dir(run).join("tasks.json")
+}
+
+/// The probe tasks of a run, as `noncoax probe RUN` would run them.
+fn run_tasks(run: &RunDir) -> Result<Vec<Task>> {
+    let scene = run_scene(run)?.scene;
+    let records = states(run)?;
+    let probed = probes::probed_states(&scene, &records);
+    if probed.is_empty() {
+        bail!("{} has no stored state to probe", run.root().display());
+    }
+    Ok(probes::tasks(&scene, &probed))
+}
+
+/// Write the plan and the array script; returns the script's path.
+pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
+    if opts.batch == 0 {
+        bail!("--batch must be at least 1");
+    }
+    let tasks = run_tasks(run)?;
+    let batches: Vec<Vec<Task>> = tasks.chunks(opts.batch).map(<[Task]>::to_vec).collect();
+    let n = batches.len();
+    write_json(
+        &plan_path(run),
+        &Plan {
+            batch: opts.batch,
+            batches,
+        },
+    )?;
+    let exe = std::env::current_exe().context("locating the noncoax executable")?;
+    let root = std::fs::canonicalize(run.root())
+        .with_context(|| format!("resolving {}", run.root().display()))?;
+    let logs = root.join("slurm").join("logs");
+    std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+    let mut s = String::new();
+    s.push_str("#!/bin/bash\n");
+    s.push_str(&format!(
+        "# Probes of {} as a job array: task i runs batch i of slurm/tasks.json.\n",
+        root.display()
+    ));
+    s.push_str(&format!(
+        "#SBATCH --job-name=noncoax-{}\n",
+        run_scene(run)?.scene.name
+    ));
+    let limit = opts
+        .max_parallel
+        .map(|m| format!("%{m}"))
+        .unwrap_or_default();
+    s.push_str(&format!("#SBATCH --array=0-{}{limit}\n", n - 1));
+    s.push_str("#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
+    s.push_str(&format!("#SBATCH --time={}\n", opts.time));
+    if let Some(p) = &opts.partition {
+        s.push_str(&format!("#SBATCH --partition={p}\n"));
+    }
+    s.push_str(&format!("#SBATCH --output={}/%A_%a.out\n", logs.display()));
+    s.push_str("set -euo pipefail\n");
+    s.push_str(&format!(
+        "exec {} --threads 1 probe {} --task \"$SLURM_ARRAY_TASK_ID\"\n",
+        shell_quote(&exe),
+        shell_quote(&root)
+    ));
+    let script = slurm_dir(run).join("probe.sbatch");
+    write_atomic(&script, s.as_bytes())?;
+    Ok(script)
+}
+
+fn shell_quote(p: &Path) -> String {
+    format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
+}
+
+/// Run batch `index` of the run's plan (the body of one array task).
+pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
+    let plan: Plan = read_json(&plan_path(run)).with_context(|| {
+        format!(
+            "no job-array plan in {}: run `noncoax slurm plan` first",
+            run.root().display()
+        )
+    })?;
+    let batch = plan.batches.get(index).with_context(|| {
+        format!(
+            "task {index} is not in the plan ({} tasks, 0 to {})",
+            plan.batches.len(),
+            plan.batches.len().saturating_sub(1)
+        )
+    })?;
+    let scene = run_scene(run)?.scene;
+    Ok(probes::run_tasks(&scene, run, batch)?)
+}
+
+/// How far an array has got.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Status {
+    /// Array tasks in the plan.
+    pub tasks: usize,
+    /// Array tasks whose probe runs have all finished.
+    pub tasks_done: usize,
+    /// Probe runs in the plan.
+    pub runs: usize,
+    /// Probe runs finished.
+    pub runs_done: usize,
+}
+
+/// Count finished array tasks and probe runs.
+pub fn status(run: &RunDir) -> Result<Status> {
+    let plan: Plan = read_json(&plan_path(run))
+        .with_context(|| format!("no job-array plan in {}", run.root().display()))?;
+    let done = |t: &Task| t.result_path(run).exists();
+    Ok(Status {
+        tasks: plan.batches.len(),
+        tasks_done: plan.batches.iter().filter(|b| b.iter().all(done)).count(),
+        runs: plan.batches.iter().map(Vec::len).sum(),
+        runs_done: plan.batches.iter().flatten().filter(|t| done(t)).count(),
+    })
+}
