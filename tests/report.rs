@@ -103,7 +103,14 @@ fn every_listed_file_is_written() {
             expected.insert(format!("vtk/{}-{part}.vtu", s.name));
         }
     }
-    for t in ["states", "checks", "fits", "k2-bins", "baselines", "timings"] {
+    for t in [
+        "states",
+        "checks",
+        "fits",
+        "k2-bins",
+        "baselines",
+        "timings",
+    ] {
         expected.insert(format!("tables/{t}.csv"));
     }
     expected.insert("report.md".into());
@@ -133,13 +140,20 @@ fn each_png_decodes_and_is_not_blank() {
         let mut reader = decoder.read_info().unwrap();
         let mut buf = vec![0; reader.output_buffer_size()];
         let info = reader.next_frame(&mut buf).unwrap();
-        assert!(info.width >= 600 && info.height >= 500, "{}", path.display());
+        assert!(
+            info.width >= 600 && info.height >= 500,
+            "{}",
+            path.display()
+        );
         let channels = info.color_type.samples();
         assert!(channels >= 3, "{}: {:?}", path.display(), info.color_type);
         let pixels: Vec<&[u8]> = buf[..info.buffer_size()].chunks(channels).collect();
         let colours: BTreeSet<[u8; 3]> = pixels.iter().map(|p| [p[0], p[1], p[2]]).collect();
         let inked = pixels.iter().filter(|p| p[..3] != [255, 255, 255]).count();
-        let dark = pixels.iter().filter(|p| p[..3].iter().all(|&c| c < 80)).count();
+        let dark = pixels
+            .iter()
+            .filter(|p| p[..3].iter().all(|&c| c < 80))
+            .count();
         let name = path.display();
         assert!(colours.len() > 30, "{name}: {} colours", colours.len());
         assert!(inked * 50 > pixels.len(), "{name}: {inked} inked pixels");
@@ -153,15 +167,20 @@ fn each_svg_parses_with_its_title_and_marks() {
     let f = fixture();
     for path in files_with(f, "svg") {
         let text = std::fs::read_to_string(&path).unwrap();
-        let doc = roxmltree::Document::parse(&text)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let doc =
+            roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(doc.root_element().tag_name().name(), "svg");
         let texts: Vec<String> = doc
             .descendants()
             .filter(|n| n.tag_name().name() == "text")
             .filter_map(|n| n.text().map(str::to_owned))
             .collect();
-        assert!(texts.len() > 10, "{}: {} texts", path.display(), texts.len());
+        assert!(
+            texts.len() > 10,
+            "{}: {} texts",
+            path.display(),
+            texts.len()
+        );
         let marks = doc
             .descendants()
             .filter(|n| matches!(n.tag_name().name(), "circle" | "polyline" | "path" | "line"))
@@ -218,7 +237,10 @@ fn vtk_files_read_back_with_every_disc_and_contact() {
         let pts = discs.points.cast_into::<f64>().unwrap();
         for (i, x) in a.state.discs.pos.iter().enumerate() {
             let w = a.cell.wrap(*x);
-            assert_eq!([pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]], [w.x, w.y, 0.0]);
+            assert_eq!(
+                [pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]],
+                [w.x, w.y, 0.0]
+            );
         }
         // The disc stresses add up to the cell's Love–Weber stress.
         let stress = array(&discs.data.point, "stress");
@@ -231,7 +253,10 @@ fn vtk_files_read_back_with_every_disc_and_contact() {
         }
         let (sigma, _) = a.stress();
         let p = sigma.pressure();
-        assert!((total[0] - sigma.xx).abs() < 1e-9 * p, "{total:?} {sigma:?}");
+        assert!(
+            (total[0] - sigma.xx).abs() < 1e-9 * p,
+            "{total:?} {sigma:?}"
+        );
         assert!((total[3] - sigma.yy).abs() < 1e-9 * p);
         assert!((0.5 * (total[1] + total[2]) - sigma.xy).abs() < 1e-9 * p);
 
@@ -240,7 +265,10 @@ fn vtk_files_read_back_with_every_disc_and_contact() {
         assert_eq!(net.num_points(), 2 * active.len());
         assert!(net.cells.types.iter().all(|t| *t == CellType::Line));
         let fnorm = array(&net.data.cell, "normal_force");
-        let expect: Vec<f64> = active.iter().map(|&k| a.state.contacts.normal_force[k]).collect();
+        let expect: Vec<f64> = active
+            .iter()
+            .map(|&k| a.state.contacts.normal_force[k])
+            .collect();
         assert_eq!(fnorm, expect);
         // Lines are branch vectors: no line spans the cell.
         let pts = net.points.cast_into::<f64>().unwrap();
@@ -299,7 +327,10 @@ fn check(cell: &str, value: f64, ci: Option<[f64; 2]>, what: &str) {
     assert!(close(v, value), "{what}: {v} vs {value}");
     assert_eq!(c.is_some(), ci.is_some(), "{what}: interval");
     if let (Some(c), Some(ci)) = (c, ci) {
-        assert!(close(c[0], ci[0]) && close(c[1], ci[1]), "{what}: {c:?} vs {ci:?}");
+        assert!(
+            close(c[0], ci[0]) && close(c[1], ci[1]),
+            "{what}: {c:?} vs {ci:?}"
+        );
     }
 }
 
@@ -320,7 +351,12 @@ fn the_reports_numbers_are_those_of_fits_json() {
         check(&row[3], fit.k2_kbar, fit.k2_kbar_ci, "K2");
         check(&row[4], fit.k2_over_k1, fit.k2_over_k1_ci, "K2/K1");
         check(&row[5], fit.r2_in_plane.unwrap(), None, "R² in-plane");
-        check(&row[6], fit.r2_out_of_plane.unwrap(), None, "R² out-of-plane");
+        check(
+            &row[6],
+            fit.r2_out_of_plane.unwrap(),
+            None,
+            "R² out-of-plane",
+        );
         let ci = |c: Option<[[f64; 2]; 3]>, k: usize| c.map(|c| c[k]);
         for k in 0..3 {
             check(&dir[1 + k], fit.m1[k], ci(fit.m1_ci, k), "M1");
@@ -412,7 +448,10 @@ fn a_missing_file_is_named_with_the_stage_that_makes_it() {
         copy_dir(f.run.root(), &dir);
         std::fs::remove_file(dir.join(file)).unwrap();
         let err = report::report(&RunDir::new(&dir)).unwrap_err().to_string();
-        assert!(err.contains(file) && err.contains("missing"), "{file}: {err}");
+        assert!(
+            err.contains(file) && err.contains("missing"),
+            "{file}: {err}"
+        );
         assert!(err.contains(stage), "{file}: {err}");
     }
     let err = report::report(&RunDir::new(tmp.path().join("nothing")))

@@ -771,7 +771,7 @@ pub const PER_STATE: [(&str, &str); 8] = [
     ),
     ("alpha", "α(dε_p) against α(dσ), coloured by dσ_q"),
     ("in-plane", "In-plane plastic strains with the fitted N̂1"),
-    ("k1", "N̂1:dε_p against <M̂1:dσ>: slope K1"),
+    ("k1", "N̂1:dε_p against ⟨M̂1:dσ⟩ (Macaulay bracket): slope K1"),
     ("k2", "Out-of-plane plastic strain against dσ_q: slope K2"),
     (
         "double-shearing",

@@ -256,7 +256,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     );
 
     o.push_str("## States\n\n");
-    o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain from the compacted state.\n\n");
+    o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain `−ε_yy` from the compacted state (for `iso`, the compaction strain from the loose packing).\n\n");
     o.push_str(&t.states.md.markdown());
     o.push('\n');
     o.push_str(&csv_link(run, t.states));

@@ -411,7 +411,7 @@ pub fn k2_bins(d: &RunData) -> Pair {
     let mut md = Table::new(&[
         "state",
         "zone",
-        "<M̂1:dσ̂> from",
+        "⟨M̂1:dσ̂⟩ from",
         "to",
         "probes",
         "K2·k̄",
