@@ -9,6 +9,8 @@
 //! RUN/probes/<state>/*.json one result file per finished probe run
 //! RUN/probes/<state>.csv    one row per probe direction
 //! RUN/checks.json           engine self-checks per state
+//! RUN/fits.json, baselines.json, report.md, figures/, tables/, vtk/,
+//! timings.json, slurm/       written by the later stages (root package)
 //! ```
 
 use crate::ProbeError;
