@@ -9,3 +9,4 @@ pub mod export;
 pub mod pipeline;
 pub mod report;
 pub mod slurm;
+pub mod tradeoff;

@@ -99,6 +99,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Sweep the accuracy knobs of a scene over several seeds and tabulate
+    /// cost against accuracy (resumes).
+    Tradeoff {
+        /// The plan (TOML); default: the embedded plan.
+        #[arg(long)]
+        plan: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print an embedded scene (or a scene file with defaults filled in).
     Scene {
         /// Scene name or file.
@@ -164,6 +174,26 @@ fn main() -> Result<()> {
         } => {
             let threads = cli.threads.unwrap_or(engine_threads).max(engine_threads);
             bench(n, steps, threads, baseline, json)
+        }
+        Command::Tradeoff { plan, out } => {
+            let plan = match plan {
+                Some(p) => {
+                    let text = std::fs::read_to_string(&p)
+                        .with_context(|| format!("reading {}", p.display()))?;
+                    noncoax::tradeoff::Plan::from_toml(&text, &p.display().to_string())?
+                }
+                None => noncoax::tradeoff::Plan::from_toml(
+                    noncoax::tradeoff::DEFAULT_PLAN,
+                    "(embedded)",
+                )?,
+            };
+            let rows = noncoax::tradeoff::tradeoff(&plan, &out)?;
+            println!(
+                "{} settings; table in {}",
+                rows.len(),
+                out.join("tradeoff.md").display()
+            );
+            Ok(())
         }
         Command::Scene { print } => {
             match probe::scene::Scene::embedded_text(&print) {

@@ -1,0 +1,105 @@
+//! The trade sweep on a tiny plan: it runs, resumes, and measures.
+
+use noncoax::tradeoff::{Plan, TradeRow, tradeoff};
+use probe::Scene;
+
+fn tiny_base(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut s = Scene::resolve("quick").unwrap();
+    s.name = "tiny".into();
+    s.packing.n = 250;
+    s.loading.stored_ratios = vec![0.3];
+    s.probes.rings = 2;
+    s.probes.per_ring = 4;
+    s.probes.homogeneity_directions = 1;
+    s.fit.insert("bootstrap".into(), toml::Value::Integer(20));
+    let path = dir.join("base.toml");
+    std::fs::write(&path, s.to_toml()).unwrap();
+    path
+}
+
+#[test]
+fn tiny_sweep_runs_resumes_and_measures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = tiny_base(tmp.path());
+    let text = format!(
+        r#"
+base = "{}"
+seeds = [1, 2]
+reference = "strict"
+[[setting]]
+name = "loose"
+set = {{ "probes.unbalanced_tol" = 1e-2, "probes.stress_tol" = 5e-3 }}
+[[setting]]
+name = "strict"
+"#,
+        base.display()
+    );
+    let plan = Plan::from_toml(&text, "test").unwrap();
+    let out = tmp.path().join("sweep");
+    let rows = tradeoff(&plan, &out).unwrap();
+    assert_eq!(rows.len(), 2);
+    let strict = rows.iter().find(|r| r.setting == "strict").unwrap();
+    let loose = rows.iter().find(|r| r.setting == "loose").unwrap();
+    assert_eq!(strict.seeds, 2);
+    assert_eq!(
+        strict.error, 0.0,
+        "the reference is at distance 0 from itself"
+    );
+    assert!(loose.error > 0.0, "a looser tolerance changes the fits");
+    assert!(strict.k1_scatter > 0.0, "two packings differ");
+    assert!(strict.particle_steps > 0.0 && strict.wall_s > 0.0);
+    assert!(
+        loose.particle_steps < strict.particle_steps,
+        "looser tolerances stop probes earlier"
+    );
+    for f in [
+        "tradeoff.csv",
+        "tradeoff.md",
+        "runs.json",
+        "pareto.png",
+        "pareto.svg",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // A second call finds every run done and gives the same table.
+    let again = tradeoff(&plan, &out).unwrap();
+    let strip = |v: &[TradeRow]| {
+        v.iter()
+            .map(|r| (r.k1_distance, r.k1_scatter, r.particle_steps))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(strip(&rows), strip(&again));
+}
+
+#[test]
+fn bad_plans_are_refused_with_the_reason() {
+    for (text, needle) in [
+        (
+            "base = \"quick\"\nseeds = []\nreference = \"a\"\n[[setting]]\nname = \"a\"\n",
+            "seeds",
+        ),
+        (
+            "base = \"quick\"\nseeds = [1]\nreference = \"b\"\n[[setting]]\nname = \"a\"\n",
+            "reference",
+        ),
+        (
+            "base = \"quick\"\nseeds = [1]\nreference = \"a\"\n[[setting]]\nname = \"a\"\nsett = {}\n",
+            "sett",
+        ),
+    ] {
+        let e = Plan::from_toml(text, "t").unwrap_err().to_string();
+        assert!(e.contains(needle), "{e}");
+    }
+    let plan = Plan::from_toml(
+        "base = \"quick\"\nseeds = [1]\nreference = \"a\"\n[[setting]]\nname = \"a\"\nset = { \"packing.r_min\" = -1.0 }\n",
+        "t",
+    )
+    .unwrap();
+    let e = format!("{:#}", plan.scene(&plan.setting[0], 1).unwrap_err());
+    assert!(e.contains("packing.r_min"), "{e}");
+    // The embedded plan parses and each of its scenes is valid.
+    let plan = Plan::from_toml(noncoax::tradeoff::DEFAULT_PLAN, "embedded").unwrap();
+    for s in &plan.setting {
+        plan.scene(s, 1).unwrap();
+    }
+}
