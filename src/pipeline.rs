@@ -216,30 +216,77 @@ pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
     Ok(prepared)
 }
 
-/// Fit every probed state and compare the baselines: `RUN/fits.json` and
-/// `RUN/baselines.json`.
+/// A state that could not be fitted, as recorded in `RUN/fit-errors.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitFailure {
+    /// The state.
+    pub state: String,
+    /// Its stress ratio.
+    pub eta: f64,
+    /// Why (a degenerate or too small probe set, an isotropic state, …).
+    pub error: String,
+}
+
+/// Fit every probed state and compare the baselines: `RUN/fits.json`,
+/// `RUN/baselines.json`, and `RUN/fit-errors.json` for the states whose
+/// probes do not support a fit (an error is data here: the other states
+/// are still fitted; only a run where no state can be fitted is an error).
 pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let Loaded { scene, fit } = run_scene(run)?;
     let _time = StageTimer::new(run, "fit");
     let records = states(run)?;
     let mut fits = Vec::new();
     let mut table = Vec::new();
+    let mut failures = Vec::new();
     for rec in probes::probed_states(&scene, &records) {
         let path = run.probe_csv(&rec.name);
         let rows: Vec<ProbeRow> = read_csv(&path)
             .with_context(|| format!("probe table of {}: run `noncoax probe` first", rec.name))?;
         let set = probe_set(rec, &rows);
-        let state_fit =
-            calib::fit_state(&set, &fit).with_context(|| format!("fitting state {}", rec.name))?;
-        fits.push(
-            FitRow::new(&state_fit, rec.kbar).with_context(|| format!("state {}", rec.name))?,
-        );
-        table.extend(
-            baselines::compare(&set, rec.kbar, &fit)
-                .with_context(|| format!("baselines of state {}", rec.name))?,
-        );
+        if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
+            let error = format!(
+                "isotropic state (η = {:.1e}, within the stress tolerance): ŝ is undefined, so the flow rule has no frame; its probes are tabulated in the reference frame ŝ = [1, −1, 0]/√2",
+                rec.eta
+            );
+            eprintln!("state {} not fitted: {error}", rec.name);
+            failures.push(FitFailure {
+                state: rec.name.clone(),
+                eta: rec.eta,
+                error,
+            });
+            continue;
+        }
+        let outcome = calib::fit_state(&set, &fit)
+            .map_err(anyhow::Error::from)
+            .and_then(|f| FitRow::new(&f, rec.kbar).map_err(anyhow::Error::from))
+            .and_then(|row| {
+                let b = baselines::compare(&set, rec.kbar, &fit)?;
+                Ok((row, b))
+            });
+        match outcome {
+            Ok((row, b)) => {
+                fits.push(row);
+                table.extend(b);
+            }
+            Err(e) => {
+                eprintln!("state {} not fitted: {e:#}", rec.name);
+                failures.push(FitFailure {
+                    state: rec.name.clone(),
+                    eta: rec.eta,
+                    error: format!("{e:#}"),
+                });
+            }
+        }
     }
     write_json(&run.root().join("fits.json"), &fits)?;
     write_json(&run.root().join("baselines.json"), &table)?;
+    write_json(&run.root().join("fit-errors.json"), &failures)?;
+    if fits.is_empty() {
+        let why: Vec<String> = failures
+            .iter()
+            .map(|f| format!("{}: {}", f.state, f.error))
+            .collect();
+        bail!("no state could be fitted: {}", why.join("; "));
+    }
     Ok((fits, table))
 }

@@ -154,6 +154,8 @@ pub struct RunData {
     pub checks: Vec<Checks>,
     /// `timings.json`, if present.
     pub timings: Option<Timings>,
+    /// `fit-errors.json`: probed states that could not be fitted.
+    pub fit_failures: Vec<pipeline::FitFailure>,
 }
 
 impl RunData {
@@ -174,6 +176,12 @@ impl RunData {
             Some(read_json(&timings_path)?)
         } else {
             None
+        };
+        let failures_path = run.root().join("fit-errors.json");
+        let fit_failures = if failures_path.exists() {
+            read_json(&failures_path)?
+        } else {
+            Vec::new()
         };
         let mut probed = Vec::new();
         for fit in fits {
@@ -220,6 +228,7 @@ impl RunData {
             baselines,
             checks,
             timings,
+            fit_failures,
         })
     }
 

@@ -275,6 +275,15 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o.push('\n');
 
     o.push_str("## Fitted flow rule\n\n");
+    for f in &d.fit_failures {
+        let _ = writeln!(
+            o,
+            "**State {} (η = {}) was not fitted:** {}\n",
+            f.state,
+            num(f.eta),
+            f.error
+        );
+    }
     o.push_str("`dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, fitted per state (`fits.json`). Directions as components in the frame `(d̂, ŝ, q̂)` of the state's stress (`d̂ = [1, 1, 0]/√2`, `ŝ = s/|s|`, `q̂ = ŝ × d̂`); compliances times k̄; `[low, high]` are the bootstrap intervals.\n\n");
     let captions = ["Moduli", "Directions", "Fit diagnostics"];
     for (table, caption) in t.fits.iter().zip(captions) {

@@ -45,8 +45,8 @@ pub enum PackError {
 /// `n` discs with radii uniform in `[r_min, r_max]`, placed without overlap
 /// by random sequential addition (largest first) in a square periodic box
 /// sized for solid fraction `fraction`. The same seed gives the same packing.
-/// Discs are numbered row by row across the box, so that neighbours in space
-/// are mostly neighbours in memory.
+/// Discs are numbered along a Z-order curve across the box, so that
+/// neighbours in space are mostly neighbours in memory.
 pub fn random_loose(
     n: usize,
     r_min: f64,
@@ -134,7 +134,9 @@ pub fn random_loose(
             });
         }
     }
-    // Number row by row over the grid.
+    // Number along a Z-order (Morton) curve over the grid: discs close in
+    // space are close in memory, and runs of consecutive indices fill
+    // compact patches.
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by_key(|&i| {
         let p = centres[i];
@@ -142,13 +144,27 @@ pub fn random_loose(
             ((p.x / bw) as usize).min(nb - 1),
             ((p.y / bw) as usize).min(nb - 1),
         );
-        (cy, cx, i)
+        (morton(cx as u32, cy as u32), i)
     });
     Ok(LoosePacking {
         centres: order.iter().map(|&i| centres[i]).collect(),
         radii: order.iter().map(|&i| radii[i]).collect(),
         side,
     })
+}
+
+/// Interleave the bits of `x` and `y` (Z-order curve index).
+fn morton(x: u32, y: u32) -> u64 {
+    fn spread(v: u32) -> u64 {
+        let mut v = u64::from(v);
+        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
+        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
+        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+        v
+    }
+    spread(x) | (spread(y) << 1)
 }
 
 #[cfg(test)]

@@ -58,6 +58,18 @@ pub enum ProbeError {
         /// Its outcome and what to change.
         detail: String,
     },
+    /// The loading peaked below a stored ratio.
+    #[error(
+        "the stress ratio peaked at η = {peak:.4} below the stored ratio {target} (axial strain {strain:.4} reached loading.max_axial_strain): lower loading.stored_ratios or raise loading.max_axial_strain"
+    )]
+    PeakBelowTarget {
+        /// Largest η seen.
+        peak: f64,
+        /// The ratio not reached.
+        target: f64,
+        /// Axial strain at the stop.
+        strain: f64,
+    },
     /// The run folder holds another scene.
     #[error(
         "{path} holds a run of a different scene ({detail}); choose another output folder or remove it"

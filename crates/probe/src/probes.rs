@@ -108,14 +108,19 @@ pub fn sym(a: &[f64; 3]) -> Sym2 {
     Sym2::new(a[0], a[1], a[2])
 }
 
-/// The states a scene probes: the stored states of `records` named by
-/// `probes.states`, or all stored ones.
+/// The states a scene probes: those of `records` named by `probes.states`
+/// (which may include the compacted state `iso`), or all stored ones.
 pub fn probed_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
     let names = scene.state_names();
     records
         .iter()
-        .filter(|r| names.contains(&r.name))
-        .filter(|r| scene.probes.states.is_empty() || scene.probes.states.contains(&r.name))
+        .filter(|r| {
+            if scene.probes.states.is_empty() {
+                names.contains(&r.name)
+            } else {
+                scene.probes.states.contains(&r.name)
+            }
+        })
         .collect()
 }
 
@@ -180,12 +185,8 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
     let p = &scene.probes;
     let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
     let pressure = sigma0.pressure();
-    let basis = StressBasis::of(&sigma0).map_err(|e| {
-        ProbeError::Scene(format!(
-            "state {} cannot be probed: {e} (probe stored states with η > 0)",
-            task.state
-        ))
-    })?;
+    let basis = probe_basis(&sigma0, scene)
+        .map_err(|e| ProbeError::Scene(format!("state {} cannot be probed: {e}", task.state)))?;
     let all = directions::all(p);
     let dir: &ProbeDirection = all.get(task.direction).ok_or_else(|| {
         ProbeError::Scene(format!(
@@ -249,6 +250,28 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
         unbalanced: out.unbalanced,
         stress_error: out.stress_error,
     })
+}
+
+/// The deviatoric direction that stands in for `ŝ` at an isotropic state:
+/// that of the isobaric loading to come (x extended, y compressed),
+/// `ŝ = [1, −1, 0]/√2`.
+pub const ISOTROPIC_REFERENCE: Sym2 = Sym2::new(1.0, -1.0, 0.0);
+
+/// True when `sigma` is isotropic to within the servo's tolerance `tol`
+/// (`η ≤ tol`): its deviator is control noise and defines no direction.
+pub fn is_isotropic(sigma: &Sym2, tol: f64) -> bool {
+    sigma.eta().is_none_or(|eta| eta <= tol)
+}
+
+/// The frame `(d̂, ŝ, q̂)` in which a state is probed: that of its stress, or
+/// at an isotropic state (see [`is_isotropic`], with the compaction's stress
+/// tolerance) the one with [`ISOTROPIC_REFERENCE`].
+pub fn probe_basis(sigma: &Sym2, scene: &Scene) -> Result<StressBasis, plasticity::BasisError> {
+    if is_isotropic(sigma, scene.compaction.stress_tol) {
+        StressBasis::with_reference(&ISOTROPIC_REFERENCE)
+    } else {
+        StressBasis::of(sigma)
+    }
 }
 
 /// Run the tasks not yet done, in parallel on the current rayon pool, each

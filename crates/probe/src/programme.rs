@@ -437,12 +437,11 @@ fn load_and_store(
             if !storing {
                 break;
             }
-            return Err(ProbeError::NotConverged {
-                stage: "loading".into(),
-                detail: format!(
-                    "axial strain {axial:.4} passed loading.max_axial_strain with η = {eta:.3} below the stored ratio {}; the packing's peak is lower",
-                    ratios[prog.next]
-                ),
+            let peak = prog.rows.iter().map(|r| r.eta).fold(eta, f64::max);
+            return Err(ProbeError::PeakBelowTarget {
+                peak,
+                target: ratios[prog.next],
+                strain: axial,
             });
         }
         if since_checkpoint >= l.checkpoint_interval {

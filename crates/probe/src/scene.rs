@@ -256,7 +256,8 @@ pub struct Probes {
     pub null_probe: bool,
     /// Directions probed also at twice the size (first-order homogeneity).
     pub homogeneity_directions: usize,
-    /// Probe only these states (names); empty for all stored states.
+    /// Probe only these states (names, `iso` included); empty for all stored
+    /// states.
     pub states: Vec<String>,
     /// Probe only these direction indices; empty for all.
     pub directions: Vec<usize>,
@@ -571,6 +572,15 @@ impl Scene {
         at_least("probes.check_interval", pr.check_interval, 1)?;
         fraction("probes.unbalanced_tol", pr.unbalanced_tol, 1e-12, 1.0)?;
         fraction("probes.stress_tol", pr.stress_tol, 1e-12, 0.5)?;
+        if pr.unbalanced_tol >= pr.size {
+            return Err(bad(
+                "probes.unbalanced_tol",
+                format!(
+                    "must be well below probes.size = {}: a probe changes contact forces by about that fraction, so a larger residual would pass before the packing responds",
+                    pr.size
+                ),
+            ));
+        }
         if pr.stress_tol >= pr.size {
             return Err(bad(
                 "probes.stress_tol",
@@ -580,7 +590,8 @@ impl Scene {
                 ),
             ));
         }
-        let names = self.state_names();
+        let mut names = self.state_names();
+        names.push(crate::programme::ISOTROPIC.to_owned());
         for st in &pr.states {
             if !names.contains(st) {
                 return Err(bad(

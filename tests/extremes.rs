@@ -1,0 +1,259 @@
+//! The extremes of the user's brief: each gives a finite, stable answer or a
+//! clear error, never NaN passed on and never a hang (every stage has a
+//! step cap).
+
+use noncoax::pipeline::{self, Checks, Loaded};
+use plasticity::Sym2;
+use probe::probes::ProbeRow;
+use probe::run::read_csv;
+use probe::{ProbeError, RunDir, Scene};
+
+/// A small scene: 300 discs, nine directions (in-plane ring of four, a ring
+/// at 45°, the pole), one state at `eta`.
+fn small(name: &str, eta: f64) -> Scene {
+    let mut s = Scene::resolve("quick").unwrap();
+    s.name = name.into();
+    s.seed = 3;
+    s.packing.n = 300;
+    s.loading.stored_ratios = vec![eta];
+    s.probes.rings = 2;
+    s.probes.per_ring = 4;
+    s.probes.homogeneity_directions = 1;
+    s.fit.insert("bootstrap".into(), toml::Value::Integer(20));
+    s
+}
+
+fn loaded(scene: Scene) -> Loaded {
+    let fit = toml::Value::Table(scene.fit.clone()).try_into().unwrap();
+    Loaded { scene, fit }
+}
+
+/// prepare and probe; the probe tables and checks.
+fn probed(dir: &std::path::Path, scene: Scene) -> (RunDir, Vec<Checks>) {
+    let run = RunDir::new(dir.join(&scene.name));
+    pipeline::prepare(&loaded(scene), &run).unwrap();
+    let checks = pipeline::probe(&run).unwrap();
+    (run, checks)
+}
+
+fn rows(run: &RunDir, state: &str) -> Vec<ProbeRow> {
+    read_csv(&run.probe_csv(state)).unwrap()
+}
+
+fn all_finite(rows: &[ProbeRow]) -> bool {
+    rows.iter().all(|r| {
+        [
+            r.dsig_xx,
+            r.dsig_yy,
+            r.dsig_xy,
+            r.deps_xx,
+            r.deps_yy,
+            r.deps_xy,
+            r.deps_e_xx,
+            r.deps_e_yy,
+            r.deps_e_xy,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    })
+}
+
+fn compliance(r: &ProbeRow, elastic: bool) -> f64 {
+    let de = if elastic {
+        Sym2::new(r.deps_e_xx, r.deps_e_yy, r.deps_e_xy)
+    } else {
+        Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy)
+    };
+    de.norm() / Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy).norm()
+}
+
+#[test]
+fn near_the_peak_the_compliance_is_large_but_finite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = small("peak", 0.3);
+    s.seed = 7;
+    s.packing.n = 400;
+    s.loading.stored_ratios = vec![0.3, 0.48];
+    let (run, checks) = probed(tmp.path(), s);
+    for st in ["eta030", "eta048"] {
+        assert!(all_finite(&rows(&run, st)), "{st}");
+    }
+    let (fits, _) = pipeline::fit(&run).unwrap();
+    let k1 = |st: &str| fits.iter().find(|f| f.state == st).unwrap().k1_kbar;
+    assert!(
+        k1("eta048") > 10.0 * k1("eta030"),
+        "K1 grows towards the peak: {} vs {}",
+        k1("eta048"),
+        k1("eta030")
+    );
+    assert!(
+        fits.iter()
+            .all(|f| f.k1_kbar.is_finite() && f.k2_over_k1.is_finite())
+    );
+    for c in &checks {
+        assert!(
+            c.homogeneity_ratio.unwrap().is_finite() && c.null_drift_ratio.unwrap().is_finite()
+        );
+    }
+}
+
+#[test]
+fn a_ratio_above_the_peak_is_a_clear_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = small("above", 0.3);
+    s.seed = 7;
+    s.packing.n = 400;
+    s.loading.stored_ratios = vec![0.3, 0.7];
+    s.loading.max_axial_strain = 0.03;
+    let run = RunDir::new(tmp.path().join("above"));
+    match probe::prepare(&s, &run) {
+        Err(e @ ProbeError::PeakBelowTarget { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains("peaked") && msg.contains("0.7"), "{msg}");
+        }
+        other => panic!("expected PeakBelowTarget, got {other:?}"),
+    }
+    // The states below the peak were stored and stay usable.
+    assert!(run.state("eta030").exists());
+}
+
+#[test]
+fn the_isotropic_state_is_probed_in_the_reference_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = small("iso", 0.3);
+    s.probes.states = vec!["iso".into(), "eta030".into()];
+    let (run, _) = probed(tmp.path(), s);
+    let iso = rows(&run, "iso");
+    assert!(all_finite(&iso));
+    assert!(iso.iter().all(|r| r.converged && r.converged_elastic));
+    // Isotropic elasticity: the same elastic compliance along ±ŝ.
+    let c = |az: f64| {
+        compliance(
+            iso.iter()
+                .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == az)
+                .unwrap(),
+            true,
+        )
+    };
+    assert!(
+        (c(90.0) / c(270.0) - 1.0).abs() < 0.1,
+        "{} vs {}",
+        c(90.0),
+        c(270.0)
+    );
+    // The fit refuses the isotropic state (ŝ undefined) as data and fits the other.
+    let (fits, _) = pipeline::fit(&run).unwrap();
+    assert_eq!(fits.len(), 1);
+    let failures: Vec<pipeline::FitFailure> =
+        probe::run::read_json(&run.root().join("fit-errors.json")).unwrap();
+    assert_eq!(failures.len(), 1);
+    assert!(
+        failures[0].error.contains("isotropic"),
+        "{}",
+        failures[0].error
+    );
+}
+
+#[test]
+fn probe_sizes_from_1e_5_to_1e_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut elastic = Vec::new();
+    for size in [1e-5_f64, 1e-3, 1e-1] {
+        let mut s = small(&format!("size{}", size.log10().round() as i32), 0.3);
+        s.probes.size = size;
+        s.probes.stress_tol = size / 50.0;
+        // Equilibrium must be judged against the probe's own force changes.
+        s.probes.unbalanced_tol = s.probes.unbalanced_tol.min(size / 20.0);
+        // And the stored state must be at rest to well within it: its drift
+        // over a probe's duration would otherwise swamp a tiny probe.
+        s.loading.unbalanced_tol = 1e-7;
+        s.loading.stress_tol = 1e-7;
+        s.probes.homogeneity_directions = 0;
+        s.probes.null_probe = false;
+        let (run, _) = probed(tmp.path(), s);
+        let r = rows(&run, "eta030");
+        assert!(all_finite(&r), "size {size}");
+        assert!(
+            r.iter().all(|r| r.converged && r.converged_elastic),
+            "size {size}"
+        );
+        let along_s = r
+            .iter()
+            .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == 90.0)
+            .unwrap();
+        elastic.push(compliance(along_s, true));
+    }
+    // The elastic response is linear: the same compliance from 1e-5·p to 1e-3·p.
+    assert!((elastic[0] / elastic[1] - 1.0).abs() < 0.05, "{elastic:?}");
+    assert!(elastic[2].is_finite() && elastic[2] > 0.0);
+}
+
+#[test]
+fn stiffness_levels_from_1e_5_to_1e_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    for level in [1e-5_f64, 1e-2] {
+        let mut s = small(&format!("stiff{}", level.log10().round() as i32), 0.2);
+        s.compaction.pressure_kbar = level;
+        let (run, checks) = probed(tmp.path(), s);
+        let r = rows(&run, "eta020");
+        assert!(
+            all_finite(&r) && r.iter().all(|r| r.converged),
+            "p/k̄ = {level}"
+        );
+        assert!(
+            checks[0].elastic_r2.unwrap() > 0.99,
+            "p/k̄ = {level}: {checks:?}"
+        );
+    }
+}
+
+#[test]
+fn friction_from_zero_to_no_sliding() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = small("mu0", 0.1);
+    s.friction.shearing = probe::scene::Mu::Value(0.0);
+    let (run, _) = probed(tmp.path(), s);
+    assert!(all_finite(&rows(&run, "eta010")));
+    let (fits, _) = pipeline::fit(&run).unwrap();
+    assert!(fits[0].k1_kbar.is_finite() && fits[0].k1_kbar > 0.0);
+
+    let mut s = small("nosliding", 0.1);
+    s.friction.shearing = probe::scene::Mu::Named(probe::scene::MuName::NoSliding);
+    let (run, _) = probed(tmp.path(), s);
+    let r = rows(&run, "eta010");
+    assert!(all_finite(&r));
+    // Without sliding the total response is the elastic one.
+    for row in &r {
+        let dp = Sym2::new(row.deps_p_xx, row.deps_p_yy, row.deps_p_xy).norm();
+        let de = Sym2::new(row.deps_e_xx, row.deps_e_yy, row.deps_e_xy).norm();
+        assert!(dp < 0.05 * de, "plastic {dp} vs elastic {de}");
+    }
+    // No plastic mechanism to fit: a clear error, not NaN.
+    let err = pipeline::fit(&run).unwrap_err().to_string();
+    assert!(err.contains("loading"), "{err}");
+}
+
+#[test]
+fn radius_ratio_one_and_large_and_few_discs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut mono = small("mono", 0.1);
+    mono.packing.r_max = mono.packing.r_min;
+    let mut wide = small("wide", 0.1);
+    wide.packing.r_min = 0.2;
+    let mut few = small("few", 0.1);
+    few.packing.n = 12;
+    for s in [mono, wide, few] {
+        let name = s.name.clone();
+        let (run, checks) = probed(tmp.path(), s);
+        assert!(all_finite(&rows(&run, "eta010")), "{name}");
+        assert!(checks[0].elastic_r2.unwrap() > 0.99, "{name}: {checks:?}");
+    }
+}
+
+#[test]
+fn too_few_discs_to_fill_the_cell_is_a_clear_error() {
+    let mut s = small("two", 0.1);
+    s.packing.n = 1;
+    let err = s.validate("test").unwrap_err().to_string();
+    assert!(err.contains("packing.n"), "{err}");
+}
