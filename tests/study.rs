@@ -93,6 +93,7 @@ fn tiny_study_end_to_end() {
     let sigma = Sym2::new(state.sigma[0], state.sigma[1], state.sigma[2]);
     let basis = StressBasis::of(&sigma).unwrap();
     let c = |xx, yy, xy| basis.components(&Sym2::new(xx, yy, xy));
+    let (mut q_max, mut p_max) = (0.0f64, 0.0f64);
     for r in rows.iter().filter(|r| r.elevation_deg == 0.0) {
         let dp = c(r.deps_p_xx, r.deps_p_yy, r.deps_p_xy);
         let ds = c(r.dsig_xx, r.dsig_yy, r.dsig_xy);
@@ -100,18 +101,16 @@ fn tiny_study_end_to_end() {
             ds.q.abs() < 1e-2 * ds.norm(),
             "in-plane probe has out-of-plane dσ"
         );
-        // Coaxial state, in-plane increment: the out-of-plane plastic strain
-        // is small next to the in-plane one.
-        if dp.in_plane().norm() > 0.0 {
-            assert!(
-                dp.q.abs() < 0.35 * dp.in_plane().norm(),
-                "θ = {}: out-of-plane plastic strain {} vs in-plane {}",
-                r.azimuth_deg,
-                dp.q,
-                dp.in_plane().norm()
-            );
-        }
+        q_max = q_max.max(dp.q.abs());
+        p_max = p_max.max(dp.in_plane().norm());
     }
+    // Coaxial state, in-plane increments: the out-of-plane plastic strain
+    // is small next to the in-plane one (compared over the ring, since an
+    // unloading probe has almost no plastic strain of either kind).
+    assert!(
+        q_max < 0.2 * p_max,
+        "in-plane probes: out-of-plane plastic strain up to {q_max:e}, in-plane up to {p_max:e}"
+    );
     // Loading along ŝ (θ = 90° on the in-plane ring) strains plastically along ŝ.
     let along_s = rows
         .iter()
@@ -217,8 +216,12 @@ fn bad_scene_files_name_the_field() {
             "compaction.pressure_kbar",
         ),
         (
-            "name = \"x\"\n[probes]\nsize = 1e-5\nstress_tol = 1e-4\n",
+            "name = \"x\"\n[probes]\nsize = 1e-5\nunbalanced_tol = 1e-7\nstress_tol = 1e-4\n",
             "probes.stress_tol",
+        ),
+        (
+            "name = \"x\"\n[probes]\nsize = 1e-5\n",
+            "probes.unbalanced_tol",
         ),
         (
             "name = \"x\"\n[friction]\nshearing = -0.5\n",
