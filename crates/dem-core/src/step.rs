@@ -34,7 +34,7 @@ use std::time::{Duration, Instant};
 /// computes only what the caller and the space ask for).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Request {
-    /// The contact moment `Σ f ⊗ l` and the contact force sum (stress).
+    /// The contact moment `Σ f ⊗ l` (stress).
     pub moment: bool,
     /// The resultant force sum and contact force sum (unbalanced-force ratio).
     pub balance: bool,
@@ -339,7 +339,7 @@ impl Stepper {
             n_discs: state.discs.len(),
             ..Measures::default()
         };
-        if request.moment || request.balance {
+        if request.balance {
             measures.contact_force_sum = Some(pair_sums.fsum);
             measures.n_contacts = Some(pair_sums.count);
         }
@@ -434,12 +434,15 @@ impl Stepper {
             l: *l,
             params: *params,
         };
-        let measure = req.moment || req.balance;
-        let run = |t: BlockForces<'_>| match (measure, req.energy) {
-            (false, false) => ctx.block::<false, false>(t),
-            (true, false) => ctx.block::<true, false>(t),
-            (false, true) => ctx.block::<false, true>(t),
-            (true, true) => ctx.block::<true, true>(t),
+        let run = |t: BlockForces<'_>| match (req.moment, req.balance, req.energy) {
+            (false, false, false) => ctx.block::<false, false, false>(t),
+            (true, false, false) => ctx.block::<true, false, false>(t),
+            (false, true, false) => ctx.block::<false, true, false>(t),
+            (true, true, false) => ctx.block::<true, true, false>(t),
+            (false, false, true) => ctx.block::<false, false, true>(t),
+            (true, false, true) => ctx.block::<true, false, true>(t),
+            (false, true, true) => ctx.block::<false, true, true>(t),
+            (true, true, true) => ctx.block::<true, true, true>(t),
         };
         let sums: Vec<PairSums> = match self.exec {
             Execution::Serial => tasks.into_iter().map(run).collect(),
@@ -614,7 +617,10 @@ struct PairCtx<'a> {
 impl PairCtx<'_> {
     /// Forces of the pairs whose first disc is in block `t.blk`.
     #[inline(never)]
-    fn block<const MEASURE: bool, const ENERGY: bool>(&self, t: BlockForces<'_>) -> PairSums {
+    fn block<const MOMENT: bool, const BALANCE: bool, const ENERGY: bool>(
+        &self,
+        t: BlockForces<'_>,
+    ) -> PairSums {
         let BlockForces {
             blk,
             acc,
@@ -742,9 +748,13 @@ impl PairCtx<'_> {
                     slot += 1;
                 }
                 sums.finite += f.x + f.y;
-                if MEASURE {
+                if MOMENT {
                     sums.moment += f.outer(sep);
-                    sums.fsum += f_n.hypot(f_t);
+                }
+                if BALANCE {
+                    // Plain square root: `hypot`'s overflow guard is slow and
+                    // contact forces are far from overflow.
+                    sums.fsum += (f_n * f_n + f_t * f_t).sqrt();
                     sums.count += 1;
                 }
                 if ENERGY {
