@@ -98,6 +98,11 @@ enum Command {
         /// Print one JSON line.
         #[arg(long)]
         json: bool,
+        /// What each step measures: `plain` (nothing), `stress` (the contact
+        /// moment, as under stress control) or `all` (stress, balance,
+        /// energies).
+        #[arg(long, default_value = "plain")]
+        request: String,
     },
     /// Sweep the accuracy knobs of a scene over several seeds and tabulate
     /// cost against accuracy (resumes).
@@ -171,9 +176,19 @@ fn main() -> Result<()> {
             engine_threads,
             baseline,
             json,
+            request,
         } => {
             let threads = cli.threads.unwrap_or(engine_threads).max(engine_threads);
-            bench(n, steps, threads, baseline, json)
+            let request = match request.as_str() {
+                "plain" => dem_core::Request::NONE,
+                "stress" => dem_core::Request {
+                    moment: true,
+                    ..dem_core::Request::NONE
+                },
+                "all" => dem_core::Request::ALL,
+                other => anyhow::bail!("--request {other}: use plain, stress or all"),
+            };
+            bench(n, steps, threads, baseline, json, request)
         }
         Command::Tradeoff { plan, out } => {
             let plan = match plan {
@@ -356,17 +371,19 @@ fn print_report(r: &report::Report) {
     );
 }
 
-fn bench(n: usize, steps: u64, threads: usize, baseline: bool, json: bool) -> Result<()> {
+fn bench(
+    n: usize,
+    steps: u64,
+    threads: usize,
+    baseline: bool,
+    json: bool,
+    request: dem_core::Request,
+) -> Result<()> {
     let dir = probe::bench::cache_dir();
     let a = probe::bench::packing(n, &dir)?;
-    let t = probe::bench::time_steps(&a, steps, threads, dem_core::Request::NONE)?;
+    let t = probe::bench::time_steps(&a, steps, threads, request)?;
     let base = if baseline && threads > 1 {
-        Some(probe::bench::time_steps(
-            &a,
-            steps,
-            1,
-            dem_core::Request::NONE,
-        )?)
+        Some(probe::bench::time_steps(&a, steps, 1, request)?)
     } else {
         None
     };

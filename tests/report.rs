@@ -465,3 +465,58 @@ fn the_report_is_quick() {
     let f = fixture();
     assert!(f.report.seconds < 20.0, "{} s", f.report.seconds);
 }
+
+#[test]
+fn a_scene_without_figures_or_vtk_writes_neither() {
+    let f = fixture();
+    let copy = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-tiny-bare");
+    let _ = std::fs::remove_dir_all(&copy);
+    std::fs::create_dir_all(&copy).unwrap();
+    for entry in [
+        "scene.toml",
+        "states.json",
+        "loading.csv",
+        "checks.json",
+        "fits.json",
+        "baselines.json",
+        "probes",
+        "states",
+    ] {
+        let from = f.run.root().join(entry);
+        let to = copy.join(entry);
+        if from.is_dir() {
+            std::fs::create_dir_all(&to).unwrap();
+            for e in std::fs::read_dir(&from).unwrap() {
+                let e = e.unwrap();
+                if e.file_type().unwrap().is_file() {
+                    std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+                }
+            }
+        } else {
+            std::fs::copy(from, to).unwrap();
+        }
+    }
+    let scene = copy.join("scene.toml");
+    let mut text = std::fs::read_to_string(&scene).unwrap();
+    text = text.replace(
+        "[report]\nfigures = true\nvtk = true",
+        "[report]\nfigures = false\nvtk = false",
+    );
+    assert!(
+        text.contains("figures = false"),
+        "scene.toml has a [report] table"
+    );
+    std::fs::write(&scene, text).unwrap();
+    let run = RunDir::new(&copy);
+    let r = report::report(&run).unwrap();
+    assert!(!r.files.iter().any(|p| {
+        p.extension()
+            .is_some_and(|e| e == "png" || e == "svg" || e == "vtu")
+    }));
+    let md = std::fs::read_to_string(copy.join("report.md")).unwrap();
+    assert!(
+        !md.contains("](figures/"),
+        "no links to figures that were not drawn"
+    );
+    assert!(md.contains("## Fitted flow rule"));
+}

@@ -77,8 +77,13 @@ pub fn report(run: &RunDir) -> Result<Report> {
     }
     let mut files = Vec::new();
 
-    // Figures, in parallel (each is independent).
-    let figs = figures::all(&d);
+    // Figures, in parallel (each is independent), unless the scene turns
+    // them off.
+    let figs = if d.scene.report.figures {
+        figures::all(&d)
+    } else {
+        Vec::new()
+    };
     let written: Vec<[PathBuf; 2]> = figs
         .par_iter()
         .map(|f| f.write(&fig_dir))
@@ -89,6 +94,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let checkpoints: Vec<(String, PathBuf)> = d
         .states
         .iter()
+        .filter(|_| d.scene.report.vtk)
         .map(|s| Ok((s.name.clone(), d.checkpoint(&s.name)?)))
         .collect::<Result<_>>()?;
     let vtk: Vec<vtk::StateFiles> = checkpoints
@@ -177,7 +183,10 @@ fn csv_link(run: &RunDir, pair: &tables::Pair) -> String {
     format!("CSV: [{r}]({r})\n")
 }
 
-fn figure(out: &mut String, stem: &str, caption: &str) {
+fn figure(out: &mut String, on: bool, stem: &str, caption: &str) {
+    if !on {
+        return;
+    }
     let _ = writeln!(
         out,
         "![{caption}](figures/{stem}.png)\n\n*{caption}* ([SVG](figures/{stem}.svg))\n"
@@ -263,6 +272,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o.push('\n');
     figure(
         &mut o,
+        d.scene.report.figures,
         "loading",
         "Loading curve: η and volumetric strain against axial strain, stored states marked",
     );
@@ -295,6 +305,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o.push('\n');
     figure(
         &mut o,
+        d.scene.report.figures,
         "k2-over-k1",
         "K2/K1 and the moduli against η, with intervals",
     );
@@ -323,7 +334,12 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
             input(s.probes.size)
         );
         for (prefix, caption) in figures::PER_STATE {
-            figure(&mut o, &format!("{prefix}-{}", st.name()), caption);
+            figure(
+                &mut o,
+                d.scene.report.figures,
+                &format!("{prefix}-{}", st.name()),
+                caption,
+            );
         }
     }
 

@@ -33,7 +33,12 @@ pub fn cache_dir() -> PathBuf {
 /// The compacted benchmark packing of `n` discs, made once and cached in
 /// `dir`.
 pub fn packing(n: usize, dir: &Path) -> Result<Assembly, ProbeError> {
-    let path = dir.join(format!("packing-n{n}-v1.bin"));
+    // The file name carries the checkpoint format, so that a packing of an
+    // older format is made again rather than misread.
+    let path = dir.join(format!(
+        "packing-n{n}-f{}.bin",
+        dem_cell::CHECKPOINT_VERSION
+    ));
     if let Ok(a) = Assembly::load(&path) {
         return Ok(a);
     }

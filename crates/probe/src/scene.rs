@@ -83,6 +83,9 @@ pub struct Scene {
     /// Stress probes.
     #[serde(default)]
     pub probes: Probes,
+    /// What the report writes.
+    #[serde(default)]
+    pub report: ReportScene,
     /// Options of the calibration (bootstrap resamples, seed, confidence,
     /// …), read by the fitting stage, which checks them when the scene is
     /// loaded.
@@ -261,6 +264,25 @@ pub struct Probes {
     pub states: Vec<String>,
     /// Probe only these direction indices; empty for all.
     pub directions: Vec<usize>,
+}
+
+/// What the report writes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReportScene {
+    /// Draw the figures (PNG and SVG).
+    pub figures: bool,
+    /// Write the VTK files of the stored states.
+    pub vtk: bool,
+}
+
+impl Default for ReportScene {
+    fn default() -> Self {
+        ReportScene {
+            figures: true,
+            vtk: true,
+        }
+    }
 }
 
 mod defaults {
