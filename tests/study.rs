@@ -261,3 +261,59 @@ fn bad_scene_files_name_the_field() {
     let missing = format!("{:#}", pipeline::load_scene("no-such-scene").err().unwrap());
     assert!(missing.contains("no-such-scene"), "{missing}");
 }
+
+#[test]
+fn killed_prepare_resumes_to_the_same_states() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = Scene::resolve("quick").unwrap();
+    scene.name = "resume".into();
+    // Rolling checkpoints often, so that the kill lands between two of them.
+    scene.loading.checkpoint_interval = 300;
+    let scene_file = write_scene(tmp.path(), &scene);
+    let exe = env!("CARGO_BIN_EXE_noncoax");
+    let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
+    let prepare = |out: &Path| {
+        Command::new(exe)
+            .args([
+                "prepare",
+                scene_file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap()
+    };
+    assert!(prepare(&full).status.success());
+    let mut child = Command::new(exe)
+        .args([
+            "prepare",
+            scene_file.to_str().unwrap(),
+            "--out",
+            cut.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !cut.join("states").join("eta015.bin").exists() && t0.elapsed().as_secs() < 120 {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !cut.join("states").join("eta040.bin").exists(),
+        "killed before the last state"
+    );
+    assert!(prepare(&cut).status.success());
+    for f in [
+        "states/eta015.bin",
+        "states/eta030.bin",
+        "states/eta040.bin",
+        "loading.csv",
+        "states.json",
+    ] {
+        let a = std::fs::read(full.join(f)).unwrap();
+        let b = std::fs::read(cut.join(f)).unwrap();
+        assert!(a == b, "{f} differs after resuming");
+    }
+}
