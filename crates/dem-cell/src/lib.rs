@@ -27,7 +27,7 @@ use std::path::Path;
 /// Checkpoint kind of an [`Assembly`].
 pub const CHECKPOINT_KIND: &str = "noncoax/assembly";
 /// Newest checkpoint format version written and read.
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 /// Why a cell simulation stopped.
 #[derive(Debug, thiserror::Error)]

@@ -40,6 +40,21 @@ pub enum CheckpointError {
         /// Newest version this build reads.
         supported: u32,
     },
+    /// The file was written by an older format version this build no longer
+    /// reads.
+    #[error(
+        "checkpoint {path}: format version {found} is older than this build reads ({oldest} to {newest}); run the stage that wrote it again"
+    )]
+    OlderVersion {
+        /// The file.
+        path: PathBuf,
+        /// Version in the file.
+        found: u32,
+        /// Oldest version read.
+        oldest: u32,
+        /// Newest version read.
+        newest: u32,
+    },
     /// The file holds another kind of state.
     #[error("checkpoint {path}: holds a `{found}`, expected a `{expected}`")]
     WrongKind {
@@ -103,13 +118,24 @@ pub fn save<T: Encode>(
     std::fs::rename(&tmp, path).map_err(io)
 }
 
-/// Read a value of kind `kind` written at a format version up to `supported`.
-/// Returns the value and the version it was written at.
+/// Read a value of kind `kind` written at format version `supported`
+/// (formats are not converted: an older or newer file is refused with a
+/// clear error). Returns the value and the version it was written at.
 pub fn load<T: Decode<()>>(
     path: &Path,
     kind: &str,
     supported: u32,
 ) -> Result<(T, u32), CheckpointError> {
+    load_range(path, kind, supported..=supported)
+}
+
+/// Read a value of kind `kind` written at a format version within `versions`.
+pub fn load_range<T: Decode<()>>(
+    path: &Path,
+    kind: &str,
+    versions: std::ops::RangeInclusive<u32>,
+) -> Result<(T, u32), CheckpointError> {
+    let supported = *versions.end();
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))
@@ -140,6 +166,14 @@ pub fn load<T: Decode<()>>(
             path: path.to_owned(),
             found: version,
             supported,
+        });
+    }
+    if version < *versions.start() {
+        return Err(CheckpointError::OlderVersion {
+            path: path.to_owned(),
+            found: version,
+            oldest: *versions.start(),
+            newest: supported,
         });
     }
     let klen = u32::from_le_bytes(take(4)?.try_into().expect("4 bytes")) as usize;

@@ -31,8 +31,6 @@ pub struct Contacts {
     /// Normal force `f_n = k_n·δ` at the last force evaluation; positive
     /// exactly for the pairs in contact.
     pub normal_force: Vec<f64>,
-    /// Disc positions at the last rebuild.
-    pub(crate) ref_pos: Vec<Vec2>,
     /// Lattice at the last rebuild (identity for open space).
     pub(crate) ref_lattice: Mat2,
     /// The skin the list was built with.
@@ -123,13 +121,13 @@ impl Contacts {
     }
 
     /// True when the list must be rebuilt before the next force evaluation:
-    /// some pair not tracked may have come within reach. `max_drift` is the
-    /// largest fluctuation displacement of a disc since the last rebuild and
+    /// some pair not tracked may have come within reach. `max_drift` bounds
+    /// the fluctuation displacement of every disc since the last rebuild and
     /// `g = H·H_ref⁻¹` the lattice deformation since then (identity for open
     /// space). A pair at distance `d0 > r_a + r_b + skin` at the rebuild is now
     /// at least `d0·(1 − |g − I|) − 2·max_drift` apart.
     pub(crate) fn needs_rebuild(&self, lattice: &Mat2, skin: f64) -> bool {
-        if self.stale || self.ref_pos.is_empty() || skin != self.skin {
+        if self.stale || self.rebuilds == 0 || skin != self.skin {
             return true;
         }
         let g = lattice.mul_mat(&self.ref_lattice.inverse().unwrap_or(Mat2::IDENTITY));
@@ -140,7 +138,7 @@ impl Contacts {
     /// Largest disc radius when the list was last built (`None` before the
     /// first build).
     pub fn max_radius(&self) -> Option<f64> {
-        (!self.ref_pos.is_empty()).then_some(self.r_max)
+        (self.rebuilds > 0).then_some(self.r_max)
     }
 
     /// Force a rebuild at the next step: after the caller moved discs,
@@ -303,8 +301,6 @@ impl Contacts {
         self.max_drift = 0.0;
         self.r_max = r_max;
         self.stale = false;
-        self.ref_pos.clear();
-        self.ref_pos.extend_from_slice(&discs.pos);
         self.ref_lattice = h;
         self.skin = skin;
         self.rebuilds += 1;

@@ -24,7 +24,7 @@
 use crate::contacts::{Contacts, GridScratch};
 use crate::discs::Discs;
 use crate::geom::{Mat2, Vec2};
-use crate::law::{ContactLaw, Friction, Params};
+use crate::law::{Friction, Params};
 use crate::space::Space;
 use crate::{State, StepError};
 use rayon::prelude::*;
@@ -136,8 +136,8 @@ pub struct Stepper {
     exec: Execution,
     grid: GridScratch,
     layout: Layout,
-    /// `(rebuilds, pairs, discs, E)` of the contacts the layout was made for.
-    layout_for: Option<(u64, usize, usize, u64)>,
+    /// `(rebuilds, pairs, discs)` of the contacts the layout was made for.
+    layout_for: Option<(u64, usize, usize)>,
     /// Forces of cross-block pairs on their `b` disc, by cross slot.
     cross: Vec<(Vec2, f64)>,
     /// Resultant force and moment of each disc, as summed by the force stage.
@@ -160,8 +160,6 @@ struct Layout {
     pair_start: Vec<usize>,
     /// Pairs whose `a` is disc `i`: `disc_start[i]..disc_start[i + 1]`.
     disc_start: Vec<u32>,
-    /// Normal stiffness `k_n` of each pair.
-    stiffness: Vec<f64>,
     /// First cross slot of the pairs of block `B`.
     slot_start: Vec<usize>,
     /// Cross slots reaching into block `B`, `(slot, b)`, by slot:
@@ -174,12 +172,7 @@ struct Layout {
 impl Layout {
     /// The layout of `c` for `n` discs. Checks that every pair names two
     /// discs that exist, in key order; the force stage relies on it.
-    fn build(
-        c: &Contacts,
-        n: usize,
-        radius: &[f64],
-        law: &ContactLaw,
-    ) -> Result<Layout, StepError> {
+    fn build(c: &Contacts, n: usize) -> Result<Layout, StepError> {
         let lens = [c.b.len(), c.image.len(), c.ft.len(), c.normal_force.len()];
         if lens.iter().any(|&l| l != c.len()) {
             return Err(StepError::InvalidContacts(format!(
@@ -237,13 +230,9 @@ impl Layout {
         for i in 0..n {
             disc_start[i + 1] += disc_start[i];
         }
-        let stiffness = (0..c.len())
-            .map(|k| law.normal_stiffness(radius[c.a[k] as usize], radius[c.b[k] as usize]))
-            .collect();
         Ok(Layout {
             pair_start,
             disc_start,
-            stiffness,
             slot_start,
             cross_in,
             cross_in_start: per_block_in,
@@ -272,7 +261,7 @@ struct PairSums {
 struct DiscSums {
     resultant: f64,
     kinetic: f64,
-    max_drift2: f64,
+    max_speed2: f64,
     finite: f64,
 }
 
@@ -310,15 +299,9 @@ impl Stepper {
             state.contacts.rebuilds,
             state.contacts.len(),
             state.discs.len(),
-            state.params.law.young.to_bits(),
         );
         if self.layout_for != Some(key) {
-            self.layout = Layout::build(
-                &state.contacts,
-                state.discs.len(),
-                &state.discs.radius,
-                &state.params.law,
-            )?;
+            self.layout = Layout::build(&state.contacts, state.discs.len())?;
             self.acc.clear();
             self.acc.resize(state.discs.len(), Acc::default());
             self.cross.clear();
@@ -355,18 +338,19 @@ impl Stepper {
 
         let dt = state.params.dt;
         let h_end = h + l.mul_mat(&h) * dt;
-        let g_end = match lattice {
-            Some(_) => h_end.mul_mat(&inverse_or_identity(&state.contacts.ref_lattice)),
-            None => Mat2::IDENTITY,
-        };
-        let disc_sums = self.integrate(state, &l, &g_end, request)?;
+        let disc_sums = self.integrate(state, &l, request)?;
         if request.balance {
             measures.resultant_sum = Some(disc_sums.resultant);
         }
         if request.energy {
             measures.kinetic = Some(disc_sums.kinetic);
         }
-        state.contacts.max_drift = disc_sums.max_drift2.sqrt();
+        // The fluctuation displacement u of a disc since the rebuild moves as
+        // u ← (I + dt·L)·u + dt·v, so its largest length is bounded by
+        // (1 + dt·|L|)·bound + dt·max|v| — no stored reference positions to
+        // read every step.
+        let c = &mut state.contacts;
+        c.max_drift = (1.0 + dt * l.norm()) * c.max_drift + dt * disc_sums.max_speed2.sqrt();
         space.advance(dt);
         if let Some(h_now) = space.lattice() {
             // The space must move by the same map as the discs; if it did not,
@@ -429,7 +413,6 @@ impl Stepper {
             image: &contacts.image,
             pair_start: &lay.pair_start,
             disc_start: &lay.disc_start,
-            stiffness: &lay.stiffness,
             h: *h,
             l: *l,
             params: *params,
@@ -463,15 +446,9 @@ impl Stepper {
         &mut self,
         state: &mut State,
         l: &Mat2,
-        g_end: &Mat2,
         req: Request,
     ) -> Result<DiscSums, StepError> {
-        let State {
-            discs,
-            contacts,
-            params,
-            ..
-        } = state;
+        let State { discs, params, .. } = state;
         let Stepper {
             exec,
             layout,
@@ -483,11 +460,9 @@ impl Stepper {
             cross,
             cross_in: &layout.cross_in,
             cross_in_start: &layout.cross_in_start,
-            ref_pos: &contacts.ref_pos,
             mass: &discs.mass,
             inertia: &discs.inertia,
             l: *l,
-            g: *g_end,
             dt: params.dt,
             damping: params.damping,
         };
@@ -514,18 +489,14 @@ impl Stepper {
         for s in &sums {
             total.resultant += s.resultant;
             total.kinetic += s.kinetic;
-            total.max_drift2 = total.max_drift2.max(s.max_drift2);
+            total.max_speed2 = total.max_speed2.max(s.max_speed2);
             total.finite += s.finite;
         }
-        if !total.finite.is_finite() || !total.max_drift2.is_finite() {
+        if !total.finite.is_finite() {
             return Err(first_non_finite(discs, state.step));
         }
         Ok(total)
     }
-}
-
-fn inverse_or_identity(m: &Mat2) -> Mat2 {
-    m.inverse().unwrap_or(Mat2::IDENTITY)
 }
 
 /// Diagnose a non-finite contact force: a disc that entered the step with a
@@ -608,7 +579,6 @@ struct PairCtx<'a> {
     image: &'a [[i32; 2]],
     pair_start: &'a [usize],
     disc_start: &'a [u32],
-    stiffness: &'a [f64],
     h: Mat2,
     l: Mat2,
     params: Params,
@@ -644,12 +614,8 @@ impl PairCtx<'_> {
         let end = base + acc.len();
         let k0 = self.pair_start[blk];
         let n = ft.len();
-        let (kb, kc, kn_all) = (
-            &self.b[k0..k0 + n],
-            &self.image[k0..k0 + n],
-            &self.stiffness[k0..k0 + n],
-        );
-        let (fnorm, kb, kc, kn_all) = (&mut fnorm[..n], &kb[..n], &kc[..n], &kn_all[..n]);
+        let (kb, kc) = (&self.b[k0..k0 + n], &self.image[k0..k0 + n]);
+        let (fnorm, kb, kc) = (&mut fnorm[..n], &kb[..n], &kc[..n]);
         let affine = self.l != Mat2::ZERO;
         let mut slot = 0;
         for ia in base..end {
@@ -703,7 +669,9 @@ impl PairCtx<'_> {
                 let dist = d2.sqrt();
                 let nrm = sep * (dist * (1.0 / d2));
                 let tng = nrm.perp();
-                let kn = kn_all[k];
+                // Computed, not stored per pair: the kernel is bound by
+                // memory traffic more than by arithmetic.
+                let kn = law.young * 2.0 * ra * rb / rs;
                 let overlap = rs - dist;
                 let f_n = kn * overlap;
                 // The contact point sits in the middle of the overlap: lever
@@ -825,11 +793,9 @@ struct DiscCtx<'a> {
     cross: &'a [(Vec2, f64)],
     cross_in: &'a [(u32, u32)],
     cross_in_start: &'a [usize],
-    ref_pos: &'a [Vec2],
     mass: &'a [f64],
     inertia: &'a [f64],
     l: Mat2,
-    g: Mat2,
     dt: f64,
     damping: f64,
 }
@@ -874,13 +840,8 @@ impl DiscCtx<'_> {
                     .iter()
                     .zip(c.force.iter_mut().zip(c.torque.iter_mut())),
             )
-            .zip(
-                self.mass[i0..i0 + m]
-                    .iter()
-                    .zip(&self.inertia[i0..i0 + m])
-                    .zip(&self.ref_pos[i0..i0 + m]),
-            );
-        for (((((x, v), w), angle), (acc, (force, torque))), ((&mass, &inertia), &x_ref)) in it {
+            .zip(self.mass[i0..i0 + m].iter().zip(&self.inertia[i0..i0 + m]));
+        for (((((x, v), w), angle), (acc, (force, torque))), (&mass, &inertia)) in it {
             let (f, tq) = (acc.f, acc.t);
             *force = f;
             *torque = tq;
@@ -904,11 +865,11 @@ impl DiscCtx<'_> {
             *w = w1;
             *x = x1;
             *angle += w1 * dt;
-            let drift = (x1 - self.g.apply(x_ref)).norm2();
+            let speed = v1.norm2();
             // A plain comparison (not `f64::max`, whose NaN handling makes a
-            // long dependency chain); a NaN drift is caught by `finite`.
-            if drift > sums.max_drift2 {
-                sums.max_drift2 = drift;
+            // long dependency chain); a NaN speed is caught by `finite`.
+            if speed > sums.max_speed2 {
+                sums.max_speed2 = speed;
             }
             // Chokepoint: a non-finite force, velocity or position of this
             // disc makes its new position or spin non-finite.

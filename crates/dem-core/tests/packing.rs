@@ -122,6 +122,8 @@ fn broken_checkpoints_give_clear_errors() {
     checkpoint::save(&path, "dem-core/state", 3, &state).unwrap();
     let newer = checkpoint::load::<State>(&path, "dem-core/state", 2).unwrap_err();
     assert!(newer.to_string().contains("newer"), "{newer}");
+    let older = checkpoint::load::<State>(&path, "dem-core/state", 4).unwrap_err();
+    assert!(older.to_string().contains("older"), "{older}");
     let kind = checkpoint::load::<State>(&path, "other", 3).unwrap_err();
     assert!(kind.to_string().contains("other"), "{kind}");
     // Flip a byte in the payload.
