@@ -140,8 +140,6 @@ pub struct Stepper {
     layout_for: Option<(u64, usize, usize)>,
     /// Forces of cross-block pairs on their `b` disc, by cross slot.
     cross: Vec<(Vec2, f64)>,
-    /// Resultant force and moment of each disc, as summed by the force stage.
-    acc: Vec<Acc>,
     times: StageTimes,
 }
 
@@ -241,13 +239,6 @@ impl Layout {
     }
 }
 
-/// Resultant force and moment on a disc, accumulated together.
-#[derive(Debug, Clone, Copy, Default)]
-struct Acc {
-    f: Vec2,
-    t: f64,
-}
-
 #[derive(Debug, Clone, Copy, Default)]
 struct PairSums {
     finite: f64,
@@ -302,8 +293,6 @@ impl Stepper {
         );
         if self.layout_for != Some(key) {
             self.layout = Layout::build(&state.contacts, state.discs.len())?;
-            self.acc.clear();
-            self.acc.resize(state.discs.len(), Acc::default());
             self.cross.clear();
             self.cross.resize(self.layout.n_slots, (Vec2::ZERO, 0.0));
             self.layout_for = Some(key);
@@ -382,26 +371,28 @@ impl Stepper {
         // Split the per-block outputs into disjoint slices.
         let mut tasks = Vec::with_capacity(nblocks);
         {
-            let mut acc = &mut self.acc[..];
+            let (mut force, mut torque) = (&mut discs.force[..], &mut discs.torque[..]);
             let (mut ft, mut fnorm) = (&mut contacts.ft[..], &mut contacts.normal_force[..]);
             let mut cross = &mut self.cross[..];
-            let n = acc.len();
+            let n = force.len();
             for blk in 0..nblocks {
                 let nd = (BLOCK * (blk + 1)).min(n) - (BLOCK * blk).min(n);
                 let np = lay.pair_start[blk + 1] - lay.pair_start[blk];
                 let ns = lay.slot_start[blk + 1] - lay.slot_start[blk];
-                let (f, fr) = acc.split_at_mut(nd);
+                let (f, fr) = force.split_at_mut(nd);
+                let (t, tr) = torque.split_at_mut(nd);
                 let (a, ar) = ft.split_at_mut(np);
                 let (b, br) = fnorm.split_at_mut(np);
                 let (c, cr) = cross.split_at_mut(ns);
                 tasks.push(BlockForces {
                     blk,
-                    acc: f,
+                    force: f,
+                    torque: t,
                     ft: a,
                     fnorm: b,
                     cross: c,
                 });
-                (acc, ft, fnorm, cross) = (fr, ar, br, cr);
+                (force, torque, ft, fnorm, cross) = (fr, tr, ar, br, cr);
             }
         }
         let ctx = PairCtx {
@@ -453,7 +444,6 @@ impl Stepper {
             exec,
             layout,
             cross,
-            acc,
             ..
         } = self;
         let ctx = DiscCtx {
@@ -467,7 +457,6 @@ impl Stepper {
             damping: params.damping,
         };
         let chunks: Vec<DiscChunk<'_>> = split_discs(
-            acc,
             &mut discs.pos,
             &mut discs.vel,
             &mut discs.angle,
@@ -563,7 +552,8 @@ fn first_non_finite(discs: &Discs, step: u64) -> StepError {
 /// Outputs of the force stage for one block of discs.
 struct BlockForces<'a> {
     blk: usize,
-    acc: &'a mut [Acc],
+    force: &'a mut [Vec2],
+    torque: &'a mut [f64],
     ft: &'a mut [f64],
     fnorm: &'a mut [f64],
     cross: &'a mut [(Vec2, f64)],
@@ -593,12 +583,16 @@ impl PairCtx<'_> {
     ) -> PairSums {
         let BlockForces {
             blk,
-            acc,
+            force,
+            torque,
             ft,
             fnorm,
             cross,
         } = t;
-        acc.fill(Acc::default());
+        force.fill(Vec2::ZERO);
+        torque.fill(0.0);
+        let nb = force.len();
+        let torque = &mut torque[..nb];
         let mut sums = PairSums::default();
         let (pos, vel, spin, rad) = (
             self.discs_pos,
@@ -611,7 +605,7 @@ impl PairCtx<'_> {
         let law = self.params.law;
         let dt = self.params.dt;
         let base = blk * BLOCK;
-        let end = base + acc.len();
+        let end = base + nb;
         let k0 = self.pair_start[blk];
         let n = ft.len();
         let (kb, kc) = (&self.b[k0..k0 + n], &self.image[k0..k0 + n]);
@@ -628,9 +622,9 @@ impl PairCtx<'_> {
             }
             // Disc a's resultant is kept in registers over its pairs; its
             // earlier contributions (as the `b` of pairs with smaller keys)
-            // are already in `acc`, so the sum runs in pair order.
+            // are already in `force`, so the sum runs in pair order.
             // SAFETY: `Layout::build` checked `a ≤ b < n_discs` for every
-            // pair; `ia` lies in this block, so `ia − base` indexes `acc`,
+            // pair; `ia` lies in this block, so `ia − base` indexes the block,
             // and so does `ib − base` when `ib < end` (an internal pair).
             let (xa, va, wa, ra) = unsafe {
                 (
@@ -640,7 +634,12 @@ impl PairCtx<'_> {
                     *rad.get_unchecked(ia),
                 )
             };
-            let mut own = unsafe { *acc.get_unchecked(ia - base) };
+            let (mut own_f, mut own_t) = unsafe {
+                (
+                    *force.get_unchecked(ia - base),
+                    *torque.get_unchecked(ia - base),
+                )
+            };
             for k in p0..p1 {
                 let ib = kb[k] as usize;
                 // SAFETY: as above.
@@ -704,13 +703,14 @@ impl PairCtx<'_> {
                 fnorm[k] = f_n;
                 // The moment of the tangential force about each centre has
                 // the same sign for both discs: −(r − δ/2)·f_t.
-                own.f -= f;
-                own.t -= (ra - h) * f_t;
+                own_f -= f;
+                own_t -= (ra - h) * f_t;
                 if internal {
                     // SAFETY: internal pairs have `base ≤ ib < end`.
-                    let ab = unsafe { acc.get_unchecked_mut(ib - base) };
-                    ab.f += f;
-                    ab.t -= (rb - h) * f_t;
+                    unsafe {
+                        *force.get_unchecked_mut(ib - base) += f;
+                        *torque.get_unchecked_mut(ib - base) -= (rb - h) * f_t;
+                    }
                 } else {
                     cross[slot] = (f, -((rb - h) * f_t));
                     slot += 1;
@@ -732,7 +732,8 @@ impl PairCtx<'_> {
             }
             // SAFETY: as above.
             unsafe {
-                *acc.get_unchecked_mut(ia - base) = own;
+                *force.get_unchecked_mut(ia - base) = own_f;
+                *torque.get_unchecked_mut(ia - base) = own_t;
             }
         }
         debug_assert_eq!(slot, cross.len());
@@ -743,7 +744,6 @@ impl PairCtx<'_> {
 /// Mutable per-disc arrays of one block.
 struct DiscChunk<'a> {
     i0: usize,
-    acc: &'a mut [Acc],
     pos: &'a mut [Vec2],
     vel: &'a mut [Vec2],
     angle: &'a mut [f64],
@@ -753,7 +753,6 @@ struct DiscChunk<'a> {
 }
 
 fn split_discs<'a>(
-    mut acc: &'a mut [Acc],
     mut pos: &'a mut [Vec2],
     mut vel: &'a mut [Vec2],
     mut angle: &'a mut [f64],
@@ -765,7 +764,6 @@ fn split_discs<'a>(
     let mut i0 = 0;
     while !pos.is_empty() {
         let m = BLOCK.min(pos.len());
-        let (c, cr) = acc.split_at_mut(m);
         let (p, pr) = pos.split_at_mut(m);
         let (v, vr) = vel.split_at_mut(m);
         let (a, ar) = angle.split_at_mut(m);
@@ -774,7 +772,6 @@ fn split_discs<'a>(
         let (t, tr) = torque.split_at_mut(m);
         out.push(DiscChunk {
             i0,
-            acc: c,
             pos: p,
             vel: v,
             angle: a,
@@ -782,7 +779,7 @@ fn split_discs<'a>(
             force: f,
             torque: t,
         });
-        (acc, pos, vel, angle, spin, force, torque) = (cr, pr, vr, ar, sr, fr, tr);
+        (pos, vel, angle, spin, force, torque) = (pr, vr, ar, sr, fr, tr);
         i0 += m;
     }
     out
@@ -823,9 +820,9 @@ impl DiscCtx<'_> {
         let blk = i0 / BLOCK;
         for &(slot, b) in &self.cross_in[self.cross_in_start[blk]..self.cross_in_start[blk + 1]] {
             let (f, tq) = self.cross[slot as usize];
-            let a = &mut c.acc[b as usize - i0];
-            a.f += f;
-            a.t += tq;
+            let j = b as usize - i0;
+            c.force[j] += f;
+            c.torque[j] += tq;
         }
         let mut sums = DiscSums::default();
         let dt = self.dt;
@@ -835,16 +832,9 @@ impl DiscCtx<'_> {
             .zip(c.vel.iter_mut())
             .zip(c.spin.iter_mut())
             .zip(c.angle.iter_mut())
-            .zip(
-                c.acc
-                    .iter()
-                    .zip(c.force.iter_mut().zip(c.torque.iter_mut())),
-            )
+            .zip(c.force.iter().zip(c.torque.iter()))
             .zip(self.mass[i0..i0 + m].iter().zip(&self.inertia[i0..i0 + m]));
-        for (((((x, v), w), angle), (acc, (force, torque))), (&mass, &inertia)) in it {
-            let (f, tq) = (acc.f, acc.t);
-            *force = f;
-            *torque = tq;
+        for (((((x, v), w), angle), (&f, &tq)), (&mass, &inertia)) in it {
             if BALANCE {
                 sums.resultant += f.norm();
             }
