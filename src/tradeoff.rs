@@ -137,6 +137,9 @@ pub struct RunOutcome {
     pub fits: Vec<FitRow>,
     /// Self-checks per state.
     pub checks: Vec<Checks>,
+    /// The stored states (`states.json`): two runs with equal states probed
+    /// the same packings.
+    pub states: Vec<StateRecord>,
 }
 
 fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunOutcome> {
@@ -162,7 +165,11 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         .sum();
     let records: Vec<StateRecord> = pipeline::states(&run)?;
     let loading_steps = records.iter().map(|r| r.step).max().unwrap_or(0);
-    let probed = probes::probed_states(&scene, &records);
+    let probed: Vec<StateRecord> = probes::probed_states(&scene, &records)
+        .into_iter()
+        .cloned()
+        .collect();
+    let probed: Vec<&StateRecord> = probed.iter().collect();
     let mut probe_steps = 0u64;
     for t in probes::tasks(&scene, &probed) {
         probe_steps += probes::read_result(&run, &t)?.steps;
@@ -175,6 +182,7 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         particle_steps: scene.packing.n as f64 * (loading_steps + probe_steps) as f64,
         fits: read_json(&done)?,
         checks: read_json(&run.checks_json())?,
+        states: records,
     })
 }
 
@@ -203,7 +211,13 @@ pub struct TradeRow {
     pub m1_scatter: f64,
     /// Same for `N̂1`.
     pub n1_scatter: f64,
-    /// Relative distance of the mean `K1` from the reference's.
+    /// True when the distances below are paired by seed with the reference
+    /// (the setting probed the very packings of the reference, so that
+    /// sample-to-sample scatter cancels and what is left is the numerical
+    /// error of the setting); false when they compare seed means (a setting
+    /// that changes the packings: disc count, time step, damping, …).
+    pub paired: bool,
+    /// Relative distance of `K1` from the reference's.
     pub k1_distance: f64,
     /// Same for `K2/K1`.
     pub ratio_distance: f64,
@@ -217,8 +231,7 @@ pub struct TradeRow {
     pub homogeneity_error: f64,
     /// Fraction of probes whose runs converged.
     pub converged_fraction: f64,
-    /// The error of the Pareto plot: root sum of squares of the four
-    /// distances.
+    /// Root sum of squares of the four distances.
     pub error: f64,
 }
 
@@ -262,10 +275,36 @@ fn per_state(runs: &[&RunOutcome]) -> PerState {
     out
 }
 
+/// The four distances of `run` from the reference run `r` of the same seed:
+/// relative for `K1` and `K2/K1`, Euclidean for the unit vectors, mean over
+/// the states both have.
+fn paired_distance(run: &RunOutcome, r: &RunOutcome) -> [f64; 4] {
+    let rel = |x: f64, m: f64| if m.abs() > 0.0 { x / m.abs() } else { 0.0 };
+    let mut d = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    for f in &run.fits {
+        if let Some(g) = r.fits.iter().find(|g| g.state == f.state) {
+            d[0].push(rel((f.k1_kbar - g.k1_kbar).abs(), g.k1_kbar));
+            d[1].push(rel((f.k2_over_k1 - g.k2_over_k1).abs(), g.k2_over_k1));
+            d[2].push(dist(&f.m1, &g.m1));
+            d[3].push(dist(&f.n1, &g.n1));
+        }
+    }
+    [mean(&d[0]), mean(&d[1]), mean(&d[2]), mean(&d[3])]
+}
+
 fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
     let of =
         |name: &str| -> Vec<&RunOutcome> { runs.iter().filter(|r| r.setting == name).collect() };
-    let reference = per_state(&of(&plan.reference));
+    let ref_runs = of(&plan.reference);
+    let reference = per_state(&ref_runs);
+    // Paired when every seed probed the very packings of the reference.
+    let same_packings = |rs: &[&RunOutcome]| {
+        rs.iter().all(|r| {
+            ref_runs
+                .iter()
+                .any(|q| q.seed == r.seed && q.states == r.states)
+        })
+    };
     plan.setting
         .iter()
         .filter_map(|s| {
@@ -273,6 +312,7 @@ fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
             if rs.is_empty() {
                 return None;
             }
+            let paired = same_packings(&rs);
             let states = per_state(&rs);
             let mut sc = [Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()];
             let mut di = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
@@ -292,6 +332,9 @@ fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
                 };
                 sc[3].push(spread(&m1, &mm));
                 sc[4].push(spread(&n1, &mn));
+                if paired {
+                    continue;
+                }
                 if let Some((_, rv)) = reference.iter().find(|(n, _)| n == name) {
                     let rk1 = mean(&rv.iter().map(|v| v.0).collect::<Vec<_>>());
                     let rra = mean(&rv.iter().map(|v| v.2).collect::<Vec<_>>());
@@ -301,6 +344,16 @@ fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
                     di[1].push(rel((mean(&ra) - rra).abs(), rra));
                     di[2].push(dist(&mm, &rm1));
                     di[3].push(dist(&mn, &rn1));
+                }
+            }
+            if paired {
+                for run in &rs {
+                    if let Some(r) = ref_runs.iter().find(|r| r.seed == run.seed) {
+                        let d = paired_distance(run, r);
+                        for (acc, v) in di.iter_mut().zip(d) {
+                            acc.push(v);
+                        }
+                    }
                 }
             }
             let checks: Vec<&Checks> = rs.iter().flat_map(|r| r.checks.iter()).collect();
@@ -327,6 +380,7 @@ fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
                 ratio_scatter: mean(&sc[2]),
                 m1_scatter: mean(&sc[3]),
                 n1_scatter: mean(&sc[4]),
+                paired,
                 k1_distance: d[0],
                 ratio_distance: d[1],
                 m1_distance: d[2],
@@ -360,11 +414,11 @@ fn markdown(plan: &Plan, rows: &[TradeRow]) -> String {
         "# Speed–accuracy trade\n\nBase scene `{}`, seeds {:?}; distances from the setting `{}`.\n\n",
         plan.base, plan.seeds, plan.reference
     ));
-    s.push_str("| setting | changes | n | wall s | particle-steps | K1 scatter | K2/K1 scatter | M̂1 scatter | N̂1 scatter | K1 dist. | K2/K1 dist. | M̂1 dist. | N̂1 dist. | elastic R² min | homog. err. | converged | error |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| setting | changes | n | wall s | particle-steps | K1 scatter | K2/K1 scatter | M̂1 scatter | N̂1 scatter | distance | K1 dist. | K2/K1 dist. | M̂1 dist. | N̂1 dist. | elastic R² min | homog. err. | converged | error |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.1} | {:.2e} | {:.3} | {:.3} | {:.3} | {:.4} | {:.3} | {:.3} | {:.3} | {:.4} | {:.5} | {:.3} | {:.3} | {:.3} |\n",
+            "| {} | {} | {} | {:.1} | {:.2e} | {:.3} | {:.3} | {:.3} | {:.4} | {} | {:.3} | {:.3} | {:.3} | {:.4} | {:.5} | {:.3} | {:.3} | {:.3} |\n",
             r.setting,
             r.changes,
             r.n,
@@ -374,6 +428,7 @@ fn markdown(plan: &Plan, rows: &[TradeRow]) -> String {
             r.ratio_scatter,
             r.m1_scatter,
             r.n1_scatter,
+            if r.paired { "paired" } else { "means" },
             r.k1_distance,
             r.ratio_distance,
             r.m1_distance,
@@ -384,42 +439,51 @@ fn markdown(plan: &Plan, rows: &[TradeRow]) -> String {
             r.error
         ));
     }
-    s.push_str("\nScatter: across seeds (relative for K1, K2/K1; rms distance of unit vectors for M̂1, N̂1), mean over states. Distance: of the seed mean from the reference's seed mean. Error: root sum of squares of the four distances. Wall time: prepare + probe + fit on this machine.\n\n![Pareto plot](pareto.png)\n");
+    s.push_str("\nScatter: across seeds (relative for K1, K2/K1; rms distance of unit vectors for M̂1, N̂1), mean over states — the sampling error of one packing. Distance: *paired* for a setting that probes the reference's very packings (each seed against the reference run of the same seed: the scatter cancels and what is left is the setting's numerical error); *means* for a setting that changes the packings (disc count, time step, damping: seed means against the reference's, so sampling scatter is part of the distance). Error: root sum of squares of the four distances. Wall time: prepare + probe + fit on this machine.\n\n![Pareto plot](pareto.png)\n");
     s
 }
 
 fn pareto(rows: &[TradeRow]) -> Figure {
-    let mut panel = Panel::new(
-        "cost against error, one point per setting",
-        "log10 wall time of a study (s)",
-        "error (distance from the reference)",
-    )
-    .legend_at(Legend::UpperRight);
-    for (i, r) in rows.iter().enumerate() {
-        let pt = (r.wall_s.max(1e-3).log10(), r.error);
-        panel = panel
-            .with(Item::Points {
-                pts: vec![pt],
-                colour: palette(i),
-                marker: Marker::Dot,
-                size: 6,
-                label: Some(r.setting.clone()),
-            })
-            .with(Item::Text {
-                at: pt,
-                text: format!(" {}", r.setting),
-                colour: palette(i),
-            });
-    }
-    let panel = panel.fit_ranges(false);
+    let panel = |title: &str, y_label: &str, pick: &dyn Fn(&TradeRow) -> Option<f64>| {
+        let mut p = Panel::new(title, "log10 wall time of a study (s)", y_label)
+            .legend_at(Legend::UpperRight);
+        for (i, r) in rows.iter().enumerate() {
+            let Some(y) = pick(r) else { continue };
+            let pt = (r.wall_s.max(1e-3).log10(), y);
+            p = p
+                .with(Item::Points {
+                    pts: vec![pt],
+                    colour: palette(i),
+                    marker: Marker::Dot,
+                    size: 6,
+                    label: None,
+                })
+                .with(Item::Text {
+                    at: pt,
+                    text: format!(" {}", r.setting),
+                    colour: palette(i),
+                });
+        }
+        p.fit_ranges(true)
+    };
+    let numerical = panel(
+        "numerical error of probe settings (same packings as the reference)",
+        "error: distance from the reference, paired by seed",
+        &|r| r.paired.then_some(r.error),
+    );
+    let sampling = panel(
+        "sampling error (scatter across packings)",
+        "relative scatter of K1 across seeds",
+        &|r| Some(r.k1_scatter),
+    );
     Figure::grid(
         "pareto",
         "Speed–accuracy trade",
-        (1, 1),
-        (1000, 700),
-        vec![panel],
+        (1, 2),
+        (800, 640),
+        vec![numerical, sampling],
     )
-    .with_note("Lower left is better: cheaper and closer to the most accurate setting.")
+    .with_note("Lower left is better: cheaper and more accurate.")
 }
 
 /// Run (or resume) a plan into `dir` and write `tradeoff.csv`,

@@ -8,17 +8,13 @@ use probe::probes::ProbeRow;
 use probe::run::read_csv;
 use probe::{ProbeError, RunDir, Scene};
 
-/// A small scene: 300 discs, nine directions (in-plane ring of four, a ring
-/// at 45°, the pole), one state at `eta`.
+mod common;
+
+/// A small scene: 300 discs, nine directions, one state at `eta`, a short
+/// bootstrap.
 fn small(name: &str, eta: f64) -> Scene {
-    let mut s = Scene::resolve("quick").unwrap();
-    s.name = name.into();
+    let mut s = common::small_scene(name, 300, &[eta]);
     s.seed = 3;
-    s.packing.n = 300;
-    s.loading.stored_ratios = vec![eta];
-    s.probes.rings = 2;
-    s.probes.per_ring = 4;
-    s.probes.homogeneity_directions = 1;
     s.fit.insert("bootstrap".into(), toml::Value::Integer(20));
     s
 }

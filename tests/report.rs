@@ -13,16 +13,11 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// A few hundred discs, two stored states, nine directions.
+mod common;
+
+/// Three hundred discs, two stored states, nine directions.
 fn tiny_scene() -> Scene {
-    let mut s = Scene::resolve("quick").unwrap();
-    s.name = "tiny-report".into();
-    s.packing.n = 300;
-    s.loading.stored_ratios = vec![0.2, 0.3];
-    s.probes.rings = 2;
-    s.probes.per_ring = 4;
-    s.probes.homogeneity_directions = 1;
-    s
+    common::small_scene("tiny-report", 300, &[0.2, 0.3])
 }
 
 struct Fixture {
@@ -418,19 +413,6 @@ fn the_rebuilt_rule_and_compliance_are_the_fitted_ones() {
     }
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &t);
-        } else {
-            std::fs::copy(e.path(), t).unwrap();
-        }
-    }
-}
-
 #[test]
 fn a_missing_file_is_named_with_the_stage_that_makes_it() {
     let f = fixture();
@@ -445,7 +427,7 @@ fn a_missing_file_is_named_with_the_stage_that_makes_it() {
     ];
     for (i, (file, stage)) in cases.iter().enumerate() {
         let dir = tmp.path().join(format!("run{i}"));
-        copy_dir(f.run.root(), &dir);
+        common::copy_dir(f.run.root(), &dir);
         std::fs::remove_file(dir.join(file)).unwrap();
         let err = report::report(&RunDir::new(&dir)).unwrap_err().to_string();
         assert!(

@@ -6,39 +6,16 @@ use plasticity::{StressBasis, Sym2};
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
 use probe::{RunDir, Scene};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-/// A few hundred discs, one stored state (η = 0.3), nine directions: the
-/// in-plane ring at θ = 0°, 90°, 180°, 270°, one ring at 45° and the pole.
+mod common;
+
+use common::{copy_dir, write_scene};
+
+/// Three hundred discs, one stored state (η = 0.3), nine directions.
 fn tiny_scene() -> Scene {
-    let mut s = Scene::resolve("quick").unwrap();
-    s.name = "tiny".into();
-    s.packing.n = 300;
-    s.loading.stored_ratios = vec![0.3];
-    s.probes.rings = 2;
-    s.probes.per_ring = 4;
-    s.probes.homogeneity_directions = 2;
-    s
-}
-
-fn write_scene(dir: &Path, scene: &Scene) -> PathBuf {
-    let path = dir.join("tiny.toml");
-    std::fs::write(&path, scene.to_toml()).unwrap();
-    path
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &t);
-        } else {
-            std::fs::copy(e.path(), t).unwrap();
-        }
-    }
+    common::small_scene("tiny", 300, &[0.3])
 }
 
 fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {

@@ -1,20 +1,13 @@
 //! The trade sweep on a tiny plan: it runs, resumes, and measures.
 
 use noncoax::tradeoff::{Plan, TradeRow, tradeoff};
-use probe::Scene;
+
+mod common;
 
 fn tiny_base(dir: &std::path::Path) -> std::path::PathBuf {
-    let mut s = Scene::resolve("quick").unwrap();
-    s.name = "tiny".into();
-    s.packing.n = 250;
-    s.loading.stored_ratios = vec![0.3];
-    s.probes.rings = 2;
-    s.probes.per_ring = 4;
-    s.probes.homogeneity_directions = 1;
+    let mut s = common::small_scene("tiny", 250, &[0.3]);
     s.fit.insert("bootstrap".into(), toml::Value::Integer(20));
-    let path = dir.join("base.toml");
-    std::fs::write(&path, s.to_toml()).unwrap();
-    path
+    common::write_scene(dir, &s)
 }
 
 #[test]
@@ -28,7 +21,7 @@ seeds = [1, 2]
 reference = "strict"
 [[setting]]
 name = "loose"
-set = {{ "probes.unbalanced_tol" = 1e-2, "probes.stress_tol" = 5e-3 }}
+set = {{ "probes.unbalanced_tol" = 5e-3, "probes.stress_tol" = 5e-3 }}
 [[setting]]
 name = "strict"
 "#,

@@ -1,0 +1,40 @@
+//! Fixtures shared by the cross-crate tests: small scenes and folder copies.
+#![allow(dead_code)]
+
+use probe::Scene;
+use std::path::{Path, PathBuf};
+
+/// The quick scene cut down for tests: `n` discs, the given stored ratios,
+/// nine probe directions (the in-plane ring at θ = 0°, 90°, 180°, 270°, a
+/// ring at 45° and the pole) and one doubled direction.
+pub fn small_scene(name: &str, n: usize, ratios: &[f64]) -> Scene {
+    let mut s = Scene::resolve("quick").unwrap();
+    s.name = name.into();
+    s.packing.n = n;
+    s.loading.stored_ratios = ratios.to_vec();
+    s.probes.rings = 2;
+    s.probes.per_ring = 4;
+    s.probes.homogeneity_directions = 1;
+    s
+}
+
+/// Write `scene` as `<dir>/<name>.toml`.
+pub fn write_scene(dir: &Path, scene: &Scene) -> PathBuf {
+    let path = dir.join(format!("{}.toml", scene.name));
+    std::fs::write(&path, scene.to_toml()).unwrap();
+    path
+}
+
+/// Copy a folder tree.
+pub fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let t = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &t);
+        } else {
+            std::fs::copy(e.path(), t).unwrap();
+        }
+    }
+}
