@@ -691,8 +691,17 @@ impl PairCtx<'_> {
                         let trial = ft[k] - kt * vt * dt;
                         match friction {
                             Friction::Coulomb(mu) => {
+                                // Plain comparisons (not `max`/`min`, whose NaN
+                                // handling lengthens the dependency chain); a
+                                // NaN is caught by the chokepoint.
                                 let cap = mu * f_n;
-                                trial.max(-cap).min(cap)
+                                if trial > cap {
+                                    cap
+                                } else if trial < -cap {
+                                    -cap
+                                } else {
+                                    trial
+                                }
                             }
                             _ => trial,
                         }
