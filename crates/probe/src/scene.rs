@@ -657,3 +657,30 @@ pub fn state_name(eta: f64) -> String {
         format!("eta{:04}", (eta * 1000.0).round() as u64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_embedded_scene_is_valid_and_round_trips() {
+        for (name, _) in EMBEDDED {
+            let scene = Scene::resolve(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(scene.name, *name);
+            let again = Scene::from_toml(&scene.to_toml(), "round trip").unwrap();
+            assert_eq!(again.to_toml(), scene.to_toml(), "{name}");
+        }
+    }
+
+    #[test]
+    fn the_paper_scene_ramps_slower_than_a_wave_crosses_its_cell() {
+        let paper = Scene::resolve("paper").unwrap();
+        let default = Scene::resolve("default").unwrap();
+        // The cell width grows as √N; the ramp must grow with it.
+        let width_ratio = (paper.packing.n as f64 / default.packing.n as f64).sqrt();
+        assert!(
+            paper.probes.ramp_steps as f64 >= width_ratio * default.probes.ramp_steps as f64 * 0.8
+        );
+        assert!(paper.probes.max_steps > paper.probes.ramp_steps);
+    }
+}
