@@ -381,7 +381,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
     for (cells, b) in table.iter().zip(&rows) {
         assert_eq!(cells[0], b.state);
         assert_eq!(cells[1], b.model.name());
-        check(&cells[2], b.rms_all.unwrap(), None, "rms_all");
+        check(&cells[2], b.score.rms_all.unwrap(), None, "rms_all");
     }
 }
 
@@ -398,7 +398,7 @@ fn the_rebuilt_rule_and_compliance_are_the_fitted_ones() {
             .iter()
             .find(|b| b.state == s.record.name && b.model == Model::NonCoaxial)
             .unwrap();
-        let (a, b) = (score.rms_all.unwrap(), fitted.rms_all.unwrap());
+        let (a, b) = (score.rms_all.unwrap(), fitted.score.rms_all.unwrap());
         assert!((a - b).abs() < 1e-9 * b, "{}: {a} vs {b}", s.record.name);
         // The constant compliance refitted on the table is the fit's.
         let lin = s.linear.as_ref().unwrap();

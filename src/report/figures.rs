@@ -396,6 +396,18 @@ pub fn in_plane(s: &StateData) -> Figure {
     ))
 }
 
+/// Dashed lines through the origin with the slopes of an interval
+/// `[low, high]`, over `x0..x1`.
+fn with_slope_interval(panel: Panel, [lo, hi]: [f64; 2], x0: f64, x1: f64) -> Panel {
+    panel
+        .with(
+            Item::line(vec![(x0, lo * x0), (x1, lo * x1)], GREY, 1)
+                .dashed()
+                .labelled("interval"),
+        )
+        .with(Item::line(vec![(x0, hi * x0), (x1, hi * x1)], GREY, 1).dashed())
+}
+
 /// Figure 6: in-plane plastic strain along `N̂1` against `<M̂1:dσ>`, slope
 /// `K1`.
 pub fn k1(s: &StateData) -> Figure {
@@ -421,14 +433,8 @@ pub fn k1(s: &StateData) -> Figure {
     )
     .with(Item::points(pts.clone(), palette(0), Marker::Dot).labelled("probes"))
     .with(Item::line(vec![(x0, 0.0), (0.0, 0.0), (x1, k * x1)], INK, 2).labelled("K1·N̂1·<M̂1:dσ>"));
-    if let Some([lo, hi]) = s.fit.k1_kbar_ci {
-        panel = panel
-            .with(
-                Item::line(vec![(0.0, 0.0), (x1, lo * x1)], GREY, 1)
-                    .dashed()
-                    .labelled("interval"),
-            )
-            .with(Item::line(vec![(0.0, 0.0), (x1, hi * x1)], GREY, 1).dashed());
+    if let Some(ci) = s.fit.k1_kbar_ci {
+        panel = with_slope_interval(panel, ci, 0.0, x1);
     }
     let (_, y1) = padded(pts.iter().map(|p| p.1).chain([k * x1]), true);
     let (y0, _) = padded(pts.iter().map(|p| p.1), true);
@@ -475,14 +481,8 @@ pub fn k2(s: &StateData) -> Figure {
     )
     .with(Item::points(pts.clone(), palette(0), Marker::Dot).labelled("probes"))
     .with(Item::line(vec![(x0, k * x0), (x1, k * x1)], INK, 2).labelled("K2·dσ_q"));
-    if let Some([lo, hi]) = s.fit.k2_kbar_ci {
-        panel = panel
-            .with(
-                Item::line(vec![(x0, lo * x0), (x1, lo * x1)], GREY, 1)
-                    .dashed()
-                    .labelled("interval"),
-            )
-            .with(Item::line(vec![(x0, hi * x0), (x1, hi * x1)], GREY, 1).dashed());
+    if let Some(ci) = s.fit.k2_kbar_ci {
+        panel = with_slope_interval(panel, ci, x0, x1);
     }
     let (y0, y1) = padded(pts.iter().map(|p| p.1).chain([k * x0, k * x1]), true);
     let panel = panel
@@ -609,7 +609,7 @@ pub fn double_shearing(s: &StateData) -> Figure {
         s.baselines
             .iter()
             .find(|b| b.model == model)
-            .and_then(|b| b.rms_all)
+            .and_then(|b| b.score.rms_all)
             .map_or("–".into(), num)
     };
     let xl = "(dε1 − dε2)·cos 2δ ·k̄/Δσ";

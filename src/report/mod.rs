@@ -183,6 +183,14 @@ fn csv_link(run: &RunDir, pair: &tables::Pair) -> String {
     format!("CSV: [{r}]({r})\n")
 }
 
+/// A table in Markdown followed by the link to its CSV twin.
+fn table(out: &mut String, run: &RunDir, pair: &tables::Pair) {
+    out.push_str(&pair.md.markdown());
+    out.push('\n');
+    out.push_str(&csv_link(run, pair));
+    out.push('\n');
+}
+
 fn figure(out: &mut String, on: bool, stem: &str, caption: &str) {
     if !on {
         return;
@@ -266,10 +274,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
 
     o.push_str("## States\n\n");
     o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain `−ε_yy` from the compacted state (for `iso`, the compaction strain from the loose packing).\n\n");
-    o.push_str(&t.states.md.markdown());
-    o.push('\n');
-    o.push_str(&csv_link(run, t.states));
-    o.push('\n');
+    table(&mut o, run, t.states);
     figure(
         &mut o,
         d.scene.report.figures,
@@ -279,10 +284,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
 
     o.push_str("## Engine self-checks\n\n");
     o.push_str("Elastic twins fitted by a constant compliance (R² near 1 and asymmetry near 0: the elastic response is incrementally linear and nearly symmetric); first-order homogeneity `|dε(2Δσ)|/(2|dε(Δσ)|)` (1 when homogeneous); null-probe drift over the median probe strain.\n\n");
-    o.push_str(&t.checks.md.markdown());
-    o.push('\n');
-    o.push_str(&csv_link(run, t.checks));
-    o.push('\n');
+    table(&mut o, run, t.checks);
 
     o.push_str("## Fitted flow rule\n\n");
     for f in &d.fit_failures {
@@ -311,18 +313,12 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     );
     if !t.bins.md.rows.is_empty() {
         o.push_str("**K2 per bin of the loading measure** `<M̂1:dσ̂>` (unloading zone first)\n\n");
-        o.push_str(&t.bins.md.markdown());
-        o.push('\n');
-        o.push_str(&csv_link(run, t.bins));
-        o.push('\n');
+        table(&mut o, run, t.bins);
     }
 
     o.push_str("## Comparison with the baselines\n\n");
     o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`). Double shearing keeps the measured deviatoric plastic strain and predicts its volumetric part, so its error tests its relation alone.\n\n");
-    o.push_str(&t.baselines.md.markdown());
-    o.push('\n');
-    o.push_str(&csv_link(run, t.baselines));
-    o.push('\n');
+    table(&mut o, run, t.baselines);
 
     o.push_str("## Figures per state\n\n");
     for st in &d.probed {
@@ -344,10 +340,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     }
 
     o.push_str("## Wall time\n\n");
-    o.push_str(&t.timings.md.markdown());
-    o.push('\n');
-    o.push_str(&csv_link(run, t.timings));
-    o.push('\n');
+    table(&mut o, run, t.timings);
 
     o.push_str("## Packings for ParaView and other codes\n\n");
     o.push_str("Each stored state as VTK unstructured grids (open the discs with the *Point Gaussian* representation scaled by `radius`, or a *Glyph* filter; colour the contacts by `normal_force`):\n\n");

@@ -265,18 +265,9 @@ pub struct BaselineRow {
     pub eta: Option<f64>,
     /// The model.
     pub model: Model,
-    /// Relative RMS error over all probes.
-    pub rms_all: Option<f64>,
-    /// Over the in-plane probes.
-    pub rms_in_plane: Option<f64>,
-    /// Over the out-of-plane probes.
-    pub rms_out_of_plane: Option<f64>,
-    /// Probes scored.
-    pub n_all: usize,
-    /// In-plane probes.
-    pub n_in: usize,
-    /// Out-of-plane probes.
-    pub n_out: usize,
+    /// Its errors (flattened into the row in JSON: `rms_all`, `n_in`, …).
+    #[serde(flatten)]
+    pub score: Score,
     /// `K1·k̄` (flow rules).
     pub k1_kbar: Option<f64>,
     /// `K2·k̄` (the rule's, clamped at 0; 0 for the coaxial rule).
@@ -300,12 +291,7 @@ impl BaselineRow {
             state: set.state.clone(),
             eta: set.sigma.eta(),
             model,
-            rms_all: score.rms_all,
-            rms_in_plane: score.rms_in_plane,
-            rms_out_of_plane: score.rms_out_of_plane,
-            n_all: score.n_all,
-            n_in: score.n_in,
-            n_out: score.n_out,
+            score,
             k1_kbar: None,
             k2_kbar: None,
             m1: None,
@@ -332,9 +318,9 @@ impl BaselineRow {
         let o3 = |v: Option<[f64; 3]>| v.is_none_or(|a| a.iter().all(|x| x.is_finite()));
         [
             self.eta,
-            self.rms_all,
-            self.rms_in_plane,
-            self.rms_out_of_plane,
+            self.score.rms_all,
+            self.score.rms_in_plane,
+            self.score.rms_out_of_plane,
             self.k1_kbar,
             self.k2_kbar,
             self.a,

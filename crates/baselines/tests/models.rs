@@ -157,9 +157,9 @@ fn table(set: &ProbeSet) -> Vec<baselines::BaselineRow> {
 fn on_non_coaxial_probes_the_non_coaxial_rule_wins() {
     let rows = table(&set_of(&non_coaxial()));
     let (nc, coax, hash) = (&rows[0], &rows[1], &rows[2]);
-    let out = |r: &baselines::BaselineRow| r.rms_out_of_plane.unwrap();
-    let all = |r: &baselines::BaselineRow| r.rms_all.unwrap();
-    assert!(all(nc) < 1e-8 && out(nc) < 1e-8 && nc.rms_in_plane.unwrap() < 1e-8);
+    let out = |r: &baselines::BaselineRow| r.score.rms_out_of_plane.unwrap();
+    let all = |r: &baselines::BaselineRow| r.score.rms_all.unwrap();
+    assert!(all(nc) < 1e-8 && out(nc) < 1e-8 && nc.score.rms_in_plane.unwrap() < 1e-8);
     // Hashiguchi misses the coupling m1_q, the coaxial rule also K2.
     assert!(out(hash) > 0.05, "{}", out(hash));
     assert!(out(coax) > out(hash), "{} vs {}", out(coax), out(hash));
@@ -170,10 +170,10 @@ fn on_non_coaxial_probes_the_non_coaxial_rule_wins() {
 fn on_hashiguchi_probes_the_coaxial_rule_misses_k2() {
     let rows = table(&set_of(&hashiguchi()));
     let (nc, coax, hash) = (&rows[0], &rows[1], &rows[2]);
-    assert!(hash.rms_all.unwrap() < 1e-8);
-    assert!(coax.rms_out_of_plane.unwrap() > 0.1);
+    assert!(hash.score.rms_all.unwrap() < 1e-8);
+    assert!(coax.score.rms_out_of_plane.unwrap() > 0.1);
     // The main model contains Hashiguchi's: it finds m1_q = 0.
-    assert!(nc.rms_all.unwrap() < 1e-8);
+    assert!(nc.score.rms_all.unwrap() < 1e-8);
     assert!(nc.m1.unwrap()[2].abs() < 1e-8);
 }
 
@@ -181,14 +181,14 @@ fn on_hashiguchi_probes_the_coaxial_rule_misses_k2() {
 fn on_double_shearing_probes_the_rules_fail() {
     let rows = table(&set_of(&double_shearing_data_rule()));
     let ds = &rows[3];
-    assert!(ds.rms_all.unwrap() < 1e-8);
+    assert!(ds.score.rms_all.unwrap() < 1e-8);
     assert!((ds.a.unwrap() - 0.35).abs() < 1e-10);
     for r in &rows[..3] {
         assert!(
-            r.rms_all.unwrap() > 0.1,
+            r.score.rms_all.unwrap() > 0.1,
             "{:?}: {}",
             r.model,
-            r.rms_all.unwrap()
+            r.score.rms_all.unwrap()
         );
     }
 }
@@ -201,11 +201,11 @@ fn with_noise_the_ranking_holds() {
     let rows = table(&g.generate("s", &non_coaxial()).unwrap());
     let out: Vec<f64> = rows[..3]
         .iter()
-        .map(|r| r.rms_out_of_plane.unwrap())
+        .map(|r| r.score.rms_out_of_plane.unwrap())
         .collect();
     assert!(out[0] < out[2] && out[2] < out[1], "{out:?}");
     // The noise floor: the right model's error is the noise level.
-    assert!(rows[0].rms_all.unwrap() < 0.1);
+    assert!(rows[0].score.rms_all.unwrap() < 0.1);
 }
 
 #[test]
