@@ -170,13 +170,10 @@ pub fn envelopes(s: &StateData) -> Figure {
             panels.push(panel.square_ranges().legend_at(Legend::UpperLeft));
         }
     }
-    Figure::grid(
-        format!("envelopes-{}", s.name()),
-        format!(
-            "Response envelopes — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "envelopes",
+        "Response envelopes",
         (4, 3),
         (470, 440),
         panels,
@@ -235,13 +232,10 @@ pub fn flow(s: &StateData) -> Figure {
         }
         panel.square_ranges()
     };
-    Figure::grid(
-        format!("flow-{}", s.name()),
-        format!(
-            "Plastic flow directions — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "flow",
+        "Plastic flow directions",
         (1, 2),
         (700, 680),
         vec![
@@ -321,13 +315,10 @@ pub fn alpha(s: &StateData) -> Figure {
     })
     .ranges((-95.0, 95.0), (-95.0, 95.0))
     .legend_at(Legend::UpperLeft);
-    Figure::grid(
-        format!("alpha-{}", s.name()),
-        format!(
-            "Direction angles — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "alpha",
+        "Direction angles",
         (1, 1),
         (760, 700),
         vec![panel],
@@ -379,13 +370,10 @@ pub fn in_plane(s: &StateData) -> Figure {
     .with(Item::points(pick(&|p| !loading(p)), palette(1), Marker::Ring).labelled("unloading"))
     .ranges((-reach, reach), (-reach, reach))
     .legend_at(Legend::UpperLeft);
-    Figure::grid(
-        format!("in-plane-{}", s.name()),
-        format!(
-            "In-plane plastic strains — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "in-plane",
+        "In-plane plastic strains",
         (1, 1),
         (760, 720),
         vec![panel],
@@ -394,6 +382,25 @@ pub fn in_plane(s: &StateData) -> Figure {
         "N̂1 by total least squares; {} % of the in-plane plastic strain lies along it.",
         num(100.0 * s.fit.n1_line_fraction)
     ))
+}
+
+/// A figure of one state: file `<stem>-<state>`, title `<title> — state …
+/// (η = …)`, `grid` panels of `cell` pixels.
+fn state_figure(
+    s: &StateData,
+    stem: &str,
+    title: &str,
+    grid: (usize, usize),
+    cell: (u32, u32),
+    panels: Vec<Panel>,
+) -> Figure {
+    Figure::grid(
+        format!("{stem}-{}", s.name()),
+        format!("{title} — state {} (η = {:.3})", s.name(), s.record.eta),
+        grid,
+        cell,
+        panels,
+    )
 }
 
 /// Dashed lines through the origin with the slopes of an interval
@@ -441,13 +448,10 @@ pub fn k1(s: &StateData) -> Figure {
     let panel = panel
         .ranges((x0, x1), (y0, y1))
         .legend_at(Legend::UpperLeft);
-    Figure::grid(
-        format!("k1-{}", s.name()),
-        format!(
-            "Loading mechanism — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "k1",
+        "Loading mechanism",
         (1, 1),
         (800, 640),
         vec![panel],
@@ -488,13 +492,10 @@ pub fn k2(s: &StateData) -> Figure {
     let panel = panel
         .ranges((x0, x1), (y0, y1))
         .legend_at(Legend::UpperLeft);
-    Figure::grid(
-        format!("k2-{}", s.name()),
-        format!(
-            "Out-of-plane mechanism — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "k2",
+        "Out-of-plane mechanism",
         (1, 1),
         (800, 640),
         vec![panel],
@@ -654,13 +655,10 @@ pub fn double_shearing(s: &StateData) -> Figure {
         p.y = y;
         p.legend = Legend::UpperLeft;
     }
-    Figure::grid(
-        format!("double-shearing-{}", s.name()),
-        format!(
-            "Double-shearing comparison — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "double-shearing",
+        "Double-shearing comparison",
         (1, 3),
         (620, 620),
         panels,
@@ -724,13 +722,10 @@ pub fn linearity(s: &StateData) -> Figure {
         ),
         None => ("–".into(), "–".into()),
     };
-    Figure::grid(
-        format!("linearity-{}", s.name()),
-        format!(
-            "Incremental non-linearity — state {} (η = {:.3})",
-            s.name(),
-            s.record.eta
-        ),
+    state_figure(
+        s,
+        "linearity",
+        "Incremental non-linearity",
         (1, 2),
         (700, 640),
         vec![a, b],
