@@ -380,7 +380,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
     assert_eq!(table.len(), rows.len());
     for (cells, b) in table.iter().zip(&rows) {
         assert_eq!(cells[0], b.state);
-        assert_eq!(cells[1], b.model.name());
+        assert_eq!(cells[1].trim_end_matches(" †"), b.model.name());
         check(&cells[2], b.score.rms_all.unwrap(), None, "rms_all");
     }
 }

@@ -317,8 +317,9 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     }
 
     o.push_str("## Comparison with the baselines\n\n");
-    o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`). Double shearing keeps the measured deviatoric plastic strain and predicts its volumetric part, so its error tests its relation alone.\n\n");
+    o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`).\n\n");
     table(&mut o, run, t.baselines);
+    o.push_str("† Not comparable with the rules' errors: double shearing is given the measured deviatoric plastic strain and predicts only the volumetric part, which is small. Its relation `dε_d = A·dε_s` is judged by its R² (last column).\n\n");
 
     o.push_str("## Figures per state\n\n");
     for st in &d.probed {

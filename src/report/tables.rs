@@ -4,6 +4,7 @@
 
 use super::data::RunData;
 use anyhow::{Context, Result};
+use baselines::Model;
 use std::path::{Path, PathBuf};
 
 /// A number to four significant digits (plain notation from 1e-3 to 1e5,
@@ -489,7 +490,11 @@ pub fn baselines(d: &RunData) -> Pair {
     for b in &d.baselines {
         md.push(vec![
             b.state.clone(),
-            b.model.name().to_owned(),
+            if b.model == Model::DoubleShearing {
+                format!("{} †", b.model.name())
+            } else {
+                b.model.name().to_owned()
+            },
             opt(b.score.rms_all),
             format!("{} (n = {})", opt(b.score.rms_in_plane), b.score.n_in),
             format!("{} (n = {})", opt(b.score.rms_out_of_plane), b.score.n_out),
