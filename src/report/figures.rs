@@ -634,8 +634,12 @@ pub fn double_shearing(s: &StateData) -> Figure {
         .with(Item::points(rule, palette(2), Marker::Dot).labelled("rule prediction")),
         Panel::new(
             format!(
-                "double shearing (error {})",
-                error(baselines::Model::DoubleShearing)
+                "double shearing (R² of its relation {})",
+                s.baselines
+                    .iter()
+                    .find(|b| b.model == baselines::Model::DoubleShearing)
+                    .and_then(|b| b.r2_in_plane)
+                    .map_or("–".into(), num)
             ),
             xl,
             yl,
@@ -663,7 +667,7 @@ pub fn double_shearing(s: &StateData) -> Figure {
         (620, 620),
         panels,
     )
-    .with_note("δ: angle from the principal axis of σ1 to that of dε1. Errors: relative RMS over all probes (baselines.json). Double shearing keeps the measured deviatoric dε_p and predicts its volumetric part.")
+    .with_note("δ: angle from the principal axis of σ1 to that of dε1. Error of the rule: relative RMS over all probes (baselines.json). Double shearing keeps the measured deviatoric dε_p and predicts only its volumetric part, so it is judged by the R² of its relation.")
 }
 
 /// Figure 10: measured against incrementally-linear predicted plastic
