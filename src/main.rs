@@ -430,6 +430,19 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
     let t = Instant::now();
     prepare(&loaded, &run)?;
     let t_prepare = t.elapsed();
+    if loaded.scene.loading.curve_only {
+        println!(
+            "loading.curve_only = true: no probes or fits; the report holds the loading curve"
+        );
+        let r = report::report(&run)?;
+        println!(
+            "wall time: prepare {:.1} s, report {:.1} s",
+            t_prepare.as_secs_f64(),
+            r.seconds
+        );
+        print_report(&r);
+        return Ok(());
+    }
     let t = Instant::now();
     let checks = pipeline::probe(&run)?;
     print_checks(&checks);

@@ -294,3 +294,48 @@ fn killed_prepare_resumes_to_the_same_states() {
         assert!(a == b, "{f} differs after resuming");
     }
 }
+
+#[test]
+fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = common::small_scene("curve", 300, &[0.3]);
+    scene.loading.curve_only = true;
+    scene.loading.max_axial_strain = 0.02;
+    let file = write_scene(tmp.path(), &scene);
+    let out = tmp.path().join("run");
+    let status = Command::new(env!("CARGO_BIN_EXE_noncoax"))
+        .args([
+            "study",
+            "--scene",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let run = RunDir::new(&out);
+    // The loading went on to the strain asked for (to within the recording
+    // interval), and nothing was stored for probing.
+    let curve: Vec<probe::LoadingRow> = read_csv(&run.loading_csv()).unwrap();
+    let last = curve.last().unwrap();
+    assert!(
+        (0.019..0.021).contains(&last.axial_strain),
+        "{}",
+        last.axial_strain
+    );
+    let states = pipeline::states(&run).unwrap();
+    assert_eq!(states.len(), 1, "{states:?}");
+    for absent in ["probes", "fits.json", "checks.json", "baselines.json"] {
+        assert!(!out.join(absent).exists(), "{absent} written");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("figures/loading.png") && md.contains("loading curve only"));
+    assert!(!md.contains("## Fitted flow rule"));
+    assert!(out.join("figures").join("loading.png").exists());
+}

@@ -168,9 +168,18 @@ impl RunData {
             return Err(missing(run, &loading_path, "loading.csv"));
         }
         let loading: Vec<LoadingRow> = read_csv(&loading_path)?;
-        let checks: Vec<Checks> = read_run_json(run, "checks.json")?;
-        let fits: Vec<FitRow> = read_run_json(run, "fits.json")?;
-        let baselines: Vec<BaselineRow> = read_run_json(run, "baselines.json")?;
+        // A scene that asks for just the loading curve has no probe stages.
+        let curve_only = loaded.scene.loading.curve_only;
+        let (checks, fits, baselines): (Vec<Checks>, Vec<FitRow>, Vec<BaselineRow>) = if curve_only
+        {
+            (Vec::new(), Vec::new(), Vec::new())
+        } else {
+            (
+                read_run_json(run, "checks.json")?,
+                read_run_json(run, "fits.json")?,
+                read_run_json(run, "baselines.json")?,
+            )
+        };
         let timings_path = run.root().join("timings.json");
         let timings = if timings_path.exists() {
             Some(read_json(&timings_path)?)
@@ -211,7 +220,7 @@ impl RunData {
                 &checks,
             )?);
         }
-        if probed.is_empty() {
+        if probed.is_empty() && !curve_only {
             bail!(
                 "{} holds no fitted state: run `noncoax fit {}`",
                 run.root().join("fits.json").display(),

@@ -744,7 +744,10 @@ pub fn linearity(s: &StateData) -> Figure {
 /// Every figure of the run: the loading curve and K2/K1 once, the others
 /// once per probed state.
 pub fn all(d: &RunData) -> Vec<Figure> {
-    let mut out = vec![loading(d), ratio(d)];
+    let mut out = vec![loading(d)];
+    if !d.probed.is_empty() {
+        out.push(ratio(d));
+    }
     for s in &d.probed {
         out.push(envelopes(s));
         out.push(flow(s));

@@ -115,7 +115,11 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let (fit_tables, fits_csv) = tables::fits(&d);
     let bins = tables::k2_bins(&d);
     let baselines = tables::baselines(&d);
-    for t in [&states, &checks, &fits_csv, &bins, &baselines] {
+    let mut written = vec![&states];
+    if !d.scene.loading.curve_only {
+        written.extend([&checks, &fits_csv, &bins, &baselines]);
+    }
+    for t in written {
         files.push(t.write(&tab_dir)?);
     }
     let seconds = start.elapsed().as_secs_f64();
@@ -241,36 +245,47 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         input(s.integration.dt_safety)
     );
     let ratios: Vec<String> = s.loading.stored_ratios.iter().map(|&r| input(r)).collect();
+    let end = if s.loading.curve_only {
+        format!(
+            "to an axial strain of {} (loading curve only)",
+            input(s.loading.max_axial_strain)
+        )
+    } else {
+        format!("stored states at η = {}", ratios.join(", "))
+    };
     let _ = writeln!(
         o,
-        "- Isotropic compaction to p0/k̄ = {} (p0 = {}), then isobaric loading (y compressed) at inertial number {}; stored states at η = {}.",
+        "- Isotropic compaction to p0/k̄ = {} (p0 = {}), then isobaric loading (y compressed) at inertial number {}; {end}.",
         input(s.compaction.pressure_kbar),
         num(s.p0()),
         input(s.loading.inertial_number),
-        ratios.join(", ")
     );
     let n_dir = probe::directions::selected(&s.probes).len();
-    let _ = writeln!(
-        o,
-        "- Probes: {} directions ({} rings × {}{}{}) of size Δσ = {}·p{}; fit with {} bootstrap resamples, {} % intervals.\n",
-        n_dir,
-        s.probes.rings,
-        s.probes.per_ring,
-        if s.probes.pole { " + pole" } else { "" },
-        if s.probes.full_sphere {
-            ", full sphere"
-        } else {
-            ", half sphere dσ_q ≥ 0"
-        },
-        input(s.probes.size),
-        if s.probes.elastic_twin {
-            ", each with its elastic twin (sliding suppressed)"
-        } else {
-            ""
-        },
-        d.fit_options.bootstrap,
-        input(100.0 * d.fit_options.confidence)
-    );
+    if !s.loading.curve_only {
+        let _ = writeln!(
+            o,
+            "- Probes: {} directions ({} rings × {}{}{}) of size Δσ = {}·p{}; fit with {} bootstrap resamples, {} % intervals.\n",
+            n_dir,
+            s.probes.rings,
+            s.probes.per_ring,
+            if s.probes.pole { " + pole" } else { "" },
+            if s.probes.full_sphere {
+                ", full sphere"
+            } else {
+                ", half sphere dσ_q ≥ 0"
+            },
+            input(s.probes.size),
+            if s.probes.elastic_twin {
+                ", each with its elastic twin (sliding suppressed)"
+            } else {
+                ""
+            },
+            d.fit_options.bootstrap,
+            input(100.0 * d.fit_options.confidence)
+        );
+    } else {
+        o.push('\n');
+    }
 
     o.push_str("## States\n\n");
     o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain `−ε_yy` from the compacted state (for `iso`, the compaction strain from the loose packing).\n\n");
@@ -282,9 +297,38 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         "Loading curve: η and volumetric strain against axial strain, stored states marked",
     );
 
+    if d.scene.loading.curve_only {
+        o.push_str("The scene asks for the loading curve only (`loading.curve_only = true`): no states were stored for probing, so there are no probes, fits or baselines.\n\n");
+    } else {
+        probe_sections(&mut o, d, t);
+    }
+
+    o.push_str("## Wall time\n\n");
+    table(&mut o, run, t.timings);
+
+    o.push_str("## Packings for ParaView and other codes\n\n");
+    o.push_str("Each stored state as VTK unstructured grids (open the discs with the *Point Gaussian* representation scaled by `radius`, or a *Glyph* filter; colour the contacts by `normal_force`):\n\n");
+    for v in t.vtk {
+        let (a, b, c) = (rel(run, &v.discs), rel(run, &v.contacts), rel(run, &v.cell));
+        let _ = writeln!(o, "- [{a}]({a}), [{b}]({b}), [{c}]({c})");
+    }
+    let _ = writeln!(
+        o,
+        "\n`noncoax export {} STATE --format csv|lammps --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file.",
+        run.root().display()
+    );
+    o
+}
+
+/// The sections of a study with probes: self-checks, fits, baselines and
+/// the per-state figures.
+fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
+    let s = &d.scene;
+    let run = &d.run;
+    let num = tables::num;
     o.push_str("## Engine self-checks\n\n");
     o.push_str("Elastic twins fitted by a constant compliance (R² near 1 and asymmetry near 0: the elastic response is incrementally linear and nearly symmetric); first-order homogeneity `|dε(2Δσ)|/(2|dε(Δσ)|)` (1 when homogeneous); null-probe drift over the median probe strain.\n\n");
-    table(&mut o, run, t.checks);
+    table(o, run, t.checks);
 
     o.push_str("## Fitted flow rule\n\n");
     for f in &d.fit_failures {
@@ -306,19 +350,19 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o.push_str(&csv_link(run, t.fits_csv));
     o.push('\n');
     figure(
-        &mut o,
+        o,
         d.scene.report.figures,
         "k2-over-k1",
         "K2/K1 and the moduli against η, with intervals",
     );
     if !t.bins.md.rows.is_empty() {
         o.push_str("**K2 per bin of the loading measure** `<M̂1:dσ̂>` (unloading zone first)\n\n");
-        table(&mut o, run, t.bins);
+        table(o, run, t.bins);
     }
 
     o.push_str("## Comparison with the baselines\n\n");
     o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`).\n\n");
-    table(&mut o, run, t.baselines);
+    table(o, run, t.baselines);
     o.push_str("† Not comparable with the rules' errors: double shearing is given the measured deviatoric plastic strain and predicts only the volumetric part, which is small. Its relation `dε_d = A·dε_s` is judged by its R² (last column).\n\n");
 
     o.push_str("## Figures per state\n\n");
@@ -332,27 +376,11 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         );
         for (prefix, caption) in figures::PER_STATE {
             figure(
-                &mut o,
+                o,
                 d.scene.report.figures,
                 &format!("{prefix}-{}", st.name()),
                 caption,
             );
         }
     }
-
-    o.push_str("## Wall time\n\n");
-    table(&mut o, run, t.timings);
-
-    o.push_str("## Packings for ParaView and other codes\n\n");
-    o.push_str("Each stored state as VTK unstructured grids (open the discs with the *Point Gaussian* representation scaled by `radius`, or a *Glyph* filter; colour the contacts by `normal_force`):\n\n");
-    for v in t.vtk {
-        let (a, b, c) = (rel(run, &v.discs), rel(run, &v.contacts), rel(run, &v.cell));
-        let _ = writeln!(o, "- [{a}]({a}), [{b}]({b}), [{c}]({c})");
-    }
-    let _ = writeln!(
-        o,
-        "\n`noncoax export {} STATE --format csv|lammps --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file.",
-        run.root().display()
-    );
-    o
 }
