@@ -427,38 +427,39 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
         loaded.scene.name,
         run.root().display()
     );
+    // The stages the scene asks for, each timed.
+    let scene = &loaded.scene;
+    let mut times: Vec<(&str, f64)> = Vec::new();
     let t = Instant::now();
     prepare(&loaded, &run)?;
-    let t_prepare = t.elapsed();
-    if loaded.scene.loading.curve_only {
+    times.push(("prepare", t.elapsed().as_secs_f64()));
+    if scene.has_probes() {
+        let t = Instant::now();
+        let checks = pipeline::probe(&run)?;
+        print_checks(&checks);
+        times.push(("probe", t.elapsed().as_secs_f64()));
+    } else {
         println!(
             "loading.curve_only = true: no probes or fits; the report holds the loading curve"
         );
-        let r = report::report(&run)?;
-        println!(
-            "wall time: prepare {:.1} s, report {:.1} s",
-            t_prepare.as_secs_f64(),
-            r.seconds
-        );
-        print_report(&r);
-        return Ok(());
     }
-    let t = Instant::now();
-    let checks = pipeline::probe(&run)?;
-    print_checks(&checks);
-    let t_probe = t.elapsed();
-    let t = Instant::now();
-    let (fits, _) = pipeline::fit(&run)?;
-    print_fits(&fits);
-    let t_fit = t.elapsed();
+    if scene.has_fits() {
+        let t = Instant::now();
+        let (fits, _) = pipeline::fit(&run)?;
+        print_fits(&fits);
+        times.push(("fit", t.elapsed().as_secs_f64()));
+    } else if scene.has_probes() {
+        println!(
+            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response"
+        );
+    }
     let r = report::report(&run)?;
-    println!(
-        "wall time: prepare {:.1} s, probe {:.1} s, fit {:.1} s, report {:.1} s",
-        t_prepare.as_secs_f64(),
-        t_probe.as_secs_f64(),
-        t_fit.as_secs_f64(),
-        r.seconds
-    );
+    times.push(("report", r.seconds));
+    let times: Vec<String> = times
+        .iter()
+        .map(|(stage, s)| format!("{stage} {s:.1} s"))
+        .collect();
+    println!("wall time: {}", times.join(", "));
     print_report(&r);
     Ok(())
 }

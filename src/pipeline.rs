@@ -126,20 +126,32 @@ pub struct Checks {
     pub median_steps: u64,
 }
 
-/// The probe table of a state as a calibration set.
-pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> ProbeSet {
+/// The probe table of a state as a calibration set; an error where a probe
+/// has no elastic twin (plastic strains unknown).
+pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
     let samples = rows
         .iter()
         .map(|r| {
-            ProbeSample::new(
+            let [xx, yy, xy] = r.elastic_strain().ok_or_else(|| no_twins(&record.name))?;
+            Ok(ProbeSample::new(
                 Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
                 Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
-                Sym2::new(r.deps_e_xx, r.deps_e_yy, r.deps_e_xy),
-                r.converged && r.converged_elastic,
-            )
+                Sym2::new(xx, yy, xy),
+                r.converged_all(),
+            ))
         })
-        .collect();
-    ProbeSet::new(record.name.clone(), probes::sym(&record.sigma), samples)
+        .collect::<Result<_>>()?;
+    Ok(ProbeSet::new(
+        record.name.clone(),
+        probes::sym(&record.sigma),
+        samples,
+    ))
+}
+
+fn no_twins(state: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "the probes of {state} have no elastic twins (probes.elastic_twin = false): their plastic strains, and so the fit, are unknown; the probe table holds the total response"
+    )
 }
 
 /// Run (or resume) every probe of the run, gather the tables and write the
@@ -172,7 +184,7 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
         let rows = probes::gather_state(&scene, run, &rec.name)?;
         let basic = probes::basic_checks(&scene, run, &rec.name, &rows)?;
         let (elastic_r2, elastic_asymmetry) = if scene.probes.elastic_twin {
-            let set = probe_set(rec, &rows);
+            let set = probe_set(rec, &rows)?;
             let (ds, de): (Vec<Sym2>, Vec<Sym2>) = set
                 .samples
                 .iter()
@@ -233,6 +245,12 @@ pub struct FitFailure {
 /// are still fitted; only a run where no state can be fitted is an error).
 pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let Loaded { scene, fit } = run_scene(run)?;
+    if !scene.probes.elastic_twin {
+        bail!(
+            "{} was probed without elastic twins (probes.elastic_twin = false): plastic strains, and so the fit, need them; the probe tables hold the total response",
+            run.root().display()
+        );
+    }
     let _time = StageTimer::new(run, "fit");
     let records = states(run)?;
     let mut fits = Vec::new();
@@ -242,7 +260,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
         let path = run.probe_csv(&rec.name);
         let rows: Vec<ProbeRow> = read_csv(&path)
             .with_context(|| format!("probe table of {}: run `noncoax probe` first", rec.name))?;
-        let set = probe_set(rec, &rows);
+        let set = probe_set(rec, &rows)?;
         if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
             let error = format!(
                 "isotropic state (η = {:.1e}, within the stress tolerance): ŝ is undefined, so the flow rule has no frame; its probes are tabulated in the reference frame ŝ = [1, −1, 0]/√2",

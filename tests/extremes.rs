@@ -39,24 +39,17 @@ fn rows(run: &RunDir, state: &str) -> Vec<ProbeRow> {
 fn all_finite(rows: &[ProbeRow]) -> bool {
     rows.iter().all(|r| {
         [
-            r.dsig_xx,
-            r.dsig_yy,
-            r.dsig_xy,
-            r.deps_xx,
-            r.deps_yy,
-            r.deps_xy,
-            r.deps_e_xx,
-            r.deps_e_yy,
-            r.deps_e_xy,
+            r.dsig_xx, r.dsig_yy, r.dsig_xy, r.deps_xx, r.deps_yy, r.deps_xy,
         ]
-        .iter()
+        .into_iter()
+        .chain(r.elastic_strain().expect("probed with elastic twins"))
         .all(|v| v.is_finite())
     })
 }
 
 fn compliance(r: &ProbeRow, elastic: bool) -> f64 {
     let de = if elastic {
-        Sym2::new(r.deps_e_xx, r.deps_e_yy, r.deps_e_xy)
+        probe::probes::sym(&r.elastic_strain().expect("an elastic twin"))
     } else {
         Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy)
     };
@@ -121,7 +114,7 @@ fn the_isotropic_state_is_probed_in_the_reference_frame() {
     let (run, _) = probed(tmp.path(), s);
     let iso = rows(&run, "iso");
     assert!(all_finite(&iso));
-    assert!(iso.iter().all(|r| r.converged && r.converged_elastic));
+    assert!(iso.iter().all(|r| r.converged_all()));
     // Isotropic elasticity: the same elastic compliance along ±ŝ.
     let c = |az: f64| {
         compliance(
@@ -169,10 +162,7 @@ fn probe_sizes_from_1e_5_to_1e_1() {
         let (run, _) = probed(tmp.path(), s);
         let r = rows(&run, "eta030");
         assert!(all_finite(&r), "size {size}");
-        assert!(
-            r.iter().all(|r| r.converged && r.converged_elastic),
-            "size {size}"
-        );
+        assert!(r.iter().all(|r| r.converged_all()), "size {size}");
         let along_s = r
             .iter()
             .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == 90.0)
@@ -220,8 +210,8 @@ fn friction_from_zero_to_no_sliding() {
     assert!(all_finite(&r));
     // Without sliding the total response is the elastic one.
     for row in &r {
-        let dp = Sym2::new(row.deps_p_xx, row.deps_p_yy, row.deps_p_xy).norm();
-        let de = Sym2::new(row.deps_e_xx, row.deps_e_yy, row.deps_e_xy).norm();
+        let dp = probe::probes::sym(&row.plastic_strain().unwrap()).norm();
+        let de = probe::probes::sym(&row.elastic_strain().unwrap()).norm();
         assert!(dp < 0.05 * de, "plastic {dp} vs elastic {de}");
     }
     // No plastic mechanism to fit: a clear error, not NaN.

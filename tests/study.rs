@@ -66,14 +66,17 @@ fn tiny_study_end_to_end() {
     // Physics of the probe table.
     let rows: Vec<ProbeRow> = read_csv(&a.probe_csv("eta030")).unwrap();
     assert_eq!(rows.len(), 9);
-    assert!(rows.iter().all(|r| r.converged && r.converged_elastic));
+    assert!(
+        rows.iter()
+            .all(|r| r.converged_all() && r.converged_elastic == Some(true))
+    );
     let sigma = Sym2::new(state.sigma[0], state.sigma[1], state.sigma[2]);
     let basis = StressBasis::of(&sigma).unwrap();
-    let c = |xx, yy, xy| basis.components(&Sym2::new(xx, yy, xy));
+    let c = |[xx, yy, xy]: [f64; 3]| basis.components(&Sym2::new(xx, yy, xy));
     let (mut q_max, mut p_max) = (0.0f64, 0.0f64);
     for r in rows.iter().filter(|r| r.elevation_deg == 0.0) {
-        let dp = c(r.deps_p_xx, r.deps_p_yy, r.deps_p_xy);
-        let ds = c(r.dsig_xx, r.dsig_yy, r.dsig_xy);
+        let dp = c(r.plastic_strain().unwrap());
+        let ds = c([r.dsig_xx, r.dsig_yy, r.dsig_xy]);
         assert!(
             ds.q.abs() < 1e-2 * ds.norm(),
             "in-plane probe has out-of-plane dσ"
@@ -93,8 +96,8 @@ fn tiny_study_end_to_end() {
         .iter()
         .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == 90.0)
         .unwrap();
-    let dp = c(along_s.deps_p_xx, along_s.deps_p_yy, along_s.deps_p_xy);
-    let de = c(along_s.deps_e_xx, along_s.deps_e_yy, along_s.deps_e_xy);
+    let dp = c(along_s.plastic_strain().unwrap());
+    let de = c(along_s.elastic_strain().unwrap());
     assert!(dp.s > 0.0, "plastic strain along ŝ: {dp:?}");
     assert!(de.s > 0.0, "elastic strain along ŝ: {de:?}");
     // Engine self-checks.
@@ -338,4 +341,63 @@ fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
     assert!(md.contains("figures/loading.png") && md.contains("loading curve only"));
     assert!(!md.contains("## Fitted flow rule"));
     assert!(out.join("figures").join("loading.png").exists());
+}
+
+#[test]
+fn a_scene_without_elastic_twins_probes_but_does_not_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = tiny_scene();
+    scene.name = "no-twins".into();
+    scene.probes.elastic_twin = false;
+    let file = write_scene(tmp.path(), &scene);
+    let out = tmp.path().join("run");
+    let exe = env!("CARGO_BIN_EXE_noncoax");
+    let run_cmd = |args: &[&str]| {
+        Command::new(exe)
+            .args(args)
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .unwrap()
+    };
+    let study = run_cmd(&[
+        "study",
+        "--scene",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        study.status.success(),
+        "{}",
+        String::from_utf8_lossy(&study.stderr)
+    );
+    let run = RunDir::new(&out);
+    // Total responses only: the elastic and plastic columns are empty, not
+    // zeros passed off as measurements.
+    let rows: Vec<ProbeRow> = read_csv(&run.probe_csv("eta030")).unwrap();
+    assert_eq!(rows.len(), 9);
+    for r in &rows {
+        assert!(r.deps_xx.is_finite() && r.converged_all());
+        assert_eq!((r.elastic_strain(), r.plastic_strain()), (None, None));
+        assert_eq!((r.steps_elastic, r.converged_elastic), (None, None));
+    }
+    // No elastic twin was run.
+    let names: Vec<String> = std::fs::read_dir(run.probe_dir("eta030"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().any(|n| n.ends_with("-total.json")),
+        "{names:?}"
+    );
+    assert!(!names.iter().any(|n| n.contains("elastic")), "{names:?}");
+    assert!(!out.join("fits.json").exists());
+    // Asked for a fit anyway, the stage names the switch.
+    let fit = run_cmd(&["fit", out.to_str().unwrap()]);
+    assert!(!fit.status.success());
+    let err = String::from_utf8_lossy(&fit.stderr);
+    assert!(err.contains("probes.elastic_twin = false"), "{err}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Engine self-checks") && !md.contains("## Fitted flow rule"));
+    assert!(md.contains("probes/eta030.csv"));
 }

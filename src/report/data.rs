@@ -168,17 +168,21 @@ impl RunData {
             return Err(missing(run, &loading_path, "loading.csv"));
         }
         let loading: Vec<LoadingRow> = read_csv(&loading_path)?;
-        // A scene that asks for just the loading curve has no probe stages.
-        let curve_only = loaded.scene.loading.curve_only;
-        let (checks, fits, baselines): (Vec<Checks>, Vec<FitRow>, Vec<BaselineRow>) = if curve_only
-        {
-            (Vec::new(), Vec::new(), Vec::new())
+        // A scene that asks for just the loading curve has no probe stages;
+        // one probed without elastic twins has no fits.
+        let scene = &loaded.scene;
+        let checks: Vec<Checks> = if scene.has_probes() {
+            read_run_json(run, "checks.json")?
         } else {
+            Vec::new()
+        };
+        let (fits, baselines): (Vec<FitRow>, Vec<BaselineRow>) = if scene.has_fits() {
             (
-                read_run_json(run, "checks.json")?,
                 read_run_json(run, "fits.json")?,
                 read_run_json(run, "baselines.json")?,
             )
+        } else {
+            (Vec::new(), Vec::new())
         };
         let timings_path = run.root().join("timings.json");
         let timings = if timings_path.exists() {
@@ -220,7 +224,7 @@ impl RunData {
                 &checks,
             )?);
         }
-        if probed.is_empty() && !curve_only {
+        if probed.is_empty() && loaded.scene.has_fits() {
             bail!(
                 "{} holds no fitted state: run `noncoax fit {}`",
                 run.root().join("fits.json").display(),
@@ -262,7 +266,7 @@ fn state_data(
     baselines: &[BaselineRow],
     checks: &[Checks],
 ) -> Result<StateData> {
-    let set = pipeline::probe_set(&record, &rows);
+    let set = pipeline::probe_set(&record, &rows)?;
     let sel = set
         .selection(opts.use_unconverged)
         .with_context(|| format!("probes of state {}", record.name))?;

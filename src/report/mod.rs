@@ -116,8 +116,11 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let bins = tables::k2_bins(&d);
     let baselines = tables::baselines(&d);
     let mut written = vec![&states];
-    if !d.scene.loading.curve_only {
-        written.extend([&checks, &fits_csv, &bins, &baselines]);
+    if d.scene.has_probes() {
+        written.push(&checks);
+    }
+    if d.scene.has_fits() {
+        written.extend([&fits_csv, &bins, &baselines]);
     }
     for t in written {
         files.push(t.write(&tab_dir)?);
@@ -297,7 +300,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         "Loading curve: η and volumetric strain against axial strain, stored states marked",
     );
 
-    if d.scene.loading.curve_only {
+    if !d.scene.has_probes() {
         o.push_str("The scene asks for the loading curve only (`loading.curve_only = true`): no states were stored for probing, so there are no probes, fits or baselines.\n\n");
     } else {
         probe_sections(&mut o, d, t);
@@ -329,6 +332,23 @@ fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
     o.push_str("## Engine self-checks\n\n");
     o.push_str("Elastic twins fitted by a constant compliance (R² near 1 and asymmetry near 0: the elastic response is incrementally linear and nearly symmetric); first-order homogeneity `|dε(2Δσ)|/(2|dε(Δσ)|)` (1 when homogeneous); null-probe drift over the median probe strain.\n\n");
     table(o, run, t.checks);
+    if !s.has_fits() {
+        let tables: Vec<String> = d
+            .states
+            .iter()
+            .filter(|st| run.probe_csv(&st.name).exists())
+            .map(|st| {
+                let r = rel(run, &run.probe_csv(&st.name));
+                format!("[{r}]({r})")
+            })
+            .collect();
+        let _ = writeln!(
+            o,
+            "The scene probes without elastic twins (`probes.elastic_twin = false`): plastic strains are unknown, so there are no fits or baselines. The total response of each probe is in {}.\n",
+            tables.join(", ")
+        );
+        return;
+    }
 
     o.push_str("## Fitted flow rule\n\n");
     for f in &d.fit_failures {

@@ -334,32 +334,50 @@ pub struct ProbeRow {
     pub deps_yy: f64,
     /// Total strain `dε_xy`.
     pub deps_xy: f64,
-    /// Elastic strain `dε^e_xx`.
-    pub deps_e_xx: f64,
+    /// Elastic strain `dε^e_xx` (of the elastic twin; empty without twins).
+    pub deps_e_xx: Option<f64>,
     /// Elastic strain `dε^e_yy`.
-    pub deps_e_yy: f64,
+    pub deps_e_yy: Option<f64>,
     /// Elastic strain `dε^e_xy`.
-    pub deps_e_xy: f64,
-    /// Plastic strain `dε^p_xx = dε_xx − dε^e_xx`.
-    pub deps_p_xx: f64,
+    pub deps_e_xy: Option<f64>,
+    /// Plastic strain `dε^p_xx = dε_xx − dε^e_xx` (empty without twins).
+    pub deps_p_xx: Option<f64>,
     /// Plastic strain `dε^p_yy`.
-    pub deps_p_yy: f64,
+    pub deps_p_yy: Option<f64>,
     /// Plastic strain `dε^p_xy`.
-    pub deps_p_xy: f64,
-    /// Achieved `dσ` of the elastic twin, xx.
-    pub dsig_e_xx: f64,
+    pub deps_p_xy: Option<f64>,
+    /// Achieved `dσ` of the elastic twin, xx (empty without twins).
+    pub dsig_e_xx: Option<f64>,
     /// Achieved `dσ` of the elastic twin, yy.
-    pub dsig_e_yy: f64,
+    pub dsig_e_yy: Option<f64>,
     /// Achieved `dσ` of the elastic twin, xy.
-    pub dsig_e_xy: f64,
+    pub dsig_e_xy: Option<f64>,
     /// Steps of the total run.
     pub steps: u64,
-    /// Steps of the elastic run.
-    pub steps_elastic: u64,
+    /// Steps of the elastic run (empty without twins).
+    pub steps_elastic: Option<u64>,
     /// The total run reached equilibrium.
     pub converged: bool,
-    /// The elastic run reached equilibrium.
-    pub converged_elastic: bool,
+    /// The elastic run reached equilibrium (empty without twins).
+    pub converged_elastic: Option<bool>,
+}
+
+impl ProbeRow {
+    /// The elastic strain `[xx, yy, xy]`, if the probe has an elastic twin.
+    pub fn elastic_strain(&self) -> Option<[f64; 3]> {
+        Some([self.deps_e_xx?, self.deps_e_yy?, self.deps_e_xy?])
+    }
+
+    /// The plastic strain `[xx, yy, xy]`, if the probe has an elastic twin.
+    pub fn plastic_strain(&self) -> Option<[f64; 3]> {
+        Some([self.deps_p_xx?, self.deps_p_yy?, self.deps_p_xy?])
+    }
+
+    /// The total run, and the elastic twin where there is one, reached
+    /// equilibrium.
+    pub fn converged_all(&self) -> bool {
+        self.converged && self.converged_elastic.unwrap_or(true)
+    }
 }
 
 /// Gather the results of a state into its table (one row per direction) and
@@ -379,8 +397,9 @@ pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<Prob
         } else {
             None
         };
-        let de_e = e.as_ref().map_or([0.0; 3], |e| e.deps);
-        let ds_e = e.as_ref().map_or([0.0; 3], |e| e.dsigma);
+        let de_e = e.as_ref().map(|e| e.deps);
+        let ds_e = e.as_ref().map(|e| e.dsigma);
+        let de_p = de_e.map(|de| [0, 1, 2].map(|k| t.deps[k] - de[k]));
         rows.push(ProbeRow {
             index: d.index,
             ring: d.ring,
@@ -395,19 +414,19 @@ pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<Prob
             deps_xx: t.deps[0],
             deps_yy: t.deps[1],
             deps_xy: t.deps[2],
-            deps_e_xx: de_e[0],
-            deps_e_yy: de_e[1],
-            deps_e_xy: de_e[2],
-            deps_p_xx: t.deps[0] - de_e[0],
-            deps_p_yy: t.deps[1] - de_e[1],
-            deps_p_xy: t.deps[2] - de_e[2],
-            dsig_e_xx: ds_e[0],
-            dsig_e_yy: ds_e[1],
-            dsig_e_xy: ds_e[2],
+            deps_e_xx: de_e.map(|v| v[0]),
+            deps_e_yy: de_e.map(|v| v[1]),
+            deps_e_xy: de_e.map(|v| v[2]),
+            deps_p_xx: de_p.map(|v| v[0]),
+            deps_p_yy: de_p.map(|v| v[1]),
+            deps_p_xy: de_p.map(|v| v[2]),
+            dsig_e_xx: ds_e.map(|v| v[0]),
+            dsig_e_yy: ds_e.map(|v| v[1]),
+            dsig_e_xy: ds_e.map(|v| v[2]),
             steps: t.steps,
-            steps_elastic: e.as_ref().map_or(0, |e| e.steps),
+            steps_elastic: e.as_ref().map(|e| e.steps),
             converged: t.converged,
-            converged_elastic: e.as_ref().is_none_or(|e| e.converged),
+            converged_elastic: e.as_ref().map(|e| e.converged),
         });
     }
     write_csv(&run.probe_csv(state), &rows)?;
@@ -495,9 +514,6 @@ pub fn basic_checks(
         null_steps,
         median_steps: steps.get(steps.len() / 2).copied().unwrap_or(0),
         n_probes: rows.len(),
-        n_converged: rows
-            .iter()
-            .filter(|r| r.converged && r.converged_elastic)
-            .count(),
+        n_converged: rows.iter().filter(|r| r.converged_all()).count(),
     })
 }

@@ -436,6 +436,18 @@ impl Scene {
         0.5 * (self.packing.r_min + self.packing.r_max)
     }
 
+    /// The study probes stored states (the scene does not ask for the
+    /// loading curve only).
+    pub fn has_probes(&self) -> bool {
+        !self.loading.curve_only
+    }
+
+    /// The study fits its probes: it probes, with elastic twins (without
+    /// them plastic strains are unknown).
+    pub fn has_fits(&self) -> bool {
+        self.has_probes() && self.probes.elastic_twin
+    }
+
     /// The stiffness scale `k̄ = E·r̄`.
     pub fn kbar(&self) -> f64 {
         self.contact.young * self.mean_radius()
