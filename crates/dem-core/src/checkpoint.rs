@@ -15,12 +15,12 @@ pub const MAGIC: &[u8; 8] = b"NONCOAX\x01";
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// Reading or writing the file failed.
-    #[error("checkpoint {path}: {source}")]
+    #[error("checkpoint {path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not a checkpoint of this program.
     #[error("checkpoint {path}: not a noncoax checkpoint (bad magic bytes)")]
@@ -89,7 +89,7 @@ pub fn save<T: Encode>(
 ) -> Result<(), CheckpointError> {
     let io = |source| CheckpointError::Io {
         path: path.to_owned(),
-        source,
+        error: source,
     };
     let payload =
         bincode::encode_to_vec(value, config()).map_err(|e| CheckpointError::Corrupt {
@@ -141,7 +141,7 @@ pub fn load_range<T: Decode<()>>(
         .and_then(|mut f| f.read_to_end(&mut bytes))
         .map_err(|source| CheckpointError::Io {
             path: path.to_owned(),
-            source,
+            error: source,
         })?;
     let corrupt = |detail: &str| CheckpointError::Corrupt {
         path: path.to_owned(),

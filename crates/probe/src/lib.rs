@@ -35,12 +35,12 @@ pub enum ProbeError {
     #[error(transparent)]
     Checkpoint(#[from] dem_core::CheckpointError),
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A file has the wrong format.
     #[error("{path}: {detail}")]
@@ -100,7 +100,7 @@ pub fn check_scene_matches(scene: &Scene, run: &RunDir) -> Result<(), ProbeError
     }
     let text = std::fs::read_to_string(&path).map_err(|source| ProbeError::Io {
         path: path.clone(),
-        source,
+        error: source,
     })?;
     let existing = Scene::from_toml(&text, &path.display().to_string())?;
     if existing != *scene {

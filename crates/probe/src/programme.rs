@@ -309,7 +309,7 @@ fn save_progress(run: &RunDir, p: &Progress) -> Result<(), ProbeError> {
 pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
     std::fs::create_dir_all(run.root()).map_err(|source| ProbeError::Io {
         path: run.root().to_owned(),
-        source,
+        error: source,
     })?;
     crate::check_scene_matches(scene, run)?;
     crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;

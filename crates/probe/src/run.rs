@@ -71,7 +71,7 @@ impl RunDir {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProbeError> {
     let io = |source| ProbeError::Io {
         path: path.to_owned(),
-        source,
+        error: source,
     };
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io)?;
@@ -98,7 +98,7 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), P
 pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, ProbeError> {
     let text = std::fs::read_to_string(path).map_err(|source| ProbeError::Io {
         path: path.to_owned(),
-        source,
+        error: source,
     })?;
     serde_json::from_str(&text).map_err(|e| ProbeError::Format {
         path: path.to_owned(),

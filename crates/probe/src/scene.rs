@@ -19,12 +19,12 @@ pub const EMBEDDED: &[(&str, &str)] = &[
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
-    #[error("scene file {path}: {source}")]
+    #[error("scene file {path}: {error}")]
     Io {
         /// The file.
         path: String,
         /// The error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The TOML is malformed or has an unknown key (the message names the
     /// line, column and key).
@@ -414,7 +414,7 @@ impl Scene {
         if path.exists() || name_or_path.ends_with(".toml") {
             let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
                 path: name_or_path.to_owned(),
-                source,
+                error: source,
             })?;
             return Scene::from_toml(&text, name_or_path);
         }
