@@ -245,6 +245,12 @@ pub struct FitFailure {
 /// are still fitted; only a run where no state can be fitted is an error).
 pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let Loaded { scene, fit } = run_scene(run)?;
+    if !scene.has_probes() {
+        bail!(
+            "{} has no probes to fit: its scene asks for the loading curve only (loading.curve_only = true)",
+            run.root().display()
+        );
+    }
     if !scene.probes.elastic_twin {
         bail!(
             "{} was probed without elastic twins (probes.elastic_twin = false): plastic strains, and so the fit, need them; the probe tables hold the total response",
@@ -304,6 +310,9 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
             .iter()
             .map(|f| format!("{}: {}", f.state, f.error))
             .collect();
+        if why.is_empty() {
+            bail!("{} has no probed state to fit", run.root().display());
+        }
         bail!("no state could be fitted: {}", why.join("; "));
     }
     Ok((fits, table))

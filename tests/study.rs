@@ -337,6 +337,19 @@ fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
     for absent in ["probes", "fits.json", "checks.json", "baselines.json"] {
         assert!(!out.join(absent).exists(), "{absent} written");
     }
+    // The later stages say why there is nothing to do.
+    for stage in ["probe", "fit"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_noncoax"))
+            .args([stage, out.to_str().unwrap()])
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains("curve_only"),
+            "{stage}: {err}"
+        );
+    }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("figures/loading.png") && md.contains("loading curve only"));
     assert!(!md.contains("## Fitted flow rule"));
