@@ -151,6 +151,73 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
     }
 }
 
+/// How close the contacts of a state are to sliding: the mobilised friction
+/// `m = |f_t|/(μ·f_n)` of each contact in contact (1 at the Coulomb limit).
+/// Fabric and coordination do not see it, but the plastic response of a
+/// state does: a contact at the limit slides under the first increment that
+/// pushes it on.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    serde::Serialize,
+    serde::Deserialize,
+    bincode::Encode,
+    bincode::Decode,
+)]
+pub struct Mobilisation {
+    /// Friction coefficient `μ` the ratios are taken against.
+    pub mu: f64,
+    /// Contacts counted (those carrying a normal force).
+    pub contacts: usize,
+    /// Fraction of them at the Coulomb limit (`m ≥ 1 − 1e-6`).
+    pub sliding_fraction: f64,
+    /// Fraction with `m ≥ 0.9`.
+    pub near_limit_fraction: f64,
+    /// Mean of `m`.
+    pub mean: f64,
+    /// Histogram of `m` in ten bins of width 0.1 on `[0, 1]` (the limit in
+    /// the last bin), as fractions of the contacts.
+    pub histogram: [f64; 10],
+}
+
+/// The mobilised friction of the contacts of `state` under its current
+/// friction (`None` when the law has no finite positive `μ` or no contact
+/// carries force).
+pub fn mobilisation(state: &State) -> Option<Mobilisation> {
+    let mu = state.params.law.friction.mu();
+    if !(mu > 0.0 && mu.is_finite()) {
+        return None;
+    }
+    let c = &state.contacts;
+    let mut counts = [0usize; 10];
+    let (mut n, mut at_limit, mut near, mut sum) = (0usize, 0usize, 0usize, 0.0);
+    for (&ft, &fnorm) in c.ft.iter().zip(&c.normal_force) {
+        if fnorm <= 0.0 {
+            continue;
+        }
+        let m = (ft.abs() / (mu * fnorm)).min(1.0);
+        n += 1;
+        sum += m;
+        at_limit += usize::from(m >= 1.0 - 1e-6);
+        near += usize::from(m >= 0.9);
+        counts[((m * 10.0) as usize).min(9)] += 1;
+    }
+    if n == 0 {
+        return None;
+    }
+    let frac = |k: usize| k as f64 / n as f64;
+    Some(Mobilisation {
+        mu,
+        contacts: n,
+        sliding_fraction: frac(at_limit),
+        near_limit_fraction: frac(near),
+        mean: sum / n as f64,
+        histogram: counts.map(frac),
+    })
+}
+
 /// Mandel vector of a tensor as an nalgebra vector.
 pub(crate) fn mvec(a: &Sym2) -> nalgebra::Vector3<f64> {
     a.mandel().into()

@@ -98,6 +98,10 @@ pub struct StateRecord {
     pub axial_strain: f64,
     /// Stiffness scale `k̄ = E·r̄`.
     pub kbar: f64,
+    /// Mobilised friction of the contacts (how close the state is to
+    /// sliding); absent for frictionless states and in older run folders.
+    #[serde(default)]
+    pub mobilisation: Option<dem_cell::Mobilisation>,
 }
 
 /// Everything needed to resume the loading.
@@ -250,6 +254,7 @@ fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
         step: a.state.step,
         axial_strain: -a.strain().yy,
         kbar: a.kbar(),
+        mobilisation: dem_cell::mobilisation(&a.state),
     }
 }
 
