@@ -1,6 +1,7 @@
 //! The study's stages on a run folder: prepare → probe → fit (→ report).
 //! Each stage reads what the previous one wrote, so any can be rerun alone.
 
+use plasticity::flow::Compliance;
 use anyhow::{Context, Result, bail};
 use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
 use plasticity::Sym2;
@@ -112,6 +113,11 @@ pub struct Checks {
     pub elastic_r2: Option<f64>,
     /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
     pub elastic_asymmetry: Option<f64>,
+    /// `‖C_static − C_twins‖/‖C_twins‖`: the static elastic compliance of
+    /// the state against the constant compliance fitted to its elastic twins
+    /// (only where both exist).
+    #[serde(default)]
+    pub static_vs_twins: Option<f64>,
     /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
     pub homogeneity_ratio: Option<f64>,
     /// Null-probe strain over the median probe strain.
@@ -179,11 +185,28 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
             tasks.len() - ran
         );
     }
+    let t1 = Instant::now();
+    let tensors = probe::statics::elastic_tensors(run, &records)?;
+    if t1.elapsed().as_secs_f64() > 0.05 {
+        record_time(run, "elastic", t1.elapsed().as_secs_f64())?;
+    }
+    let stat = scene.probes.elastic_twin && scene.probes.elastic == probe::scene::ElasticMethod::Static;
     let mut all = Vec::new();
     for rec in probed {
-        let rows = probes::gather_state(&scene, run, &rec.name)?;
+        let compliance = if stat {
+            Some(probe::statics::compliance_of(&tensors, &rec.name)?)
+        } else {
+            None
+        };
+        let rows = probes::gather_state(&scene, run, &rec.name, compliance)?;
         let basic = probes::basic_checks(&scene, run, &rec.name, &rows)?;
-        let (elastic_r2, elastic_asymmetry) = if scene.probes.elastic_twin {
+        let static_c = tensors
+            .iter()
+            .find(|t| t.state == rec.name)
+            .and_then(|t| t.tensor.as_ref())
+            .map(|t| t.compliance);
+        let mut static_vs_twins = None;
+        let (elastic_r2, elastic_asymmetry) = if scene.runs_twins() {
             let set = probe_set(rec, &rows)?;
             let (ds, de): (Vec<Sym2>, Vec<Sym2>) = set
                 .samples
@@ -192,7 +215,10 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
                 .map(|s| (s.dsigma, s.deps_e))
                 .unzip();
             match calib::fit_linear(&ds, &de) {
-                Ok(f) => (f.r2, f.asymmetry),
+                Ok(f) => {
+                    static_vs_twins = static_c.and_then(|c| twin_distance(&c, &rows));
+                    (f.r2, f.asymmetry)
+                }
                 Err(e) => {
                     eprintln!("{}: elastic linearity not measured: {e}", rec.name);
                     (None, None)
@@ -206,6 +232,7 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
             eta: rec.eta,
             elastic_r2,
             elastic_asymmetry,
+            static_vs_twins,
             homogeneity_ratio: basic.homogeneity_ratio,
             null_drift_ratio: basic.null_drift_ratio,
             n_probes: basic.n_probes,
@@ -216,6 +243,24 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     }
     write_json(&run.checks_json(), &all)?;
     Ok(all)
+}
+
+/// `‖C − C_twins‖/‖C_twins‖` for the constant compliance `C_twins` fitted
+/// to the twins' own achieved stress increments and elastic strains.
+fn twin_distance(c: &Compliance, rows: &[probe::probes::ProbeRow]) -> Option<f64> {
+    let (ds, de): (Vec<Sym2>, Vec<Sym2>) = rows
+        .iter()
+        .filter(|r| r.converged_all())
+        .filter_map(|r| {
+            let e = r.elastic_strain()?;
+            Some((
+                Sym2::new(r.dsig_e_xx?, r.dsig_e_yy?, r.dsig_e_xy?),
+                Sym2::new(e[0], e[1], e[2]),
+            ))
+        })
+        .unzip();
+    let f = calib::fit_linear(&ds, &de).ok()?;
+    Some((*c - f.compliance).norm() / f.compliance.norm())
 }
 
 /// Run the loading programme (resuming), timing it.

@@ -12,6 +12,7 @@ pub mod programme;
 pub mod progress;
 pub mod run;
 pub mod scene;
+pub mod statics;
 
 pub use programme::{LoadingRow, Prepared, StateRecord, prepare};
 pub use run::RunDir;

@@ -15,6 +15,7 @@ use crate::scene::Scene;
 use crate::{ProbeError, progress};
 use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::Stepper;
+use plasticity::flow::Compliance;
 use plasticity::{ProbeDirection, StressBasis, Sym2};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -127,7 +128,7 @@ pub fn probed_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a S
 /// Every probe run of the scene for the given states, in a fixed order.
 pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
     let p = &scene.probes;
-    let twins: &[Twin] = if p.elastic_twin {
+    let twins: &[Twin] = if scene.runs_twins() {
         &[Twin::Total, Twin::Elastic]
     } else {
         &[Twin::Total]
@@ -334,7 +335,8 @@ pub struct ProbeRow {
     pub deps_yy: f64,
     /// Total strain `dε_xy`.
     pub deps_xy: f64,
-    /// Elastic strain `dε^e_xx` (of the elastic twin; empty without twins).
+    /// Elastic strain `dε^e_xx`: of the elastic twin, or the static
+    /// compliance applied to the achieved `dσ` (empty without either).
     pub deps_e_xx: Option<f64>,
     /// Elastic strain `dε^e_yy`.
     pub deps_e_yy: Option<f64>,
@@ -381,8 +383,15 @@ impl ProbeRow {
 }
 
 /// Gather the results of a state into its table (one row per direction) and
-/// write `RUN/probes/<state>.csv`. Every result must exist.
-pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<ProbeRow>, ProbeError> {
+/// write `RUN/probes/<state>.csv`. Every result must exist. With a static
+/// compliance `elastic`, the elastic strain of a probe is `C·dσ` of its
+/// achieved increment; without, it is that of its elastic twin, if any.
+pub fn gather_state(
+    scene: &Scene,
+    run: &RunDir,
+    state: &str,
+    elastic: Option<&Compliance>,
+) -> Result<Vec<ProbeRow>, ProbeError> {
     let mut rows = Vec::new();
     for d in directions::selected(&scene.probes) {
         let task = |twin| Task {
@@ -392,12 +401,15 @@ pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<Prob
             twin,
         };
         let t = read_result(run, &task(Twin::Total))?;
-        let e = if scene.probes.elastic_twin {
+        let e = if scene.runs_twins() {
             Some(read_result(run, &task(Twin::Elastic))?)
         } else {
             None
         };
-        let de_e = e.as_ref().map(|e| e.deps);
+        let de_e = match elastic {
+            Some(c) => Some(arr(&c.apply(&sym(&t.dsigma)))),
+            None => e.as_ref().map(|e| e.deps),
+        };
         let ds_e = e.as_ref().map(|e| e.dsigma);
         let de_p = de_e.map(|de| [0, 1, 2].map(|k| t.deps[k] - de[k]));
         rows.push(ProbeRow {

@@ -60,6 +60,10 @@ impl RunDir {
     pub fn probe_csv(&self, state: &str) -> PathBuf {
         self.root.join("probes").join(format!("{state}.csv"))
     }
+    /// `RUN/elastic.json`: the static elastic tensor of every state.
+    pub fn elastic_json(&self) -> PathBuf {
+        self.root.join("elastic.json")
+    }
     /// `RUN/checks.json`.
     pub fn checks_json(&self) -> PathBuf {
         self.root.join("checks.json")

@@ -253,8 +253,14 @@ pub struct Probes {
     pub unbalanced_tol: f64,
     /// Equilibrium: stress tolerance relative to the pressure.
     pub stress_tol: f64,
-    /// Run an elastic twin (sliding suppressed) of each probe.
+    /// Give each probe its elastic response (without it plastic strains are
+    /// unknown and the study does not fit).
     pub elastic_twin: bool,
+    /// How the elastic response is found: `"dynamic"` runs a twin of each
+    /// probe with sliding suppressed; `"static"` applies the state's elastic
+    /// compliance, from one sparse solve of its contact network, to the
+    /// probe's achieved stress increment.
+    pub elastic: ElasticMethod,
     /// Run a null probe (dσ = 0) per state to measure drift.
     pub null_probe: bool,
     /// Directions probed also at twice the size (first-order homogeneity).
@@ -264,6 +270,17 @@ pub struct Probes {
     pub states: Vec<String>,
     /// Probe only these direction indices; empty for all.
     pub directions: Vec<usize>,
+}
+
+/// How the elastic response of a probe is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ElasticMethod {
+    /// A twin run of each probe with sliding suppressed.
+    #[default]
+    Dynamic,
+    /// The state's static elastic compliance applied to the achieved `dσ`.
+    Static,
 }
 
 /// What the report writes.
@@ -386,6 +403,7 @@ impl Default for Probes {
             unbalanced_tol: 1e-4,
             stress_tol: 2e-4,
             elastic_twin: true,
+            elastic: ElasticMethod::Dynamic,
             null_probe: true,
             homogeneity_directions: 4,
             states: Vec::new(),
@@ -446,6 +464,11 @@ impl Scene {
     /// them plastic strains are unknown).
     pub fn has_fits(&self) -> bool {
         self.has_probes() && self.probes.elastic_twin
+    }
+
+    /// The probes run elastic twins (dynamic elastic responses).
+    pub fn runs_twins(&self) -> bool {
+        self.probes.elastic_twin && self.probes.elastic == ElasticMethod::Dynamic
     }
 
     /// The stiffness scale `k̄ = E·r̄`.

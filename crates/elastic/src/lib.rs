@@ -1,0 +1,72 @@
+//! The elastic tensor of a stored state by a static solve.
+//!
+//! With sliding suppressed, the response of a contact network to a small
+//! increment of the cell strain is linear: the discs' fluctuating
+//! displacements and rotations follow from the tangent stiffness matrix of
+//! the network, and the stress increment from them. Condensing the discs'
+//! unknowns on the cell strain gives the 3×3 Mandel stiffness
+//! `D = K_εε − K_εu·K_uu⁻¹·K_uε` of the state, and its compliance
+//! `C = D⁻¹`: the limit of the elastic twin of a stress probe for a
+//! vanishing probe, computed in one sparse factorization instead of one
+//! dynamic run per direction.
+//!
+//! The tangent is that of the engine's contact law (`dem_core::law`),
+//! linearised at the state:
+//! - the normal spring `k_n` and the tangential spring `k_t` with the lever
+//!   arms `r − δ/2` of the dynamic law;
+//! - the terms of the forces already carried: a loaded contact whose normal
+//!   turns turns its normal force `f_n` and its tangential force `f_t` with
+//!   it, and its lever arms change with the overlap;
+//! - in the stress, the change of the branch vectors and of the cell area.
+//!
+//! These last terms make the tangent non-symmetric (the tangential force is
+//! history, not the gradient of a potential), so the solve is a sparse LU;
+//! the stability of the state (positive second-order work, Hill's criterion)
+//! is checked by a sparse Cholesky factorization of the tangent's symmetric
+//! part. Discs with fewer than two contacts (rattlers, removed repeatedly)
+//! carry no stiffness and are left out; the rigid translation of the whole
+//! packing, the one remaining zero-stiffness mode, is removed by holding one
+//! disc's fluctuation fixed (the result does not depend on which).
+
+mod network;
+mod solve;
+
+pub use network::{Network, NetworkOptions};
+pub use solve::{ElasticTensor, Moduli, elastic_tensor, elastic_tensor_with};
+
+use thiserror::Error;
+
+/// Why a state has no elastic tensor.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum StaticError {
+    /// No disc of the state has two contacts: there is no network.
+    #[error("no contact network: {contacts} contacts, every disc a rattler")]
+    NoNetwork {
+        /// Contacts carrying force.
+        contacts: usize,
+    },
+    /// The law cannot resist tangential displacement (`k_t = 0`), so disc
+    /// rotations are free.
+    #[error("the contact law has no tangential stiffness (stiffness_ratio = 0): rotations are free")]
+    NoTangentialStiffness,
+    /// The network has a mechanism or loses stability (the symmetric part of
+    /// its tangent is not positive definite).
+    #[error("the contact network is not stable: {0}")]
+    Unstable(String),
+    /// The factorization succeeded but the solution does not satisfy the
+    /// equations (a numerically singular network).
+    #[error("the contact network is numerically singular: relative residual {residual:e}")]
+    Singular {
+        /// `‖K·x − b‖/‖b‖` of the worst right-hand side.
+        residual: f64,
+    },
+    /// The condensed stiffness `D` cannot be inverted.
+    #[error("the condensed 3×3 stiffness is singular or not positive (determinant {det:e})")]
+    CondensedSingular {
+        /// Its determinant.
+        det: f64,
+    },
+    /// A sparse factorization could not be set up.
+    #[error("sparse factorization failed: {0}")]
+    Factorization(String),
+}

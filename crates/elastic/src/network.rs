@@ -1,0 +1,292 @@
+//! The tangent stiffness of a contact network in a periodic cell, with
+//! sliding suppressed: which discs carry load, how their unknowns are
+//! numbered, and the contributions of each contact.
+
+use crate::StaticError;
+use dem_core::{Mat2, State, Vec2};
+use plasticity::SQRT_2;
+
+/// Choices of the linearisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NetworkOptions {
+    /// Keep the terms of the forces already carried (the turning of a loaded
+    /// contact, the change of its lever arms, of the branch vectors and of
+    /// the cell area in the stress). Without them the tangent is that of
+    /// unloaded springs; with them it is the limit of the dynamic twin.
+    pub geometric: bool,
+    /// The disc whose fluctuation is held fixed (it removes the rigid
+    /// translation of the packing); `None` for the first disc of the
+    /// network. A rattler here is refused.
+    pub pinned: Option<usize>,
+}
+
+impl Default for NetworkOptions {
+    fn default() -> Self {
+        NetworkOptions {
+            geometric: true,
+            pinned: None,
+        }
+    }
+}
+
+/// The linearised network of a state: unknowns `u` (the discs'
+/// fluctuating displacements `u_x, u_y` and rotations `θ`, rattlers left
+/// out, one disc's translation held) and the cell strain `e` (Mandel).
+///
+/// Equilibrium of the discs is `K_uu·u + K_ue·e = 0`; the stress increment
+/// is `dσ = S_u·u + S_e·e` (Mandel components).
+#[derive(Debug, Clone)]
+pub struct Network {
+    /// Discs of the state.
+    pub n_discs: usize,
+    /// Discs left out as rattlers (fewer than two contacts, removed
+    /// repeatedly).
+    pub rattlers: usize,
+    /// Contacts of the network (both discs kept).
+    pub contacts: usize,
+    /// The disc whose translation is held.
+    pub pinned: usize,
+    /// Number of unknowns `u`.
+    pub n_dof: usize,
+    /// `K_uu` as triplets `(row, col, value)`; duplicates add up.
+    pub k_uu: Vec<(usize, usize, f64)>,
+    /// `K_ue`, one row of three per unknown.
+    pub k_ue: Vec<[f64; 3]>,
+    /// `S_u`, three rows over the unknowns.
+    pub s_u: [Vec<f64>; 3],
+    /// `S_e`.
+    pub s_e: [[f64; 3]; 3],
+    /// The stress of the state (Love–Weber over the network's contacts),
+    /// Mandel components.
+    pub sigma: [f64; 3],
+}
+
+/// One contact of the network, at the state's geometry.
+struct Pair {
+    a: usize,
+    b: usize,
+    /// Branch vector from `a` to (the image of) `b`.
+    l: Vec2,
+    /// Overlap.
+    overlap: f64,
+    /// Tangential force (history).
+    ft: f64,
+}
+
+/// A row over the local variables of a contact: `u_a, u_a, θ_a, u_b, u_b,
+/// θ_b` then the three Mandel components of the cell strain.
+type Row = [f64; 9];
+
+fn axpy(y: &mut Row, a: f64, x: &Row) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+fn scaled(a: f64, x: &Row) -> Row {
+    x.map(|v| a * v)
+}
+
+impl Network {
+    /// Linearise the network of `state` in the cell `h`.
+    pub fn build(state: &State, h: &Mat2, opts: NetworkOptions) -> Result<Network, StaticError> {
+        let law = state.params.law;
+        if law.stiffness_ratio <= 0.0 {
+            return Err(StaticError::NoTangentialStiffness);
+        }
+        let discs = &state.discs;
+        let n = discs.len();
+        let c = &state.contacts;
+        let mut pairs: Vec<Pair> = Vec::new();
+        for k in c.active() {
+            let l = c.branch(k, &discs.pos, h);
+            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+            let overlap = discs.radius[a] + discs.radius[b] - l.norm();
+            if overlap > 0.0 {
+                pairs.push(Pair {
+                    a,
+                    b,
+                    l,
+                    overlap,
+                    ft: c.ft[k],
+                });
+            }
+        }
+        let n_active = pairs.len();
+        let kept = network_discs(n, &pairs);
+        let pairs: Vec<Pair> = pairs
+            .into_iter()
+            .filter(|p| kept[p.a] && kept[p.b])
+            .collect();
+        let Some(first) = kept.iter().position(|&k| k) else {
+            return Err(StaticError::NoNetwork { contacts: n_active });
+        };
+        let pinned = match opts.pinned {
+            None => first,
+            Some(i) if i < n && kept[i] => i,
+            Some(i) => {
+                return Err(StaticError::Unstable(format!(
+                    "disc {i} cannot be held: it is not part of the network"
+                )));
+            }
+        };
+        // Unknowns: u_x, u_y, θ of each kept disc, the held disc's
+        // translation left out.
+        let mut dof = vec![[usize::MAX; 3]; n];
+        let mut n_dof = 0;
+        for i in (0..n).filter(|&i| kept[i]) {
+            for (j, d) in dof[i].iter_mut().enumerate() {
+                if i != pinned || j == 2 {
+                    *d = n_dof;
+                    n_dof += 1;
+                }
+            }
+        }
+        let mut net = Network {
+            n_discs: n,
+            rattlers: kept.iter().filter(|&&k| !k).count(),
+            contacts: pairs.len(),
+            pinned,
+            n_dof,
+            k_uu: Vec::with_capacity(pairs.len() * 36),
+            k_ue: vec![[0.0; 3]; n_dof],
+            s_u: [vec![0.0; n_dof], vec![0.0; n_dof], vec![0.0; n_dof]],
+            s_e: [[0.0; 3]; 3],
+            sigma: [0.0; 3],
+        };
+        let area = h.det();
+        let geo = if opts.geometric { 1.0 } else { 0.0 };
+        let mut moment = [0.0; 3];
+        for p in &pairs {
+            let (ra, rb) = (discs.radius[p.a], discs.radius[p.b]);
+            let kn = law.normal_stiffness(ra, rb);
+            let kt = kn * law.stiffness_ratio;
+            let d = p.l.norm();
+            let nrm = p.l * (1.0 / d);
+            let tng = nrm.perp();
+            let f_n = kn * p.overlap;
+            let f_t = p.ft;
+            let (la, lb) = (ra - 0.5 * p.overlap, rb - 0.5 * p.overlap);
+            let force = nrm * f_n + tng * f_t;
+            // ds = u_b − u_a + E·l, E from the Mandel strain e.
+            let ds_x: Row = [-1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.x, 0.0, p.l.y / SQRT_2];
+            let ds_y: Row = [0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.y, p.l.x / SQRT_2];
+            let mut a_n = scaled(nrm.x, &ds_x);
+            axpy(&mut a_n, nrm.y, &ds_y);
+            let mut a_t = scaled(tng.x, &ds_x);
+            axpy(&mut a_t, tng.y, &ds_y);
+            // Tangential spring: df_t = −k_t·(t·ds − l_a·dθ_a − l_b·dθ_b).
+            let mut slip = a_t;
+            slip[2] -= la;
+            slip[5] -= lb;
+            let df_t = scaled(-kt, &slip);
+            // dF = n·(−k_n·n·ds − f_t·t·ds/d) + t·(f_n·t·ds/d + df_t).
+            let mut dfn_comp = scaled(-kn, &a_n);
+            axpy(&mut dfn_comp, -geo * f_t / d, &a_t);
+            let mut dft_comp = df_t;
+            axpy(&mut dft_comp, geo * f_n / d, &a_t);
+            let mut df_x = scaled(nrm.x, &dfn_comp);
+            axpy(&mut df_x, tng.x, &dft_comp);
+            let mut df_y = scaled(nrm.y, &dfn_comp);
+            axpy(&mut df_y, tng.y, &dft_comp);
+            // Torques −(r − δ/2)·f_t on both discs; the arm grows by n·ds/2.
+            let mut dt_a = scaled(-la, &df_t);
+            axpy(&mut dt_a, -geo * 0.5 * f_t, &a_n);
+            let mut dt_b = scaled(-lb, &df_t);
+            axpy(&mut dt_b, -geo * 0.5 * f_t, &a_n);
+            // Generalised forces on [a: x, y, θ; b: x, y, θ]; the tangent is
+            // their negative derivative.
+            let rows: [(usize, usize, Row); 6] = [
+                (p.a, 0, scaled(-1.0, &df_x)),
+                (p.a, 1, scaled(-1.0, &df_y)),
+                (p.a, 2, dt_a),
+                (p.b, 0, df_x),
+                (p.b, 1, df_y),
+                (p.b, 2, dt_b),
+            ];
+            let cols = [
+                dof[p.a][0],
+                dof[p.a][1],
+                dof[p.a][2],
+                dof[p.b][0],
+                dof[p.b][1],
+                dof[p.b][2],
+            ];
+            for (disc, j, row) in &rows {
+                let r = dof[*disc][*j];
+                if r == usize::MAX {
+                    continue;
+                }
+                for (m, &col) in cols.iter().enumerate() {
+                    if col != usize::MAX && row[m] != 0.0 {
+                        net.k_uu.push((r, col, -row[m]));
+                    }
+                }
+                for e in 0..3 {
+                    net.k_ue[r][e] -= row[6 + e];
+                }
+            }
+            // Stress: T = dF ⊗ l + F ⊗ ds, Mandel of its symmetric part.
+            let mut txx = scaled(p.l.x, &df_x);
+            axpy(&mut txx, geo * force.x, &ds_x);
+            let mut tyy = scaled(p.l.y, &df_y);
+            axpy(&mut tyy, geo * force.y, &ds_y);
+            let mut txy = scaled(p.l.y, &df_x);
+            axpy(&mut txy, geo * force.x, &ds_y);
+            axpy(&mut txy, p.l.x, &df_y);
+            axpy(&mut txy, geo * force.y, &ds_x);
+            let t_m = [txx, tyy, scaled(SQRT_2 * 0.5, &txy)];
+            for (m, row) in t_m.iter().enumerate() {
+                for (k, &col) in cols.iter().enumerate() {
+                    if col != usize::MAX {
+                        net.s_u[m][col] -= row[k] / area;
+                    }
+                }
+                for e in 0..3 {
+                    net.s_e[m][e] -= row[6 + e] / area;
+                }
+            }
+            moment[0] += force.x * p.l.x;
+            moment[1] += force.y * p.l.y;
+            moment[2] += SQRT_2 * 0.5 * (force.x * p.l.y + force.y * p.l.x);
+        }
+        net.sigma = moment.map(|m| -m / area);
+        // The area grows with tr ε: dσ gains −σ·(e_xx + e_yy).
+        for m in 0..3 {
+            for e in 0..2 {
+                net.s_e[m][e] -= geo * net.sigma[m];
+            }
+        }
+        Ok(net)
+    }
+}
+
+/// Which discs belong to the network: those left with at least two
+/// contacts after removing, repeatedly, every disc with fewer.
+fn network_discs(n: usize, pairs: &[Pair]) -> Vec<bool> {
+    let mut degree = vec![0u32; n];
+    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for p in pairs {
+        degree[p.a] += 1;
+        degree[p.b] += 1;
+        adjacent[p.a].push(p.b);
+        adjacent[p.b].push(p.a);
+    }
+    let mut kept = vec![true; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&i| degree[i] < 2).collect();
+    while let Some(i) = stack.pop() {
+        if !kept[i] {
+            continue;
+        }
+        kept[i] = false;
+        for &j in &adjacent[i] {
+            if kept[j] && j != i {
+                degree[j] -= 1;
+                if degree[j] < 2 {
+                    stack.push(j);
+                }
+            }
+        }
+    }
+    kept
+}

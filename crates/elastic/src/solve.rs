@@ -1,0 +1,206 @@
+//! The sparse solve and the condensation on the cell strain. The only
+//! module of the crate that uses faer.
+
+use crate::network::{Network, NetworkOptions};
+use crate::StaticError;
+use dem_core::{Mat2, State};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Mat, Side};
+use plasticity::flow::Compliance;
+use serde::{Deserialize, Serialize};
+
+/// Elastic moduli of a state in units of `k̄`: `σ = K·tr(ε)·δ + 2G·dev ε`
+/// for an isotropic response, read off the Mandel stiffness `D` as
+/// `K = d̂·D·d̂/2`, `G_dev = ŝ·D·ŝ/2` with `ŝ = [1, −1, 0]/√2`, and
+/// `G_xy = D_33/2`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Moduli {
+    /// Bulk modulus `K/k̄`.
+    pub bulk: f64,
+    /// Shear modulus of `xx − yy` shear, `G_dev/k̄`.
+    pub shear_dev: f64,
+    /// Shear modulus of `xy` shear, `G_xy/k̄`.
+    pub shear_xy: f64,
+}
+
+/// The elastic tensor of a state and how it was found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ElasticTensor {
+    /// Mandel stiffness `D` (`dσ = D·dε`), rows.
+    pub stiffness: [[f64; 3]; 3],
+    /// Mandel compliance `C = D⁻¹` (`dε = C·dσ`).
+    pub compliance: Compliance,
+    /// `‖C − Cᵀ‖/‖C‖` (Frobenius): zero for a potential; the terms of the
+    /// carried forces make it small but not zero.
+    pub symmetry_defect: f64,
+    /// Moduli in units of `k̄`.
+    pub moduli: Moduli,
+    /// The stiffness scale `k̄` the moduli are divided by.
+    pub kbar: f64,
+    /// Estimate of the 1-norm condition number of the discs' tangent `K_uu`.
+    pub condition: f64,
+    /// Largest relative residual `‖K_uu·x − b‖/‖b‖` of the three solves.
+    pub residual: f64,
+    /// Unknowns of the solve.
+    pub unknowns: usize,
+    /// Contacts of the network.
+    pub contacts: usize,
+    /// Rattlers left out.
+    pub rattlers: usize,
+}
+
+/// The elastic tensor of `state` in the cell `h`, with the full tangent
+/// (the limit of the dynamic elastic twin); `kbar` scales the moduli.
+pub fn elastic_tensor(state: &State, h: &Mat2, kbar: f64) -> Result<ElasticTensor, StaticError> {
+    elastic_tensor_with(state, h, kbar, NetworkOptions::default())
+}
+
+/// [`elastic_tensor`] with the choices of the linearisation spelled out.
+pub fn elastic_tensor_with(
+    state: &State,
+    h: &Mat2,
+    kbar: f64,
+    opts: NetworkOptions,
+) -> Result<ElasticTensor, StaticError> {
+    let net = Network::build(state, h, opts)?;
+    condense(&net, kbar)
+}
+
+/// Solve the network for unit cell strains and condense.
+fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
+    let n = net.n_dof;
+    let fact = |e: &dyn std::fmt::Debug| StaticError::Factorization(format!("{e:?}"));
+    let entries: Vec<Triplet<usize, usize, f64>> = net
+        .k_uu
+        .iter()
+        .map(|&(r, c, v)| Triplet::new(r, c, v))
+        .collect();
+    let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).map_err(|e| fact(&e))?;
+    // Stability: positive second-order work, u·K·u > 0 for every u, is the
+    // positive definiteness of the symmetric part.
+    let sym: Vec<Triplet<usize, usize, f64>> = net
+        .k_uu
+        .iter()
+        .flat_map(|&(r, c, v)| [Triplet::new(r, c, 0.5 * v), Triplet::new(c, r, 0.5 * v)])
+        .collect();
+    let ks = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &sym).map_err(|e| fact(&e))?;
+    ks.sp_cholesky(Side::Lower).map_err(|_| {
+        StaticError::Unstable(format!(
+            "the symmetric part of the tangent of {} unknowns ({} contacts) is not positive definite: the network has a mechanism or is past its stability limit",
+            n, net.contacts
+        ))
+    })?;
+    let lu = k.sp_lu().map_err(|e| fact(&e))?;
+    let b = Mat::<f64>::from_fn(n, 3, |i, j| -net.k_ue[i][j]);
+    let mut x = b.clone();
+    lu.solve_in_place(x.as_mut());
+    // Residual of each solve, from the triplets.
+    let mut r = Mat::<f64>::from_fn(n, 3, |i, j| -b[(i, j)]);
+    for &(i, c, v) in &net.k_uu {
+        for j in 0..3 {
+            r[(i, j)] += v * x[(c, j)];
+        }
+    }
+    let mut residual: f64 = 0.0;
+    for j in 0..3 {
+        let (rn, bn) = (r.col(j).norm_l2(), b.col(j).norm_l2());
+        let rel = if bn > 0.0 { rn / bn } else { rn };
+        residual = if rel.is_nan() { f64::NAN } else { residual.max(rel) };
+    }
+    if !(residual <= 1e-8) {
+        return Err(StaticError::Singular { residual });
+    }
+    let mut d = net.s_e;
+    for (m, row) in d.iter_mut().enumerate() {
+        for (e, v) in row.iter_mut().enumerate() {
+            *v += (0..n).map(|i| net.s_u[m][i] * x[(i, e)]).sum::<f64>();
+        }
+    }
+    let det = det3(&d);
+    let dsym = |i: usize, j: usize| 0.5 * (d[i][j] + d[j][i]);
+    let minors = [
+        dsym(0, 0),
+        dsym(0, 0) * dsym(1, 1) - dsym(0, 1) * dsym(0, 1),
+        det3(&[
+            [dsym(0, 0), dsym(0, 1), dsym(0, 2)],
+            [dsym(0, 1), dsym(1, 1), dsym(1, 2)],
+            [dsym(0, 2), dsym(1, 2), dsym(2, 2)],
+        ]),
+    ];
+    if !(det > 0.0) || minors.iter().any(|m| !(*m > 0.0)) {
+        return Err(StaticError::CondensedSingular { det });
+    }
+    let c = inverse3(&d, det);
+    let compliance = Compliance::new(c);
+    let norm = compliance.norm();
+    let defect = (compliance - compliance.transpose()).norm() / norm;
+    let moduli = Moduli {
+        bulk: (d[0][0] + d[0][1] + d[1][0] + d[1][1]) / 4.0 / kbar,
+        shear_dev: (d[0][0] - d[0][1] - d[1][0] + d[1][1]) / 4.0 / kbar,
+        shear_xy: d[2][2] / 2.0 / kbar,
+    };
+    Ok(ElasticTensor {
+        stiffness: d,
+        compliance,
+        symmetry_defect: defect,
+        moduli,
+        kbar,
+        condition: condition_estimate(&k, &lu, n),
+        residual,
+        unknowns: n,
+        contacts: net.contacts,
+        rattlers: net.rattlers,
+    })
+}
+
+fn det3(m: &[[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+fn inverse3(m: &[[f64; 3]; 3], det: f64) -> [[f64; 3]; 3] {
+    let mut inv = [[0.0; 3]; 3];
+    for (i, row) in inv.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            // Cofactor of (j, i).
+            let (r0, r1) = ([1, 0, 0][j], [2, 2, 1][j]);
+            let (c0, c1) = ([1, 0, 0][i], [2, 2, 1][i]);
+            let minor = m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0];
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            *v = sign * minor / det;
+        }
+    }
+    inv
+}
+
+/// Hager's estimate of `‖K‖₁·‖K⁻¹‖₁` from a few solves with the LU factors.
+fn condition_estimate(
+    k: &SparseColMat<usize, f64>,
+    lu: &faer::sparse::linalg::solvers::Lu<usize, f64>,
+    n: usize,
+) -> f64 {
+    let mut norm_k: f64 = 0.0;
+    for j in 0..n {
+        let s: f64 = k.val_of_col(j).iter().map(|v| v.abs()).sum();
+        norm_k = norm_k.max(s);
+    }
+    let mut x = Mat::<f64>::from_fn(n, 1, |_, _| 1.0 / n as f64);
+    let mut estimate = 0.0;
+    for _ in 0..5 {
+        let mut y = x.clone();
+        lu.solve_in_place(y.as_mut());
+        estimate = (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>();
+        let mut z = Mat::<f64>::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
+        lu.solve_transpose_in_place(z.as_mut());
+        let (j, zmax) = (0..n)
+            .map(|i| (i, z[(i, 0)].abs()))
+            .fold((0, 0.0), |acc, v| if v.1 > acc.1 { v } else { acc });
+        let ztx: f64 = (0..n).map(|i| z[(i, 0)] * x[(i, 0)]).sum();
+        if zmax <= ztx {
+            break;
+        }
+        x = Mat::<f64>::from_fn(n, 1, |i, _| if i == j { 1.0 } else { 0.0 });
+    }
+    norm_k * estimate
+}

@@ -1,0 +1,238 @@
+//! The static elastic tensor on networks whose stiffness is known by hand,
+//! and its refusals.
+
+use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
+use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+use elastic::{NetworkOptions, StaticError, elastic_tensor, elastic_tensor_with};
+
+fn config() -> ServoConfig {
+    ServoConfig {
+        gain: 0.3,
+        max_rate: 1e-3,
+        stiffness_interval: 20,
+        stiffness_floor: 1e-4,
+        stress_tol: 1e-3,
+        stall_steps: 50_000,
+    }
+}
+
+/// Discs at `centres` in a rectangular cell, after one force evaluation
+/// (so that the contact list and the normal forces are those of the
+/// geometry), with sliding suppressed.
+fn assembly(centres: &[Vec2], radii: &[f64], lx: f64, ly: f64, stiffness_ratio: f64) -> Assembly {
+    let discs = Discs::at_rest(centres, radii, 1.0);
+    let law = ContactLaw {
+        young: 1.0,
+        stiffness_ratio,
+        friction: Friction::NoSliding,
+    };
+    let state = State::new(
+        discs,
+        Params {
+            law,
+            dt: 1e-3,
+            damping: 0.2,
+            skin: 0.1,
+        },
+    );
+    let mut a = Assembly::new(
+        state,
+        Cell::rectangle(lx, ly),
+        Servo::new([Control::StrainRate(0.0); 3], config()),
+    );
+    a.step(&mut Stepper::new(Execution::Serial), Request::ALL)
+        .unwrap();
+    a
+}
+
+/// An `m × m` square block of discs of radius 1 at spacings `sx`, `sy`
+/// (a lattice, as the cell is periodic).
+fn lattice(m: usize, sx: f64, sy: f64, stiffness_ratio: f64) -> Assembly {
+    let centres: Vec<Vec2> = (0..m * m)
+        .map(|k| Vec2::new(0.3 + sx * (k % m) as f64, 0.3 + sy * (k / m) as f64))
+        .collect();
+    assembly(&centres, &vec![1.0; m * m], m as f64 * sx, m as f64 * sy, stiffness_ratio)
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+/// A square lattice of discs of radius 1 at spacing `L < 2`: two contacts
+/// (x and y) per disc, an area `L²` per disc, branch length `L`. By hand,
+/// without the terms of the carried forces, `D = diag(k_n, k_n, k_t)·L²/L²`.
+#[test]
+fn square_lattice_has_the_hand_stiffness() {
+    let l = 1.98;
+    let a = lattice(3, l, l, 0.7);
+    let kn = a.state.params.law.normal_stiffness(1.0, 1.0);
+    let kt = 0.7 * kn;
+    let plain = elastic_tensor_with(
+        &a.state,
+        &a.cell.h,
+        1.0,
+        NetworkOptions {
+            geometric: false,
+            pinned: None,
+        },
+    )
+    .unwrap();
+    let d = plain.stiffness;
+    let want = [[kn, 0.0, 0.0], [0.0, kn, 0.0], [0.0, 0.0, kt]];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!(
+                (d[i][j] - want[i][j]).abs() < 1e-12 * kn,
+                "D[{i}][{j}] = {} against {}",
+                d[i][j],
+                want[i][j]
+            );
+        }
+    }
+    assert_eq!(plain.contacts, 18);
+    assert_eq!(plain.rattlers, 0);
+    assert!(plain.symmetry_defect < 1e-14);
+    // The moduli of D: K = k_n/2, G_dev = k_n/2, G_xy = k_t/2 (per k̄ = 1).
+    assert!(rel(plain.moduli.bulk, kn / 2.0) < 1e-12);
+    assert!(rel(plain.moduli.shear_dev, kn / 2.0) < 1e-12);
+    assert!(rel(plain.moduli.shear_xy, kt / 2.0) < 1e-12);
+    // The carried forces leave the normal stiffness of this lattice as it
+    // is (the turning of the branch and the growth of the area cancel; see
+    // the next test) and change the shear stiffness by the order of the
+    // overlap over the branch length (1 %), not more, and not by nothing.
+    let full = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap();
+    let overlap = 2.0 - l;
+    for i in 0..2 {
+        assert!(rel(full.stiffness[i][i], want[i][i]) < 1e-12);
+    }
+    let change = rel(full.stiffness[2][2], want[2][2]);
+    assert!(change > 1e-4 && change < 3.0 * overlap / l, "D[2][2] moved by {change}");
+}
+
+/// The hand value with the carried forces: for the x contact under a strain
+/// `e_xx`, `dσ_xx = −(1/A)·(dF_x·l_x + F_x·dl_x) − σ_xx·e_xx` with
+/// `dF_x = −k_n·L·e`, `dl_x = L·e`, `F_x = k_n·δ`, `σ_xx = −k_n·δ·L/A`.
+#[test]
+fn square_lattice_normal_stiffness_with_carried_forces() {
+    let l = 1.98;
+    let a = lattice(3, l, l, 1.0);
+    let kn = a.state.params.law.normal_stiffness(1.0, 1.0);
+    let delta = 2.0 - l;
+    let area = l * l;
+    let full = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap();
+    let sigma = -kn * delta * l / area;
+    let want = (kn * l * l - kn * delta * l) / area - sigma;
+    assert!(
+        rel(full.stiffness[0][0], want) < 1e-12,
+        "{} against {want}",
+        full.stiffness[0][0]
+    );
+    // e_yy changes the area but not the x contact: −σ_xx.
+    assert!(rel(full.stiffness[0][1], -sigma) < 1e-12);
+}
+
+/// A 3×3 block of the lattice with a rattler in one hole (touching nothing)
+/// and another touching one disc: both are left out and change nothing.
+#[test]
+fn rattlers_are_left_out_and_change_nothing() {
+    let s = 1.98;
+    let big: Vec<Vec2> = (0..9)
+        .map(|k| Vec2::new(0.3 + s * (k % 3) as f64, 0.3 + s * (k / 3) as f64))
+        .collect();
+    let radii = vec![1.0; 9];
+    let bare = assembly(&big, &radii, 3.0 * s, 3.0 * s, 1.0);
+    let d0 = elastic_tensor(&bare.state, &bare.cell.h, 1.0).unwrap();
+    // A hole's centre is at distance s/√2 = 1.400 from its four discs.
+    let hole = Vec2::new(0.3 + 0.5 * s, 0.3 + 0.5 * s);
+    let mut centres = big.clone();
+    centres.push(hole);
+    centres.push(Vec2::new(0.3 + 1.5 * s + 0.25, 0.3 + 1.5 * s + 0.25));
+    let mut r = radii.clone();
+    r.push(0.3); // touches nothing
+    r.push(0.3); // shifted towards one disc: touches it only
+    let with = assembly(&centres, &r, 3.0 * s, 3.0 * s, 1.0);
+    let c = &with.state.contacts;
+    let touching: Vec<usize> = c
+        .active()
+        .filter(|&k| c.b[k] as usize == 10 || c.a[k] as usize == 10)
+        .collect();
+    assert_eq!(touching.len(), 1, "the second small disc has one contact");
+    let d1 = elastic_tensor(&with.state, &with.cell.h, 1.0).unwrap();
+    assert_eq!(d1.rattlers, 2);
+    assert_eq!(d1.contacts, d0.contacts);
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!((d1.stiffness[i][j] - d0.stiffness[i][j]).abs() < 1e-9 * d0.stiffness[0][0]);
+        }
+    }
+}
+
+/// The held disc removes the rigid translation; which one is held does not
+/// matter, and a rattler cannot be held.
+#[test]
+fn the_held_disc_does_not_matter() {
+    let s = 1.97;
+    let centres: Vec<Vec2> = (0..9)
+        .map(|k| Vec2::new(0.3 + s * (k % 3) as f64 + 0.004 * k as f64, 0.3 + s * (k / 3) as f64))
+        .collect();
+    let radii: Vec<f64> = (0..9).map(|k| 1.0 + 0.005 * (k % 4) as f64).collect();
+    let a = assembly(&centres, &radii, 3.0 * s + 0.01, 3.0 * s, 1.0);
+    let with = |pinned| {
+        elastic_tensor_with(
+            &a.state,
+            &a.cell.h,
+            1.0,
+            NetworkOptions {
+                geometric: true,
+                pinned: Some(pinned),
+            },
+        )
+        .unwrap()
+        .stiffness
+    };
+    let d0 = with(0);
+    for p in 1..9 {
+        let d = with(p);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((d[i][j] - d0[i][j]).abs() < 1e-9 * d0[0][0], "held {p}: D[{i}][{j}]");
+            }
+        }
+    }
+    let refused = elastic_tensor_with(
+        &a.state,
+        &a.cell.h,
+        1.0,
+        NetworkOptions {
+            geometric: true,
+            pinned: Some(17),
+        },
+    );
+    assert!(matches!(refused, Err(StaticError::Unstable(_))));
+}
+
+#[test]
+fn a_state_without_contacts_is_refused() {
+    let a = lattice(3, 2.5, 2.5, 1.0);
+    let e = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap_err();
+    assert_eq!(e, StaticError::NoNetwork { contacts: 0 });
+    assert!(e.to_string().contains("no contact network"));
+}
+
+#[test]
+fn a_law_without_tangential_stiffness_is_refused() {
+    let a = lattice(3, 1.98, 1.98, 0.0);
+    let e = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap_err();
+    assert_eq!(e, StaticError::NoTangentialStiffness);
+}
+
+/// Contacts in x only (the rows are too far apart to touch): each chain can
+/// slide past the next, a mechanism the solve reports instead of returning
+/// a compliance of NaN or infinity.
+#[test]
+fn a_network_with_a_free_direction_is_refused() {
+    let a = lattice(3, 1.98, 2.5, 1.0);
+    let e = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap_err();
+    assert!(matches!(e, StaticError::Unstable(_)), "{e:?}");
+    assert!(e.to_string().contains("mechanism"));
+}
