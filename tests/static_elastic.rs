@@ -1,0 +1,87 @@
+//! The static elastic tensor of real DEM states against the dynamic
+//! elastic twins it replaces.
+
+use noncoax::pipeline;
+use probe::probes::ProbeRow;
+use probe::run::{read_csv, read_json};
+use probe::scene::ElasticMethod;
+use probe::statics::StateElastic;
+use probe::RunDir;
+
+mod common;
+
+use common::copy_dir;
+
+#[test]
+fn static_compliance_is_the_limit_of_the_dynamic_twins() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = common::small_scene("twins", 300, &[0.15, 0.3]);
+    // Small probes, so that the twins' own finite-size effect (contacts
+    // that open or close under the probe, about 1 % at Δσ = 1e-2·p) stays
+    // below the tolerance.
+    scene.probes.size = 3e-3;
+    let dynamic = RunDir::new(tmp.path().join("dynamic"));
+    probe::prepare(&scene, &dynamic).unwrap();
+    // A copy of the same stored states, probed with the static tensor.
+    let stat = RunDir::new(tmp.path().join("static"));
+    copy_dir(dynamic.root(), stat.root());
+    let checks = pipeline::probe(&dynamic).unwrap();
+
+    // Every state has a tensor, the isotropic one included, and on the
+    // probed states it is the twins' compliance to well within a per cent
+    // (the twins' own fit scatters by about 0.1 %).
+    let tensors: Vec<StateElastic> = read_json(&dynamic.elastic_json()).unwrap();
+    assert_eq!(
+        tensors.iter().map(|t| t.state.as_str()).collect::<Vec<_>>(),
+        ["iso", "eta015", "eta030"]
+    );
+    for t in &tensors {
+        let e = t.tensor.as_ref().unwrap_or_else(|| panic!("{}: {:?}", t.state, t.error));
+        assert!(e.residual < 1e-10 && e.condition.is_finite());
+        assert!(e.moduli.bulk > 0.0 && e.moduli.shear_dev > 0.0 && e.moduli.shear_xy > 0.0);
+        assert!(e.symmetry_defect < 0.02, "{}: defect {}", t.state, e.symmetry_defect);
+    }
+    // Shearing softens the network in the direction of the deviator.
+    let g = |name: &str| {
+        tensors.iter().find(|t| t.state == name).unwrap().tensor.as_ref().unwrap().moduli.shear_dev
+    };
+    assert!(g("eta030") < g("iso"), "G_dev {} at η = 0.3 against {} at iso", g("eta030"), g("iso"));
+    for c in &checks {
+        let d = c.static_vs_twins.expect("both compliances exist");
+        assert!(d < 0.01, "{}: ‖C_static − C_twins‖/‖C_twins‖ = {d}", c.state);
+    }
+
+    // The static switch: no twin runs, elastic strains C·dσ, the same fit
+    // to within its bootstrap interval.
+    let mut s = probe::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
+    s.probes.elastic = ElasticMethod::Static;
+    std::fs::write(stat.scene(), s.to_toml()).unwrap();
+    pipeline::probe(&stat).unwrap();
+    let twin_files = std::fs::read_dir(stat.probe_dir("eta030"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains("elastic"))
+        .count();
+    assert_eq!(twin_files, 0, "a static study runs no elastic twins");
+    let rows: Vec<ProbeRow> = read_csv(&stat.probe_csv("eta030")).unwrap();
+    let c = &tensors[2].tensor.as_ref().unwrap().compliance;
+    for r in &rows {
+        let want = c.apply(&plasticity::Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy));
+        let got = r.elastic_strain().unwrap();
+        assert!((got[0] - want.xx).abs() <= 1e-12 * want.norm());
+        assert!(r.dsig_e_xx.is_none() && r.steps_elastic.is_none());
+    }
+    let (fd, _) = pipeline::fit(&dynamic).unwrap();
+    let (fs, _) = pipeline::fit(&stat).unwrap();
+    for (a, b) in fd.iter().zip(&fs) {
+        let [lo, hi] = a.k1_kbar_ci.expect("bootstrap interval");
+        let slack = 0.5 * (hi - lo);
+        assert!(
+            b.k1_kbar > lo - slack && b.k1_kbar < hi + slack,
+            "{}: K1·k̄ static {} against dynamic {} [{lo}, {hi}]",
+            a.state,
+            b.k1_kbar,
+            a.k1_kbar
+        );
+        assert!((b.k1_kbar / a.k1_kbar - 1.0).abs() < 0.1);
+    }
+}
