@@ -43,6 +43,10 @@ pub struct Plan {
     pub reference: String,
     /// The settings.
     pub setting: Vec<Setting>,
+    /// What the settings' `x` values are, where they vary one quantity (then
+    /// the per-state table is also drawn against it, on a log scale).
+    #[serde(default)]
+    pub x_label: Option<String>,
 }
 
 /// One setting: a name and scene values to change (dotted keys).
@@ -54,6 +58,9 @@ pub struct Setting {
     /// Scene values, by dotted key (`"probes.size" = 3e-3`).
     #[serde(default)]
     pub set: toml::Table,
+    /// The value of the plan's `x_label` quantity at this setting.
+    #[serde(default)]
+    pub x: Option<f64>,
 }
 
 impl Plan {
@@ -159,7 +166,7 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         pipeline::fit(&run)?;
     }
     let timings: pipeline::Timings = read_json(&run.root().join("timings.json"))?;
-    let wall_s = ["prepare", "probe", "fit"]
+    let wall_s = ["prepare", "elastic", "probe", "fit"]
         .iter()
         .filter_map(|k| timings.get(*k))
         .sum();
@@ -486,8 +493,203 @@ fn pareto(rows: &[TradeRow]) -> Figure {
     .with_note("Lower left is better: cheaper and more accurate.")
 }
 
+/// One row of `states.csv`: a setting at one stored state, over its seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateRow {
+    /// Setting.
+    pub setting: String,
+    /// Its `x` value, if the plan gives one.
+    pub x: Option<f64>,
+    /// State.
+    pub state: String,
+    /// Seeds with a fit of this state.
+    pub seeds: usize,
+    /// Mean `K1·k̄`.
+    pub k1_kbar: f64,
+    /// Mean over seeds of `K1/K1_ref − 1`, paired by seed.
+    pub k1_vs_ref: f64,
+    /// Its standard deviation over seeds.
+    pub k1_vs_ref_sd: f64,
+    /// Mean `K2·k̄`.
+    pub k2_kbar: f64,
+    /// Mean over seeds of `K2/K2_ref − 1`, paired by seed.
+    pub k2_vs_ref: f64,
+    /// Mean `M̂1` component along `q̂`.
+    pub m1_q: f64,
+    /// Mean over seeds of `M̂1_q − M̂1_q,ref`, paired by seed.
+    pub m1_q_vs_ref: f64,
+    /// Mean `N̂1` component along `d̂`.
+    pub n1_d: f64,
+    /// Mean porosity.
+    pub porosity: f64,
+    /// Mean coordination number.
+    pub coordination: f64,
+    /// Mean fabric anisotropy.
+    pub anisotropy: f64,
+    /// Mean fraction of contacts at the Coulomb limit.
+    pub sliding_fraction: Option<f64>,
+    /// Mean fraction of contacts with mobilised friction ≥ 0.9.
+    pub near_limit_fraction: Option<f64>,
+    /// Mean mobilised friction `|f_t|/(μ·f_n)`.
+    pub mobilisation: Option<f64>,
+}
+
+/// Per setting and stored state: the fitted parameters and state measures,
+/// and their distance from the reference setting paired by seed.
+pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
+    let find = |setting: &str, seed: u64| runs.iter().find(|r| r.setting == setting && r.seed == seed);
+    let mut out = Vec::new();
+    for setting in &plan.setting {
+        let mine: Vec<&RunOutcome> = runs.iter().filter(|r| r.setting == setting.name).collect();
+        let Some(first) = mine.first() else { continue };
+        for f0 in &first.fits {
+            let mut k1 = Vec::new();
+            let (mut k1r, mut k2, mut k2r, mut mq, mut mqr, mut nd) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut por, mut coord, mut aniso) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut slide, mut near, mut mob) = (Vec::new(), Vec::new(), Vec::new());
+            for r in &mine {
+                let Some(f) = r.fits.iter().find(|f| f.state == f0.state) else { continue };
+                k1.push(f.k1_kbar);
+                k2.push(f.k2_kbar);
+                mq.push(f.m1[2]);
+                nd.push(f.n1[0]);
+                if let Some(st) = r.states.iter().find(|s| s.name == f0.state) {
+                    por.push(st.porosity);
+                    coord.push(st.coordination);
+                    aniso.push(st.anisotropy);
+                    if let Some(m) = &st.mobilisation {
+                        slide.push(m.sliding_fraction);
+                        near.push(m.near_limit_fraction);
+                        mob.push(m.mean);
+                    }
+                }
+                let reference = find(&plan.reference, r.seed).and_then(|x| x.fits.iter().find(|g| g.state == f0.state));
+                if let Some(g) = reference {
+                    k1r.push(f.k1_kbar / g.k1_kbar - 1.0);
+                    k2r.push(f.k2_kbar / g.k2_kbar - 1.0);
+                    mqr.push(f.m1[2] - g.m1[2]);
+                }
+            }
+            let opt = |v: &[f64]| (!v.is_empty()).then(|| mean(v));
+            out.push(StateRow {
+                setting: setting.name.clone(),
+                x: setting.x,
+                state: f0.state.clone(),
+                seeds: k1.len(),
+                k1_kbar: mean(&k1),
+                k1_vs_ref: mean(&k1r),
+                k1_vs_ref_sd: std(&k1r),
+                k2_kbar: mean(&k2),
+                k2_vs_ref: mean(&k2r),
+                m1_q: mean(&mq),
+                m1_q_vs_ref: mean(&mqr),
+                n1_d: mean(&nd),
+                porosity: mean(&por),
+                coordination: mean(&coord),
+                anisotropy: mean(&aniso),
+                sliding_fraction: opt(&slide),
+                near_limit_fraction: opt(&near),
+                mobilisation: opt(&mob),
+            });
+        }
+    }
+    out
+}
+
+fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
+    let pct = |v: f64| format!("{:+.1} %", 100.0 * v);
+    let opt = |v: Option<f64>, d: usize| v.map_or("–".to_owned(), |v| format!("{v:.d$}"));
+    let mut s = format!(
+        "\n## Per state\n\nMeans over seeds; `vs {}` columns paired by seed against the reference setting. Sliding: fraction of contacts at the Coulomb limit; ≥ 0.9: fraction with mobilised friction `|f_t|/(μ f_n)` of at least 0.9.\n\n| setting | state | K1·k̄ | K1 vs ref | K2·k̄ | K2 vs ref | M̂1 q̂ | Δ M̂1 q̂ | N̂1 d̂ | porosity | coordination | anisotropy | sliding | ≥ 0.9 | mean mobilisation |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        plan.reference
+    );
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {:.3} | {} ± {:.1} % | {:.3} | {} | {:.3} | {:+.3} | {:.3} | {:.4} | {:.3} | {:.3} | {} | {} | {} |\n",
+            r.setting,
+            r.state,
+            r.k1_kbar,
+            pct(r.k1_vs_ref),
+            100.0 * r.k1_vs_ref_sd,
+            r.k2_kbar,
+            pct(r.k2_vs_ref),
+            r.m1_q,
+            r.m1_q_vs_ref,
+            r.n1_d,
+            r.porosity,
+            r.coordination,
+            r.anisotropy,
+            opt(r.sliding_fraction, 4),
+            opt(r.near_limit_fraction, 3),
+            opt(r.mobilisation, 3),
+        ));
+    }
+    if plan.x_label.is_some() {
+        s.push_str("\n![Convergence per state](convergence.png)\n");
+    }
+    s
+}
+
+/// The per-state quantities against the settings' `x` (log scale), one line
+/// per state; `None` unless every setting has an `x`.
+fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
+    let label = plan.x_label.as_ref()?;
+    if plan.setting.iter().any(|s| s.x.is_none_or(|x| x <= 0.0)) {
+        return None;
+    }
+    let mut states: Vec<&str> = rows.iter().map(|r| r.state.as_str()).collect();
+    states.dedup();
+    states.sort_unstable();
+    states.dedup();
+    let xl = format!("log10 {label}");
+    let panel = |title: &str, y: &str, pick: &dyn Fn(&StateRow) -> Option<(f64, f64)>| {
+        let mut p = Panel::new(title, xl.clone(), y).legend_at(Legend::UpperRight);
+        for (i, st) in states.iter().enumerate() {
+            let pts: Vec<(f64, f64, f64, f64)> = rows
+                .iter()
+                .filter(|r| r.state == *st)
+                .filter_map(|r| {
+                    let (v, e) = pick(r)?;
+                    Some((r.x?.log10(), v, v - e, v + e))
+                })
+                .collect();
+            p = p
+                .with(Item::line(pts.iter().map(|q| (q.0, q.1)).collect(), palette(i), 2))
+                .with(Item::ErrorBars {
+                    pts,
+                    colour: palette(i),
+                    label: Some((*st).to_owned()),
+                });
+        }
+        p.fit_ranges(true)
+    };
+    Some(
+        Figure::grid(
+            "convergence",
+            "Convergence per state",
+            (2, 2),
+            (1000, 800),
+            vec![
+                panel("K1 against the reference (paired by seed)", "K1/K1_ref − 1", &|r| {
+                    Some((r.k1_vs_ref, r.k1_vs_ref_sd))
+                }),
+                panel("K2 against the reference (paired by seed)", "K2/K2_ref − 1", &|r| {
+                    Some((r.k2_vs_ref, 0.0))
+                }),
+                panel("out-of-plane part of M̂1", "M̂1 · q̂", &|r| Some((r.m1_q, 0.0))),
+                panel("contacts at the Coulomb limit", "sliding fraction", &|r| {
+                    r.sliding_fraction.map(|v| (v, 0.0))
+                }),
+            ],
+        )
+        .with_note(format!("Means over seeds; bars: ± one standard deviation over seeds; reference setting {}.", plan.reference)),
+    )
+}
+
 /// Run (or resume) a plan into `dir` and write `tradeoff.csv`,
-/// `tradeoff.md`, `runs.json` and the Pareto plot.
+/// `tradeoff.md`, `states.csv`, `runs.json`, the Pareto plot and, where
+/// the settings have `x` values, the convergence figure.
 pub fn tradeoff(plan: &Plan, dir: &Path) -> Result<Vec<TradeRow>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     // Check every scene before running anything.
@@ -504,9 +706,15 @@ pub fn tradeoff(plan: &Plan, dir: &Path) -> Result<Vec<TradeRow>> {
         }
     }
     let rows = summarise(plan, &runs);
+    let states = state_rows(plan, &runs);
     write_csv(&dir.join("tradeoff.csv"), &rows)?;
-    write_atomic(&dir.join("tradeoff.md"), markdown(plan, &rows).as_bytes())?;
+    write_csv(&dir.join("states.csv"), &states)?;
+    let md = markdown(plan, &rows) + &state_markdown(plan, &states);
+    write_atomic(&dir.join("tradeoff.md"), md.as_bytes())?;
     probe::run::write_json(&dir.join("runs.json"), &runs)?;
     pareto(&rows).write(dir)?;
+    if let Some(f) = convergence(plan, &states) {
+        f.write(dir)?;
+    }
     Ok(rows)
 }

@@ -24,6 +24,7 @@ const WORKSPACE: &[&str] = &[
     "plasticity",
     "calib",
     "baselines",
+    "elastic",
 ];
 
 fn internal(krate: &str) -> BTreeSet<String> {
@@ -43,18 +44,46 @@ fn each_crate_depends_only_on_the_layers_below_it() {
     assert_eq!(internal("dem-core"), set(&[]));
     assert_eq!(internal("dem-cell"), set(&["dem-core", "plasticity"]));
     assert_eq!(
-        internal("probe"),
+        internal("elastic"),
         set(&["dem-core", "dem-cell", "plasticity"])
+    );
+    assert_eq!(
+        internal("probe"),
+        set(&["dem-core", "dem-cell", "elastic", "plasticity"])
     );
     assert_eq!(internal("calib"), set(&["plasticity"]));
     assert_eq!(internal("baselines"), set(&["plasticity", "calib"]));
 }
 
 #[test]
-fn only_calib_depends_on_faer() {
+fn only_calib_and_elastic_depend_on_faer() {
     for k in WORKSPACE {
-        assert_eq!(deps(k).contains("faer"), *k == "calib", "{k}");
+        assert_eq!(
+            deps(k).contains("faer"),
+            *k == "calib" || *k == "elastic",
+            "{k}"
+        );
     }
+}
+
+/// Within `elastic`, only the solve touches faer: every source file is read,
+/// so a new module cannot escape the check.
+#[test]
+fn only_the_static_solve_uses_faer() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/elastic/src");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        seen += 1;
+        assert_eq!(
+            text.contains("faer::"),
+            name == "solve.rs",
+            "{name}: faer belongs in solve.rs alone"
+        );
+    }
+    assert!(seen >= 3);
 }
 
 #[test]
