@@ -20,6 +20,7 @@
 //! double shearing built from the `A` of `baselines.json`. `docs/report.md`
 //! describes each file.
 
+mod elastic;
 pub mod data;
 pub mod figures;
 pub mod plot;
@@ -115,7 +116,10 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let (fit_tables, fits_csv) = tables::fits(&d);
     let bins = tables::k2_bins(&d);
     let baselines = tables::baselines(&d);
+    let elastic_t = elastic::elastic(&d)?;
+    let mobilisation = elastic::mobilisation(&d);
     let mut written = vec![&states];
+    written.extend(elastic_t.iter().chain(mobilisation.iter()));
     if d.scene.has_probes() {
         written.push(&checks);
     }
@@ -140,6 +144,8 @@ pub fn report(run: &RunDir) -> Result<Report> {
             baselines: &baselines,
             timings: &timings,
             vtk: &vtk,
+            elastic: elastic_t.as_ref(),
+            mobilisation: mobilisation.as_ref(),
         },
     );
     let markdown = run.root().join("report.md");
@@ -163,6 +169,8 @@ struct Sections<'a> {
     baselines: &'a tables::Pair,
     timings: &'a tables::Pair,
     vtk: &'a [vtk::StateFiles],
+    elastic: Option<&'a tables::Pair>,
+    mobilisation: Option<&'a tables::Pair>,
 }
 
 /// A scene input as written (shortest form that reads back).
@@ -293,6 +301,14 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o.push_str("## States\n\n");
     o.push_str("Porosity `1 − Σπr²/A`, coordination number z (all discs and without rattlers), fabric anisotropy `a = 2(Φ1 − Φ2)`, unbalanced-force ratio at equilibrium; axial strain `−ε_yy` from the compacted state (for `iso`, the compaction strain from the loose packing).\n\n");
     table(&mut o, run, t.states);
+    if let Some(m) = t.mobilisation {
+        o.push_str("How close each state is to sliding: the mobilised friction `|f_t|/(μ·f_n)` of its contacts (1 at the Coulomb limit). Fabric and coordination do not show it, but the first plastic increments of a state come from the contacts at or near the limit.\n\n");
+        table(&mut o, run, m);
+    }
+    if let Some(e) = t.elastic {
+        o.push_str("The elastic tensor of each state, from one sparse solve of its contact network with sliding suppressed (`RUN/elastic.json`): moduli `K = d̂·D·d̂/2`, `G_dev = ŝ·D·ŝ/2` (`ŝ = [1, −1, 0]/√2`) and `G_xy = D_33/2` of the Mandel stiffness `D`, per `k̄`; symmetry defect `‖C − Cᵀ‖/‖C‖` of its compliance; *vs twins*: `‖C − C_twins‖/‖C_twins‖` against the compliance fitted to the dynamic elastic twins, where the run has them; the 1-norm condition estimate and size of the solve.\n\n");
+        table(&mut o, run, e);
+    }
     figure(
         &mut o,
         d.scene.report.figures,

@@ -50,7 +50,7 @@ pub fn with_ci(v: f64, ci: Option<[f64; 2]>) -> String {
 
 /// A value at full precision for CSV (shortest text that reads back to the
 /// same `f64`), empty for none.
-fn full(x: Option<f64>) -> String {
+pub(crate) fn full(x: Option<f64>) -> String {
     x.map_or(String::new(), |v| format!("{v}"))
 }
 
@@ -64,14 +64,14 @@ pub struct Table {
 }
 
 impl Table {
-    fn new(headers: &[&str]) -> Table {
+    pub(crate) fn new(headers: &[&str]) -> Table {
         Table {
             headers: headers.iter().map(|h| (*h).to_owned()).collect(),
             rows: Vec::new(),
         }
     }
 
-    fn push(&mut self, row: Vec<String>) {
+    pub(crate) fn push(&mut self, row: Vec<String>) {
         debug_assert_eq!(row.len(), self.headers.len());
         self.rows.push(row);
     }
