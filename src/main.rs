@@ -103,6 +103,11 @@ enum Command {
         /// energies).
         #[arg(long, default_value = "plain")]
         request: String,
+        /// Time the static elastic solve of the packing (the network's
+        /// tangent, its factorizations and the condensation, on one core)
+        /// instead of steps.
+        #[arg(long)]
+        elastic: bool,
     },
     /// Sweep the accuracy knobs of a scene over several seeds and tabulate
     /// cost against accuracy (resumes).
@@ -188,7 +193,11 @@ fn run(cli: Cli) -> Result<()> {
             baseline,
             json,
             request,
+            elastic,
         } => {
+            if elastic {
+                return bench_elastic(n, json);
+            }
             let threads = cli.threads.unwrap_or(engine_threads).max(engine_threads);
             let request = match request.as_str() {
                 "plain" => dem_core::Request::NONE,
@@ -380,6 +389,48 @@ fn print_report(r: &report::Report) {
         r.files.len(),
         r.seconds
     );
+}
+
+/// Time the static elastic solve of the benchmark packing of `n` discs.
+fn bench_elastic(n: usize, json: bool) -> Result<()> {
+    let a = probe::bench::packing(n, &probe::bench::cache_dir())?;
+    let t0 = std::time::Instant::now();
+    let net = elastic::Network::build(&a.state, &a.cell.h, elastic::NetworkOptions::default())?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let e = elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar())?;
+    let total_s = t1.elapsed().as_secs_f64();
+    let solve_s = (total_s - build_s).max(0.0);
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "n": n,
+                "unknowns": net.n_dof,
+                "contacts": net.contacts,
+                "rattlers": net.rattlers,
+                "build_s": build_s,
+                "solve_s": solve_s,
+                "total_s": total_s,
+                "condition": e.condition,
+                "residual": e.residual,
+                "symmetry_defect": e.symmetry_defect,
+            })
+        );
+    } else {
+        println!(
+            "{n} discs: {} unknowns, {} contacts, {} rattlers; tangent {:.3} s, factorizations and condensation {:.3} s, total {:.3} s (one core); condition {:.1e}, residual {:.1e}",
+            net.n_dof,
+            net.contacts,
+            net.rattlers,
+            build_s,
+            solve_s,
+            total_s,
+            e.condition,
+            e.residual
+        );
+    }
+    Ok(())
 }
 
 fn bench(

@@ -1,10 +1,10 @@
 //! The study's stages on a run folder: prepare → probe → fit (→ report).
 //! Each stage reads what the previous one wrote, so any can be rerun alone.
 
-use plasticity::flow::Compliance;
 use anyhow::{Context, Result, bail};
 use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
 use plasticity::Sym2;
+use plasticity::flow::Compliance;
 use probe::probes::{self, ProbeRow};
 use probe::run::{read_csv, read_json, write_json};
 use probe::{RunDir, Scene, StateRecord};
@@ -190,7 +190,8 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     if t1.elapsed().as_secs_f64() > 0.05 {
         record_time(run, "elastic", t1.elapsed().as_secs_f64())?;
     }
-    let stat = scene.probes.elastic_twin && scene.probes.elastic == probe::scene::ElasticMethod::Static;
+    let stat =
+        scene.probes.elastic_twin && scene.probes.elastic == probe::scene::ElasticMethod::Static;
     let mut all = Vec::new();
     for rec in probed {
         let compliance = if stat {

@@ -537,19 +537,28 @@ pub struct StateRow {
 /// Per setting and stored state: the fitted parameters and state measures,
 /// and their distance from the reference setting paired by seed.
 pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
-    let find = |setting: &str, seed: u64| runs.iter().find(|r| r.setting == setting && r.seed == seed);
+    let find =
+        |setting: &str, seed: u64| runs.iter().find(|r| r.setting == setting && r.seed == seed);
     let mut out = Vec::new();
     for setting in &plan.setting {
         let mine: Vec<&RunOutcome> = runs.iter().filter(|r| r.setting == setting.name).collect();
         let Some(first) = mine.first() else { continue };
         for f0 in &first.fits {
             let mut k1 = Vec::new();
-            let (mut k1r, mut k2, mut k2r, mut mq, mut mqr, mut nd) =
-                (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut k1r, mut k2, mut k2r, mut mq, mut mqr, mut nd) = (
+                Vec::new(),
+                Vec::new(),
+                Vec::new(),
+                Vec::new(),
+                Vec::new(),
+                Vec::new(),
+            );
             let (mut por, mut coord, mut aniso) = (Vec::new(), Vec::new(), Vec::new());
             let (mut slide, mut near, mut mob) = (Vec::new(), Vec::new(), Vec::new());
             for r in &mine {
-                let Some(f) = r.fits.iter().find(|f| f.state == f0.state) else { continue };
+                let Some(f) = r.fits.iter().find(|f| f.state == f0.state) else {
+                    continue;
+                };
                 k1.push(f.k1_kbar);
                 k2.push(f.k2_kbar);
                 mq.push(f.m1[2]);
@@ -564,7 +573,8 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                         mob.push(m.mean);
                     }
                 }
-                let reference = find(&plan.reference, r.seed).and_then(|x| x.fits.iter().find(|g| g.state == f0.state));
+                let reference = find(&plan.reference, r.seed)
+                    .and_then(|x| x.fits.iter().find(|g| g.state == f0.state));
                 if let Some(g) = reference {
                     k1r.push(f.k1_kbar / g.k1_kbar - 1.0);
                     k2r.push(f.k2_kbar / g.k2_kbar - 1.0);
@@ -655,7 +665,11 @@ fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
                 })
                 .collect();
             p = p
-                .with(Item::line(pts.iter().map(|q| (q.0, q.1)).collect(), palette(i), 2))
+                .with(Item::line(
+                    pts.iter().map(|q| (q.0, q.1)).collect(),
+                    palette(i),
+                    2,
+                ))
                 .with(Item::ErrorBars {
                     pts,
                     colour: palette(i),
@@ -671,19 +685,28 @@ fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
             (2, 2),
             (1000, 800),
             vec![
-                panel("K1 against the reference (paired by seed)", "K1/K1_ref − 1", &|r| {
-                    Some((r.k1_vs_ref, r.k1_vs_ref_sd))
+                panel(
+                    "K1 against the reference (paired by seed)",
+                    "K1/K1_ref − 1",
+                    &|r| Some((r.k1_vs_ref, r.k1_vs_ref_sd)),
+                ),
+                panel(
+                    "K2 against the reference (paired by seed)",
+                    "K2/K2_ref − 1",
+                    &|r| Some((r.k2_vs_ref, 0.0)),
+                ),
+                panel("out-of-plane part of M̂1", "M̂1 · q̂", &|r| {
+                    Some((r.m1_q, 0.0))
                 }),
-                panel("K2 against the reference (paired by seed)", "K2/K2_ref − 1", &|r| {
-                    Some((r.k2_vs_ref, 0.0))
-                }),
-                panel("out-of-plane part of M̂1", "M̂1 · q̂", &|r| Some((r.m1_q, 0.0))),
                 panel("contacts at the Coulomb limit", "sliding fraction", &|r| {
                     r.sliding_fraction.map(|v| (v, 0.0))
                 }),
             ],
         )
-        .with_note(format!("Means over seeds; bars: ± one standard deviation over seeds; reference setting {}.", plan.reference)),
+        .with_note(format!(
+            "Means over seeds; bars: ± one standard deviation over seeds; reference setting {}.",
+            plan.reference
+        )),
     )
 }
 

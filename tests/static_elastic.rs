@@ -2,11 +2,11 @@
 //! elastic twins it replaces.
 
 use noncoax::pipeline;
+use probe::RunDir;
 use probe::probes::ProbeRow;
 use probe::run::{read_csv, read_json};
 use probe::scene::ElasticMethod;
 use probe::statics::StateElastic;
-use probe::RunDir;
 
 mod common;
 
@@ -36,30 +36,62 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
         ["iso", "eta015", "eta030"]
     );
     for t in &tensors {
-        let e = t.tensor.as_ref().unwrap_or_else(|| panic!("{}: {:?}", t.state, t.error));
+        let e = t
+            .tensor
+            .as_ref()
+            .unwrap_or_else(|| panic!("{}: {:?}", t.state, t.error));
         assert!(e.residual < 1e-10 && e.condition.is_finite());
         assert!(e.moduli.bulk > 0.0 && e.moduli.shear_dev > 0.0 && e.moduli.shear_xy > 0.0);
-        assert!(e.symmetry_defect < 0.02, "{}: defect {}", t.state, e.symmetry_defect);
+        assert!(
+            e.symmetry_defect < 0.02,
+            "{}: defect {}",
+            t.state,
+            e.symmetry_defect
+        );
     }
     // Shearing softens the network in the direction of the deviator.
     let g = |name: &str| {
-        tensors.iter().find(|t| t.state == name).unwrap().tensor.as_ref().unwrap().moduli.shear_dev
+        tensors
+            .iter()
+            .find(|t| t.state == name)
+            .unwrap()
+            .tensor
+            .as_ref()
+            .unwrap()
+            .moduli
+            .shear_dev
     };
-    assert!(g("eta030") < g("iso"), "G_dev {} at η = 0.3 against {} at iso", g("eta030"), g("iso"));
+    assert!(
+        g("eta030") < g("iso"),
+        "G_dev {} at η = 0.3 against {} at iso",
+        g("eta030"),
+        g("iso")
+    );
     for c in &checks {
         let d = c.static_vs_twins.expect("both compliances exist");
-        assert!(d < 0.01, "{}: ‖C_static − C_twins‖/‖C_twins‖ = {d}", c.state);
+        assert!(
+            d < 0.01,
+            "{}: ‖C_static − C_twins‖/‖C_twins‖ = {d}",
+            c.state
+        );
     }
 
     // The static switch: no twin runs, elastic strains C·dσ, the same fit
     // to within its bootstrap interval.
-    let mut s = probe::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
+    let mut s =
+        probe::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
     s.probes.elastic = ElasticMethod::Static;
     std::fs::write(stat.scene(), s.to_toml()).unwrap();
     pipeline::probe(&stat).unwrap();
     let twin_files = std::fs::read_dir(stat.probe_dir("eta030"))
         .unwrap()
-        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains("elastic"))
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains("elastic")
+        })
         .count();
     assert_eq!(twin_files, 0, "a static study runs no elastic twins");
     let rows: Vec<ProbeRow> = read_csv(&stat.probe_csv("eta030")).unwrap();

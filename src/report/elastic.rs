@@ -110,8 +110,17 @@ pub fn mobilisation(d: &RunData) -> Option<Pair> {
         return None;
     }
     let mut md = Table::new(&["state", "μ", "contacts", "at the limit", "≥ 0.9", "mean"]);
-    let mut head = vec!["state", "mu", "contacts", "sliding_fraction", "near_limit_fraction", "mean"];
-    let bins: Vec<String> = (0..10).map(|k| format!("bin_{:.1}_{:.1}", 0.1 * k as f64, 0.1 * (k + 1) as f64)).collect();
+    let mut head = vec![
+        "state",
+        "mu",
+        "contacts",
+        "sliding_fraction",
+        "near_limit_fraction",
+        "mean",
+    ];
+    let bins: Vec<String> = (0..10)
+        .map(|k| format!("bin_{:.1}_{:.1}", 0.1 * k as f64, 0.1 * (k + 1) as f64))
+        .collect();
     head.extend(bins.iter().map(String::as_str));
     let mut csv = Table::new(&head);
     for s in &d.states {

@@ -20,8 +20,8 @@
 //! double shearing built from the `A` of `baselines.json`. `docs/report.md`
 //! describes each file.
 
-mod elastic;
 pub mod data;
+mod elastic;
 pub mod figures;
 pub mod plot;
 pub mod tables;

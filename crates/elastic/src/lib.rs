@@ -20,10 +20,11 @@
 //! - in the stress, the change of the branch vectors and of the cell area.
 //!
 //! These last terms make the tangent non-symmetric (the tangential force is
-//! history, not the gradient of a potential), so the solve is a sparse LU;
-//! the stability of the state (positive second-order work, Hill's criterion)
-//! is checked by a sparse Cholesky factorization of the tangent's symmetric
-//! part. Discs with fewer than two contacts (rattlers, removed repeatedly)
+//! history, not the gradient of a potential), but only slightly: the sparse
+//! Cholesky factorization of its symmetric part both checks the stability
+//! of the state (positive second-order work, Hill's criterion) and, by
+//! iterative refinement, solves the whole system (a sparse LU takes over
+//! should the refinement not converge). Discs with fewer than two contacts (rattlers, removed repeatedly)
 //! carry no stiffness and are left out; the rigid translation of the whole
 //! packing, the one remaining zero-stiffness mode, is removed by holding one
 //! disc's fluctuation fixed (the result does not depend on which).
@@ -47,7 +48,9 @@ pub enum StaticError {
     },
     /// The law cannot resist tangential displacement (`k_t = 0`), so disc
     /// rotations are free.
-    #[error("the contact law has no tangential stiffness (stiffness_ratio = 0): rotations are free")]
+    #[error(
+        "the contact law has no tangential stiffness (stiffness_ratio = 0): rotations are free"
+    )]
     NoTangentialStiffness,
     /// The network has a mechanism or loses stability (the symmetric part of
     /// its tangent is not positive definite).

@@ -1,11 +1,11 @@
 //! The sparse solve and the condensation on the cell strain. The only
 //! module of the crate that uses faer.
 
-use crate::network::{Network, NetworkOptions};
 use crate::StaticError;
+use crate::network::{Network, NetworkOptions};
 use dem_core::{Mat2, State};
 use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Mat, Side};
 use plasticity::flow::Compliance;
 use serde::{Deserialize, Serialize};
@@ -71,42 +71,65 @@ pub fn elastic_tensor_with(
 fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
     let n = net.n_dof;
     let fact = |e: &dyn std::fmt::Debug| StaticError::Factorization(format!("{e:?}"));
-    let entries: Vec<Triplet<usize, usize, f64>> = net
-        .k_uu
-        .iter()
-        .map(|&(r, c, v)| Triplet::new(r, c, v))
-        .collect();
-    let k = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries).map_err(|e| fact(&e))?;
+    let k = compressed(n, net.k_uu.iter().copied());
     // Stability: positive second-order work, u·K·u > 0 for every u, is the
     // positive definiteness of the symmetric part.
-    let sym: Vec<Triplet<usize, usize, f64>> = net
-        .k_uu
-        .iter()
-        .flat_map(|&(r, c, v)| [Triplet::new(r, c, 0.5 * v), Triplet::new(c, r, 0.5 * v)])
-        .collect();
-    let ks = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &sym).map_err(|e| fact(&e))?;
-    ks.sp_cholesky(Side::Lower).map_err(|_| {
+    let ks = compressed(
+        n,
+        net.k_uu
+            .iter()
+            .flat_map(|&(r, c, v)| [(r, c, 0.5 * v), (c, r, 0.5 * v)]),
+    );
+    let llt = ks.sp_cholesky(Side::Lower).map_err(|_| {
         StaticError::Unstable(format!(
             "the symmetric part of the tangent of {} unknowns ({} contacts) is not positive definite: the network has a mechanism or is past its stability limit",
             n, net.contacts
         ))
     })?;
-    let lu = k.sp_lu().map_err(|e| fact(&e))?;
+    // The antisymmetric part (the terms of the carried forces) is small
+    // next to the springs, of the order of the overlap over the disc size,
+    // so the Cholesky factors of the symmetric part solve the whole system
+    // by iterative refinement, each pass gaining that factor; a sparse LU
+    // of the whole tangent takes over should it not converge.
     let b = Mat::<f64>::from_fn(n, 3, |i, j| -net.k_ue[i][j]);
-    let mut x = b.clone();
-    lu.solve_in_place(x.as_mut());
-    // Residual of each solve, from the triplets.
-    let mut r = Mat::<f64>::from_fn(n, 3, |i, j| -b[(i, j)]);
-    for &(i, c, v) in &net.k_uu {
+    let residual_of = |x: &Mat<f64>| {
+        let mut r = b.clone();
+        for &(i, c, v) in &net.k_uu {
+            for j in 0..3 {
+                r[(i, j)] -= v * x[(c, j)];
+            }
+        }
+        let mut worst: f64 = 0.0;
         for j in 0..3 {
-            r[(i, j)] += v * x[(c, j)];
+            let (rn, bn) = (r.col(j).norm_l2(), b.col(j).norm_l2());
+            let rel = if bn > 0.0 { rn / bn } else { rn };
+            worst = if rel.is_nan() || worst.is_nan() {
+                f64::NAN
+            } else {
+                worst.max(rel)
+            };
+        }
+        (r, worst)
+    };
+    let mut x = b.clone();
+    llt.solve_in_place(x.as_mut());
+    let (mut r, mut residual) = residual_of(&x);
+    let mut passes = 0;
+    while residual > 1e-13 && passes < 30 {
+        llt.solve_in_place(r.as_mut());
+        x += &r;
+        let last = residual;
+        (r, residual) = residual_of(&x);
+        passes += 1;
+        if !(residual < 0.5 * last) {
+            break;
         }
     }
-    let mut residual: f64 = 0.0;
-    for j in 0..3 {
-        let (rn, bn) = (r.col(j).norm_l2(), b.col(j).norm_l2());
-        let rel = if bn > 0.0 { rn / bn } else { rn };
-        residual = if rel.is_nan() { f64::NAN } else { residual.max(rel) };
+    if !(residual <= 1e-10) {
+        let lu = k.sp_lu().map_err(|e| fact(&e))?;
+        x = b.clone();
+        lu.solve_in_place(x.as_mut());
+        residual = residual_of(&x).1;
     }
     if !(residual <= 1e-8) {
         return Err(StaticError::Singular { residual });
@@ -146,7 +169,7 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
         symmetry_defect: defect,
         moduli,
         kbar,
-        condition: condition_estimate(&k, &lu, n),
+        condition: condition_estimate(&ks, &llt, n),
         residual,
         unknowns: n,
         contacts: net.contacts,
@@ -154,8 +177,39 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
     })
 }
 
+/// A square sparse matrix from `(row, col, value)` entries, duplicates
+/// added up: sorted by column then row, so that the result does not depend
+/// on the order of the entries.
+fn compressed(
+    n: usize,
+    entries: impl Iterator<Item = (usize, usize, f64)>,
+) -> SparseColMat<usize, f64> {
+    let mut e: Vec<(usize, usize, f64)> = entries.collect();
+    e.sort_unstable_by_key(|&(r, c, _)| (c, r));
+    let mut col_ptr = vec![0usize; n + 1];
+    let mut row_idx: Vec<usize> = Vec::with_capacity(e.len());
+    let mut val: Vec<f64> = Vec::with_capacity(e.len());
+    let mut last = (usize::MAX, usize::MAX);
+    for (r, c, v) in e {
+        if (r, c) == last {
+            *val.last_mut().expect("a previous entry") += v;
+        } else {
+            row_idx.push(r);
+            val.push(v);
+            col_ptr[c + 1] += 1;
+            last = (r, c);
+        }
+    }
+    for j in 0..n {
+        col_ptr[j + 1] += col_ptr[j];
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    SparseColMat::new(symbolic, val)
+}
+
 fn det3(m: &[[f64; 3]; 3]) -> f64 {
-    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
 }
 
@@ -174,10 +228,11 @@ fn inverse3(m: &[[f64; 3]; 3], det: f64) -> [[f64; 3]; 3] {
     inv
 }
 
-/// Hager's estimate of `‖K‖₁·‖K⁻¹‖₁` from a few solves with the LU factors.
+/// Hager's estimate of `‖K‖₁·‖K⁻¹‖₁` of the symmetric part from a few
+/// solves with its Cholesky factors.
 fn condition_estimate(
     k: &SparseColMat<usize, f64>,
-    lu: &faer::sparse::linalg::solvers::Lu<usize, f64>,
+    lu: &faer::sparse::linalg::solvers::Llt<usize, f64>,
     n: usize,
 ) -> f64 {
     let mut norm_k: f64 = 0.0;
@@ -192,7 +247,7 @@ fn condition_estimate(
         lu.solve_in_place(y.as_mut());
         estimate = (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>();
         let mut z = Mat::<f64>::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
-        lu.solve_transpose_in_place(z.as_mut());
+        lu.solve_in_place(z.as_mut());
         let (j, zmax) = (0..n)
             .map(|i| (i, z[(i, 0)].abs()))
             .fold((0, 0.0), |acc, v| if v.1 > acc.1 { v } else { acc });

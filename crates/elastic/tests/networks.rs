@@ -51,7 +51,13 @@ fn lattice(m: usize, sx: f64, sy: f64, stiffness_ratio: f64) -> Assembly {
     let centres: Vec<Vec2> = (0..m * m)
         .map(|k| Vec2::new(0.3 + sx * (k % m) as f64, 0.3 + sy * (k / m) as f64))
         .collect();
-    assembly(&centres, &vec![1.0; m * m], m as f64 * sx, m as f64 * sy, stiffness_ratio)
+    assembly(
+        &centres,
+        &vec![1.0; m * m],
+        m as f64 * sx,
+        m as f64 * sy,
+        stiffness_ratio,
+    )
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -106,7 +112,10 @@ fn square_lattice_has_the_hand_stiffness() {
         assert!(rel(full.stiffness[i][i], want[i][i]) < 1e-12);
     }
     let change = rel(full.stiffness[2][2], want[2][2]);
-    assert!(change > 1e-4 && change < 3.0 * overlap / l, "D[2][2] moved by {change}");
+    assert!(
+        change > 1e-4 && change < 3.0 * overlap / l,
+        "D[2][2] moved by {change}"
+    );
 }
 
 /// The hand value with the carried forces: for the x contact under a strain
@@ -173,7 +182,12 @@ fn rattlers_are_left_out_and_change_nothing() {
 fn the_held_disc_does_not_matter() {
     let s = 1.97;
     let centres: Vec<Vec2> = (0..9)
-        .map(|k| Vec2::new(0.3 + s * (k % 3) as f64 + 0.004 * k as f64, 0.3 + s * (k / 3) as f64))
+        .map(|k| {
+            Vec2::new(
+                0.3 + s * (k % 3) as f64 + 0.004 * k as f64,
+                0.3 + s * (k / 3) as f64,
+            )
+        })
         .collect();
     let radii: Vec<f64> = (0..9).map(|k| 1.0 + 0.005 * (k % 4) as f64).collect();
     let a = assembly(&centres, &radii, 3.0 * s + 0.01, 3.0 * s, 1.0);
@@ -195,7 +209,10 @@ fn the_held_disc_does_not_matter() {
         let d = with(p);
         for i in 0..3 {
             for j in 0..3 {
-                assert!((d[i][j] - d0[i][j]).abs() < 1e-9 * d0[0][0], "held {p}: D[{i}][{j}]");
+                assert!(
+                    (d[i][j] - d0[i][j]).abs() < 1e-9 * d0[0][0],
+                    "held {p}: D[{i}][{j}]"
+                );
             }
         }
     }

@@ -27,14 +27,20 @@ pub struct StateElastic {
 }
 
 /// The elastic tensor of one stored state, from its checkpoint.
-pub fn state_tensor(run: &RunDir, name: &str) -> Result<Result<ElasticTensor, elastic::StaticError>, ProbeError> {
+pub fn state_tensor(
+    run: &RunDir,
+    name: &str,
+) -> Result<Result<ElasticTensor, elastic::StaticError>, ProbeError> {
     let a = Assembly::load(&run.state(name))?;
     Ok(elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar()))
 }
 
 /// The elastic tensors of `records`, read from `RUN/elastic.json` when it
 /// holds these states, else computed (in parallel over states) and written.
-pub fn elastic_tensors(run: &RunDir, records: &[StateRecord]) -> Result<Vec<StateElastic>, ProbeError> {
+pub fn elastic_tensors(
+    run: &RunDir,
+    records: &[StateRecord],
+) -> Result<Vec<StateElastic>, ProbeError> {
     let path = run.elastic_json();
     if path.exists() {
         let old: Vec<StateElastic> = read_json(&path)?;
@@ -60,7 +66,10 @@ pub fn elastic_tensors(run: &RunDir, records: &[StateRecord]) -> Result<Vec<Stat
 
 /// The static compliance of `state` among `tensors`; an error naming the
 /// state where its network has none.
-pub fn compliance_of<'a>(tensors: &'a [StateElastic], state: &str) -> Result<&'a Compliance, ProbeError> {
+pub fn compliance_of<'a>(
+    tensors: &'a [StateElastic],
+    state: &str,
+) -> Result<&'a Compliance, ProbeError> {
     let e = tensors
         .iter()
         .find(|t| t.state == state)
