@@ -321,6 +321,9 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
 
 fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
     let p0 = loaded.scene.p0();
+    if let Some(w) = loaded.scene.loading_rate_warning() {
+        eprintln!("warning: {w}");
+    }
     let prepared = pipeline::prepare(loaded, run).context("prepare")?;
     if prepared.resumed_complete {
         println!("{}: states already prepared", run.root().display());

@@ -271,6 +271,9 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         num(s.p0()),
         input(s.loading.inertial_number),
     );
+    if let Some(w) = s.loading_rate_warning() {
+        let _ = writeln!(o, "- **Warning**: {w}.");
+    }
     let n_dir = probe::directions::selected(&s.probes).len();
     if !s.loading.curve_only {
         let _ = writeln!(

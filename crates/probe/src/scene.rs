@@ -272,6 +272,11 @@ pub struct Probes {
     pub directions: Vec<usize>,
 }
 
+/// The fastest loading rate (inertial number) whose stored states give K1,
+/// K2 and M̂1 within 3 % of those of a ten times slower loading, measured
+/// at 4,000 discs over three packings (`data/tradeoff/loading-rate.toml`).
+pub const QUASI_STATIC_LOADING: f64 = 1e-5;
+
 /// How the elastic response of a probe is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -469,6 +474,28 @@ impl Scene {
     /// The probes run elastic twins (dynamic elastic responses).
     pub fn runs_twins(&self) -> bool {
         self.probes.elastic_twin && self.probes.elastic == ElasticMethod::Dynamic
+    }
+
+    /// The fastest loading, as an inertial number, whose stored states are
+    /// in the quasi-static limit at this disc count: [`QUASI_STATIC_LOADING`]
+    /// measured at 4,000 discs, scaled by `√(4000/n)` so that the strain
+    /// loaded during one stress-wave crossing of the cell (whose width grows
+    /// as `√n`) stays the same.
+    pub fn quasi_static_loading(&self) -> f64 {
+        QUASI_STATIC_LOADING * (4000.0 / self.packing.n.max(1) as f64).sqrt().min(1.0)
+    }
+
+    /// A warning when the loading is faster than [`Scene::quasi_static_loading`]:
+    /// its stored states are not in the quasi-static limit, and their plastic
+    /// compliances come out low.
+    pub fn loading_rate_warning(&self) -> Option<String> {
+        let limit = self.quasi_static_loading();
+        (self.has_probes() && self.loading.inertial_number > 1.01 * limit).then(|| {
+            format!(
+                "loading.inertial_number = {} is faster than the quasi-static limit {limit:.1e} for {} discs: the stored states' plastic compliances come out low (by a quarter to a third at 1e-4 and 4,000 discs; docs/tradeoff.md, \"Loading rate\")",
+                self.loading.inertial_number, self.packing.n
+            )
+        })
     }
 
     /// The stiffness scale `k̄ = E·r̄`.
