@@ -25,13 +25,6 @@ use plasticity::{
     Components, FlowError, FlowRule, NonCoaxialRule, StressBasis, Sym2, axis_angle_between,
 };
 
-/// `σ = −p·δ + q·(cos 2θ, −cos 2θ, sin 2θ)`: major (least compressive)
-/// principal axis at `θ` from x.
-fn stress(p: f64, q: f64, theta: f64) -> Sym2 {
-    let (s, c) = (2.0 * theta).sin_cos();
-    Sym2::new(-p + q * c, -p - q * c, q * s)
-}
-
 fn main() -> Result<(), FlowError> {
     // K1·k̄, K2·k̄; N̂1 (dilatant shearing), M̂1 with a q̂ component (coupling),
     // all in the (d̂, ŝ, q̂) frame of the current stress.
@@ -83,8 +76,8 @@ fn main() -> Result<(), FlowError> {
         let mut total = Sym2::ZERO;
         for i in 0..steps {
             let theta = sense * i as f64 * dtheta + 0.0;
-            let sigma = stress(p, q, theta);
-            let dsigma = stress(p, q, theta + sense * dtheta) - sigma;
+            let sigma = Sym2::from_p_q_axis(p, q, theta);
+            let dsigma = Sym2::from_p_q_axis(p, q, theta + sense * dtheta) - sigma;
             let de = rule.plastic_strain(&sigma, &dsigma)?;
             // The compliance of the loading direction reproduces the increment.
             let c = rule.compliance(&sigma, &dsigma)?;

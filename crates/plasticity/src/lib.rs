@@ -22,6 +22,11 @@
 //! - [`flow`]: the [`FlowRule`] trait, [`Compliance`], the general
 //!   [`MultiMechanism`] rule and the calibrated [`NonCoaxialRule`]
 //!   `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`.
+//! - [`material`]: the rule as a material model, [`ElastoPlastic`] (an
+//!   [`ElasticCompliance`] plus the rule), driven by stress increments or by
+//!   strain increments (the stress increment, its [`Zone`] and the
+//!   consistent tangent, a [`Stiffness`]), as a finite-element or
+//!   material-point code drives it.
 //! - [`directions`]: the stress-probe direction set on `(d̂, ŝ, q̂)`.
 //! - [`docs`]: the modelling choices (isotropic states, the compliance of a
 //!   piecewise-linear rule, increments with `dσ_q < 0`).
@@ -50,12 +55,17 @@ pub mod basis;
 pub mod directions;
 pub mod docs;
 pub mod flow;
+pub mod material;
 pub mod tensor;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
 pub use directions::{ProbeDirection, probe_directions};
 pub use flow::{
     Compliance, FlowError, FlowRule, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule,
-    QBranch,
+    QBranch, Stiffness,
+};
+pub use material::{
+    Candidate, ElasticCompliance, ElastoPlastic, MaterialError, SINGULAR_CONDITION,
+    StrainIncrement, StressUpdate, Zone,
 };
 pub use tensor::{Mandel, SQRT_2, Sym2, axis_angle_between};

@@ -89,6 +89,25 @@ impl Sym2 {
         Mandel([self.xx, self.yy, SQRT_2 * self.xy])
     }
 
+    /// The stress `σ = −p·δ + q·(cos 2θ, −cos 2θ, sin 2θ)` (tensor
+    /// components): mean pressure `p`, deviatoric invariant `q` and the
+    /// principal axis of the algebraically larger (least compressive)
+    /// principal stress at `θ` counter-clockwise from x. At `θ = 0` and
+    /// `p > q > 0`, y is the more compressed axis (`σxy = 0`).
+    ///
+    /// ```
+    /// use plasticity::Sym2;
+    /// let s = Sym2::from_p_q_axis(1.0, 0.3, 0.4);
+    /// assert!((s.pressure() - 1.0).abs() < 1e-15);
+    /// assert!((s.q() - 0.3).abs() < 1e-15);
+    /// assert!((s.principal_angle() - 0.4).abs() < 1e-15);
+    /// assert_eq!(Sym2::from_p_q_axis(1.0, 0.3, 0.0), Sym2::new(-0.7, -1.3, 0.0));
+    /// ```
+    pub fn from_p_q_axis(p: f64, q: f64, theta: f64) -> Sym2 {
+        let (s, c) = (2.0 * theta).sin_cos();
+        Sym2::new(-p + q * c, -p - q * c, q * s)
+    }
+
     /// An isotropic tensor `c·δ`.
     pub const fn isotropic(c: f64) -> Sym2 {
         Sym2::new(c, c, 0.0)

@@ -145,6 +145,119 @@ impl Compliance {
     }
 }
 
+impl Compliance {
+    /// The inverse, the stiffness `D = C⁻¹` with `dσ = D·dε`, or `None` where
+    /// `C` is singular or not finite.
+    pub fn inverse(&self) -> Option<Stiffness> {
+        let m = self.to_matrix().try_inverse()?;
+        let d = Stiffness::from_matrix(&m);
+        d.is_finite().then_some(d)
+    }
+
+    /// The condition number `σ_max/σ_min` of the matrix (singular values),
+    /// infinite for a singular compliance.
+    pub fn condition(&self) -> f64 {
+        let sv = self.to_matrix().singular_values();
+        let (hi, lo) = (sv.max(), sv.min());
+        if lo > 0.0 { hi / lo } else { f64::INFINITY }
+    }
+}
+
+/// A stiffness `D`, the 3×3 matrix with `dσ = D·dε` on Mandel vectors
+/// `[A11, A22, √2·A12]`: the inverse of a [`Compliance`]. The tangent of a
+/// strain-driven update ([`crate::ElastoPlastic::stress_increment`]) is one.
+///
+/// ```
+/// use plasticity::{Compliance, Sym2};
+/// let c = Compliance::new([[2.0, -0.5, 0.0], [-0.5, 2.0, 0.0], [0.0, 0.0, 3.0]]);
+/// let d = c.inverse().unwrap();
+/// let dsigma = Sym2::new(1e-3, -2e-3, 5e-4);
+/// assert!((d.apply(&c.apply(&dsigma)) - dsigma).norm() < 1e-18);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Stiffness {
+    /// Rows of the matrix in Mandel components.
+    rows: [[f64; 3]; 3],
+}
+
+impl Stiffness {
+    /// From its rows in Mandel components: `rows[i][j]` maps Mandel component
+    /// `j` of `dε` to component `i` of `dσ`.
+    pub const fn new(rows: [[f64; 3]; 3]) -> Stiffness {
+        Stiffness { rows }
+    }
+
+    /// The rows in Mandel components.
+    pub const fn rows(&self) -> [[f64; 3]; 3] {
+        self.rows
+    }
+
+    /// `D:dε` (tensors in, tensor out; the product is taken on Mandel vectors).
+    pub fn apply(&self, deps: &Sym2) -> Sym2 {
+        Sym2::from_mandel(self.apply_mandel(&deps.mandel()))
+    }
+
+    /// `D·v` on a Mandel vector.
+    pub fn apply_mandel(&self, v: &Mandel) -> Mandel {
+        Compliance::new(self.rows).apply_mandel(v)
+    }
+
+    /// The inverse, the compliance `C = D⁻¹`, or `None` where `D` is singular.
+    pub fn inverse(&self) -> Option<Compliance> {
+        let m = self.to_matrix().try_inverse()?;
+        let c = Compliance::from_matrix(&m);
+        c.is_finite().then_some(c)
+    }
+
+    /// Frobenius norm `sqrt(Σ D_ij²)`.
+    pub fn norm(&self) -> f64 {
+        Compliance::new(self.rows).norm()
+    }
+
+    /// True when every entry is finite.
+    pub fn is_finite(&self) -> bool {
+        self.rows.iter().flatten().all(|v| v.is_finite())
+    }
+
+    /// The entries in the `(d̂, ŝ, q̂)` frame of `basis` (as
+    /// [`Compliance::in_frame`]).
+    pub fn in_frame(&self, basis: &StressBasis) -> [[f64; 3]; 3] {
+        Compliance::new(self.rows).in_frame(basis)
+    }
+
+    /// The stiffness whose entries in the `(d̂, ŝ, q̂)` frame of `basis` are
+    /// `frame` (the inverse of [`Stiffness::in_frame`]).
+    pub fn from_frame(basis: &StressBasis, frame: &[[f64; 3]; 3]) -> Stiffness {
+        Stiffness::new(Compliance::from_frame(basis, frame).rows())
+    }
+
+    /// As an nalgebra matrix (Mandel components).
+    pub fn to_matrix(&self) -> nalgebra::Matrix3<f64> {
+        Compliance::new(self.rows).to_matrix()
+    }
+
+    /// From an nalgebra matrix in Mandel components.
+    pub fn from_matrix(m: &nalgebra::Matrix3<f64>) -> Stiffness {
+        Stiffness::new(Compliance::from_matrix(m).rows())
+    }
+}
+
+impl Index<(usize, usize)> for Stiffness {
+    type Output = f64;
+    /// Entry `(row, column)` in Mandel components.
+    fn index(&self, (i, j): (usize, usize)) -> &f64 {
+        &self.rows[i][j]
+    }
+}
+
+impl Sub for Stiffness {
+    type Output = Stiffness;
+    fn sub(self, o: Stiffness) -> Stiffness {
+        Stiffness::new((Compliance::new(self.rows) - Compliance::new(o.rows)).rows())
+    }
+}
+
 impl Index<(usize, usize)> for Compliance {
     type Output = f64;
     /// Entry `(row, column)` in Mandel components.

@@ -17,7 +17,7 @@ mod compliance;
 mod multi;
 mod noncoaxial;
 
-pub use compliance::Compliance;
+pub use compliance::{Compliance, Stiffness};
 pub use multi::{Mechanism, MechanismKind, MultiMechanism};
 pub use noncoaxial::{NonCoaxialRule, QBranch};
 

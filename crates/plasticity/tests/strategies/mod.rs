@@ -11,7 +11,8 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use plasticity::{
-    Components, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule, StressBasis, Sym2,
+    Compliance, Components, ElasticCompliance, ElastoPlastic, Mechanism, MechanismKind,
+    MultiMechanism, NonCoaxialRule, StressBasis, Sym2,
 };
 use proptest::prelude::*;
 
@@ -43,9 +44,7 @@ pub fn rotation() -> impl Strategy<Value = f64> {
 /// The stress `−p·δ + q·(cos 2θ, −cos 2θ, sin 2θ)` (tensor components): mean
 /// pressure `p`, deviatoric invariant `q`, major principal axis at `θ`.
 pub fn stress_from(p: f64, eta: f64, theta: f64) -> Sym2 {
-    let q = eta * p;
-    let (s, c) = (2.0 * theta).sin_cos();
-    Sym2::new(-p + q * c, -p - q * c, q * s)
+    Sym2::from_p_q_axis(p, eta * p, theta)
 }
 
 /// A stress ratio `η`: log-uniform in `[1e-6, 1]` or uniform in `[0, 0.95]`
@@ -178,4 +177,76 @@ pub fn multi_modulus_scale(rule: &MultiMechanism) -> f64 {
 /// The basis of a stress from [`stress`] (which always has one).
 pub fn basis_of(sigma: &Sym2) -> StressBasis {
     StressBasis::of(sigma).expect("strategy stresses are not isotropic")
+}
+
+/// An elastic compliance: a symmetric positive-definite matrix with
+/// eigenvalues log-uniform in `[0.2, 5]` along a random orthonormal frame of
+/// Mandel space, plus an antisymmetric part of up to a tenth of the smallest
+/// eigenvalue (fits to DEM twins are slightly asymmetric), given either in
+/// fixed components or in the frame of the stress.
+pub fn elastic_compliance() -> impl Strategy<Value = ElasticCompliance> {
+    (
+        prop::array::uniform3((0.2f64).ln()..=(5.0f64).ln()),
+        prop::array::uniform4(-1.0..=1.0_f64),
+        prop::array::uniform3(-1.0..=1.0_f64),
+        0.0..=0.1_f64,
+        any::<bool>(),
+    )
+        .prop_filter_map(
+            "a rotation needs a non-zero quaternion",
+            |(log_eig, quat, anti, a, fixed)| {
+                let q = nalgebra::Quaternion::new(quat[0], quat[1], quat[2], quat[3]);
+                (q.norm() > 1e-3).then(|| {
+                    let r = nalgebra::UnitQuaternion::from_quaternion(q).to_rotation_matrix();
+                    let eig = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(
+                        log_eig.map(f64::exp),
+                    ));
+                    let sym = r.matrix() * eig * r.matrix().transpose();
+                    let min = log_eig.iter().copied().fold(f64::INFINITY, f64::min).exp();
+                    let w = nalgebra::Matrix3::new(
+                        0.0, anti[0], anti[1], -anti[0], 0.0, anti[2], -anti[1], -anti[2], 0.0,
+                    );
+                    let norm = w.norm().max(1e-300);
+                    let c = Compliance::from_matrix(&(sym + w * (a * min / norm)));
+                    if fixed {
+                        ElasticCompliance::Fixed(c)
+                    } else {
+                        ElasticCompliance::InStressFrame(c.rows())
+                    }
+                })
+            },
+        )
+}
+
+/// A material model: [`elastic_compliance`] and [`noncoaxial_rule`].
+pub fn elasto_plastic() -> impl Strategy<Value = ElastoPlastic> {
+    (elastic_compliance(), noncoaxial_rule())
+        .prop_map(|(e, r)| ElastoPlastic::new(e, r).expect("positive-definite elastic part"))
+}
+
+/// A model with an associated rule `N̂1 = M̂1` (in-plane, any angle).
+pub fn associated_elasto_plastic() -> impl Strategy<Value = ElastoPlastic> {
+    (
+        elastic_compliance(),
+        (-3.0..=3.0_f64).prop_map(|x| 10f64.powf(x)),
+        0.0..=2.0_f64,
+        -PI..PI,
+    )
+        .prop_map(|(e, k1, ratio, a)| {
+            let n = Components::new(a.cos(), a.sin(), 0.0);
+            let rule = NonCoaxialRule::new(k1, ratio * k1, n, n).expect("valid parameters");
+            ElastoPlastic::new(e, rule).expect("positive-definite elastic part")
+        })
+}
+
+/// A model whose rule flows against its loading direction (`N̂1 = −M̂1`,
+/// in-plane) with `K1` of 100 to 1000 times the elastic compliance and
+/// `K2 ≤ 10`: `1 + K1·M̂1:D·N̂1 < 0`, too strongly non-associated to be
+/// driven by strain.
+pub fn anti_associated_elasto_plastic() -> impl Strategy<Value = ElastoPlastic> {
+    (elastic_compliance(), 2.0..=3.0_f64, 0.0..=10.0_f64, -PI..PI).prop_map(|(e, x, k2, a)| {
+        let m = Components::new(a.cos(), a.sin(), 0.0);
+        let rule = NonCoaxialRule::new(10f64.powf(x), k2, -m, m).expect("valid parameters");
+        ElastoPlastic::new(e, rule).expect("positive-definite elastic part")
+    })
 }
