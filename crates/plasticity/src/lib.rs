@@ -27,6 +27,9 @@
 //!   strain increments (the stress increment, its [`Zone`] and the
 //!   consistent tangent, a [`Stiffness`]), as a finite-element or
 //!   material-point code drives it.
+//! - [`path`]: a material model integrated along a stress path, with the
+//!   parameters of one state or interpolated in `η` between states
+//!   ([`path::EtaTable`]).
 //! - [`directions`]: the stress-probe direction set on `(d̂, ŝ, q̂)`.
 //! - [`docs`]: the modelling choices (isotropic states, the compliance of a
 //!   piecewise-linear rule, increments with `dσ_q < 0`).
@@ -56,6 +59,7 @@ pub mod directions;
 pub mod docs;
 pub mod flow;
 pub mod material;
+pub mod path;
 pub mod tensor;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
