@@ -24,8 +24,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The whole study: prepare, probe, fit (and report), resuming where a
-    /// previous run stopped.
+    /// The whole study: prepare, probe, fit, rotate (where the scene asks)
+    /// and report, resuming where a previous run stopped.
     Study {
         /// Scene: an embedded name (quick, default, paper) or a TOML file.
         #[arg(long, default_value = "default")]
@@ -59,6 +59,12 @@ enum Command {
     },
     /// Fit the flow rule and the baselines to the probes of a run.
     Fit {
+        /// The run folder.
+        run: PathBuf,
+    },
+    /// Rotate the principal stress axes of the stored states at constant p
+    /// and q (the scene's [rotation]), resuming: RUN/rotation/<state>.csv.
+    Rotate {
         /// The run folder.
         run: PathBuf,
     },
@@ -162,6 +168,11 @@ fn run(cli: Cli) -> Result<()> {
         Command::Fit { run } => {
             let (fits, _) = pipeline::fit(&RunDir::new(run))?;
             print_fits(&fits);
+            Ok(())
+        }
+        Command::Rotate { run } => {
+            let out = pipeline::rotate(&RunDir::new(run))?;
+            print_rotations(&out);
             Ok(())
         }
         Command::Report { run } => {
@@ -373,6 +384,27 @@ fn print_fits(fits: &[calib::FitRow]) {
     }
 }
 
+fn print_rotations(out: &[probe::rotation::Outcome]) {
+    for o in out {
+        let Some(last) = o.rows.last() else { continue };
+        let worst = o.rows.iter().map(|r| r.stress_error).fold(0.0, f64::max);
+        println!(
+            "{:>8}  θ {:.1}°  {} rows  {} steps  ε ({:.3e}, {:.3e}, {:.3e})  fabric axis {:.1}°  a {:.3}  largest stress error {:.1e}·p{}",
+            o.state,
+            last.theta_deg,
+            o.rows.len(),
+            last.step,
+            last.eps_xx,
+            last.eps_yy,
+            last.eps_xy,
+            last.fabric_axis_deg,
+            last.anisotropy,
+            worst,
+            if o.ran == 0 { "  (already done)" } else { "" }
+        );
+    }
+}
+
 fn print_report(r: &report::Report) {
     println!(
         "report: {} ({} files in {:.1} s)",
@@ -463,6 +495,12 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
         println!(
             "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response"
         );
+    }
+    if scene.rotation.enabled {
+        let t = Instant::now();
+        let out = pipeline::rotate(&run)?;
+        print_rotations(&out);
+        times.push(("rotate", t.elapsed().as_secs_f64()));
     }
     let r = report::report(&run)?;
     times.push(("report", r.seconds));

@@ -218,6 +218,25 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     Ok(all)
 }
 
+/// Rotate the principal stress axes of the stored states the scene names
+/// (`[rotation]`), resuming, timing it when anything ran.
+pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
+    let Loaded { scene, .. } = run_scene(run)?;
+    if scene.loading.curve_only {
+        bail!(
+            "{} stores no state to rotate: its scene asks for the loading curve only (loading.curve_only = true)",
+            run.root().display()
+        );
+    }
+    let records = states(run)?;
+    let t0 = Instant::now();
+    let out = probe::rotation::rotate(&scene, run, &records)?;
+    if out.iter().any(|o| o.ran > 0) {
+        record_time(run, "rotate", t0.elapsed().as_secs_f64())?;
+    }
+    Ok(out)
+}
+
 /// Run the loading programme (resuming), timing it.
 pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
     let start = Instant::now();

@@ -2,7 +2,8 @@
 //!
 //! The study's procedure (SPEC §3–4): scenes, the loading programme that
 //! makes and stores states, and the stress probes with their elastic twins
-//! that give plastic strain increments. It drives `dem-cell` and writes the
+//! that give plastic strain increments, and the rotation of the principal
+//! stress axes from stored states ([`rotation`]). It drives `dem-cell` and writes the
 //! run folder ([`run::RunDir`]); it knows nothing of fitting or reports.
 
 pub mod bench;
@@ -10,6 +11,7 @@ pub mod directions;
 pub mod probes;
 pub mod programme;
 pub mod progress;
+pub mod rotation;
 pub mod run;
 pub mod scene;
 

@@ -9,6 +9,8 @@
 //! RUN/probes/<state>/*.json one result file per finished probe run
 //! RUN/probes/<state>.csv    one row per probe direction
 //! RUN/checks.json           engine self-checks per state
+//! RUN/rotation/<state>.csv  the rotation of the principal stress axes, one row per step
+//! RUN/rotation/<state>.bin  its rolling checkpoint (resume point)
 //! RUN/fits.json, baselines.json, report.md, figures/, tables/, vtk/,
 //! timings.json, slurm/       written by the later stages (root package)
 //! ```
@@ -63,6 +65,14 @@ impl RunDir {
     /// `RUN/checks.json`.
     pub fn checks_json(&self) -> PathBuf {
         self.root.join("checks.json")
+    }
+    /// `RUN/rotation/<state>.csv`.
+    pub fn rotation_csv(&self, state: &str) -> PathBuf {
+        self.root.join("rotation").join(format!("{state}.csv"))
+    }
+    /// `RUN/rotation/<state>.bin`.
+    pub fn rotation_checkpoint(&self, state: &str) -> PathBuf {
+        self.root.join("rotation").join(format!("{state}.bin"))
     }
 }
 

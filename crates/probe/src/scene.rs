@@ -83,6 +83,9 @@ pub struct Scene {
     /// Stress probes.
     #[serde(default)]
     pub probes: Probes,
+    /// The rotation of the principal stress axes from stored states.
+    #[serde(default)]
+    pub rotation: Rotation,
     /// What the report writes.
     #[serde(default)]
     pub report: ReportScene,
@@ -266,6 +269,31 @@ pub struct Probes {
     pub directions: Vec<usize>,
 }
 
+/// The rotation of the principal stress axes at constant `p` and `q`, from
+/// stored states, under full stress control.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Rotation {
+    /// Run the rotation as a stage of `study` (`noncoax rotate` runs it
+    /// whatever this says).
+    pub enabled: bool,
+    /// Rotate only these stored states; empty for all.
+    pub states: Vec<String>,
+    /// Rate as an inertial number `I`: the stress moves along its circle at
+    /// `|dσ/dt| = k̄·ε̇(I)`, with `ε̇(I)` the strain rate of `I` at `p0`.
+    pub inertial_number: f64,
+    /// Angle of the principal axes at the end of the rotation (degrees,
+    /// counter-clockwise).
+    pub final_angle_deg: f64,
+    /// Turn back to 0° after the final angle.
+    pub back: bool,
+    /// Largest angle of one linear ramp of the stress targets, and between
+    /// recorded rows (degrees).
+    pub step_deg: f64,
+    /// Rows between checkpoints (resume points).
+    pub checkpoint_rows: usize,
+}
+
 /// What the report writes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -368,6 +396,20 @@ impl Default for Loading {
             max_steps: 1_000_000,
             checkpoint_interval: 200_000,
             curve_only: false,
+        }
+    }
+}
+
+impl Default for Rotation {
+    fn default() -> Self {
+        Rotation {
+            enabled: false,
+            states: Vec::new(),
+            inertial_number: 1e-5,
+            final_angle_deg: 90.0,
+            back: false,
+            step_deg: 1.0,
+            checkpoint_rows: 10,
         }
     }
 }
@@ -645,6 +687,38 @@ impl Scene {
                     ),
                 ));
             }
+        }
+        let r = &self.rotation;
+        fraction("rotation.inertial_number", r.inertial_number, 1e-9, 1.0)?;
+        if r.inertial_number >= s.max_inertial {
+            return Err(bad(
+                "rotation.inertial_number",
+                format!(
+                    "must be below servo.max_inertial = {} so that the servo can follow the targets",
+                    s.max_inertial
+                ),
+            ));
+        }
+        fraction("rotation.final_angle_deg", r.final_angle_deg, 1e-6, 360.0)?;
+        fraction("rotation.step_deg", r.step_deg, 1e-6, 45.0)?;
+        at_least("rotation.checkpoint_rows", r.checkpoint_rows as u64, 1)?;
+        let stored = self.state_names();
+        for st in &r.states {
+            if !stored.contains(st) {
+                return Err(bad(
+                    "rotation.states",
+                    format!(
+                        "no stored state named {st:?} (the isotropic state has no axes to rotate); the scene stores {stored:?}"
+                    ),
+                ));
+            }
+        }
+        if r.enabled && l.curve_only {
+            return Err(bad(
+                "rotation.enabled",
+                "the scene stores no state (loading.curve_only = true): there is nothing to rotate"
+                    .into(),
+            ));
         }
         Ok(())
     }

@@ -1,0 +1,450 @@
+//! The rotation of the principal stress axes at constant mean pressure and
+//! deviator, from a stored state, under full stress control: the targets
+//! follow `σ(θ) = −p·δ + q·(cos 2θ, −cos 2θ, sin 2θ)`
+//! ([`Sym2::from_p_q_axis`]) at the state's `p` and `q`, `θ` rising from 0
+//! (the stored states have y the more compressed axis, the least
+//! compressive principal axis along x) to the final angle and, if the scene
+//! asks, back to 0.
+//!
+//! The path is run as a chain of linear ramps of the three stress targets
+//! (the servo's [`Target::Ramp`], as a probe moves its target), each between
+//! two angles at most `rotation.step_deg` apart; a row of
+//! `RUN/rotation/<state>.csv` is recorded at the end of each, and the run is
+//! checkpointed every `rotation.checkpoint_rows` rows, so an interrupted
+//! rotation resumes where it stopped and gives the same rows bit for bit.
+//! A chord of `Δθ` between two points of the circle lies inside it by
+//! `q·(1 − cos(Δθ/2))`: 1e-5·q at the default 1°.
+//!
+//! **Rate.** The stress moves along its circle at `|dσ/dt| = k̄·ε̇(I)`
+//! (Mandel norm), `ε̇(I)` the strain rate of the inertial number
+//! `rotation.inertial_number` at `p0` ([`Scene::strain_rate`]): the rate
+//! at which an elastic response of stiffness `k̄` strained at `ε̇(I)` would
+//! change the stress. The axes then turn at `θ̇ = k̄·ε̇(I)/(2√2·q)`, since the
+//! deviator `√2·q` turns by `2θ` in Mandel space.
+
+use crate::programme::{StateRecord, execution_for, servo_config};
+use crate::run::{RunDir, write_csv};
+use crate::scene::Scene;
+use crate::{ProbeError, progress};
+use bincode::{Decode, Encode};
+use dem_cell::{Assembly, Control, Target};
+use dem_core::{Request, Stepper};
+use plasticity::Sym2;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Checkpoint kind of a rotation in progress.
+const PROGRESS_KIND: &str = "noncoax/rotation";
+const PROGRESS_VERSION: u32 = 1;
+
+/// One row of `RUN/rotation/<state>.csv`, at the end of a ramp of the
+/// targets. Stresses and strains as tensor components (xy unscaled), in the
+/// units of the scene, tension and extension positive; strains from the
+/// stored state's cell. Angles in degrees counter-clockwise from x, each
+/// brought within ±90° of `theta_deg` (principal axes are lines).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Encode, Decode)]
+pub struct RotationRow {
+    /// Row index (0 at the stored state).
+    pub row: usize,
+    /// Steps from the stored state.
+    pub step: u64,
+    /// The angle `θ` of the targets.
+    pub theta_deg: f64,
+    /// Target `σ_xx`.
+    pub target_xx: f64,
+    /// Target `σ_yy`.
+    pub target_yy: f64,
+    /// Target `σ_xy`.
+    pub target_xy: f64,
+    /// Measured `σ_xx`.
+    pub sigma_xx: f64,
+    /// Measured `σ_yy`.
+    pub sigma_yy: f64,
+    /// Measured `σ_xy`.
+    pub sigma_xy: f64,
+    /// Measured `p`.
+    pub p: f64,
+    /// Measured `q`.
+    pub q: f64,
+    /// Measured `η = q/p`.
+    pub eta: f64,
+    /// Axis of the least compressive principal stress (`θ` when the servo
+    /// is exact).
+    pub sigma_axis_deg: f64,
+    /// Largest error of a stress component against its target, relative
+    /// to `p`.
+    pub stress_error: f64,
+    /// `ε_xx`.
+    pub eps_xx: f64,
+    /// `ε_yy`.
+    pub eps_yy: f64,
+    /// `ε_xy`.
+    pub eps_xy: f64,
+    /// Porosity.
+    pub porosity: f64,
+    /// Coordination number.
+    pub coordination: f64,
+    /// Coordination number without rattlers.
+    pub coordination_no_rattlers: f64,
+    /// Fabric anisotropy `a = 2(Φ1 − Φ2)`.
+    pub anisotropy: f64,
+    /// Minor principal axis of the fabric, the direction with the fewest
+    /// contact normals (for a fabric coaxial with the stress, the axis of
+    /// the least compressive stress).
+    pub fabric_axis_deg: f64,
+    /// Unbalanced-force ratio.
+    pub unbalanced: f64,
+    /// Kinetic energy over `p0·A`.
+    pub kinetic_ratio: f64,
+}
+
+impl RotationRow {
+    /// The measured stress.
+    pub fn sigma(&self) -> Sym2 {
+        Sym2::new(self.sigma_xx, self.sigma_yy, self.sigma_xy)
+    }
+    /// The target stress.
+    pub fn target(&self) -> Sym2 {
+        Sym2::new(self.target_xx, self.target_yy, self.target_xy)
+    }
+    /// The strain from the stored state.
+    pub fn eps(&self) -> Sym2 {
+        Sym2::new(self.eps_xx, self.eps_yy, self.eps_xy)
+    }
+}
+
+/// The path of one state: the angles of the ends of the ramps and the steps
+/// of each ramp.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Encode, Decode)]
+pub struct Plan {
+    /// `p` of the targets (the state's).
+    pub p: f64,
+    /// `q` of the targets (the state's).
+    pub q: f64,
+    /// Angles `θ` (degrees) of the row ends, from 0.
+    pub angles_deg: Vec<f64>,
+    /// Steps of each ramp.
+    pub steps_per_ramp: u64,
+    /// The rate `θ̇` (radians per unit time).
+    pub rate: f64,
+}
+
+impl Plan {
+    /// The plan of `scene` for the stored state `record`, with the engine's
+    /// time step `dt`.
+    pub fn new(scene: &Scene, record: &StateRecord, dt: f64) -> Plan {
+        let r = &scene.rotation;
+        let (angles, d) = angles(r);
+        let rate = scene.kbar() * scene.strain_rate(r.inertial_number)
+            / (2.0 * std::f64::consts::SQRT_2 * record.q);
+        let steps = (d.to_radians() / (rate * dt)).round().max(1.0) as u64;
+        Plan {
+            p: record.p,
+            q: record.q,
+            angles_deg: angles,
+            steps_per_ramp: steps,
+            rate,
+        }
+    }
+
+    /// The target at angle `theta_deg`.
+    pub fn target(&self, theta_deg: f64) -> Sym2 {
+        Sym2::from_p_q_axis(self.p, self.q, theta_deg.to_radians())
+    }
+
+    /// Ramps of the plan (rows after the first).
+    pub fn ramps(&self) -> usize {
+        self.angles_deg.len().saturating_sub(1)
+    }
+}
+
+/// The angles (degrees) of the row ends of a rotation, `0, Δ, 2Δ, …` to the
+/// final angle (and back), with `Δ` the largest angle of at most
+/// `step_deg` that divides the final angle evenly; and `Δ`.
+fn angles(r: &crate::scene::Rotation) -> (Vec<f64>, f64) {
+    let n = (r.final_angle_deg / r.step_deg - 1e-9).ceil().max(1.0) as usize;
+    let d = r.final_angle_deg / n as f64;
+    let mut angles: Vec<f64> = (0..=n).map(|k| k as f64 * d).collect();
+    if r.back {
+        angles.extend((0..n).rev().map(|k| k as f64 * d));
+    }
+    (angles, d)
+}
+
+/// Everything needed to resume a rotation.
+#[derive(Debug, Clone, PartialEq, Encode, Decode)]
+struct Progress {
+    plan: Plan,
+    assembly: Assembly,
+    /// Step count of the assembly at the stored state.
+    start_step: u64,
+    rows: Vec<RotationRow>,
+}
+
+/// What a rotation of one state did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The state.
+    pub state: String,
+    /// Its plan.
+    pub plan: Plan,
+    /// Its rows so far.
+    pub rows: Vec<RotationRow>,
+    /// Ramps run by this call.
+    pub ran: usize,
+}
+
+impl Outcome {
+    /// True when every ramp of the plan is done.
+    pub fn complete(&self) -> bool {
+        self.rows.len() == self.plan.angles_deg.len()
+    }
+}
+
+/// The states a scene rotates: those of `records` named by
+/// `rotation.states`, or every stored state (never the isotropic one).
+pub fn rotated_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
+    let names = if scene.rotation.states.is_empty() {
+        scene.state_names()
+    } else {
+        scene.rotation.states.clone()
+    };
+    records.iter().filter(|r| names.contains(&r.name)).collect()
+}
+
+/// `angle` (radians) as degrees within ±90° of `near_deg` (principal axes
+/// are lines: an angle is defined modulo 180°).
+fn axis_near(angle: f64, near_deg: f64) -> f64 {
+    let d = (angle.to_degrees() - near_deg).rem_euclid(180.0);
+    near_deg + if d > 90.0 { d - 180.0 } else { d }
+}
+
+fn row(
+    a: &Assembly,
+    index: usize,
+    start: u64,
+    theta_deg: f64,
+    target: &Sym2,
+    p0: f64,
+    unbalanced: f64,
+) -> RotationRow {
+    let sigma = a.servo.stress().unwrap_or_else(|| a.stress().0);
+    let eps = a.strain();
+    let s = a.summary();
+    let error = [
+        sigma.xx - target.xx,
+        sigma.yy - target.yy,
+        sigma.xy - target.xy,
+    ]
+    .iter()
+    .fold(0.0_f64, |m, e| m.max(e.abs()))
+        / target.pressure();
+    RotationRow {
+        row: index,
+        step: a.state.step - start,
+        theta_deg,
+        target_xx: target.xx,
+        target_yy: target.yy,
+        target_xy: target.xy,
+        sigma_xx: sigma.xx,
+        sigma_yy: sigma.yy,
+        sigma_xy: sigma.xy,
+        p: sigma.pressure(),
+        q: sigma.q(),
+        eta: sigma.eta().unwrap_or(0.0),
+        sigma_axis_deg: axis_near(sigma.principal_angle(), theta_deg),
+        stress_error: error,
+        eps_xx: eps.xx,
+        eps_yy: eps.yy,
+        eps_xy: eps.xy,
+        porosity: s.porosity,
+        coordination: s.coordination,
+        coordination_no_rattlers: s.coordination_no_rattlers,
+        anisotropy: s.anisotropy,
+        fabric_axis_deg: axis_near(s.fabric_angle - std::f64::consts::FRAC_PI_2, theta_deg),
+        unbalanced,
+        kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.area()),
+    }
+}
+
+fn save(run: &RunDir, state: &str, p: &Progress) -> Result<(), ProbeError> {
+    write_csv(&run.rotation_csv(state), &p.rows)?;
+    dem_core::checkpoint::save(
+        &run.rotation_checkpoint(state),
+        PROGRESS_KIND,
+        PROGRESS_VERSION,
+        p,
+    )
+    .map_err(ProbeError::from)
+}
+
+/// Rotate the principal axes of the stored state `record` of `run` (or
+/// resume its rotation), running at most `max_ramps` ramps in this call
+/// (`None`: to the end). Writes `RUN/rotation/<state>.csv` and its
+/// checkpoint.
+pub fn rotate_state(
+    scene: &Scene,
+    run: &RunDir,
+    record: &StateRecord,
+    max_ramps: Option<usize>,
+) -> Result<Outcome, ProbeError> {
+    rotate_state_counted(
+        scene,
+        run,
+        record,
+        max_ramps,
+        &indicatif::ProgressBar::hidden(),
+    )
+}
+
+/// [`rotate_state`], counting ramps on `bar`.
+fn rotate_state_counted(
+    scene: &Scene,
+    run: &RunDir,
+    record: &StateRecord,
+    max_ramps: Option<usize>,
+    bar: &indicatif::ProgressBar,
+) -> Result<Outcome, ProbeError> {
+    let name = &record.name;
+    let checkpoint = run.rotation_checkpoint(name);
+    let mut prog: Progress = if checkpoint.exists() {
+        dem_core::checkpoint::load(&checkpoint, PROGRESS_KIND, PROGRESS_VERSION)?.0
+    } else {
+        let path = run.state(name);
+        if !path.exists() {
+            return Err(ProbeError::MissingState(format!(
+                "no checkpoint {} for state {name}: run `noncoax prepare` first",
+                path.display()
+            )));
+        }
+        let mut a = Assembly::load(&path)?;
+        let friction = scene.friction.shearing.friction().expect("scene validated");
+        a.set_friction(friction);
+        a.servo.config = servo_config(scene, scene.servo.max_inertial, scene.probes.stress_tol);
+        a.reset_reference();
+        let plan = Plan::new(scene, record, a.state.params.dt);
+        let start = a.state.step;
+        let first = row(
+            &a,
+            0,
+            start,
+            0.0,
+            &plan.target(0.0),
+            scene.p0(),
+            record.unbalanced,
+        );
+        Progress {
+            plan,
+            assembly: a,
+            start_step: start,
+            rows: vec![first],
+        }
+    };
+    let plan = Plan::new(scene, record, prog.assembly.state.params.dt);
+    if plan != prog.plan {
+        return Err(ProbeError::Format {
+            path: checkpoint,
+            detail: format!(
+                "the rotation in progress follows another plan (final angle, step, rate or state) than the scene's [rotation]: {:?} there, {:?} here; remove the file to start again",
+                prog.plan, plan
+            ),
+        });
+    }
+    bar.inc((prog.rows.len() - 1) as u64);
+    let mut stepper = Stepper::new(execution_for(scene.packing.n));
+    let mut ran = 0;
+    let mut since = 0;
+    while prog.rows.len() < plan.angles_deg.len() && max_ramps.is_none_or(|m| ran < m) {
+        let k = prog.rows.len();
+        let a = &mut prog.assembly;
+        // The first ramp starts from the stored state's measured stress, as
+        // a probe does; the others from the previous target.
+        let from = if k == 1 {
+            a.servo.stress().unwrap_or_else(|| a.stress().0)
+        } else {
+            plan.target(plan.angles_deg[k - 1])
+        };
+        let to = plan.target(plan.angles_deg[k]);
+        let start = a.state.step;
+        let ramp = |f: f64, t: f64| {
+            Control::Stress(Target::Ramp {
+                from: f,
+                to: t,
+                start,
+                steps: plan.steps_per_ramp,
+            })
+        };
+        a.servo.set_controls([
+            ramp(from.xx, to.xx),
+            ramp(from.yy, to.yy),
+            ramp(from.xy, to.xy),
+        ]);
+        let mut unbalanced = f64::NAN;
+        for n in 1..=plan.steps_per_ramp {
+            let last = n == plan.steps_per_ramp;
+            let request = Request {
+                balance: last,
+                ..Request::NONE
+            };
+            let m = a.step(&mut stepper, request)?;
+            if last {
+                unbalanced = m.unbalanced().unwrap_or(f64::NAN);
+            }
+        }
+        let r = row(
+            a,
+            k,
+            prog.start_step,
+            plan.angles_deg[k],
+            &to,
+            scene.p0(),
+            unbalanced,
+        );
+        prog.rows.push(r);
+        ran += 1;
+        since += 1;
+        bar.inc(1);
+        if since >= scene.rotation.checkpoint_rows || prog.rows.len() == plan.angles_deg.len() {
+            save(run, name, &prog)?;
+            since = 0;
+        }
+    }
+    if since > 0 {
+        save(run, name, &prog)?;
+    }
+    Ok(Outcome {
+        state: name.clone(),
+        plan,
+        rows: prog.rows,
+        ran,
+    })
+}
+
+/// Rotate every state the scene rotates ([`rotated_states`]), in parallel
+/// on the current rayon pool, each to the end of its plan (resuming).
+pub fn rotate(
+    scene: &Scene,
+    run: &RunDir,
+    records: &[StateRecord],
+) -> Result<Vec<Outcome>, ProbeError> {
+    let states = rotated_states(scene, records);
+    if states.is_empty() {
+        return Err(ProbeError::MissingState(format!(
+            "{} holds none of the states to rotate ({:?}): run `noncoax prepare` first",
+            run.root().display(),
+            if scene.rotation.states.is_empty() {
+                scene.state_names()
+            } else {
+                scene.rotation.states.clone()
+            }
+        )));
+    }
+    let total = states.len() * (angles(&scene.rotation).0.len() - 1);
+    let bar = progress::stage_bar("rotation", total as u64);
+    let out = states
+        .par_iter()
+        .map(|r| rotate_state_counted(scene, run, r, None, &bar))
+        .collect::<Result<Vec<_>, _>>()?;
+    bar.finish_and_clear();
+    Ok(out)
+}
