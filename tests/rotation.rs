@@ -164,3 +164,113 @@ fn the_rotate_command_runs_the_scene_section_and_the_scene_checks_it() {
     let err = iso.validate("test").unwrap_err().to_string();
     assert!(err.contains("isotropic"), "{err}");
 }
+
+#[test]
+fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = common::small_scene("tiny-rotation-report", 300, &[0.3]);
+    s.rotation.enabled = true;
+    s.rotation.final_angle_deg = 20.0;
+    s.rotation.step_deg = 5.0;
+    let file = write_scene(tmp.path(), &s);
+    let run = RunDir::new(tmp.path().join("run"));
+    let out = Command::new(env!("CARGO_BIN_EXE_noncoax"))
+        .args(["study", "--scene", file.to_str().unwrap(), "--out"])
+        .arg(run.root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("rotate "),
+        "the study runs the rotation stage: {stdout}"
+    );
+
+    let md = std::fs::read_to_string(run.root().join("report.md")).unwrap();
+    let section = md
+        .split("## Rotation of the principal stress axes")
+        .nth(1)
+        .expect("a rotation section")
+        .split("\n## ")
+        .next()
+        .unwrap();
+    for model in rotation_models() {
+        assert!(
+            section.contains(&format!("| eta030 | 0.3000 | {model} |")),
+            "{model}: {section}"
+        );
+    }
+    assert!(section.contains("figures/rotation-eta030.png"));
+    assert!(run.root().join("figures/rotation-eta030.svg").exists());
+
+    // The predictions are the fitted rule and the elastic compliance of the
+    // twins, integrated along the measured stresses.
+    let d = noncoax::report::RunData::load(&run).unwrap();
+    let states = noncoax::report::rotation::load(&d).unwrap();
+    assert_eq!(states.len(), 1);
+    let st = &states[0];
+    let fit = &d.probed[0].fit;
+    let kbar = d.probed[0].record.kbar;
+    let rule = plasticity::NonCoaxialRule::new(
+        fit.k1_kbar / kbar,
+        fit.k2_kbar.max(0.0) / kbar,
+        plasticity::Components::new(fit.n1[0], fit.n1[1], 0.0),
+        plasticity::Components::new(fit.m1[0], fit.m1[1], fit.m1[2]),
+    )
+    .unwrap();
+    let set = &d.probed[0].set;
+    let used = &d.probed[0].used;
+    let ds: Vec<_> = used.iter().map(|&i| set.samples[i].dsigma).collect();
+    let de: Vec<_> = used.iter().map(|&i| set.samples[i].deps_e).collect();
+    let c = calib::fit_linear(&ds, &de).unwrap().compliance;
+    let elastic = plasticity::ElasticCompliance::in_stress_frame_of(&c, &set.sigma).unwrap();
+    let model = plasticity::ElastoPlastic::new(elastic, rule).unwrap();
+    let path: Vec<_> = st.rows.iter().map(RotationRow::sigma).collect();
+    let want = plasticity::path::integrate(&model, &path).unwrap();
+    let state = &st.predictions[0];
+    assert_eq!(state.model, noncoax::report::rotation::PathModel::State);
+    assert_eq!(state.points, want);
+
+    // The error measure: zero for a DEM path that is the model's own.
+    let mut own = st.clone();
+    for (r, p) in own.rows.iter_mut().zip(&state.points) {
+        let e = p.eps();
+        (r.eps_xx, r.eps_yy, r.eps_xy) = (e.xx, e.yy, e.xy);
+    }
+    for i in 1..own.rows.len() {
+        assert_eq!(
+            noncoax::report::rotation::strain_error(&own, state, i),
+            Some(0.0)
+        );
+    }
+    assert_eq!(
+        noncoax::report::rotation::holds_up_to(&own, state),
+        (20.0, true)
+    );
+
+    // The CSV twin: 5° and 15° reached, 45° and 90° not; a coaxial rule
+    // predicts (nearly) no plastic strain on this path.
+    let rows: Vec<std::collections::HashMap<String, String>> =
+        read_csv(&run.root().join("tables/rotation.csv")).unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert!(!r["error_5deg"].is_empty() && !r["error_15deg"].is_empty());
+        assert!(r["error_45deg"].is_empty() && r["error_90deg"].is_empty());
+        let up_to: f64 = r["holds_up_to_deg"].parse().unwrap();
+        assert!((0.0..=20.0).contains(&up_to));
+    }
+    let coaxial = rows.iter().find(|r| r["model"] == "coaxial").unwrap();
+    let e: f64 = coaxial["plastic_error_15deg"].parse().unwrap();
+    assert!(e > 0.9 && e < 1.1, "coaxial plastic error {e}");
+}
+
+fn rotation_models() -> Vec<&'static str> {
+    noncoax::report::rotation::PathModel::ALL
+        .iter()
+        .map(|m| m.name())
+        .collect()
+}

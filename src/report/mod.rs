@@ -7,6 +7,7 @@
 //! RUN/figures/<figure>.png, .svg   loading curve, K2/K1 against η, and per
 //!                                  probed state: envelopes, flow, alpha,
 //!                                  in-plane, k1, k2, double-shearing, linearity
+//!                                  and per rotated state: rotation
 //! RUN/tables/<table>.csv           every table of report.md at full precision
 //! RUN/vtk/<state>-discs.vtu        discs of each stored state
 //! RUN/vtk/<state>-contacts.vtu     its contact force network
@@ -23,6 +24,7 @@
 pub mod data;
 pub mod figures;
 pub mod plot;
+pub mod rotation;
 pub mod tables;
 pub mod vtk;
 
@@ -79,8 +81,11 @@ pub fn report(run: &RunDir) -> Result<Report> {
 
     // Figures, in parallel (each is independent), unless the scene turns
     // them off.
+    let rotated = rotation::load(&d)?;
     let figs = if d.scene.report.figures {
-        figures::all(&d)
+        let mut f = figures::all(&d);
+        f.extend(rotated.iter().map(rotation::figure));
+        f
     } else {
         Vec::new()
     };
@@ -122,6 +127,10 @@ pub fn report(run: &RunDir) -> Result<Report> {
     if d.scene.has_fits() {
         written.extend([&fits_csv, &bins, &baselines]);
     }
+    let rotation_tables = rotation::errors(&rotated);
+    if !rotated.is_empty() {
+        written.push(&rotation_tables.total);
+    }
     for t in written {
         files.push(t.write(&tab_dir)?);
     }
@@ -140,6 +149,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
             baselines: &baselines,
             timings: &timings,
             vtk: &vtk,
+            rotation: &rotation::markdown(&d, &rotated, &rotation_tables, d.scene.report.figures),
         },
     );
     let markdown = run.root().join("report.md");
@@ -163,6 +173,7 @@ struct Sections<'a> {
     baselines: &'a tables::Pair,
     timings: &'a tables::Pair,
     vtk: &'a [vtk::StateFiles],
+    rotation: &'a str,
 }
 
 /// A scene input as written (shortest form that reads back).
@@ -306,6 +317,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         probe_sections(&mut o, d, t);
     }
 
+    o.push_str(t.rotation);
     o.push_str("## Wall time\n\n");
     table(&mut o, run, t.timings);
 
