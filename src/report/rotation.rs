@@ -524,17 +524,18 @@ pub fn markdown(
             .iter()
             .find(|p| p.model == PathModel::Coaxial)
             .map(|p| holds_up_to(s, p));
-        let compare = match coax {
-            Some((c, w)) if !(w && whole) => format!(
-                "; coaxial plasticity {}",
-                if w {
-                    "holds over the whole path".to_owned()
+        let compare = coax
+            .map(|(c, w)| {
+                let how = if w {
+                    "over the whole path".to_owned()
+                } else if c == 0.0 {
+                    "not even over the first step".to_owned()
                 } else {
                     format!("up to {c:.0}°")
-                }
-            ),
-            _ => String::new(),
-        };
+                };
+                format!("; coaxial plasticity holds {how}")
+            })
+            .unwrap_or_default();
         // The plastic part at the farthest angle of the table reached.
         let dem_p = dem_plastic(s);
         let far = TABLE_ANGLES
@@ -550,8 +551,17 @@ pub fn markdown(
                         .and_then(|p| plastic_error(&dem_p, p, i))
                         .map_or("–".to_owned(), |e| format!("{:.0} %", 100.0 * e))
                 };
+                let dem = s.rows[i].eps().norm();
+                let elastic = if dem > 0.0 {
+                    format!(
+                        "; the elastic strain, the same in every model, is {:.0} % of the DEM strain there",
+                        100.0 * state.points[i].eps_elastic.norm() / dem
+                    )
+                } else {
+                    String::new()
+                };
                 format!(
-                    " Its plastic part alone is off by {} at {a:.0}° (Tsutsumi–Hashiguchi {}, coaxial {}).",
+                    " Its plastic part alone is off by {} at {a:.0}° (Tsutsumi–Hashiguchi {}, coaxial {}){elastic}.",
                     of(PathModel::State),
                     of(PathModel::Hashiguchi),
                     of(PathModel::Coaxial)

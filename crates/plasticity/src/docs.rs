@@ -94,3 +94,24 @@
 //! keys are refused too). A saved rule loads bit for bit when the format's
 //! parser rounds floats correctly (serde_json: its `float_roundtrip`
 //! feature); otherwise a value may come back one ulp away, still valid.
+//!
+//! ## Driving the rule by strain
+//!
+//! A finite-element or material-point code prescribes strain increments.
+//! [`ElastoPlastic`](crate::ElastoPlastic) adds an elastic compliance to the
+//! rule and inverts the sum zone by zone
+//! ([`ElastoPlastic::stress_increment`](crate::ElastoPlastic::stress_increment)):
+//! the four zones are mechanism 1 loading or not on either half `dσ_q ≥ 0`,
+//! `dσ_q < 0`, each with a constant compliance. The inversion is refused,
+//! never guessed, where no zone or several distinct zones are consistent; a
+//! solution on a boundary between zones is attributed as the rule attributes
+//! a stress increment there (mechanism inactive on its plane, `dσ_q = 0` on
+//! the probed half), and its tangent is that zone's.
+//!
+//! The elastic compliance is either fixed in `x, y` components or stated in
+//! the frame of the stress and turned with it
+//! ([`ElasticCompliance`](crate::ElasticCompliance)). The study's
+//! comparisons along a rotation of the principal axes use the second: along
+//! that path the contact network turns behind the stress, and with it the
+//! elastic anisotropy; the rotation tables record the fabric's axis, so the
+//! lag can be read against this choice.
