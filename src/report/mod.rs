@@ -123,8 +123,14 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let baselines = tables::baselines(&d);
     let elastic_t = elastic::elastic(&d)?;
     let mobilisation = elastic::mobilisation(&d);
+    let unloading = elastic::unloading(&d)?;
     let mut written = vec![&states];
-    written.extend(elastic_t.iter().chain(mobilisation.iter()));
+    written.extend(
+        elastic_t
+            .iter()
+            .chain(mobilisation.iter())
+            .chain(unloading.iter()),
+    );
     if d.scene.has_probes() {
         written.push(&checks);
     }
@@ -155,6 +161,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
             vtk: &vtk,
             elastic: elastic_t.as_ref(),
             mobilisation: mobilisation.as_ref(),
+            unloading: unloading.as_ref(),
             rotation: &rotation::markdown(&d, &rotated, &rotation_tables, d.scene.report.figures),
         },
     );
@@ -181,6 +188,7 @@ struct Sections<'a> {
     vtk: &'a [vtk::StateFiles],
     elastic: Option<&'a tables::Pair>,
     mobilisation: Option<&'a tables::Pair>,
+    unloading: Option<&'a tables::Pair>,
     rotation: &'a str,
 }
 
@@ -322,6 +330,10 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     if let Some(e) = t.elastic {
         o.push_str("The elastic tensor of each state, from one sparse solve of its contact network with sliding suppressed (`RUN/elastic.json`): moduli `K = d̂·D·d̂/2`, `G_dev = ŝ·D·ŝ/2` (`ŝ = [1, −1, 0]/√2`) and `G_xy = D_33/2` of the Mandel stiffness `D`, per `k̄`; symmetry defect `‖C − Cᵀ‖/‖C‖` of its compliance; *vs twins*: `‖C − C_twins‖/‖C_twins‖` against the compliance fitted to the dynamic elastic twins, where the run has them; the 1-norm condition estimate and size of the solve.\n\n");
         table(&mut o, run, e);
+    }
+    if let Some(u) = t.unloading {
+        o.push_str("Spurious plastic strain on unloading: over the probes that clearly unload mechanism 1 (`M̂1:dσ̂ < −0.5`), the mean `|dε_p|` over the mean `|dε|`, with the elastic strain of the dynamic twins (where the run has them) and with that of the static tensor, `dε − C·dσ`. An elastic unloading leaves next to none.\n\n");
+        table(&mut o, run, u);
     }
     figure(
         &mut o,
