@@ -4,7 +4,8 @@ use plasticity::{BasisError, FlowError};
 
 /// Why a fit could not be made. Each variant names the fit, probe or option
 /// at fault. Degeneracies that still leave a usable result (a hinge
-/// regression that stopped cycling, a bootstrap with failed resamples, an
+/// regression whose minimum lies on a kink or that reached its iteration
+/// cap, a bootstrap with failed resamples, an
 /// undefined R²) are not errors: they are reported as data in the fit's
 /// report.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

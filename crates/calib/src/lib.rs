@@ -22,18 +22,19 @@
 //!   constrained forms of the comparison models (`M̂1` in-plane, `K2 = 0`).
 //! - The building blocks: [`fit_flow_direction`] (`N̂1`, total least
 //!   squares), [`fit_hinge`] (`g = K1·M̂1`, hinge regression with the loading
-//!   zone found by the fit), [`fit_slope`] (`K2`), [`fit_linear`] (constant
+//!   zone found by the fit, ending with an exact search over loading zones), [`fit_slope`] (`K2`), [`fit_linear`] (constant
 //!   compliance, also the engine's elastic-linearity check).
 //! - [`synthetic`]: probe sets generated from known parameters.
 //!
 //! Every degenerate input is a [`FitError`] naming what is wrong (too few
 //! probes, no loading probes, collinear directions, a non-finite value);
-//! degeneracies that leave a usable result (a hinge regression that stopped
-//! cycling, an undefined R², failed bootstrap resamples) are data in the
+//! degeneracies that leave a usable result (a hinge regression whose minimum
+//! lies on a kink, or that reached its iteration cap, an undefined R², failed bootstrap resamples) are data in the
 //! reports. Nothing panics on data, and nothing returns NaN.
 
 mod error;
 mod fits;
+mod hinge;
 mod lstsq;
 mod probe;
 mod row;
@@ -41,10 +42,8 @@ mod state;
 pub mod synthetic;
 
 pub use error::FitError;
-pub use fits::{
-    DirectionFit, HingeFit, HingeStatus, LinearFit, SlopeFit, fit_flow_direction, fit_hinge,
-    fit_linear, fit_slope,
-};
+pub use fits::{DirectionFit, LinearFit, SlopeFit, fit_flow_direction, fit_linear, fit_slope};
+pub use hinge::{HingeFit, HingeStatus, fit_hinge, fit_hinge_exhaustive, fit_hinge_from};
 pub use lstsq::RANK_TOLERANCE;
 pub use probe::{ProbeSample, ProbeSet, Selection};
 pub use row::{FitRow, K2BinRow};

@@ -11,6 +11,8 @@
 //!   [`FitError::RankDeficient`] (the fit's parameters are not determined by
 //!   the probes), never answered with a minimum-norm guess. The condition
 //!   number `σ_max/σ_min` is reported with the solution.
+//!   [`solve_rows`] is the same for a width known only at run time (the
+//!   hinge regression's problems restricted to a subspace).
 //! - [`principal_axis`]: the total-least-squares line through the origin of a
 //!   cloud of 2-vectors, the first right singular vector of the `n × 2` data
 //!   matrix.
@@ -54,49 +56,80 @@ pub(crate) fn solve<const N: usize, const K: usize>(
         b.len(),
         "design and right-hand side differ in length"
     );
-    let n = a.len();
-    if n < N {
+    let (cols, condition) = svd_solve(fit, a.len(), N, K, |i, j| a[i][j], |i, k| b[i][k])?;
+    Ok(Solution {
+        x: std::array::from_fn(|j| std::array::from_fn(|k| cols[k][j])),
+        condition,
+    })
+}
+
+/// [`solve`] for a design whose width is known only at run time (`a` holds
+/// `n` rows of `width` values each) and one right-hand side: the solution
+/// and the condition number.
+pub(crate) fn solve_rows(
+    fit: &'static str,
+    a: &[f64],
+    width: usize,
+    b: &[f64],
+) -> Result<(Vec<f64>, f64), FitError> {
+    assert_eq!(
+        a.len(),
+        b.len() * width,
+        "design and right-hand side differ"
+    );
+    let (mut cols, condition) =
+        svd_solve(fit, b.len(), width, 1, |i, j| a[i * width + j], |i, _| b[i])?;
+    Ok((cols.swap_remove(0), condition))
+}
+
+/// The least-squares solution `X = V·S⁻¹·Uᵀ·B` of the `n × width` design
+/// `a(i, j)` for `k` right-hand sides `b(i, k)`, one column of `X` per
+/// right-hand side, and the condition number; the rank rules of [`solve`].
+fn svd_solve(
+    fit: &'static str,
+    n: usize,
+    width: usize,
+    k: usize,
+    a: impl Fn(usize, usize) -> f64,
+    b: impl Fn(usize, usize) -> f64,
+) -> Result<(Vec<Vec<f64>>, f64), FitError> {
+    if n < width {
         return Err(FitError::TooFewProbes {
             fit,
-            needed: N,
+            needed: width,
             got: n,
         });
     }
-    let design = Mat::from_fn(n, N, |i, j| a[i][j]);
+    let design = Mat::from_fn(n, width, a);
     let svd = design
         .thin_svd()
         .map_err(|_| FitError::NoConvergence { fit })?;
     let (u, s, v) = (svd.U(), svd.S(), svd.V());
-    let sv: [f64; N] = std::array::from_fn(|k| s[k]);
+    let sv: Vec<f64> = (0..width).map(|j| s[j]).collect();
     let smax = sv.iter().fold(0.0_f64, |m, &x| m.max(x));
     let rank = sv
         .iter()
         .filter(|&&x| smax > 0.0 && x > RANK_TOLERANCE * smax)
         .count();
-    if rank < N {
+    if rank < width {
         return Err(FitError::RankDeficient {
             fit,
             rank,
-            needed: N,
+            needed: width,
         });
     }
     let smin = sv.iter().fold(f64::INFINITY, |m, &x| m.min(x));
-    // X = V·S⁻¹·Uᵀ·B, column by column.
-    let mut x = [[0.0; K]; N];
-    for k in 0..K {
-        let mut w = [0.0; N];
-        for (j, wj) in w.iter_mut().enumerate() {
-            let utb: f64 = (0..n).map(|i| u[(i, j)] * b[i][k]).sum();
-            *wj = utb / sv[j];
-        }
-        for (i, row) in x.iter_mut().enumerate() {
-            row[k] = (0..N).map(|j| v[(i, j)] * w[j]).sum();
-        }
-    }
-    Ok(Solution {
-        x,
-        condition: smax / smin,
-    })
+    let cols = (0..k)
+        .map(|c| {
+            let w: Vec<f64> = (0..width)
+                .map(|j| (0..n).map(|i| u[(i, j)] * b(i, c)).sum::<f64>() / sv[j])
+                .collect();
+            (0..width)
+                .map(|i| (0..width).map(|j| v[(i, j)] * w[j]).sum())
+                .collect()
+        })
+        .collect();
+    Ok((cols, smax / smin))
 }
 
 /// The total-least-squares line through the origin of 2-vectors.

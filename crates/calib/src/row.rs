@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::FitError;
-use crate::fits::HingeStatus;
+use crate::hinge::HingeStatus;
 use crate::state::{StateFit, Zone};
 
 /// One row of `fits.json`: the fitted parameters of a state, compliances

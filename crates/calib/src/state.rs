@@ -7,10 +7,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::fits::{
-    DirectionFit, HingeFit, LinearFit, SlopeFit, fit_flow_direction, fit_hinge, fit_linear,
-    fit_slope,
-};
+use crate::fits::{DirectionFit, LinearFit, SlopeFit, fit_flow_direction, fit_linear, fit_slope};
+use crate::hinge::{HingeFit, fit_hinge, fit_hinge_exhaustive};
 use crate::probe::{ProbeSet, Selection};
 use crate::{FitError, RANK_TOLERANCE};
 
@@ -37,7 +35,9 @@ pub struct FitOptions {
     pub confidence: f64,
     /// Fit the probes whose runs did not converge as well.
     pub use_unconverged: bool,
-    /// Iteration cap of the hinge regression (at least 1).
+    /// Iteration cap of the hinge regression's descent (at least 1), which
+    /// fits the bootstrap resamples; the point estimate is the exhaustive
+    /// search, which has no cap.
     pub max_iterations: usize,
     /// Number of equal-width bins of the loading measure `<M̂1:dσ̂>` in
     /// `(0, 1]` for `K2` per bin (0: no bins; the unloading zone is always a
@@ -128,14 +128,15 @@ pub struct RuleFit {
 /// [`ProbeSet::selection`] picks).
 ///
 /// `N̂1` is the total-least-squares direction of the in-plane plastic strains
-/// ([`fit_flow_direction`]). `g = K1·M̂1` is the hinge regression
-/// ([`fit_hinge`]) of `y = N̂1:dε_p` on the stress increments
-/// `x = (dσ_d, dσ_s, |dσ_q|)`: the absolute value because the rule is
+/// ([`fit_flow_direction`]). `g = K1·M̂1` is the hinge regression of
+/// `y = N̂1:dε_p` on the stress increments `x = (dσ_d, dσ_s, |dσ_q|)`, by
+/// the exhaustive search over loading zones ([`fit_hinge_exhaustive`]: the
+/// global minimum of its objective): the absolute value because the rule is
 /// evaluated with `|dσ_q|` (the mirror symmetry of `plasticity`), so that
 /// probes with a slightly negative achieved `dσ_q` are read as the rule
 /// reads them. (A set whose in-plane plastic strains are all negligible,
-/// [`NEGLIGIBLE_STRAIN`], has no loading probes.) `K2` is the slope through the origin of `dε_p,q` against
-/// `dσ_q`. A negative fitted `K2` is reported as it is in
+/// [`NEGLIGIBLE_STRAIN`], has no loading probes.) `K2` is the slope through
+/// the origin of `dε_p,q` against `dσ_q`. A negative fitted `K2` is reported as it is in
 /// [`RuleFit::k2`] and clamped to 0 in the rule (a modulus is `≥ 0`).
 pub fn fit_rule(set: &ProbeSet, form: RuleForm, opts: &FitOptions) -> Result<RuleFit, FitError> {
     opts.validate()?;
@@ -143,6 +144,11 @@ pub fn fit_rule(set: &ProbeSet, form: RuleForm, opts: &FitOptions) -> Result<Rul
     fit_rule_on(&sel, form, opts.max_iterations, None)
 }
 
+/// [`fit_rule`] on a selection. Without `warm`, the hinge regression is the
+/// exhaustive search; with it (a bootstrap resample, started from the fit
+/// of the whole set), the descent of [`fit_hinge`] from its starts and
+/// `warm`, which is much cheaper and, started at the whole set's minimum,
+/// ends at a minimum at least as low as that point's.
 pub(crate) fn fit_rule_on(
     sel: &Selection,
     form: RuleForm,
@@ -175,7 +181,10 @@ pub(crate) fn fit_rule_on(
         .iter()
         .map(|s| Components::new(s.d, s.s, s.q.abs()))
         .collect();
-    let hinge = fit_hinge(&x, &y, form.m1_in_plane, max_iterations, warm)?;
+    let hinge = match warm {
+        None => fit_hinge_exhaustive(&x, &y, form.m1_in_plane)?,
+        Some(_) => fit_hinge(&x, &y, form.m1_in_plane, max_iterations, warm)?,
+    };
     let (k2_fit, k2) = if form.with_k2 {
         let all: Vec<usize> = (0..sel.len()).collect();
         let f = out_of_plane_slope("k2", sel, &all)?;

@@ -280,24 +280,35 @@ fn an_iteration_cap_is_a_status_not_an_error() {
     g.noise = 0.2;
     g.seed = 4;
     let set = g.generate("s", &rule()).unwrap();
-    let capped = FitOptions {
-        max_iterations: 1,
-        ..quick()
-    };
-    let fit = fit_state(&set, &capped).unwrap();
-    assert_eq!(fit.rule_fit.hinge.status, HingeStatus::MaxIterations);
-    assert_eq!(fit.rule_fit.hinge.iterations, 1);
-    assert!(fit.k1().is_finite() && fit.rule_fit.hinge.r2.unwrap().is_finite());
-    let free = fit_state(&set, &quick()).unwrap();
-    assert_ne!(free.rule_fit.hinge.status, HingeStatus::MaxIterations);
-    assert!(free.rule_fit.hinge.iterations > 1);
+    let (x, y) = hinge_data(&set);
+    let capped = fit_hinge(&x, &y, false, 1, None).unwrap();
+    assert_eq!(capped.status, HingeStatus::MaxIterations);
+    assert_eq!(capped.iterations, 1);
+    assert!(capped.k1.is_finite() && capped.r2.unwrap().is_finite());
+    let free = fit_hinge(&x, &y, false, 100, None).unwrap();
+    assert!(free.status.is_minimum(), "{:?}", free.status);
+    assert!(free.iterations > 1);
+    assert!(free.objective <= capped.objective);
+}
+
+/// The hinge regression's data of a set as `fit_state` builds them: `x` the
+/// stress increments with `|dσ_q|`, `y` the plastic strains along `N̂1`.
+fn hinge_data(set: &ProbeSet) -> (Vec<Components>, Vec<f64>) {
+    let sel = set.selection(false).unwrap();
+    let n1 = calib::fit_flow_direction(&sel.deps_p).unwrap().n1;
+    let x = sel
+        .dsigma
+        .iter()
+        .map(|s| Components::new(s.d, s.s, s.q.abs()))
+        .collect();
+    (x, sel.deps_p.iter().map(|e| n1.dot(e)).collect())
 }
 
 #[test]
-fn a_cycling_zone_is_a_status_and_keeps_a_good_fit() {
-    // At high noise the optimum often has a probe on the zone's boundary,
-    // and the zone flips it in and out: the fit says so and keeps its best
-    // iterate, which is as good as a converged fit at that noise.
+fn a_minimum_on_a_kink_is_a_status_and_keeps_a_good_fit() {
+    // At high noise the minimum often has a probe on the zone's boundary
+    // (a kink of the objective, where no zone is self-consistent): the fit
+    // says so, and it is as good as a converged fit at that noise.
     let mut statuses = Vec::new();
     for seed in 0..20 {
         let mut g = generator();
@@ -307,12 +318,12 @@ fn a_cycling_zone_is_a_status_and_keeps_a_good_fit() {
         let fit = fit_state(&set, &quick()).unwrap();
         assert!((fit.k1() - 2.0).abs() < 0.1 && (fit.m1() - rule().m1()).norm() < 0.05);
         statuses.push(fit.rule_fit.hinge.status);
-        if fit.rule_fit.hinge.status == HingeStatus::Cycling {
+        if fit.rule_fit.hinge.status == HingeStatus::Boundary {
             let row = serde_json::to_value(FitRow::new(&fit, 1.0).unwrap()).unwrap();
-            assert_eq!(row["hinge_status"], "cycling");
+            assert_eq!(row["hinge_status"], "boundary");
         }
     }
-    assert!(statuses.contains(&HingeStatus::Cycling), "{statuses:?}");
+    assert!(statuses.contains(&HingeStatus::Boundary), "{statuses:?}");
     assert!(statuses.contains(&HingeStatus::Converged), "{statuses:?}");
 }
 

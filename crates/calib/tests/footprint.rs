@@ -4,6 +4,7 @@
 const SOURCES: &[(&str, &str)] = &[
     ("error.rs", include_str!("../src/error.rs")),
     ("fits.rs", include_str!("../src/fits.rs")),
+    ("hinge.rs", include_str!("../src/hinge.rs")),
     ("lib.rs", include_str!("../src/lib.rs")),
     ("probe.rs", include_str!("../src/probe.rs")),
     ("row.rs", include_str!("../src/row.rs")),

@@ -1,0 +1,1228 @@
+//! The hinge regression of the loading mechanism: `y ≈ <g·x>` (Macaulay
+//! bracket) with the loading zone `{g·x > 0}` found by the fit itself.
+//!
+//! **The objective.** `S(g) = Σ (y_i − <g·x_i>)²` is continuous, and on the
+//! region of each *loading zone* `A` (the cone of the `g` with `g·x_i > 0`
+//! exactly for `i ∈ A`) it equals the quadratic
+//! `S_A(g) = Σ_{i∈A} (y_i − g·x_i)² + Σ_{i∉A} y_i²`. Its minimum is the
+//! least, over the zones, of the minimum of `S_A` on the closure of the
+//! zone's region. Two things make that harder than a least squares:
+//!
+//! - The minimum need not be a stationary point of any `S_A`. A probe with
+//!   `y_i < 0` gives `S` a convex kink on the plane `g·x_i = 0`, and the
+//!   minimum can lie on it. Then neither zone, with the probe nor without
+//!   it, is self-consistent: the least squares of the zone with the probe
+//!   puts it outside, the one without puts it inside, and an iteration that
+//!   only refits zones flips the probe in and out for ever.
+//! - `S` is not convex (a probe with `y_i > 0` gives a concave kink), so it
+//!   can have several local minima, and which one a descent finds depends
+//!   on where it starts.
+//!
+//! The fit therefore ends with an exact search over zones (the second phase
+//! of [`fit_hinge`]), which stops only where no neighbouring zone has a
+//! lower minimum, and it runs from several starts.
+
+use plasticity::Components;
+use serde::{Deserialize, Serialize};
+
+use crate::FitError;
+use crate::fits::{centred_ss, check_finite, r_squared};
+use crate::lstsq::{self, solve};
+
+/// How a hinge regression ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HingeStatus {
+    /// The minimum is inside its loading zone (no probe on the boundary
+    /// `g·x = 0`): the least squares of the zone's probes puts exactly those
+    /// probes in the zone, and `g` is a stationary point, a local minimum,
+    /// of the objective.
+    Converged,
+    /// The minimum lies on the boundary of its loading zone, with probes
+    /// exactly on `g·x = 0` (a kink of the objective), and no neighbouring
+    /// zone — the same zone with any of those probes moved across the
+    /// boundary — has a lower minimum: a local minimum all the same.
+    /// (Files written before this check existed said `cycling` or `stalled`
+    /// for such ends, unchecked; they read as this status.)
+    #[serde(alias = "cycling", alias = "stalled")]
+    Boundary,
+    /// The iteration cap was reached before a minimum was verified; the
+    /// lowest iterate is kept.
+    MaxIterations,
+}
+
+impl HingeStatus {
+    /// Whether the run verified that it ended at a local minimum.
+    pub fn is_minimum(self) -> bool {
+        matches!(self, HingeStatus::Converged | HingeStatus::Boundary)
+    }
+}
+
+/// The loading mechanism `y ≈ <g·x>` fitted by hinge regression.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HingeFit {
+    /// The fitted `g = K1·M̂1` (frame components; `q = 0` where `M̂1` was
+    /// forced in-plane).
+    pub g: Components,
+    /// `K1 = |g|`.
+    pub k1: f64,
+    /// `M̂1 = g/|g|`.
+    pub m1: Components,
+    /// Per probe: in the loading zone `g·x > 0` of the fitted `g`.
+    pub loading: Vec<bool>,
+    /// Number of probes in the loading zone.
+    pub n_loading: usize,
+    /// R² of the fit (`None` where the `y` do not vary).
+    pub r2: Option<f64>,
+    /// Residuals `y − <g·x>` per probe.
+    pub residuals: Vec<f64>,
+    /// RMS of the residuals.
+    pub rms_residual: f64,
+    /// The objective `S = Σ (y − <g·x>)²` at the fitted `g`.
+    #[serde(default)]
+    pub objective: f64,
+    /// Condition number of the loading-zone design at the end.
+    pub condition: f64,
+    /// Iterations of the run kept (refits and zone moves).
+    pub iterations: usize,
+    /// How the iteration ended.
+    pub status: HingeStatus,
+    /// Number of probes.
+    pub n: usize,
+}
+
+/// Fits `y_i ≈ <g·x_i>` (Macaulay bracket) for `g`, the loading zone
+/// `{g·x > 0}` being found by the fit itself (see the module's page for the
+/// shape of the objective `S(g) = Σ (y_i − <g·x_i>)²`).
+///
+/// With `in_plane`, only the `d` and `s` components of `x` enter (a loading
+/// direction forced in-plane, `g.q = 0`).
+///
+/// **Algorithm.** From a start `g`, two phases; every iteration of either
+/// lowers `S` and counts towards `max_iterations`.
+///
+/// 1. *Refits*, which move many probes across the boundary at once: take the
+///    zone `A = {i : g·x_i > 0}` and solve the least squares of `y` on `x`
+///    over `A` (faer SVD, rank checked) for `g_A`. If the zone of `g_A` is
+///    `A`, move to `g_A` and end the phase. Otherwise step from `g` towards
+///    `g_A`, halving the step until `S` decreases. The phase also ends when
+///    no step of at least `2⁻³⁰` decreases `S`, when the zone returns to one
+///    seen before, or when the new zone has too few independent probes.
+/// 2. *Zone search*, exact: minimise `S_A` over the closure of the current
+///    zone's region (a convex quadratic programme in two or three unknowns
+///    with one linear constraint per probe, solved by a primal active-set
+///    method on the same SVD least squares). A minimum with no probe on the
+///    boundary is a stationary point of `S`: [`HingeStatus::Converged`].
+///    Otherwise compare the neighbouring zones, the current one with some of
+///    the probes on the boundary moved across it (every combination of up
+///    to eight such probes; beyond eight, each alone and all together): move
+///    to the one with the lowest minimum if it is lower by more than a
+///    relative `1e-12`, and repeat; if none is, the minimum lies on a kink:
+///    [`HingeStatus::Boundary`].
+///
+/// Three starts are run and the lowest `S` kept (on a tie, a verified
+/// minimum before the iteration cap): the least squares over all probes
+/// (this is where collinear directions are refused), over the probes with
+/// `y > 0` (the sign of `y` only initialises the zone; the fit then moves
+/// it), and `warm` if given. Zones with fewer independent probes than
+/// parameters are never entered.
+///
+/// Errors: [`FitError::TooFewProbes`] (fewer probes than parameters),
+/// [`FitError::RankDeficient`] (`x` do not span the parameter space:
+/// collinear or coplanar directions), [`FitError::NoLoadingProbes`] (no run
+/// found a zone with enough independent probes, or `g = 0`),
+/// [`FitError::NonFinite`], [`FitError::LengthMismatch`],
+/// [`FitError::InvalidOption`] (`max_iterations = 0`).
+pub fn fit_hinge(
+    x: &[Components],
+    y: &[f64],
+    in_plane: bool,
+    max_iterations: usize,
+    warm: Option<Components>,
+) -> Result<HingeFit, FitError> {
+    check_input(x, y, max_iterations)?;
+    if in_plane {
+        let xs: Vec<[f64; 2]> = x.iter().map(|c| [c.d, c.s]).collect();
+        let run = hinge(&xs, y, max_iterations, warm.map(|w| [w.d, w.s]))?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], 0.0), y))
+    } else {
+        let xs: Vec<[f64; 3]> = x.iter().map(Components::to_array).collect();
+        let run = hinge(&xs, y, max_iterations, warm.map(|w| w.to_array()))?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], g[2]), y))
+    }
+}
+
+/// The run of [`fit_hinge`] from the single start `start` alone (no other
+/// start is tried): the local minimum that this start's descent reaches.
+/// Where the objective has several local minima, different starts can give
+/// different fits; [`fit_hinge`] keeps the lowest of its starts.
+///
+/// Errors: those of [`fit_hinge`]; [`FitError::NoLoadingProbes`] also where
+/// the start's own zone has too few independent probes.
+pub fn fit_hinge_from(
+    x: &[Components],
+    y: &[f64],
+    in_plane: bool,
+    max_iterations: usize,
+    start: Components,
+) -> Result<HingeFit, FitError> {
+    check_input(x, y, max_iterations)?;
+    fn one<const N: usize>(
+        x: &[[f64; N]],
+        y: &[f64],
+        max_iterations: usize,
+        g0: [f64; N],
+    ) -> Result<Run<N>, FitError> {
+        let run = iterate(x, y, g0, max_iterations).map_err(|zone| FitError::NoLoadingProbes {
+            loading: zone,
+            needed: N,
+        })?;
+        finish(run, x, y)
+    }
+    if in_plane {
+        let xs: Vec<[f64; 2]> = x.iter().map(|c| [c.d, c.s]).collect();
+        let run = one(&xs, y, max_iterations, [start.d, start.s])?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], 0.0), y))
+    } else {
+        let xs: Vec<[f64; 3]> = x.iter().map(Components::to_array).collect();
+        let run = one(&xs, y, max_iterations, start.to_array())?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], g[2]), y))
+    }
+}
+
+fn check_input(x: &[Components], y: &[f64], max_iterations: usize) -> Result<(), FitError> {
+    if x.len() != y.len() {
+        return Err(FitError::LengthMismatch {
+            dsigma: x.len(),
+            deps: y.len(),
+        });
+    }
+    if max_iterations == 0 {
+        return Err(FitError::InvalidOption {
+            name: "max_iterations",
+            reason: "must be at least 1",
+        });
+    }
+    check_finite(y, "y")?;
+    if let Some(index) = x
+        .iter()
+        .position(|c| !c.to_array().iter().all(|v| v.is_finite()))
+    {
+        return Err(FitError::NonFinite { index, field: "x" });
+    }
+    Ok(())
+}
+
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+fn norm<const N: usize>(a: &[f64; N]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// One run of the hinge iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Run<const N: usize> {
+    pub(crate) g: [f64; N],
+    pub(crate) objective: f64,
+    condition: f64,
+    pub(crate) iterations: usize,
+    pub(crate) status: HingeStatus,
+    mask: Vec<bool>,
+    residuals: Vec<f64>,
+}
+
+impl<const N: usize> Run<N> {
+    fn into_fit(self, to_components: impl Fn([f64; N]) -> Components, y: &[f64]) -> HingeFit {
+        let g = to_components(self.g);
+        let k1 = g.norm();
+        // g ≠ 0 is checked by `finish`.
+        let m1 = g * (1.0 / k1);
+        let n_loading = self.mask.iter().filter(|&&a| a).count();
+        let n = y.len();
+        HingeFit {
+            g,
+            k1,
+            m1,
+            loading: self.mask,
+            n_loading,
+            r2: r_squared(self.objective, centred_ss(y)),
+            residuals: self.residuals,
+            rms_residual: (self.objective / n as f64).sqrt(),
+            objective: self.objective,
+            condition: self.condition,
+            iterations: self.iterations,
+            status: self.status,
+            n,
+        }
+    }
+
+    /// Whether this run is to be kept rather than `other`: a lower
+    /// objective, or the same with a verified minimum against an unverified
+    /// one, or an interior minimum against one on a kink.
+    fn better_than(&self, other: &Run<N>) -> bool {
+        let rank = |s: HingeStatus| match s {
+            HingeStatus::Converged => 0,
+            HingeStatus::Boundary => 1,
+            HingeStatus::MaxIterations => 2,
+        };
+        self.objective < other.objective
+            || (self.objective == other.objective && rank(self.status) < rank(other.status))
+    }
+}
+
+/// The starts of [`fit_hinge`], in order: least squares over all probes,
+/// over the probes with `y > 0` (where that design has full rank), `warm`.
+pub(crate) fn starts<const N: usize>(
+    x: &[[f64; N]],
+    y: &[f64],
+    warm: Option<[f64; N]>,
+) -> Result<Vec<[f64; N]>, FitError> {
+    if x.len() < N {
+        return Err(FitError::TooFewProbes {
+            fit: "hinge",
+            needed: N,
+            got: x.len(),
+        });
+    }
+    let yy: Vec<[f64; 1]> = y.iter().map(|&v| [v]).collect();
+    let col = |s: lstsq::Solution<N, 1>| -> [f64; N] { std::array::from_fn(|j| s.x[j][0]) };
+    let mut out = vec![col(solve("hinge", x, &yy)?)];
+    let (xp, yp): (Vec<[f64; N]>, Vec<[f64; 1]>) = x
+        .iter()
+        .zip(&yy)
+        .filter(|(_, v)| v[0] > 0.0)
+        .map(|(a, b)| (*a, *b))
+        .unzip();
+    if let Ok(s) = solve("hinge", &xp, &yp) {
+        out.push(col(s));
+    }
+    out.extend(warm);
+    Ok(out)
+}
+
+fn hinge<const N: usize>(
+    x: &[[f64; N]],
+    y: &[f64],
+    max_iterations: usize,
+    warm: Option<[f64; N]>,
+) -> Result<Run<N>, FitError> {
+    let mut best: Option<Run<N>> = None;
+    let mut largest_zone = 0;
+    for g0 in starts(x, y, warm)? {
+        match iterate(x, y, g0, max_iterations) {
+            Ok(run) => {
+                if best.as_ref().is_none_or(|b| run.better_than(b)) {
+                    best = Some(run);
+                }
+            }
+            Err(zone) => largest_zone = largest_zone.max(zone),
+        }
+    }
+    let best = best.ok_or(FitError::NoLoadingProbes {
+        loading: largest_zone,
+        needed: N,
+    })?;
+    finish(best, x, y)
+}
+
+/// Refuses `g = 0` and fills in the residuals.
+fn finish<const N: usize>(mut run: Run<N>, x: &[[f64; N]], y: &[f64]) -> Result<Run<N>, FitError> {
+    if run.g.iter().all(|&v| v == 0.0) {
+        return Err(FitError::NoLoadingProbes {
+            loading: 0,
+            needed: N,
+        });
+    }
+    run.residuals = x
+        .iter()
+        .zip(y)
+        .map(|(xi, yi)| yi - dot(&run.g, xi).max(0.0))
+        .collect();
+    Ok(run)
+}
+
+/// The data of a hinge regression and the pieces of its search.
+pub(crate) struct Problem<'a, const N: usize> {
+    pub(crate) x: &'a [[f64; N]],
+    pub(crate) y: &'a [f64],
+}
+
+/// A probe counts as on the boundary `g·x = 0` where `|g·x|` is at most
+/// this fraction of `|g|·|x|`.
+const ON_BOUNDARY: f64 = 1e-9;
+
+/// Up to this many probes on the boundary, every combination of them is
+/// moved across it in the search of neighbouring zones.
+const ALL_COMBINATIONS: usize = 8;
+
+impl<const N: usize> Problem<'_, N> {
+    /// The zone `{i : g·x_i > 0}`.
+    pub(crate) fn mask(&self, g: &[f64; N]) -> Vec<bool> {
+        self.x.iter().map(|xi| dot(g, xi) > 0.0).collect()
+    }
+
+    /// `S(g)`.
+    pub(crate) fn objective(&self, g: &[f64; N]) -> f64 {
+        self.x
+            .iter()
+            .zip(self.y)
+            .map(|(xi, yi)| (yi - dot(g, xi).max(0.0)).powi(2))
+            .sum()
+    }
+
+    /// The least squares of the zone's probes: `g_A` and the condition
+    /// number of the zone's design, or `Err(zone size)` where the zone has
+    /// too few independent probes.
+    fn refit(&self, zone: &[bool]) -> Result<([f64; N], f64), usize> {
+        let (xa, ya): (Vec<[f64; N]>, Vec<[f64; 1]>) = self
+            .x
+            .iter()
+            .zip(self.y)
+            .zip(zone)
+            .filter(|(_, a)| **a)
+            .map(|((xi, yi), _)| (*xi, [*yi]))
+            .unzip();
+        let s = solve("hinge", &xa, &ya).map_err(|_| xa.len())?;
+        Ok((std::array::from_fn(|j| s.x[j][0]), s.condition))
+    }
+
+    /// The probes on the boundary `g·x = 0` ([`ON_BOUNDARY`]).
+    pub(crate) fn boundary(&self, g: &[f64; N]) -> Vec<usize> {
+        let gn = norm(g);
+        (0..self.x.len())
+            .filter(|&i| dot(g, &self.x[i]).abs() <= ON_BOUNDARY * gn * norm(&self.x[i]))
+            .collect()
+    }
+
+    /// The minimum of `S_A` (the zone's quadratic) on `{g : g·x_j = 0, j ∈
+    /// on}` (the `x_j` independent), or `Err(zone size)` where the zone's
+    /// design restricted to that subspace has too few independent probes.
+    fn constrained_lstsq(&self, zone: &[bool], on: &[usize]) -> Result<[f64; N], usize> {
+        // Orthonormal bases of span{x_j} (q) and of its complement (z).
+        let mut q: Vec<[f64; N]> = Vec::new();
+        let project_out = |v: &mut [f64; N], basis: &[[f64; N]]| {
+            for b in basis {
+                let c = dot(v, b);
+                for (vk, bk) in v.iter_mut().zip(b) {
+                    *vk -= c * bk;
+                }
+            }
+        };
+        for &j in on {
+            let mut v = self.x[j];
+            project_out(&mut v, &q);
+            let n = norm(&v);
+            if n > 1e-10 * norm(&self.x[j]) {
+                q.push(v.map(|c| c / n));
+            }
+        }
+        let mut z: Vec<[f64; N]> = Vec::new();
+        while q.len() + z.len() < N {
+            let next = (0..N)
+                .map(|k| {
+                    let mut e = [0.0; N];
+                    e[k] = 1.0;
+                    project_out(&mut e, &q);
+                    project_out(&mut e, &z);
+                    e
+                })
+                .max_by(|a, b| norm(a).total_cmp(&norm(b)))
+                .expect("N > 0");
+            let n = norm(&next);
+            z.push(next.map(|c| c / n));
+        }
+        if z.is_empty() {
+            return Ok([0.0; N]);
+        }
+        let r = z.len();
+        let mut rows = Vec::new();
+        let mut rhs = Vec::new();
+        for (i, _) in zone.iter().enumerate().filter(|(_, a)| **a) {
+            rows.extend(z.iter().map(|zk| dot(&self.x[i], zk)));
+            rhs.push(self.y[i]);
+        }
+        let (h, _) = lstsq::solve_rows("hinge", &rows, r, &rhs).map_err(|_| rhs.len())?;
+        let mut g = [0.0; N];
+        for (hk, zk) in h.iter().zip(&z) {
+            for (gj, zj) in g.iter_mut().zip(zk) {
+                *gj += hk * zj;
+            }
+        }
+        Ok(g)
+    }
+
+    /// The minimum of the zone's quadratic `S_A` over the closure of the
+    /// zone's region `{g : g·x_i ≥ 0 for i ∈ A, ≤ 0 otherwise}`, by a
+    /// primal active-set method from `g0`, a point of that closure.
+    /// `Err(zone size)` where the zone has too few independent probes.
+    pub(crate) fn zone_minimum(&self, zone: &[bool], g0: [f64; N]) -> Result<[f64; N], usize> {
+        let n = self.x.len();
+        let side = |i: usize| if zone[i] { 1.0 } else { -1.0 };
+        // The scale of the gradient, against which a multiplier counts as
+        // negative.
+        let scale: f64 = (0..n)
+            .filter(|&i| zone[i])
+            .map(|i| norm(&self.x[i]) * self.y[i].abs())
+            .sum();
+        let mut g = g0;
+        let mut on: Vec<usize> = Vec::new();
+        // An active-set method visits each working set at most once; the cap
+        // only guards against rounding.
+        for _ in 0..4 * (n + N) + 8 {
+            let target = self.constrained_lstsq(zone, &on)?;
+            let step: [f64; N] = std::array::from_fn(|j| target[j] - g[j]);
+            if norm(&step) <= 1e-13 * norm(&target).max(norm(&g)) {
+                g = target;
+                match self.negative_multiplier(zone, &on, &g, scale) {
+                    Some(k) => {
+                        on.remove(k);
+                        continue;
+                    }
+                    None => return Ok(g),
+                }
+            }
+            // The longest feasible part of the step.
+            let sn = norm(&step);
+            let mut alpha = 1.0;
+            let mut blocking = None;
+            for i in (0..n).filter(|i| !on.contains(i)) {
+                let rate = side(i) * dot(&self.x[i], &step);
+                if rate < -1e-12 * norm(&self.x[i]) * sn {
+                    let room = (side(i) * dot(&self.x[i], &g)).max(0.0);
+                    let a = room / -rate;
+                    if a < alpha {
+                        alpha = a;
+                        blocking = Some(i);
+                    }
+                }
+            }
+            for (gj, sj) in g.iter_mut().zip(&step) {
+                *gj += alpha * sj;
+            }
+            if let Some(i) = blocking {
+                on.push(i);
+            }
+        }
+        Ok(g)
+    }
+
+    /// The position in `on` of the constraint with the most negative
+    /// Lagrange multiplier at `g` (the minimum of `S_A` with those
+    /// constraints held), if any is negative beyond rounding.
+    fn negative_multiplier(
+        &self,
+        zone: &[bool],
+        on: &[usize],
+        g: &[f64; N],
+        scale: f64,
+    ) -> Option<usize> {
+        if on.is_empty() {
+            return None;
+        }
+        // ∇S_A = 2 Σ_{i∈A} (g·x_i − y_i) x_i = Σ_{j∈on} λ_j s_j x_j.
+        let mut grad = [0.0; N];
+        for i in (0..self.x.len()).filter(|&i| zone[i]) {
+            let r = 2.0 * (dot(g, &self.x[i]) - self.y[i]);
+            for (gk, xk) in grad.iter_mut().zip(&self.x[i]) {
+                *gk += r * xk;
+            }
+        }
+        let w = on.len();
+        let mut design = vec![0.0; N * w];
+        for (c, &j) in on.iter().enumerate() {
+            let s = if zone[j] { 1.0 } else { -1.0 };
+            for k in 0..N {
+                design[k * w + c] = s * self.x[j][k];
+            }
+        }
+        let (lambda, _) = lstsq::solve_rows("hinge", &design, w, &grad).ok()?;
+        let (k, v) = lambda
+            .iter()
+            .zip(on)
+            .map(|(l, &j)| l * norm(&self.x[j]))
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        (v < -1e-9 * scale).then_some(k)
+    }
+
+    /// The neighbouring zones of `zone` at `g`: `zone` with a non-empty
+    /// combination of the probes on the boundary moved across it.
+    fn neighbours(&self, zone: &[bool], g: &[f64; N]) -> Vec<Vec<bool>> {
+        let on = self.boundary(g);
+        let flips: Vec<Vec<usize>> = if on.len() <= ALL_COMBINATIONS {
+            (1..1usize << on.len())
+                .map(|bits| {
+                    on.iter()
+                        .enumerate()
+                        .filter(|(k, _)| bits >> k & 1 == 1)
+                        .map(|(_, &i)| i)
+                        .collect()
+                })
+                .collect()
+        } else {
+            on.iter()
+                .map(|&i| vec![i])
+                .chain(std::iter::once(on.clone()))
+                .collect()
+        };
+        flips
+            .into_iter()
+            .map(|f| {
+                let mut z = zone.to_vec();
+                for i in f {
+                    z[i] = !z[i];
+                }
+                z
+            })
+            .collect()
+    }
+}
+
+/// Fits like [`fit_hinge`], by an exhaustive search: the minimum of the
+/// zone's quadratic over its region's closure ([`fit_hinge`]'s zone search)
+/// for every loading zone that some `g` makes, which gives the global
+/// minimum of the objective whatever the starts.
+///
+/// **The zones.** The planes `g·x_i = 0` cut the unit sphere of `g` into
+/// cells, one per zone; every cell has a vertex `±x_i × x_j`, and around a
+/// vertex the cells are the sectors between the traces of the planes
+/// through it (four where two planes cross, more where several do, as the
+/// in-plane probes' planes do at `q̂`). Each zone is found as such a sector
+/// at a vertex, which is also a point of its closure to start from. There
+/// are at most `n(n − 1) + 2` zones for `n` probes in three components
+/// (`2n` in two), about 23,000 for 151 probes; the zones are visited in the
+/// order of the least squares of their probes, a lower bound of their
+/// minimum, and the search stops where that bound reaches the best minimum
+/// found.
+///
+/// The status is [`HingeStatus::Converged`] for a minimum inside its zone,
+/// [`HingeStatus::Boundary`] for one on a kink; `iterations` counts the
+/// zones whose minimum was computed. Errors: those of [`fit_hinge`]
+/// (`max_iterations` does not apply).
+pub fn fit_hinge_exhaustive(
+    x: &[Components],
+    y: &[f64],
+    in_plane: bool,
+) -> Result<HingeFit, FitError> {
+    check_input(x, y, 1)?;
+    if in_plane {
+        let xs: Vec<[f64; 2]> = x.iter().map(|c| [c.d, c.s]).collect();
+        let run = exhaustive(&xs, y)?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], 0.0), y))
+    } else {
+        let xs: Vec<[f64; 3]> = x.iter().map(Components::to_array).collect();
+        let run = exhaustive(&xs, y)?;
+        Ok(run.into_fit(|g| Components::new(g[0], g[1], g[2]), y))
+    }
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Every loading zone that some `g` makes, each as a bit set (bit `i` of
+/// word `i / 64` for probe `i`) with a point of its region's closure (see
+/// [`fit_hinge_exhaustive`]). Directions in two components are read as
+/// three with `x_q = 0`: their planes all contain the third axis, the one
+/// vertex, around which the sectors are the arcs of the circle.
+pub(crate) fn zones<const N: usize>(x: &[[f64; N]]) -> Vec<(Vec<u64>, [f64; N])> {
+    const PARALLEL: f64 = 1e-12;
+    let e: Vec<[f64; 3]> = x
+        .iter()
+        .map(|xi| std::array::from_fn(|k| if k < N { xi[k] } else { 0.0 }))
+        .collect();
+    let n = e.len();
+    let words = n.div_ceil(64);
+    let len: Vec<f64> = e.iter().map(norm).collect();
+    let live: Vec<usize> = (0..n).filter(|&i| len[i] > 0.0).collect();
+    let mut done = vec![false; n * n];
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::new();
+    for (a, &i) in live.iter().enumerate() {
+        for &j in &live[a + 1..] {
+            if done[i * n + j] {
+                continue;
+            }
+            let v = cross(&e[i], &e[j]);
+            let vn = norm(&v);
+            if vn <= PARALLEL * len[i] * len[j] {
+                continue;
+            }
+            let w0 = v.map(|c| c / vn);
+            // The planes through this vertex (and through its antipode).
+            let through: Vec<usize> = live
+                .iter()
+                .copied()
+                .filter(|&k| dot(&e[k], &w0).abs() <= PARALLEL * len[k])
+                .collect();
+            for &k in &through {
+                for &l in &through {
+                    done[k * n + l] = true;
+                }
+            }
+            // A tangent basis at the vertex, and the angles in it where the
+            // traces of the planes through the vertex cross.
+            let pick = if w0[0].abs() < 0.9 {
+                [1.0, 0.0, 0.0]
+            } else {
+                [0.0, 1.0, 0.0]
+            };
+            let t1 = {
+                let c = cross(&w0, &pick);
+                let cn = norm(&c);
+                c.map(|v| v / cn)
+            };
+            let t2 = cross(&w0, &t1);
+            let half = std::f64::consts::FRAC_PI_2;
+            let mut angles: Vec<f64> = through
+                .iter()
+                .flat_map(|&k| {
+                    let phi = dot(&e[k], &t2).atan2(dot(&e[k], &t1));
+                    [phi - half, phi + half]
+                })
+                .map(|t| t.rem_euclid(std::f64::consts::TAU))
+                .collect();
+            angles.sort_by(f64::total_cmp);
+            angles.dedup_by(|b, a| *b - *a <= 1e-12);
+            for sgn in [1.0, -1.0] {
+                let w = w0.map(|c| sgn * c);
+                let mut base = vec![0u64; words];
+                for (k, ek) in e.iter().enumerate() {
+                    if dot(ek, &w) > 0.0 {
+                        base[k / 64] |= 1 << (k % 64);
+                    }
+                }
+                for (s, &lo) in angles.iter().enumerate() {
+                    let hi = angles
+                        .get(s + 1)
+                        .copied()
+                        .unwrap_or(angles[0] + std::f64::consts::TAU);
+                    let mid = 0.5 * (lo + hi);
+                    let u: [f64; 3] =
+                        std::array::from_fn(|k| sgn * (mid.cos() * t1[k] + mid.sin() * t2[k]));
+                    let mut zone = base.clone();
+                    for &k in &through {
+                        if dot(&e[k], &u) > 0.0 {
+                            zone[k / 64] |= 1 << (k % 64);
+                        } else {
+                            zone[k / 64] &= !(1 << (k % 64));
+                        }
+                    }
+                    if seen.insert(zone.clone()) {
+                        out.push((zone, std::array::from_fn(|k| w[k])));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn exhaustive<const N: usize>(x: &[[f64; N]], y: &[f64]) -> Result<Run<N>, FitError> {
+    // The least squares over all probes refuses collinear or coplanar
+    // directions with the error of `fit_hinge`.
+    starts(x, y, None)?;
+    let p = Problem { x, y };
+    let n = x.len();
+    let total: f64 = y.iter().map(|v| v * v).sum();
+    let mut bounded: Vec<(f64, Vec<u64>, [f64; N])> = zones(x)
+        .into_iter()
+        .map(|(bits, g0)| (zone_bound(x, y, &bits, total), bits, g0))
+        .collect();
+    bounded.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // The bounds come from normal equations, whose rounding is far below
+    // this margin.
+    let margin = 1e-9 * total;
+    let mut best: Option<([f64; N], f64, Vec<bool>)> = None;
+    let mut visited = 0;
+    for (bound, bits, g0) in bounded {
+        if best.as_ref().is_some_and(|b| bound - margin >= b.1) {
+            break;
+        }
+        visited += 1;
+        let zone: Vec<bool> = (0..n).map(|i| bits[i / 64] >> (i % 64) & 1 == 1).collect();
+        let Ok(g) = p.zone_minimum(&zone, g0) else {
+            continue;
+        };
+        let objective = p.objective(&g);
+        if best.as_ref().is_none_or(|b| objective < b.1) {
+            best = Some((g, objective, zone));
+        }
+    }
+    let (g, objective, zone) = best.ok_or(FitError::NoLoadingProbes {
+        loading: 0,
+        needed: N,
+    })?;
+    let run = Run {
+        g,
+        objective,
+        condition: p.refit(&zone).map_or(f64::INFINITY, |r| r.1),
+        iterations: visited,
+        status: if p.boundary(&g).is_empty() {
+            HingeStatus::Converged
+        } else {
+            HingeStatus::Boundary
+        },
+        mask: p.mask(&g),
+        residuals: Vec::new(),
+    };
+    finish(run, x, y)
+}
+
+/// A lower bound of a zone's minimum: the least squares of its probes,
+/// `Σ_{i∉A} y_i² + min_g Σ_{i∈A} (y_i − g·x_i)²`, from the normal equations
+/// (a bound needs no more accuracy than the margin it is used with);
+/// `−∞` where they are nearly singular, so that such a zone is always
+/// examined (and refused by its rank-checked least squares if it must be).
+fn zone_bound<const N: usize>(x: &[[f64; N]], y: &[f64], bits: &[u64], total: f64) -> f64 {
+    let mut h = [[0.0; N]; N];
+    let mut b = [0.0; N];
+    let mut c = 0.0;
+    for (w, &word) in bits.iter().enumerate() {
+        let mut rest = word;
+        while rest != 0 {
+            let i = w * 64 + rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let xi = &x[i];
+            for j in 0..N {
+                b[j] += xi[j] * y[i];
+                for k in 0..=j {
+                    h[j][k] += xi[j] * xi[k];
+                }
+            }
+            c += y[i] * y[i];
+        }
+    }
+    // Cholesky H = L·Lᵀ, then bᵀH⁻¹b = |L⁻¹b|².
+    let trace: f64 = (0..N).map(|j| h[j][j]).sum();
+    let mut l = [[0.0; N]; N];
+    for j in 0..N {
+        for k in 0..=j {
+            let s: f64 = h[j][k] - (0..k).map(|m| l[j][m] * l[k][m]).sum::<f64>();
+            if j == k {
+                if s <= 1e-12 * trace {
+                    return f64::NEG_INFINITY;
+                }
+                l[j][j] = s.sqrt();
+            } else {
+                l[j][k] = s / l[k][k];
+            }
+        }
+    }
+    let mut z = [0.0; N];
+    for j in 0..N {
+        z[j] = (b[j] - (0..j).map(|m| l[j][m] * z[m]).sum::<f64>()) / l[j][j];
+    }
+    total - c + (c - dot(&z, &z)).max(0.0)
+}
+
+/// The run from `g0`; `Err(zone size)` where the start's zone has too few
+/// probes or independent directions to refit.
+pub(crate) fn iterate<const N: usize>(
+    x: &[[f64; N]],
+    y: &[f64],
+    g0: [f64; N],
+    max_iterations: usize,
+) -> Result<Run<N>, usize> {
+    let p = Problem { x, y };
+    let mut g = g0;
+    let mut s = p.objective(&g);
+    let mut zone = p.mask(&g);
+    // A start on the boundary of probes (a minimum found before, as a warm
+    // start) may make a zone too small to refit without them; the zone with
+    // them holds the start in its closure too.
+    let mut refit = match p.refit(&zone) {
+        Ok(r) => r,
+        Err(small) => {
+            for i in p.boundary(&g) {
+                zone[i] = true;
+            }
+            p.refit(&zone).map_err(|_| small)?
+        }
+    };
+    let mut seen: Vec<Vec<bool>> = vec![zone.clone()];
+    let mut it = 0;
+    let end =
+        |g: [f64; N], zone: &[bool], it: usize, status: HingeStatus| -> Result<Run<N>, usize> {
+            Ok(Run {
+                g,
+                objective: p.objective(&g),
+                condition: p.refit(zone)?.1,
+                iterations: it,
+                status,
+                mask: p.mask(&g),
+                residuals: Vec::new(),
+            })
+        };
+
+    // Phase 1: refits.
+    loop {
+        if it == max_iterations {
+            return end(g, &zone, it, HingeStatus::MaxIterations);
+        }
+        it += 1;
+        let g_a = refit.0;
+        if p.mask(&g_a) == zone {
+            g = g_a;
+            break;
+        }
+        // Backtracking towards g_A until the objective decreases.
+        let mut t = 1.0;
+        let next = loop {
+            let gt: [f64; N] = std::array::from_fn(|j| g[j] + t * (g_a[j] - g[j]));
+            let st = p.objective(&gt);
+            if st < s {
+                break Some((gt, st));
+            }
+            t *= 0.5;
+            if t < 2f64.powi(-30) {
+                break None;
+            }
+        };
+        let Some((gt, st)) = next else { break };
+        let zt = p.mask(&gt);
+        let Ok(rt) = p.refit(&zt) else { break };
+        (g, s, zone, refit) = (gt, st, zt, rt);
+        if seen.contains(&zone) {
+            break;
+        }
+        seen.push(zone.clone());
+    }
+
+    // Phase 2: the exact search over zones.
+    loop {
+        g = p.zone_minimum(&zone, g)?;
+        let s = p.objective(&g);
+        if p.boundary(&g).is_empty() {
+            return end(g, &zone, it, HingeStatus::Converged);
+        }
+        if it == max_iterations {
+            return end(g, &zone, it, HingeStatus::MaxIterations);
+        }
+        it += 1;
+        let mut best: Option<(Vec<bool>, [f64; N], f64)> = None;
+        for z in p.neighbours(&zone, &g) {
+            if let Ok(gz) = p.zone_minimum(&z, g) {
+                let sz = p.objective(&gz);
+                if best.as_ref().is_none_or(|b| sz < b.2) {
+                    best = Some((z, gz, sz));
+                }
+            }
+        }
+        match best {
+            Some((z, gz, sz)) if sz < s * (1.0 - 1e-12) => (zone, g) = (z, gz),
+            _ => return end(g, &zone, it, HingeStatus::Boundary),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Solves the square system `m·v = r` by Gaussian elimination with
+    /// partial pivoting; `None` where it is singular.
+    fn gauss(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
+        let n = r.len();
+        let scale = m.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for c in 0..n {
+            let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
+            if m[p][c].abs() <= 1e-12 * scale {
+                return None;
+            }
+            m.swap(c, p);
+            r.swap(c, p);
+            let pivot = m[c].clone();
+            for i in c + 1..n {
+                let f = m[i][c] / pivot[c];
+                for (mij, pj) in m[i][c..].iter_mut().zip(&pivot[c..]) {
+                    *mij -= f * pj;
+                }
+                r[i] -= f * r[c];
+            }
+        }
+        let mut v = vec![0.0; n];
+        for c in (0..n).rev() {
+            let s: f64 = (c + 1..n).map(|j| m[c][j] * v[j]).sum();
+            v[c] = (r[c] - s) / m[c][c];
+        }
+        Some(v)
+    }
+
+    /// The minimum of the zone's quadratic over the closure of its region,
+    /// by brute force: the least objective over every face of the region,
+    /// each the zone's least squares with a set of at most `N − 1` probes
+    /// held on the boundary `g·x = 0` (from the KKT system), kept where it
+    /// lies in the closure. `None` where the zone has too few independent
+    /// probes or its region is empty.
+    fn zone_brute<const N: usize>(x: &[[f64; N]], y: &[f64], zone: &[bool]) -> Option<f64> {
+        let n = x.len();
+        let mut h = [[0.0; N]; N];
+        let mut b = [0.0; N];
+        for i in (0..n).filter(|&i| zone[i]) {
+            for j in 0..N {
+                b[j] += x[i][j] * y[i];
+                for k in 0..N {
+                    h[j][k] += x[i][j] * x[i][k];
+                }
+            }
+        }
+        let zone_rows = zone.iter().filter(|&&a| a).count();
+        let p = Problem { x, y };
+        let mut best: Option<f64> = None;
+        let mut faces: Vec<Vec<usize>> = vec![vec![]];
+        for k in 1..N {
+            let mut next = Vec::new();
+            for f in faces.iter().filter(|f| f.len() == k - 1) {
+                let from = f.last().map_or(0, |&l| l + 1);
+                for j in from..n {
+                    let mut g = f.clone();
+                    g.push(j);
+                    next.push(g);
+                }
+            }
+            faces.extend(next);
+        }
+        if zone_rows < N {
+            return None;
+        }
+        for face in faces {
+            let m = N + face.len();
+            let mut kkt = vec![vec![0.0; m]; m];
+            let mut r = vec![0.0; m];
+            for j in 0..N {
+                kkt[j][..N].copy_from_slice(&h[j]);
+                r[j] = b[j];
+            }
+            for (c, &f) in face.iter().enumerate() {
+                for j in 0..N {
+                    kkt[j][N + c] = x[f][j];
+                    kkt[N + c][j] = x[f][j];
+                }
+            }
+            let Some(v) = gauss(kkt, r) else { continue };
+            let g: [f64; N] = std::array::from_fn(|j| v[j]);
+            let gn = norm(&g);
+            let inside = (0..n).all(|i| {
+                let t = dot(&g, &x[i]);
+                let tol = 1e-9 * gn * norm(&x[i]);
+                if zone[i] { t >= -tol } else { t <= tol }
+            });
+            if inside && gn > 0.0 {
+                let s = p.objective(&g);
+                best = Some(best.map_or(s, |b: f64| b.min(s)));
+            }
+        }
+        best
+    }
+
+    /// The minimum of the hinge objective over every loading zone (all
+    /// `2ⁿ` of them) with enough independent probes, and at `g = 0`.
+    fn brute_force<const N: usize>(x: &[[f64; N]], y: &[f64]) -> f64 {
+        let n = x.len();
+        (0..1u32 << n)
+            .filter_map(|bits| {
+                let zone: Vec<bool> = (0..n).map(|i| bits >> i & 1 == 1).collect();
+                zone_brute(x, y, &zone)
+            })
+            .fold(y.iter().map(|v| v * v).sum(), f64::min)
+    }
+
+    /// A small random problem: `n` directions in `[-1, 1]^N`, `y` the
+    /// hinge of a random `g` plus uniform noise of amplitude `noise`, so
+    /// that kinks and several local minima are common.
+    fn problem<const N: usize>(n: usize, seed: u64, noise: f64) -> (Vec<[f64; N]>, Vec<f64>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut unit = || -> [f64; N] { std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0) };
+        let g: [f64; N] = unit();
+        let x: Vec<[f64; N]> = (0..n).map(|_| unit()).collect();
+        let y = x
+            .iter()
+            .map(|xi| dot(&g, xi).max(0.0) + noise * (rng.random::<f64>() - 0.5))
+            .collect();
+        (x, y)
+    }
+
+    /// The small problems of the tests: 150 seeds each of 8 probes in two
+    /// components and 7 in three, at a noise of 0.1 and 0.6.
+    fn small<const N: usize>() -> impl Iterator<Item = (u64, Vec<[f64; N]>, Vec<f64>)> {
+        let n = if N == 2 { 8 } else { 7 };
+        (0..150u64).flat_map(move |seed| {
+            [0.1, 0.6].map(|noise| {
+                let (x, y) = problem::<N>(n, seed, noise);
+                (seed, x, y)
+            })
+        })
+    }
+
+    fn close(a: f64, b: f64, y: &[f64]) -> bool {
+        (a - b).abs() <= 1e-9 * y.iter().map(|v| v * v).sum::<f64>()
+    }
+
+    /// `S(g)` is not above the brute-force minimum of any zone whose region's
+    /// closure holds `g`: the zone of `g` with any combination of the
+    /// probes on its boundary moved across (the neighbouring zones).
+    fn assert_not_above_neighbours<const N: usize>(x: &[[f64; N]], y: &[f64], g: &[f64; N]) {
+        let p = Problem { x, y };
+        let s = p.objective(g);
+        let on: Vec<usize> = (0..x.len())
+            .filter(|&i| dot(g, &x[i]).abs() <= 1e-7 * norm(g) * norm(&x[i]))
+            .collect();
+        assert!(on.len() <= 10, "{} probes on the boundary", on.len());
+        for bits in 0..1usize << on.len() {
+            let mut zone = p.mask(g);
+            for (k, &i) in on.iter().enumerate() {
+                if bits >> k & 1 == 1 {
+                    zone[i] = !zone[i];
+                }
+            }
+            if let Some(m) = zone_brute(x, y, &zone) {
+                assert!(
+                    s <= m + 1e-9 * s.max(1e-300) + 1e-15,
+                    "S = {s} above {m} of a neighbouring zone"
+                );
+            }
+        }
+    }
+
+    fn exhaustive_equals_brute_force<const N: usize>() {
+        let mut boundary = 0;
+        for (seed, x, y) in small::<N>() {
+            let bf = brute_force(&x, &y);
+            let at_zero: f64 = y.iter().map(|v| v * v).sum();
+            match exhaustive(&x, &y) {
+                Ok(fit) => {
+                    assert!(
+                        close(fit.objective, bf, &y),
+                        "N = {N}, seed {seed}: {} against {bf}",
+                        fit.objective
+                    );
+                    assert!(fit.status.is_minimum());
+                    boundary += usize::from(fit.status == HingeStatus::Boundary);
+                }
+                // No zone can be fitted, or none does better than g = 0.
+                Err(FitError::NoLoadingProbes { .. }) => {
+                    assert!(bf >= at_zero * (1.0 - 1e-9), "N = {N}, seed {seed}")
+                }
+                Err(e) => panic!("N = {N}, seed {seed}: {e}"),
+            }
+        }
+        // The kinks the search exists for are common in these problems.
+        println!("N = {N}: {boundary} of 300 minima on a kink");
+        assert!(boundary > 20, "{boundary} minima on a kink");
+    }
+
+    #[test]
+    fn the_exhaustive_search_equals_a_brute_force_search_over_zones() {
+        exhaustive_equals_brute_force::<2>();
+        exhaustive_equals_brute_force::<3>();
+    }
+
+    #[test]
+    fn every_zone_a_direction_makes_is_enumerated() {
+        for seed in 0..20 {
+            let (x, _) = problem::<3>(9, seed, 0.0);
+            let all = zones(&x);
+            let found: std::collections::HashSet<Vec<u64>> =
+                all.iter().map(|z| z.0.clone()).collect();
+            assert_eq!(found.len(), all.len(), "each zone once");
+            let p = Problem {
+                x: &x,
+                y: &[0.0; 9],
+            };
+            let bits = |m: Vec<bool>| {
+                vec![
+                    m.iter()
+                        .enumerate()
+                        .fold(0u64, |w, (i, &b)| w | u64::from(b) << i),
+                ]
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for _ in 0..20_000 {
+                let g: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
+                assert!(
+                    found.contains(&bits(p.mask(&g))),
+                    "seed {seed}: zone of {g:?} missing"
+                );
+            }
+            // Each zone's point is in the closure of its region.
+            for (zone, g0) in &all {
+                for (i, xi) in x.iter().enumerate() {
+                    let t = dot(g0, xi);
+                    let inside = zone[0] >> i & 1 == 1;
+                    assert!(if inside { t >= -1e-12 } else { t <= 1e-12 }, "seed {seed}");
+                }
+            }
+            // At most n(n − 1) + 2 cells for n planes in general position.
+            assert!(found.len() <= 9 * 8 + 2, "{}", found.len());
+        }
+        // Two components: the 2n arcs of the circle.
+        let (x, _) = problem::<2>(6, 3, 0.0);
+        assert_eq!(zones(&x).len(), 12);
+    }
+
+    #[test]
+    fn every_start_ends_at_a_local_minimum() {
+        fn check<const N: usize>() {
+            for (seed, x, y) in small::<N>() {
+                for g0 in starts(&x, &y, None).unwrap() {
+                    let Ok(run) = iterate(&x, &y, g0, 100) else {
+                        continue;
+                    };
+                    assert!(run.status.is_minimum(), "seed {seed}: {:?}", run.status);
+                    assert!(run.objective >= brute_force(&x, &y) - 1e-12);
+                    assert_not_above_neighbours(&x, &y, &run.g);
+                }
+            }
+        }
+        check::<2>();
+        check::<3>();
+    }
+
+    #[test]
+    fn the_starting_point_matters_and_the_lowest_start_is_kept() {
+        // Counts of problems where only the least squares over all probes,
+        // or only the one over the probes with y > 0, reaches the global
+        // minimum.
+        let mut only = [0; 2];
+        for (seed, x, y) in small::<3>() {
+            let global = brute_force(&x, &y);
+            let st = starts(&x, &y, None).unwrap();
+            let ends: Vec<f64> = st
+                .iter()
+                .map(|&g0| iterate(&x, &y, g0, 100).map_or(f64::INFINITY, |r| r.objective))
+                .collect();
+            let Ok(kept) = hinge(&x, &y, 100, None) else {
+                continue;
+            };
+            let lowest = ends.iter().copied().fold(f64::INFINITY, f64::min);
+            assert!(
+                close(kept.objective, lowest, &y),
+                "seed {seed}: kept {} of {ends:?}",
+                kept.objective
+            );
+            if ends.len() == 2 {
+                let reach = [close(ends[0], global, &y), close(ends[1], global, &y)];
+                if reach[0] && !reach[1] {
+                    only[0] += 1;
+                }
+                if reach[1] && !reach[0] {
+                    only[1] += 1;
+                }
+            }
+            // Started from the global minimum, the search stays there.
+            let at = exhaustive(&x, &y).unwrap();
+            let warm = hinge(&x, &y, 100, Some(at.g)).unwrap();
+            assert!(close(warm.objective, global, &y), "seed {seed}");
+        }
+        assert!(only[0] > 0 && only[1] > 0, "{only:?}");
+    }
+}
