@@ -14,8 +14,11 @@
 //!   scored.
 //! - [`score`]: the relative RMS error of predicted against measured plastic
 //!   strain increments, over all probes and split into in-plane and
-//!   out-of-plane probes; [`compare`] calibrates and scores all four models
-//!   of a state into [`BaselineRow`]s (`baselines.json`).
+//!   out-of-plane probes; [`cross_validate`] the same error out of sample,
+//!   each probe predicted by the model calibrated on the other folds of
+//!   probe directions; [`compare`] calibrates and scores all four models of
+//!   a state into [`BaselineRow`]s (`baselines.json`), in sample and out of
+//!   sample.
 //!
 //! It depends on `plasticity` (tensors, the [`FlowRule`] trait the rules
 //! implement) and `calib` (probe sets and the least-squares fits: the
@@ -185,11 +188,31 @@ pub fn score_with<P: Predictor + ?Sized>(
     use_unconverged: bool,
 ) -> Result<Score, BaselineError> {
     let sel = set.selection(use_unconverged)?;
-    // (Σ|error|², Σ|measured|², count) for in-plane and out-of-plane probes.
-    let mut acc = [(0.0_f64, 0.0_f64, 0_usize); 2];
+    let mut sums = Sums::default();
     for (k, &i) in sel.indices.iter().enumerate() {
+        sums.add(predictor, set, &sel.basis, i, &sel.dsigma[k])?;
+    }
+    Ok(sums.score())
+}
+
+/// The sums of a [`Score`]: `(Σ|error|², Σ|measured|², count)` for the
+/// in-plane and the out-of-plane probes.
+#[derive(Debug, Default, Clone, Copy)]
+struct Sums([(f64, f64, usize); 2]);
+
+impl Sums {
+    /// Adds the probe `i` of `set` (`ds` its stress increment in the frame
+    /// `basis`), predicted by `predictor`.
+    fn add<P: Predictor + ?Sized>(
+        &mut self,
+        predictor: &P,
+        set: &ProbeSet,
+        basis: &StressBasis,
+        i: usize,
+        ds: &Components,
+    ) -> Result<(), BaselineError> {
         let sample = &set.samples[i];
-        let pred = predictor.predict(&set.sigma, &sel.basis, sample)?;
+        let pred = predictor.predict(&set.sigma, basis, sample)?;
         if !pred.is_finite() {
             return Err(FitError::NonFiniteResult {
                 field: "prediction",
@@ -197,25 +220,106 @@ pub fn score_with<P: Predictor + ?Sized>(
             .into());
         }
         let meas = sample.deps_p();
-        let ds = sel.dsigma[k];
         let group = usize::from(ds.q.abs() > IN_PLANE_TOLERANCE * ds.norm());
-        let a = &mut acc[group];
+        let a = &mut self.0[group];
         a.0 += (pred - meas).norm().powi(2);
         a.1 += meas.norm().powi(2);
         a.2 += 1;
+        Ok(())
     }
-    let rel = |e: f64, m: f64, n: usize| {
-        let r = (e / m).sqrt();
-        (n > 0 && m > 0.0 && r.is_finite()).then_some(r)
-    };
-    let [(ei, mi, ni), (eo, mo, no)] = acc;
-    Ok(Score {
-        rms_all: rel(ei + eo, mi + mo, ni + no),
-        rms_in_plane: rel(ei, mi, ni),
-        rms_out_of_plane: rel(eo, mo, no),
-        n_all: ni + no,
-        n_in: ni,
-        n_out: no,
+
+    fn score(&self) -> Score {
+        let rel = |e: f64, m: f64, n: usize| {
+            let r = (e / m).sqrt();
+            (n > 0 && m > 0.0 && r.is_finite()).then_some(r)
+        };
+        let [(ei, mi, ni), (eo, mo, no)] = self.0;
+        Score {
+            rms_all: rel(ei + eo, mi + mo, ni + no),
+            rms_in_plane: rel(ei, mi, ni),
+            rms_out_of_plane: rel(eo, mo, no),
+            n_all: ni + no,
+            n_in: ni,
+            n_out: no,
+        }
+    }
+}
+
+/// The out-of-sample error of a model: a `k`-fold cross-validation over the
+/// probe directions. The probes a fit uses are dealt into `k` folds in the
+/// order of the probe table (probe `j` of them into fold `j mod k`, so that
+/// every fold holds directions of every ring, spread round each ring);
+/// for each fold the model is calibrated on the probes of the other folds
+/// and predicts the fold's probes, and the predictions of all folds are
+/// scored together by the measure of [`Score`]. Each probe is thus
+/// predicted by a model that never saw it, which the in-sample score cannot
+/// say: there, a model with more parameters never scores worse.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CrossValidated {
+    /// Folds `k`.
+    pub folds: usize,
+    /// Folds whose other probes could not be calibrated (too few loading
+    /// probes, …): their probes are left out of the score.
+    pub failed_folds: usize,
+    /// The error over the predicted probes (flattened in JSON: `rms_all`,
+    /// `n_in`, …).
+    #[serde(flatten)]
+    pub score: Score,
+}
+
+/// The `k`-fold cross-validated error ([`CrossValidated`]) of the model
+/// that `calibrate` fits to a probe set, on the probes of `set` that a fit
+/// uses (`use_unconverged` as in [`score_with`]). `k` is at least 2 (else
+/// [`FitError::InvalidOption`]); a set with fewer used probes than folds
+/// has folds of none, which are left out.
+pub fn cross_validate<P, F>(
+    set: &ProbeSet,
+    folds: usize,
+    use_unconverged: bool,
+    calibrate: F,
+) -> Result<CrossValidated, BaselineError>
+where
+    P: Predictor,
+    F: Fn(&ProbeSet) -> Result<P, BaselineError>,
+{
+    if folds < 2 {
+        return Err(FitError::InvalidOption {
+            name: "cv_folds",
+            reason: "must be at least 2",
+        }
+        .into());
+    }
+    let sel = set.selection(use_unconverged)?;
+    let mut sums = Sums::default();
+    let mut failed = 0;
+    for fold in 0..folds {
+        let held: Vec<usize> = (fold..sel.len()).step_by(folds).collect();
+        if held.is_empty() {
+            continue;
+        }
+        let out: std::collections::HashSet<usize> = held.iter().map(|&k| sel.indices[k]).collect();
+        let training = ProbeSet::new(
+            set.state.clone(),
+            set.sigma,
+            set.samples
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !out.contains(i))
+                .map(|(_, s)| *s)
+                .collect(),
+        );
+        let Ok(model) = calibrate(&training) else {
+            failed += 1;
+            continue;
+        };
+        for &k in &held {
+            sums.add(&model, set, &sel.basis, sel.indices[k], &sel.dsigma[k])?;
+        }
+    }
+    Ok(CrossValidated {
+        folds,
+        failed_folds: failed,
+        score: sums.score(),
     })
 }
 
@@ -265,9 +369,14 @@ pub struct BaselineRow {
     pub eta: Option<f64>,
     /// The model.
     pub model: Model,
-    /// Its errors (flattened into the row in JSON: `rms_all`, `n_in`, …).
+    /// Its in-sample errors, on the probes it was fitted to (flattened into
+    /// the row in JSON: `rms_all`, `n_in`, …).
     #[serde(flatten)]
     pub score: Score,
+    /// Its out-of-sample errors, by cross-validation over the probe
+    /// directions (`None` with `cv_folds = 0`, and in older files).
+    #[serde(default)]
+    pub cross_validated: Option<CrossValidated>,
     /// `K1·k̄` (flow rules).
     pub k1_kbar: Option<f64>,
     /// `K2·k̄` (the rule's, clamped at 0; 0 for the coaxial rule).
@@ -292,6 +401,7 @@ impl BaselineRow {
             eta: set.sigma.eta(),
             model,
             score,
+            cross_validated: None,
             k1_kbar: None,
             k2_kbar: None,
             m1: None,
@@ -316,11 +426,15 @@ impl BaselineRow {
     fn is_finite(&self) -> bool {
         let o = |v: Option<f64>| v.is_none_or(f64::is_finite);
         let o3 = |v: Option<[f64; 3]>| v.is_none_or(|a| a.iter().all(|x| x.is_finite()));
+        let cv = self.cross_validated.map(|c| c.score);
         [
             self.eta,
             self.score.rms_all,
             self.score.rms_in_plane,
             self.score.rms_out_of_plane,
+            cv.and_then(|c| c.rms_all),
+            cv.and_then(|c| c.rms_in_plane),
+            cv.and_then(|c| c.rms_out_of_plane),
             self.k1_kbar,
             self.k2_kbar,
             self.a,
@@ -335,7 +449,8 @@ impl BaselineRow {
 }
 
 /// Calibrates the four models of [`Model::ALL`] on the probes of `set` and
-/// scores them identically ([`score_with`] on the probes the fits use),
+/// scores them identically ([`score_with`] on the probes the fits use, and
+/// out of sample by [`cross_validate`] with `opts.cv_folds` folds),
 /// parameters scaled by `kbar = E·r̄` (finite, `> 0`). The non-coaxial rule
 /// is `calib`'s point estimate ([`fit_rule`] with
 /// [`RuleForm::NON_COAXIAL`]; no bootstrap is needed for scoring).
@@ -359,7 +474,7 @@ pub fn compare(
     let mut ds_row = BaselineRow::new(set, Model::DoubleShearing, score_with(&ds.model, set, uc)?);
     ds_row.a = Some(ds.model.a());
     ds_row.r2_in_plane = ds.fit.r2;
-    let rows = vec![
+    let mut rows = vec![
         BaselineRow::new(set, Model::NonCoaxial, score_with(&main.rule, set, uc)?)
             .with_rule(&main, kbar),
         BaselineRow::new(set, Model::Coaxial, score_with(&coax.model, set, uc)?)
@@ -368,6 +483,26 @@ pub fn compare(
             .with_rule(&hash.fit, kbar),
         ds_row,
     ];
+    if opts.cv_folds > 0 {
+        let k = opts.cv_folds;
+        let cv = [
+            cross_validate(set, k, uc, |s| {
+                Ok(fit_rule(s, RuleForm::NON_COAXIAL, opts)?.rule)
+            })?,
+            cross_validate(set, k, uc, |s| {
+                Ok(CoaxialRule::calibrate_with(s, opts)?.model)
+            })?,
+            cross_validate(set, k, uc, |s| {
+                Ok(HashiguchiRule::calibrate_with(s, opts)?.model)
+            })?,
+            cross_validate(set, k, uc, |s| {
+                Ok(DoubleShearing::calibrate_with(s, opts)?.model)
+            })?,
+        ];
+        for (row, c) in rows.iter_mut().zip(cv) {
+            row.cross_validated = Some(c);
+        }
+    }
     if rows.iter().all(BaselineRow::is_finite) {
         Ok(rows)
     } else {

@@ -43,6 +43,10 @@ pub struct FitOptions {
     /// `(0, 1]` for `K2` per bin (0: no bins; the unloading zone is always a
     /// bin of its own when bins are asked for).
     pub k2_bins: usize,
+    /// Folds of the cross-validation over probe directions that scores
+    /// every model on probes it was not fitted to (0: none; else at least
+    /// 2).
+    pub cv_folds: usize,
 }
 
 impl Default for FitOptions {
@@ -54,6 +58,7 @@ impl Default for FitOptions {
             use_unconverged: false,
             max_iterations: 100,
             k2_bins: 3,
+            cv_folds: 5,
         }
     }
 }
@@ -71,6 +76,12 @@ impl FitOptions {
             return Err(FitError::InvalidOption {
                 name: "max_iterations",
                 reason: "must be at least 1",
+            });
+        }
+        if self.cv_folds == 1 {
+            return Err(FitError::InvalidOption {
+                name: "cv_folds",
+                reason: "must be 0 (no cross-validation) or at least 2",
             });
         }
         Ok(())
