@@ -83,7 +83,11 @@ fn every_listed_file_is_written() {
     let mut expected = BTreeSet::new();
     let fitted: Vec<String> = fits(&f.run).into_iter().map(|r| r.state).collect();
     assert_eq!(fitted, ["eta020", "eta030"]);
-    let mut stems = vec!["loading".to_owned(), "k2-over-k1".to_owned()];
+    let mut stems = vec![
+        "loading".to_owned(),
+        "k2-over-k1".to_owned(),
+        "source".to_owned(),
+    ];
     for s in &fitted {
         for (prefix, _) in report::figures::PER_STATE {
             stems.push(format!("{prefix}-{s}"));
@@ -104,10 +108,12 @@ fn every_listed_file_is_written() {
         "fits",
         "k2-bins",
         "baselines",
+        "comparison",
         "timings",
     ] {
         expected.insert(format!("tables/{t}.csv"));
     }
+    expected.insert("comparison.json".into());
     expected.insert("report.md".into());
     assert_eq!(listed, expected);
     // The report embeds every PNG it lists, with relative links.
@@ -382,7 +388,78 @@ fn the_reports_numbers_are_those_of_fits_json() {
         assert_eq!(cells[0], b.state);
         assert_eq!(cells[1].trim_end_matches(" †"), b.model.name());
         check(&cells[2], b.score.rms_all.unwrap(), None, "rms_all");
+        // The out-of-sample score beside it.
+        let cv = b.cross_validated.expect("cross-validated");
+        check(&cells[5], cv.score.rms_all.unwrap(), None, "cv rms_all");
     }
+    assert!(md.contains("**in sample**") && md.contains("**out of sample**"));
+}
+
+/// The tiny run stores η = 0.2 and 0.3: only its η = 0.3 state is the
+/// source's, and the report says which published states it could not
+/// compare.
+#[test]
+fn the_comparison_with_the_source_matches_states_by_eta() {
+    use noncoax::report::reference::{Comparison, PARAMETERS, Published};
+    let f = fixture();
+    let c: Comparison = read_json(&report::comparison_json(&f.run));
+    let published = Published::embedded().unwrap();
+    assert_eq!(c.states.len(), 1);
+    let st = &c.states[0];
+    assert_eq!((st.state.as_str(), st.eta_published), ("eta030", 0.30));
+    assert_eq!(c.unmatched_published, [0.15, 0.40]);
+    assert_eq!(c.unmatched_ours, ["eta020"]);
+    // Every parameter, ours from fits.json and states.json, theirs from
+    // the embedded table, with the ratio and the interval test.
+    let fit = fits(&f.run)
+        .into_iter()
+        .find(|r| r.state == "eta030")
+        .unwrap();
+    let rec = states(&f.run)
+        .into_iter()
+        .find(|r| r.name == "eta030")
+        .unwrap();
+    let theirs = published.state[1];
+    let names: Vec<&str> = st.rows.iter().map(|r| r.parameter.as_str()).collect();
+    assert_eq!(names, PARAMETERS.map(|p| p.0));
+    let row = |name: &str| st.rows.iter().find(|r| r.parameter == name).unwrap();
+    assert_eq!(row("k1_kbar").ours, fit.k1_kbar);
+    assert_eq!(row("k1_kbar").ours_ci, fit.k1_kbar_ci);
+    assert_eq!(row("k1_kbar").published, theirs.k1_kbar);
+    assert_eq!(row("k1_kbar").ratio, Some(fit.k1_kbar / theirs.k1_kbar));
+    assert_eq!(row("m1_q").ours, fit.m1[2]);
+    assert_eq!(row("m1_q").published, theirs.m1[2]);
+    let [lo, hi] = fit.m1_ci.unwrap()[2];
+    assert_eq!(
+        row("m1_q").published_in_interval,
+        Some(lo <= theirs.m1[2] && theirs.m1[2] <= hi)
+    );
+    assert_eq!(row("k2_over_k1").published, theirs.k2_kbar / theirs.k1_kbar);
+    assert_eq!(row("anisotropy").ours, rec.anisotropy);
+    assert_eq!(row("anisotropy").ours_ci, None);
+    let iso = states(&f.run)
+        .into_iter()
+        .find(|r| r.name == "iso")
+        .unwrap();
+    let compaction = c.compaction.as_ref().unwrap();
+    assert_eq!(compaction.ours, iso.porosity);
+    assert_eq!(
+        compaction.published,
+        published.source.porosity_after_compaction
+    );
+    // The report says what it could not compare and prints the matched
+    // state's numbers.
+    let md = std::fs::read_to_string(&f.report.markdown).unwrap();
+    assert!(
+        md.contains("**Not compared:** the published state(s) at η = 0.1500, 0.4000"),
+        "{md}"
+    );
+    let table = md_table(&md, "## Against the source");
+    assert_eq!(table.len(), 1 + PARAMETERS.len());
+    let k1 = table.iter().find(|r| r[2] == "K1·k̄").unwrap();
+    assert_eq!(k1[0], "eta030");
+    check(&k1[3], fit.k1_kbar, fit.k1_kbar_ci, "K1 against the source");
+    check(&k1[4], theirs.k1_kbar, None, "published K1");
 }
 
 #[test]
@@ -501,4 +578,44 @@ fn a_scene_without_figures_or_vtk_writes_neither() {
         "no links to figures that were not drawn"
     );
     assert!(md.contains("## Fitted flow rule"));
+}
+
+/// The pole probe (pure `dσ_q`) is marked and named in every per-state
+/// figure, and the loading-mechanism plot is coloured by `dσ_q` with a
+/// colour bar, the out-of-plane plot by the loading measure.
+#[test]
+fn the_pole_probe_is_marked_and_the_mechanism_plots_are_coloured() {
+    let f = fixture();
+    let dir = report::figures_dir(&f.run);
+    let texts = |stem: &str| -> Vec<String> {
+        let text = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        doc.descendants()
+            .filter(|n| n.tag_name().name() == "text")
+            .filter_map(|n| n.text().map(|t| t.trim().to_owned()))
+            .collect()
+    };
+    for s in ["eta020", "eta030"] {
+        for (prefix, _) in report::figures::PER_STATE {
+            let t = texts(&format!("{prefix}-{s}"));
+            assert!(
+                t.iter().any(|x| x.contains("pole probe (pure dσ_q)")),
+                "{prefix}-{s}: no pole probe"
+            );
+        }
+        assert!(texts(&format!("k1-{s}")).iter().any(|x| x == "dσ_q/Δσ"));
+        assert!(texts(&format!("k2-{s}")).iter().any(|x| x == "<M̂1:dσ>/Δσ"));
+        // One panel per model in the predicted-against-measured figure,
+        // each with both of its scores.
+        let t = texts(&format!("predicted-{s}"));
+        for m in Model::ALL {
+            assert!(
+                t.iter()
+                    .any(|x| x.starts_with(&format!("{}: error", m.name()))
+                        && x.contains("out of sample")),
+                "predicted-{s}: {}",
+                m.name()
+            );
+        }
+    }
 }

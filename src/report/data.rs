@@ -13,6 +13,7 @@ use probe::{LoadingRow, RunDir, Scene, StateRecord};
 use serde::de::DeserializeOwned;
 use std::path::{Path, PathBuf};
 
+use super::reference::Published;
 use crate::pipeline::{self, Checks, Timings};
 
 /// The stage that writes a file of the run folder, as the command to run.
@@ -97,6 +98,9 @@ pub struct Probe {
     pub used: bool,
     /// Its tensors, unscaled: `dσ`, `dε_p`.
     pub tensors: (Sym2, Sym2),
+    /// The pure out-of-plane probe, `φ = ±90°` (the pole of the direction
+    /// set): a stress increment along `q̂` alone.
+    pub pole: bool,
 }
 
 impl StateData {
@@ -123,6 +127,7 @@ impl StateData {
                 converged: smp.converged,
                 used: self.used.contains(&i),
                 tensors: (smp.dsigma, smp.deps_p()),
+                pole: (r.elevation_deg.abs() - 90.0).abs() < 1e-9,
             })
             .collect()
     }
@@ -130,6 +135,28 @@ impl StateData {
     /// The state's name.
     pub fn name(&self) -> &str {
         &self.record.name
+    }
+
+    /// The row of `baselines.json` of `model` at this state.
+    pub fn baseline(&self, model: Model) -> Option<&BaselineRow> {
+        self.baselines.iter().find(|b| b.model == model)
+    }
+
+    /// The flow rule of a rule model, rebuilt from its row of
+    /// `baselines.json` (`K2 = 0` for the coaxial rule); `None` for double
+    /// shearing, which is not a flow rule, or a row that makes no valid
+    /// rule.
+    pub fn model_rule(&self, model: Model) -> Option<NonCoaxialRule> {
+        let b = self.baseline(model)?;
+        let kbar = self.record.kbar;
+        let (m1, n1) = (b.m1?, b.n1?);
+        NonCoaxialRule::new(
+            b.k1_kbar? / kbar,
+            b.k2_kbar.unwrap_or(0.0).max(0.0) / kbar,
+            Components::new(n1[0], n1[1], 0.0),
+            Components::new(m1[0], m1[1], m1[2]),
+        )
+        .ok()
     }
 }
 
@@ -156,6 +183,8 @@ pub struct RunData {
     pub timings: Option<Timings>,
     /// `fit-errors.json`: probed states that could not be fitted.
     pub fit_failures: Vec<pipeline::FitFailure>,
+    /// The published values of the source study (embedded).
+    pub published: Published,
 }
 
 impl RunData {
@@ -242,6 +271,7 @@ impl RunData {
             checks,
             timings,
             fit_failures,
+            published: Published::embedded()?,
         })
     }
 

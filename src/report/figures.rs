@@ -1,5 +1,6 @@
-//! The report's figures (issue list 1–10), built as [`Figure`] descriptions
-//! from the run folder's data.
+//! The report's figures, built as [`Figure`] descriptions from the run
+//! folder's data. The pole probe (pure `dσ_q`) is marked ▲ wherever it
+//! appears.
 //!
 //! Normalisations (written on every axis): stress increments by the nominal
 //! probe size `Δσ = size·p` of the state, strain increments by `Δσ/k̄`
@@ -10,7 +11,9 @@ use super::data::{Probe, RunData, StateData};
 use super::plot::{
     ColourBar, ColourMap, Figure, GREY, INK, Item, Legend, Marker, Panel, padded, palette,
 };
+use super::reference;
 use super::tables::num;
+use baselines::Model;
 use plasticity::{Components, axis_angle_between};
 
 /// Colour of ring `r`.
@@ -48,6 +51,57 @@ fn ci_text(ci: Option<[f64; 2]>) -> String {
     ci.map_or(String::new(), |c| {
         format!(" [{}, {}]", num(c[0]), num(c[1]))
     })
+}
+
+/// The marker of the pole probe (pure `dσ_q`), drawn over the others in
+/// every figure where it appears: its in-plane plastic strain is the
+/// evidence that `M̂1` has an out-of-plane part.
+fn pole_mark(pts: Vec<(f64, f64)>, labelled: bool) -> Option<Item> {
+    if pts.is_empty() {
+        return None;
+    }
+    let item = Item::points(pts, INK, Marker::Triangle).sized(7);
+    Some(if labelled {
+        item.labelled("pole probe (pure dσ_q)")
+    } else {
+        item
+    })
+}
+
+/// `panel` with the pole probes' points `at(p)` marked.
+fn with_pole(
+    panel: Panel,
+    probes: &[Probe],
+    labelled: bool,
+    at: impl Fn(&Probe) -> (f64, f64),
+) -> Panel {
+    let pts: Vec<(f64, f64)> = probes.iter().filter(|p| p.pole && p.used).map(at).collect();
+    match pole_mark(pts, labelled) {
+        Some(item) => panel.with(item),
+        None => panel,
+    }
+}
+
+/// A colour map over the values `v` (a unit range where they do not vary).
+fn map_over(v: impl Iterator<Item = f64>) -> ColourMap {
+    let (lo, hi) = v
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+    if !lo.is_finite() {
+        return ColourMap { lo: 0.0, hi: 1.0 };
+    }
+    ColourMap {
+        lo,
+        hi: if hi > lo { hi } else { lo + 1.0 },
+    }
+}
+
+/// The loading measure `M̂1:dσ/Δσ` of a probe as the rule reads it (with
+/// `|dσ_q|`), for the `M̂1` of a fit row.
+fn loading_measure(m1: &[f64; 3], p: &Probe) -> f64 {
+    m1[0] * p.dsigma.d + m1[1] * p.dsigma.s + m1[2] * p.dsigma.q.abs()
 }
 
 /// Figure 1: η and volumetric strain against axial strain, stored states
@@ -167,6 +221,10 @@ pub fn envelopes(s: &StateData) -> Figure {
                         .labelled("not converged"),
                 );
             }
+            let panel = with_pole(panel, &probes, qi == 0 && pi == 1, |p| {
+                let c = pick(p);
+                (comp(&c, i), comp(&c, j))
+            });
             panels.push(panel.square_ranges().legend_at(Legend::UpperLeft));
         }
     }
@@ -179,7 +237,7 @@ pub fn envelopes(s: &StateData) -> Figure {
         panels,
     )
     .with_note(format!(
-        "Frame (d̂, ŝ, q̂) of the state's stress; Δσ = {}·p = {}, k̄ = E·r̄ = {}; plastic = total − elastic. Rings of directions joined in the d̂–ŝ plane.",
+        "Frame (d̂, ŝ, q̂) of the state's stress; Δσ = {}·p = {}, k̄ = E·r̄ = {}; plastic = total − elastic. Rings of directions joined in the d̂–ŝ plane; ▲ the pole probe.",
         num(s.dsigma / s.record.p),
         num(s.dsigma),
         num(s.record.kbar)
@@ -230,7 +288,10 @@ pub fn flow(s: &StateData) -> Figure {
                     .sized(2),
                 );
         }
-        panel.square_ranges()
+        with_pole(panel, &probes, true, |p| {
+            (comp(&p.dsigma, i), comp(&p.dsigma, j))
+        })
+        .square_ranges()
     };
     state_figure(
         s,
@@ -315,6 +376,20 @@ pub fn alpha(s: &StateData) -> Figure {
     })
     .ranges((-95.0, 95.0), (-95.0, 95.0))
     .legend_at(Legend::UpperLeft);
+    let pole: Vec<(f64, f64)> = used
+        .iter()
+        .filter(|p| p.pole)
+        .filter_map(|p| {
+            Some((
+                axis_angle_between(&p.tensors.0, &sigma)?.to_degrees(),
+                axis_angle_between(&p.tensors.1, &sigma)?.to_degrees(),
+            ))
+        })
+        .collect();
+    let panel = match pole_mark(pole, true) {
+        Some(item) => panel.with(item),
+        None => panel,
+    };
     state_figure(
         s,
         "alpha",
@@ -370,6 +445,7 @@ pub fn in_plane(s: &StateData) -> Figure {
     .with(Item::points(pick(&|p| !loading(p)), palette(1), Marker::Ring).labelled("unloading"))
     .ranges((-reach, reach), (-reach, reach))
     .legend_at(Legend::UpperLeft);
+    let panel = with_pole(panel, &probes, true, |p| (p.deps_p.d, p.deps_p.s));
     state_figure(
         s,
         "in-plane",
@@ -415,22 +491,22 @@ fn with_slope_interval(panel: Panel, [lo, hi]: [f64; 2], x0: f64, x1: f64) -> Pa
         .with(Item::line(vec![(x0, hi * x0), (x1, hi * x1)], GREY, 1).dashed())
 }
 
-/// Figure 6: in-plane plastic strain along `N̂1` against `<M̂1:dσ>`, slope
-/// `K1`.
+/// Figure 6, the loading-mechanism plot as the source draws it: the
+/// in-plane plastic strain along `N̂1` against `M̂1:dσ`, every probe coloured
+/// by its out-of-plane stress increment `dσ_q` (colour bar), the hinge of
+/// slope `K1`, the pole probe marked. A loading direction without an
+/// out-of-plane part would leave the probes with large `dσ_q` off the
+/// hinge in one direction; the colours show whether they lie on it.
 pub fn k1(s: &StateData) -> Figure {
     let probes = s.probes();
-    let m1 = Components::new(s.fit.m1[0], s.fit.m1[1], s.fit.m1[2]);
+    let m1 = s.fit.m1;
     let n1 = Components::new(s.fit.n1[0], s.fit.n1[1], 0.0);
-    let pts: Vec<(f64, f64)> = probes
+    let pts: Vec<(f64, f64, f64)> = probes
         .iter()
         .filter(|p| p.used)
-        .map(|p| {
-            (
-                m1.d * p.dsigma.d + m1.s * p.dsigma.s + m1.q * p.dsigma.q.abs(),
-                n1.dot(&p.deps_p),
-            )
-        })
+        .map(|p| (loading_measure(&m1, p), n1.dot(&p.deps_p), p.dsigma.q))
         .collect();
+    let map = map_over(pts.iter().map(|p| p.2));
     let (x0, x1) = padded(pts.iter().map(|p| p.0), true);
     let k = s.fit.k1_kbar;
     let mut panel = Panel::new(
@@ -438,11 +514,19 @@ pub fn k1(s: &StateData) -> Figure {
         "M̂1:dσ/Δσ  (dσ_q taken as |dσ_q|)",
         "N̂1:dε_p·k̄/Δσ",
     )
-    .with(Item::points(pts.clone(), palette(0), Marker::Dot).labelled("probes"))
+    .with(Item::Coloured {
+        pts: pts.clone(),
+        map,
+        marker: Marker::Dot,
+        size: 5,
+    })
     .with(Item::line(vec![(x0, 0.0), (0.0, 0.0), (x1, k * x1)], INK, 2).labelled("K1·N̂1·<M̂1:dσ>"));
     if let Some(ci) = s.fit.k1_kbar_ci {
         panel = with_slope_interval(panel, ci, 0.0, x1);
     }
+    let panel = with_pole(panel, &probes, true, |p| {
+        (loading_measure(&m1, p), n1.dot(&p.deps_p))
+    });
     let (_, y1) = padded(pts.iter().map(|p| p.1).chain([k * x1]), true);
     let (y0, _) = padded(pts.iter().map(|p| p.1), true);
     let panel = panel
@@ -456,26 +540,34 @@ pub fn k1(s: &StateData) -> Figure {
         (800, 640),
         vec![panel],
     )
+    .with_colour_bar(ColourBar {
+        map,
+        label: "dσ_q/Δσ".into(),
+    })
     .with_note(format!(
-        "M̂1 = ({}, {}, {}) in (d̂, ŝ, q̂); hinge regression R² = {}; {} of {} probes loading.",
-        num(m1.d),
-        num(m1.s),
-        num(m1.q),
+        "M̂1 = ({}, {}, {}) in (d̂, ŝ, q̂); hinge regression R² = {}; {} of {} probes loading; colour: dσ_q/Δσ.",
+        num(m1[0]),
+        num(m1[1]),
+        num(m1[2]),
         s.fit.r2_in_plane.map_or("–".into(), num),
         s.fit.n_loading,
         s.fit.n_used
     ))
 }
 
-/// Figure 7: out-of-plane plastic strain against the out-of-plane stress
-/// increment, slope `K2`.
+/// Figure 7, as the source draws it: the out-of-plane plastic strain
+/// against the out-of-plane stress increment, slope `K2`, every probe
+/// coloured by its loading measure `<M̂1:dσ>` (how far it loads the first
+/// mechanism), the pole probe marked.
 pub fn k2(s: &StateData) -> Figure {
     let probes = s.probes();
-    let pts: Vec<(f64, f64)> = probes
+    let m1 = s.fit.m1;
+    let pts: Vec<(f64, f64, f64)> = probes
         .iter()
         .filter(|p| p.used)
-        .map(|p| (p.dsigma.q, p.deps_p.q))
+        .map(|p| (p.dsigma.q, p.deps_p.q, loading_measure(&m1, p).max(0.0)))
         .collect();
+    let map = map_over(pts.iter().map(|p| p.2));
     let (x0, x1) = padded(pts.iter().map(|p| p.0), true);
     let k = s.fit.k2_kbar;
     let mut panel = Panel::new(
@@ -483,11 +575,17 @@ pub fn k2(s: &StateData) -> Figure {
         "dσ_q/Δσ",
         "dε_p,q·k̄/Δσ",
     )
-    .with(Item::points(pts.clone(), palette(0), Marker::Dot).labelled("probes"))
+    .with(Item::Coloured {
+        pts: pts.clone(),
+        map,
+        marker: Marker::Dot,
+        size: 5,
+    })
     .with(Item::line(vec![(x0, k * x0), (x1, k * x1)], INK, 2).labelled("K2·dσ_q"));
     if let Some(ci) = s.fit.k2_kbar_ci {
         panel = with_slope_interval(panel, ci, x0, x1);
     }
+    let panel = with_pole(panel, &probes, true, |p| (p.dsigma.q, p.deps_p.q));
     let (y0, y1) = padded(pts.iter().map(|p| p.1).chain([k * x0, k * x1]), true);
     let panel = panel
         .ranges((x0, x1), (y0, y1))
@@ -500,10 +598,96 @@ pub fn k2(s: &StateData) -> Figure {
         (800, 640),
         vec![panel],
     )
+    .with_colour_bar(ColourBar {
+        map,
+        label: "<M̂1:dσ>/Δσ".into(),
+    })
     .with_note(format!(
-        "Slope through the origin over all used probes; R² = {}.",
+        "Slope through the origin over all used probes; R² = {}; colour: the loading measure <M̂1:dσ>/Δσ.",
         s.fit.r2_out_of_plane.map_or("–".into(), num)
     ))
+}
+
+/// One panel per model: the predicted against the measured plastic strain
+/// of every used probe, component by component in `(d̂, ŝ, q̂)`, with the
+/// model's error in sample (on the probes it was fitted to) and out of
+/// sample (cross-validated) from `baselines.json`.
+pub fn predicted(s: &StateData) -> Figure {
+    let e = 1.0 / s.strain_scale();
+    let probes = s.probes();
+    let used: Vec<&Probe> = probes.iter().filter(|p| p.used).collect();
+    let predict = |model: Model, p: &Probe| -> Option<Components> {
+        let dp = match model {
+            Model::NonCoaxial => s.rule?.plastic_strain_in(&s.basis, &p.tensors.0).ok()?,
+            Model::DoubleShearing => s.double_shearing?.predict_in(&s.basis, &p.tensors.1),
+            rule => s
+                .model_rule(rule)?
+                .plastic_strain_in(&s.basis, &p.tensors.0)
+                .ok()?,
+        };
+        Some(s.basis.components(&dp) * e)
+    };
+    let mut panels = Vec::new();
+    let mut all: Vec<f64> = Vec::new();
+    for model in Model::ALL {
+        let row = s.baseline(model);
+        let inside = row.and_then(|b| b.score.rms_all);
+        let outside = row
+            .and_then(|b| b.cross_validated)
+            .and_then(|c| c.score.rms_all);
+        let mut panel = Panel::new(
+            format!(
+                "{}: error {} in sample, {} out of sample",
+                model.name(),
+                inside.map_or("–".into(), num),
+                outside.map_or("–".into(), num)
+            ),
+            "predicted dε_p ·k̄/Δσ",
+            "measured dε_p ·k̄/Δσ",
+        );
+        let mut pole = Vec::new();
+        for (k, hat) in HATS.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = used
+                .iter()
+                .filter_map(|p| Some((comp(&predict(model, p)?, k), comp(&p.deps_p, k))))
+                .collect();
+            all.extend(pts.iter().flat_map(|q| [q.0, q.1]));
+            pole.extend(
+                used.iter()
+                    .filter(|p| p.pole)
+                    .filter_map(|p| Some((comp(&predict(model, p)?, k), comp(&p.deps_p, k)))),
+            );
+            panel = panel.with(
+                Item::points(pts, palette(k), Marker::Dot).labelled(format!("{hat} component")),
+            );
+        }
+        if let Some(item) = pole_mark(pole, true) {
+            panel = panel.with(item);
+        }
+        panels.push(panel.legend_at(Legend::UpperLeft));
+    }
+    // The same range on both axes of every panel, so that the diagonal is
+    // the diagonal and the panels compare.
+    let (lo, hi) = padded(all.into_iter(), true);
+    for p in &mut panels {
+        p.items.insert(
+            0,
+            Item::line(vec![(lo, lo), (hi, hi)], GREY, 1)
+                .dashed()
+                .labelled("measured = predicted"),
+        );
+        p.x = (lo, hi);
+        p.y = (lo, hi);
+    }
+    state_figure(
+        s,
+        "predicted",
+        "Predicted against measured plastic strain, per model",
+        (2, 2),
+        (620, 600),
+        panels,
+    )
+    .with_note("Errors (baselines.json): relative RMS, in sample and cross-validated. Double shearing predicts the volumetric part only.")
 }
 
 /// Figure 8: `K2/K1` against η with intervals (and the two moduli).
@@ -569,6 +753,72 @@ pub fn ratio(d: &RunData) -> Figure {
     ))
 }
 
+/// The parameters of every fitted state against η with their bootstrap
+/// intervals, and the published values of the source as triangles: one
+/// panel per parameter of [`reference::PARAMETERS`].
+pub fn source(d: &RunData) -> Figure {
+    let published = &d.published;
+    let mut panels = Vec::new();
+    for (k, (name, label)) in reference::PARAMETERS.into_iter().enumerate() {
+        let ours: Vec<(f64, f64, f64, f64)> = d
+            .probed
+            .iter()
+            .map(|s| {
+                let (v, ci) = reference::ours(s, name);
+                let [lo, hi] = ci.unwrap_or([v, v]);
+                (s.record.eta, v, lo, hi)
+            })
+            .collect();
+        let theirs: Vec<(f64, f64)> = published
+            .state
+            .iter()
+            .map(|p| (p.eta, reference::published_value(p, name)))
+            .collect();
+        // One legend, in the first panel (K1 grows with η: its upper left
+        // is empty).
+        let first = k == 0;
+        let theirs_item = Item::points(theirs.clone(), palette(1), Marker::Triangle).sized(7);
+        let panel = Panel::new(label, "stress ratio η", label)
+            .with(Item::ErrorBars {
+                pts: ours.clone(),
+                colour: palette(0),
+                label: first.then(|| "this run".into()),
+            })
+            .with(if first {
+                theirs_item.labelled(published.source.citation.clone())
+            } else {
+                theirs_item
+            });
+        let etas = ours.iter().map(|p| p.0).chain(theirs.iter().map(|p| p.0));
+        let values = ours
+            .iter()
+            .flat_map(|p| [p.1, p.2, p.3])
+            .chain(theirs.iter().map(|p| p.1));
+        // Moduli from zero; directions and the anisotropy over their range.
+        let from_zero = name.starts_with('k');
+        panels.push(Panel {
+            x: padded(etas, false),
+            y: padded(values, from_zero),
+            ..panel.legend_at(Legend::UpperLeft)
+        });
+    }
+    let level = 100.0 * d.fit_options.confidence;
+    Figure::grid(
+        "source",
+        format!(
+            "Against the source: this run ({} discs) and {} ({} discs)",
+            d.scene.packing.n, published.source.citation, published.source.discs
+        ),
+        (3, 3),
+        (520, 460),
+        panels,
+    )
+    .with_note(format!(
+        "Bars: {level:.0} % bootstrap intervals over the probes of this one packing (not the scatter between packings); triangles: the published values ({}).",
+        reference::PUBLISHED_FILE
+    ))
+}
+
 /// Figure 9: DEM, the fitted rule and double shearing side by side, in the
 /// plane of the double-shearing relation
 /// `dε1 + dε2 = A·(dε1 − dε2)·cos 2δ`.
@@ -616,8 +866,20 @@ pub fn double_shearing(s: &StateData) -> Figure {
     let xl = "(dε1 − dε2)·cos 2δ ·k̄/Δσ";
     let yl = "(dε1 + dε2) ·k̄/Δσ";
     let mut panels = vec![
-        Panel::new("DEM (measured dε_p)", xl, yl)
-            .with(Item::points(dem.clone(), palette(0), Marker::Dot).labelled("DEM probes")),
+        {
+            let panel = Panel::new("DEM (measured dε_p)", xl, yl)
+                .with(Item::points(dem.clone(), palette(0), Marker::Dot).labelled("DEM probes"));
+            let pole: Vec<(f64, f64)> = s
+                .probes()
+                .iter()
+                .filter(|p| p.used && p.pole)
+                .filter_map(|p| sides(&p.tensors.1))
+                .collect();
+            match pole_mark(pole, true) {
+                Some(item) => panel.with(item),
+                None => panel,
+            }
+        },
         Panel::new(
             format!(
                 "fitted non-coaxial rule (error {})",
@@ -711,6 +973,19 @@ pub fn linearity(s: &StateData) -> Figure {
                 .labelled(format!("{} component", HATS[k])),
         );
     }
+    if let Some(lin) = &s.linear {
+        let pole: Vec<(f64, f64)> = probes
+            .iter()
+            .filter(|p| p.used && p.pole)
+            .flat_map(|p| {
+                let pred = s.basis.components(&lin.compliance.apply(&p.tensors.0)) * e;
+                (0..3).map(move |k| (comp(&pred, k), comp(&p.deps_p, k)))
+            })
+            .collect();
+        if let Some(item) = pole_mark(pole, true) {
+            a = a.with(item);
+        }
+    }
     let a = a.ranges((-m, m), (-m, m)).legend_at(Legend::UpperLeft);
     let b = Panel::new(
         "deviation from linearity",
@@ -741,12 +1016,13 @@ pub fn linearity(s: &StateData) -> Figure {
     ))
 }
 
-/// Every figure of the run: the loading curve and K2/K1 once, the others
-/// once per probed state.
+/// Every figure of the run: the loading curve, K2/K1 and the comparison
+/// with the source once, the others once per probed state.
 pub fn all(d: &RunData) -> Vec<Figure> {
     let mut out = vec![loading(d)];
     if !d.probed.is_empty() {
         out.push(ratio(d));
+        out.push(source(d));
     }
     for s in &d.probed {
         out.push(envelopes(s));
@@ -757,12 +1033,13 @@ pub fn all(d: &RunData) -> Vec<Figure> {
         out.push(k2(s));
         out.push(double_shearing(s));
         out.push(linearity(s));
+        out.push(predicted(s));
     }
     out
 }
 
 /// The per-state figures in report order: `(stem prefix, caption)`.
-pub const PER_STATE: [(&str, &str); 8] = [
+pub const PER_STATE: [(&str, &str); 9] = [
     (
         "envelopes",
         "Response envelopes: stress probes and the elastic, total and plastic responses",
@@ -773,8 +1050,14 @@ pub const PER_STATE: [(&str, &str); 8] = [
     ),
     ("alpha", "α(dε_p) against α(dσ), coloured by dσ_q"),
     ("in-plane", "In-plane plastic strains with the fitted N̂1"),
-    ("k1", "N̂1:dε_p against ⟨M̂1:dσ⟩ (Macaulay bracket): slope K1"),
-    ("k2", "Out-of-plane plastic strain against dσ_q: slope K2"),
+    (
+        "k1",
+        "Loading mechanism: N̂1:dε_p against M̂1:dσ coloured by dσ_q, hinge of slope K1",
+    ),
+    (
+        "k2",
+        "Out-of-plane plastic strain against dσ_q coloured by the loading measure: slope K2",
+    ),
     (
         "double-shearing",
         "DEM, the fitted rule and double shearing",
@@ -782,5 +1065,9 @@ pub const PER_STATE: [(&str, &str); 8] = [
     (
         "linearity",
         "Measured against incrementally-linear predicted plastic strains",
+    ),
+    (
+        "predicted",
+        "Predicted against measured plastic strain, one panel per model",
     ),
 ];

@@ -4,10 +4,13 @@
 //!
 //! ```text
 //! RUN/report.md                    what a researcher reads first
-//! RUN/figures/<figure>.png, .svg   loading curve, K2/K1 against η, and per
+//! RUN/figures/<figure>.png, .svg   loading curve, K2/K1 against η, the
+//!                                  comparison with the source, and per
 //!                                  probed state: envelopes, flow, alpha,
-//!                                  in-plane, k1, k2, double-shearing, linearity
+//!                                  in-plane, k1, k2, double-shearing,
+//!                                  linearity, predicted
 //! RUN/tables/<table>.csv           every table of report.md at full precision
+//! RUN/comparison.json              the run against the published values
 //! RUN/vtk/<state>-discs.vtu        discs of each stored state
 //! RUN/vtk/<state>-contacts.vtu     its contact force network
 //! RUN/vtk/<state>-cell.vtu         its periodic cell
@@ -23,6 +26,7 @@
 pub mod data;
 pub mod figures;
 pub mod plot;
+pub mod reference;
 pub mod tables;
 pub mod vtk;
 
@@ -60,6 +64,12 @@ pub fn tables_dir(run: &RunDir) -> PathBuf {
 /// `RUN/vtk/`.
 pub fn vtk_dir(run: &RunDir) -> PathBuf {
     run.root().join("vtk")
+}
+
+/// `RUN/comparison.json`: the run against the published values
+/// ([`reference::Comparison`]).
+pub fn comparison_json(run: &RunDir) -> PathBuf {
+    run.root().join("comparison.json")
 }
 
 fn make_dir(path: &Path) -> Result<()> {
@@ -115,12 +125,17 @@ pub fn report(run: &RunDir) -> Result<Report> {
     let (fit_tables, fits_csv) = tables::fits(&d);
     let bins = tables::k2_bins(&d);
     let baselines = tables::baselines(&d);
+    let comparison = reference::compare(&d, &d.published);
+    let source = tables::comparison(&comparison);
     let mut written = vec![&states];
     if d.scene.has_probes() {
         written.push(&checks);
     }
     if d.scene.has_fits() {
-        written.extend([&fits_csv, &bins, &baselines]);
+        written.extend([&fits_csv, &bins, &baselines, &source]);
+        let path = comparison_json(run);
+        probe::run::write_json(&path, &comparison)?;
+        files.push(path);
     }
     for t in written {
         files.push(t.write(&tab_dir)?);
@@ -138,6 +153,8 @@ pub fn report(run: &RunDir) -> Result<Report> {
             fits_csv: &fits_csv,
             bins: &bins,
             baselines: &baselines,
+            comparison: &comparison,
+            source: &source,
             timings: &timings,
             vtk: &vtk,
         },
@@ -161,6 +178,8 @@ struct Sections<'a> {
     fits_csv: &'a tables::Pair,
     bins: &'a tables::Pair,
     baselines: &'a tables::Pair,
+    comparison: &'a reference::Comparison,
+    source: &'a tables::Pair,
     timings: &'a tables::Pair,
     vtk: &'a [vtk::StateFiles],
 }
@@ -323,6 +342,56 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o
 }
 
+/// The section "Against the source": the published values beside ours.
+fn source_section(o: &mut String, d: &RunData, t: &Sections<'_>) {
+    let c = t.comparison;
+    let num = tables::num;
+    let src = &d.published.source;
+    o.push_str("## Against the source\n\n");
+    let _ = writeln!(
+        o,
+        "The published values of {} ({} discs; this run: {}), kept as data in `{}` and never used to tune the physics. A state of this run is compared with a published state when their stress ratios differ by at most {}. Ratio = this run / published; *published in interval*: whether the published value lies in our bootstrap interval, which holds the scatter over the probes of this one packing only (see above), not that between packings, nor the differences of size, rate or procedure between the two studies. Full precision in `comparison.json`.\n",
+        c.source,
+        src.discs,
+        c.discs,
+        reference::PUBLISHED_FILE,
+        num(c.eta_tolerance)
+    );
+    if !c.unmatched_published.is_empty() {
+        let etas: Vec<String> = c.unmatched_published.iter().map(|&e| num(e)).collect();
+        let ours: Vec<String> = d.probed.iter().map(|s| num(s.record.eta)).collect();
+        let _ = writeln!(
+            o,
+            "**Not compared:** the published state(s) at η = {} have no fitted state of this run within {} (this run's fitted states: η = {}).\n",
+            etas.join(", "),
+            num(c.eta_tolerance),
+            if ours.is_empty() {
+                "none".to_owned()
+            } else {
+                ours.join(", ")
+            }
+        );
+    }
+    if !c.unmatched_ours.is_empty() {
+        let _ = writeln!(
+            o,
+            "States of this run without a published counterpart: {}.\n",
+            c.unmatched_ours.join(", ")
+        );
+    }
+    if c.states.is_empty() && c.compaction.is_none() {
+        o.push_str("No state of this run matches a published one: nothing to compare.\n\n");
+        return;
+    }
+    table(o, &d.run, t.source);
+    figure(
+        o,
+        d.scene.report.figures,
+        "source",
+        "The parameters against η: this run with its bootstrap intervals, the published values as triangles",
+    );
+}
+
 /// The sections of a study with probes: self-checks, fits, baselines and
 /// the per-state figures.
 fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
@@ -360,7 +429,13 @@ fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
             f.error
         );
     }
-    o.push_str("`dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, fitted per state (`fits.json`). Directions as components in the frame `(d̂, ŝ, q̂)` of the state's stress (`d̂ = [1, 1, 0]/√2`, `ŝ = s/|s|`, `q̂ = ŝ × d̂`); compliances times k̄; `[low, high]` are the bootstrap intervals.\n\n");
+    o.push_str("`dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, fitted per state (`fits.json`); `K1·M̂1` by the hinge regression's exhaustive search over loading zones (the global minimum of its least squares). Directions as components in the frame `(d̂, ŝ, q̂)` of the state's stress (`d̂ = [1, 1, 0]/√2`, `ŝ = s/|s|`, `q̂ = ŝ × d̂`); compliances times k̄.\n\n");
+    let _ = writeln!(
+        o,
+        "`[low, high]` are bootstrap intervals: the {} % percentile range of the parameter over {} refits of the state's probes drawn with replacement. They measure how well the probes of this one packing determine the parameter. They do not measure how much it changes from one packing to another: every resample comes from the same discs, so the scatter between packings (another seed, another random assembly of the same scene) is not in them, and a single run cannot show it.\n",
+        input(100.0 * d.fit_options.confidence),
+        d.fit_options.bootstrap
+    );
     let captions = ["Moduli", "Directions", "Fit diagnostics"];
     for (table, caption) in t.fits.iter().zip(captions) {
         let _ = writeln!(o, "**{caption}**\n");
@@ -380,8 +455,21 @@ fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
         table(o, run, t.bins);
     }
 
+    source_section(o, d, t);
+
     o.push_str("## Comparison with the baselines\n\n");
-    o.push_str("Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`).\n\n");
+    let folds = d.fit_options.cv_folds;
+    let _ = writeln!(
+        o,
+        "Each model calibrated on the same probes and scored by the relative RMS error `sqrt(Σ|dε_p,pred − dε_p|²/Σ|dε_p|²)` over all probes and over the in-plane and out-of-plane probes (`baselines.json`), twice:\n\n- **in sample**: on the probes the model was fitted to. The models are nested (the non-coaxial rule contains Tsutsumi–Hashiguchi, which contains the coaxial rule), so on these probes the richer model cannot do worse: this ranking holds by construction and is no test of the models.\n- **out of sample**: {}\n",
+        if folds > 0 {
+            format!(
+                "by a {folds}-fold cross-validation over the probe directions: each probe predicted by the model calibrated on the other folds (probe `j` of the table in fold `j mod {folds}`), so that no probe is predicted by a model that saw it. This is the score that can rank the models."
+            )
+        } else {
+            "not computed (`[fit] cv_folds = 0`).".to_owned()
+        }
+    );
     table(o, run, t.baselines);
     o.push_str("† Not comparable with the rules' errors: double shearing is given the measured deviatoric plastic strain and predicts only the volumetric part, which is small. Its relation `dε_d = A·dε_s` is judged by its R² (last column).\n\n");
 

@@ -3,6 +3,7 @@
 //! same values at full precision).
 
 use super::data::RunData;
+use super::reference::{self, Comparison, Row};
 use anyhow::{Context, Result};
 use baselines::Model;
 use std::path::{Path, PathBuf};
@@ -457,9 +458,12 @@ pub fn baselines(d: &RunData) -> Pair {
     let mut md = Table::new(&[
         "state",
         "model",
-        "error (all)",
+        "in sample: all",
         "in-plane probes",
         "out-of-plane probes",
+        "out of sample: all",
+        "in-plane",
+        "out-of-plane",
         "K1·k̄",
         "K2·k̄",
         "A",
@@ -475,6 +479,11 @@ pub fn baselines(d: &RunData) -> Pair {
         "n_all",
         "n_in",
         "n_out",
+        "cv_folds",
+        "cv_failed_folds",
+        "cv_rms_all",
+        "cv_rms_in_plane",
+        "cv_rms_out_of_plane",
         "k1_kbar",
         "k2_kbar",
         "m1_d",
@@ -488,6 +497,7 @@ pub fn baselines(d: &RunData) -> Pair {
         "r2_out_of_plane",
     ]);
     for b in &d.baselines {
+        let cv = b.cross_validated;
         md.push(vec![
             b.state.clone(),
             if b.model == Model::DoubleShearing {
@@ -498,6 +508,9 @@ pub fn baselines(d: &RunData) -> Pair {
             opt(b.score.rms_all),
             format!("{} (n = {})", opt(b.score.rms_in_plane), b.score.n_in),
             format!("{} (n = {})", opt(b.score.rms_out_of_plane), b.score.n_out),
+            opt(cv.and_then(|c| c.score.rms_all)),
+            opt(cv.and_then(|c| c.score.rms_in_plane)),
+            opt(cv.and_then(|c| c.score.rms_out_of_plane)),
             opt(b.k1_kbar),
             opt(b.k2_kbar),
             opt(b.a),
@@ -514,6 +527,11 @@ pub fn baselines(d: &RunData) -> Pair {
             b.score.n_all.to_string(),
             b.score.n_in.to_string(),
             b.score.n_out.to_string(),
+            cv.map_or(String::new(), |c| c.folds.to_string()),
+            cv.map_or(String::new(), |c| c.failed_folds.to_string()),
+            full(cv.and_then(|c| c.score.rms_all)),
+            full(cv.and_then(|c| c.score.rms_in_plane)),
+            full(cv.and_then(|c| c.score.rms_out_of_plane)),
             full(b.k1_kbar),
             full(b.k2_kbar),
             m(b.m1, 0),
@@ -529,6 +547,87 @@ pub fn baselines(d: &RunData) -> Pair {
     }
     Pair {
         name: "baselines",
+        md,
+        csv,
+    }
+}
+
+/// The run against the published values: one row per parameter of each
+/// matched state, and the porosity after compaction.
+pub fn comparison(c: &Comparison) -> Pair {
+    let mut md = Table::new(&[
+        "state",
+        "η (published)",
+        "parameter",
+        "this run [interval]",
+        "published",
+        "ratio",
+        "published in interval",
+    ]);
+    let mut csv = Table::new(&[
+        "state",
+        "eta",
+        "eta_published",
+        "parameter",
+        "ours",
+        "ours_lo",
+        "ours_hi",
+        "published",
+        "ratio",
+        "published_in_interval",
+    ]);
+    let label = |p: &str| {
+        reference::PARAMETERS
+            .iter()
+            .find(|(n, _)| *n == p)
+            .map_or(p.to_owned(), |(_, l)| (*l).to_owned())
+    };
+    let yes_no = |v: Option<bool>| match v {
+        Some(true) => "yes".to_owned(),
+        Some(false) => "**no**".to_owned(),
+        None => "–".to_owned(),
+    };
+    let mut push = |state: &str, eta: Option<(f64, f64)>, r: &Row, name: String| {
+        md.push(vec![
+            state.to_owned(),
+            eta.map_or("compaction".into(), |(a, b)| {
+                format!("{} ({})", num(a), num(b))
+            }),
+            name,
+            with_ci(r.ours, r.ours_ci),
+            num(r.published),
+            opt(r.ratio),
+            yes_no(r.published_in_interval),
+        ]);
+        csv.push(vec![
+            state.to_owned(),
+            full(eta.map(|e| e.0)),
+            full(eta.map(|e| e.1)),
+            r.parameter.clone(),
+            full(Some(r.ours)),
+            full(r.ours_ci.map(|c| c[0])),
+            full(r.ours_ci.map(|c| c[1])),
+            full(Some(r.published)),
+            full(r.ratio),
+            r.published_in_interval
+                .map_or(String::new(), |v| v.to_string()),
+        ]);
+    };
+    if let Some(r) = &c.compaction {
+        push("iso", None, r, "porosity after compaction".into());
+    }
+    for st in &c.states {
+        for r in &st.rows {
+            push(
+                &st.state,
+                Some((st.eta, st.eta_published)),
+                r,
+                label(&r.parameter),
+            );
+        }
+    }
+    Pair {
+        name: "comparison",
         md,
         csv,
     }
