@@ -5,8 +5,9 @@
 //! prints, per state, what each gives:
 //!
 //! - `independent`: the fit of `noncoax fit` (the default): `K1·M̂1` by the
-//!   hinge regression of `N̂1:dε_p`, `K2` by the slope of `dε_p,q` on
-//!   `dσ_q`, separately;
+//!   hinge regression of `N̂1:dε_p` (its exhaustive search; beside it the
+//!   descent from its starts alone, which the bootstrap uses), `K2` by the
+//!   slope of `dε_p,q` on `dσ_q`, separately;
 //! - `tied`: one least squares over the whole plastic strain (its part
 //!   along `N̂1` and its out-of-plane part) with `K2 = K1·M̂1_q` imposed;
 //! - `magnitude`: the hinge regression of the magnitude `|dε_p|` of the
@@ -135,6 +136,9 @@ fn main() -> Result<()> {
         // Independent.
         let ind = fit_hinge_exhaustive(&x, &y, false)?;
         let independent = Fit { g: ind.g, k2 };
+        // The same by the descent from its starts alone (the bootstrap's
+        // fit), which can end at a local minimum.
+        let descent = calib::fit_hinge(&x, &y, false, 100, None)?;
         let s_ind = hinge_s(&ind.g) + out_s(k2);
 
         // Tied: the out-of-plane strains as probes of the hinge along q̂,
@@ -226,6 +230,10 @@ fn main() -> Result<()> {
         println!("| procedure | K1·k̄ | M̂1 d̂ | M̂1 ŝ | M̂1 q̂ | K2·k̄ | K2/K1 | M̂1_q | M̂1_q/(K2/K1) |");
         println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
         println!("{}", independent.line("independent", kbar));
+        println!(
+            "{}",
+            Fit { g: descent.g, k2 }.line("independent, descent from its starts only", kbar)
+        );
         println!("{}", tied.line("tied K2 = K1·M̂1_q", kbar));
         println!("{}", magnitude.line("magnitude |dε_p|", kbar));
         for (f, count, fit) in &thresholds {
@@ -238,7 +246,11 @@ fn main() -> Result<()> {
             println!("{}", f.line("in-plane ring + pole", kbar));
         }
         println!(
-            "\nWhole-plastic-strain least squares: independent {:.4e}, tied {:.4e} (+{:.2} % ; the out-of-plane part alone {:.4e}).",
+            "\nHinge objective: exhaustive search {:.6e} ({:?}), descent {:.6e} ({:?}).",
+            ind.objective, ind.status, descent.objective, descent.status
+        );
+        println!(
+            "Whole-plastic-strain least squares: independent {:.4e}, tied {:.4e} (+{:.2} % ; the out-of-plane part alone {:.4e}).",
             s_ind,
             s_tied,
             100.0 * (s_tied / s_ind - 1.0),
