@@ -221,11 +221,19 @@ pub fn envelopes(s: &StateData) -> Figure {
                         .labelled("not converged"),
                 );
             }
-            let panel = with_pole(panel, &probes, qi == 0 && pi == 1, |p| {
+            let named = qi == 0 && pi == 1;
+            let panel = with_pole(panel, &probes, named, |p| {
                 let c = pick(p);
                 (comp(&c, i), comp(&c, j))
             });
-            panels.push(panel.square_ranges().legend_at(Legend::UpperLeft));
+            // The half sphere leaves the lower half of the ŝ–q̂ plane of
+            // the stress probes empty: the pole's legend goes there.
+            let corner = if named && probes.iter().all(|p| p.dsigma.q > -0.1) {
+                Legend::LowerRight
+            } else {
+                Legend::UpperLeft
+            };
+            panels.push(panel.square_ranges().legend_at(corner));
         }
     }
     state_figure(

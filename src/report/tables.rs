@@ -347,7 +347,7 @@ pub fn fits(d: &RunData) -> (Vec<Table>, Pair) {
             f.state.clone(),
             format!("{}/{}", f.n_used, f.n_probes),
             f.n_loading.to_string(),
-            format!("{} ({} it.)", status(f), f.hinge_iterations),
+            format!("{} ({} zones searched)", status(f), f.hinge_iterations),
             num(f.n1_line_fraction),
             opt(f.linear_r2),
             opt(f.linear_relative_rms),

@@ -58,7 +58,8 @@ pub struct FitRow {
     pub n_loading: usize,
     /// How the hinge regression ended.
     pub hinge_status: HingeStatus,
-    /// Its iterations.
+    /// The zones whose minimum its exhaustive search computed (the others
+    /// were ruled out by a lower bound).
     pub hinge_iterations: usize,
     /// Share of the in-plane plastic strain along `N̂1` (total least squares).
     pub n1_line_fraction: f64,
