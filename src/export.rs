@@ -38,7 +38,7 @@ use std::str::FromStr;
 use crate::report::data::{missing, read_run_json};
 
 /// The export formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     /// Plain CSV with a commented header.
     Csv,

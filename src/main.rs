@@ -3,7 +3,7 @@
 use noncoax::{export, pipeline, report};
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use probe::RunDir;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -12,37 +12,70 @@ use std::time::Instant;
 #[command(
     name = "noncoax",
     version,
-    about = "Non-coaxial plastic flow of 2D granular assemblies: DEM, stress probes, flow-rule calibration"
+    about = "Non-coaxial plastic flow of 2D granular assemblies: DEM, stress probes, flow-rule calibration",
+    after_help = "A scene is an embedded name (`noncoax scene --list`) or a TOML file; every key is listed by `noncoax scene --print NAME`."
 )]
 struct Cli {
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long, global = true)]
+    /// Worker threads (default: all cores; for `bench`, 1). Results do not
+    /// depend on it.
+    #[arg(long, global = true, value_name = "N")]
     threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
+}
+
+/// The scene and the run folder, given the same way to `study` and
+/// `prepare`.
+#[derive(Args)]
+struct SceneArgs {
+    /// Scene: an embedded name (quick, default, paper) or a TOML file.
+    #[arg(long = "scene", value_name = "SCENE", default_value = "default")]
+    scene: String,
+    /// The scene, as a positional argument (the same as `--scene`).
+    #[arg(value_name = "SCENE", conflicts_with = "scene")]
+    scene_positional: Option<String>,
+    /// Run folder (default runs/<scene name>).
+    #[arg(long, value_name = "RUN")]
+    out: Option<PathBuf>,
+}
+
+impl SceneArgs {
+    fn scene(&self) -> &str {
+        self.scene_positional.as_deref().unwrap_or(&self.scene)
+    }
+}
+
+/// What each step of `bench` measures.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Measure {
+    /// Nothing beyond forces and motion.
+    Plain,
+    /// The contact moment, as under stress control.
+    Stress,
+    /// Stress, force balance and energies.
+    All,
+}
+
+impl Measure {
+    fn request(self) -> dem_core::Request {
+        match self {
+            Measure::Plain => dem_core::Request::NONE,
+            Measure::Stress => dem_core::Request {
+                moment: true,
+                ..dem_core::Request::NONE
+            },
+            Measure::All => dem_core::Request::ALL,
+        }
+    }
 }
 
 #[derive(Subcommand)]
 enum Command {
     /// The whole study: prepare, probe, fit (and report), resuming where a
     /// previous run stopped.
-    Study {
-        /// Scene: an embedded name (quick, default, paper) or a TOML file.
-        #[arg(long, default_value = "default")]
-        scene: String,
-        /// Run folder (default runs/<scene name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Study(SceneArgs),
     /// Make the packing, compact it, load it and store states.
-    Prepare {
-        /// Scene: an embedded name (quick, default, paper) or a TOML file.
-        #[arg(default_value = "default")]
-        scene: String,
-        /// Run folder (default runs/<scene name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-    },
+    Prepare(SceneArgs),
     /// Stress-probe the stored states of a run (resumes).
     Probe {
         /// The run folder.
@@ -74,14 +107,15 @@ enum Command {
         run: PathBuf,
         /// The state (as in RUN/states.json: iso, eta015, …).
         state: String,
-        /// Format: csv or lammps.
-        #[arg(long, default_value = "csv")]
+        /// File format.
+        #[arg(long, value_enum, default_value_t = export::Format::Csv)]
         format: export::Format,
         /// Output file (default RUN/export/<state>.csv or .data).
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Measure engine throughput on a dense packing (particle-steps per second).
+    /// Measure engine throughput on a dense packing (particle-steps per
+    /// second), on `--threads` threads (default 1: the serial engine).
     Bench {
         /// Discs.
         #[arg(long, default_value_t = 16000)]
@@ -89,20 +123,15 @@ enum Command {
         /// Steps to time.
         #[arg(long, default_value_t = 2000)]
         steps: u64,
-        /// Threads of the engine (1: serial engine).
-        #[arg(long = "engine-threads", alias = "t", default_value_t = 1)]
-        engine_threads: usize,
         /// Also time one thread in the same process and report the ratio.
         #[arg(long)]
         baseline: bool,
         /// Print one JSON line.
         #[arg(long)]
         json: bool,
-        /// What each step measures: `plain` (nothing), `stress` (the contact
-        /// moment, as under stress control) or `all` (stress, balance,
-        /// energies).
-        #[arg(long, default_value = "plain")]
-        request: String,
+        /// What each step measures.
+        #[arg(long, value_enum, default_value_t = Measure::Plain)]
+        request: Measure,
     },
     /// Sweep the accuracy knobs of a scene over several seeds and tabulate
     /// cost against accuracy (resumes).
@@ -114,11 +143,33 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Print an embedded scene (or a scene file with defaults filled in).
+    /// Scenes: list the embedded ones, print one with every key, or write
+    /// the reference of the keys.
+    #[command(group(ArgGroup::new("what").required(true)))]
     Scene {
-        /// Scene name or file.
-        #[arg(long)]
-        print: String,
+        /// Print a scene (embedded name or file) with every key, its value
+        /// and a comment on its meaning, unit and accepted values.
+        #[arg(long, value_name = "SCENE", group = "what")]
+        print: Option<String>,
+        /// List the embedded scenes.
+        #[arg(long, group = "what")]
+        list: bool,
+        /// Print the reference of every key as Markdown (docs/scene.md).
+        #[arg(long, group = "what")]
+        markdown: bool,
+    },
+    /// Print a shell completion script.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), or write one page per command into a
+    /// folder.
+    Man {
+        /// Folder for noncoax.1 and a page per subcommand.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
 }
 
@@ -142,10 +193,10 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
-        Command::Study { scene, out } => study(&scene, out),
-        Command::Prepare { scene, out } => {
-            let loaded = pipeline::load_scene(&scene)?;
-            let run = run_dir(&loaded.scene, out);
+        Command::Study(args) => study(args.scene(), args.out.clone()),
+        Command::Prepare(args) => {
+            let loaded = pipeline::load_scene(args.scene())?;
+            let run = run_dir(&loaded.scene, args.out);
             prepare(&loaded, &run)
         }
         Command::Probe { run, task: None } => {
@@ -184,23 +235,17 @@ fn run(cli: Cli) -> Result<()> {
         Command::Bench {
             n,
             steps,
-            engine_threads,
             baseline,
             json,
             request,
-        } => {
-            let threads = cli.threads.unwrap_or(engine_threads).max(engine_threads);
-            let request = match request.as_str() {
-                "plain" => dem_core::Request::NONE,
-                "stress" => dem_core::Request {
-                    moment: true,
-                    ..dem_core::Request::NONE
-                },
-                "all" => dem_core::Request::ALL,
-                other => anyhow::bail!("--request {other}: use plain, stress or all"),
-            };
-            bench(n, steps, threads, baseline, json, request)
-        }
+        } => bench(
+            n,
+            steps,
+            cli.threads.unwrap_or(1),
+            baseline,
+            json,
+            request.request(),
+        ),
         Command::Tradeoff { plan, out } => {
             let plan = match plan {
                 Some(p) => {
@@ -221,11 +266,40 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Command::Scene { print } => {
-            match probe::scene::Scene::embedded_text(&print) {
-                Some(text) => print!("{text}"),
-                None => print!("{}", pipeline::load_scene(&print)?.scene.to_toml()),
+        Command::Scene {
+            print,
+            list,
+            markdown,
+        } => {
+            if let Some(name) = print {
+                print!("{}", pipeline::scene_listing(&name)?);
+            } else if list {
+                print!("{}", pipeline::scene_list()?);
+            } else if markdown {
+                print!("{}", pipeline::scene_reference()?);
             }
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                shell,
+                &mut Cli::command(),
+                "noncoax",
+                &mut std::io::stdout(),
+            );
+            Ok(())
+        }
+        Command::Man { out: None } => {
+            clap_mangen::Man::new(Cli::command())
+                .render(&mut std::io::stdout())
+                .context("writing the man page")?;
+            Ok(())
+        }
+        Command::Man { out: Some(dir) } => {
+            std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+            clap_mangen::generate_to(Cli::command(), &dir)
+                .with_context(|| format!("writing the man pages into {}", dir.display()))?;
+            println!("{}", dir.display());
             Ok(())
         }
     }
@@ -257,6 +331,9 @@ enum SlurmCommand {
     Status {
         /// The run folder.
         run: PathBuf,
+        /// Print one JSON object (tasks, tasks_done, runs, runs_done).
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -295,8 +372,12 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             }
             Ok(())
         }
-        SlurmCommand::Status { run } => {
+        SlurmCommand::Status { run, json } => {
             let s = noncoax::slurm::status(&RunDir::new(run))?;
+            if json {
+                println!("{}", serde_json::to_string(&s)?);
+                return Ok(());
+            }
             println!(
                 "{}/{} array tasks done, {}/{} probe runs",
                 s.tasks_done, s.tasks, s.runs_done, s.runs
@@ -407,13 +488,13 @@ fn bench(
         println!("{}", serde_json::to_string(&v)?);
     } else {
         println!(
-            "n {}  threads {}  {:.2} M particle-steps/s  ({} steps in {:.2} s, {:.2} contacts/disc, {} rebuilds; forces {:.0} %, integrate {:.0} %, neighbours {:.0} %)",
+            "n {}  threads {}  {:.2} M particle-steps/s  ({} steps in {:.2} s, coordination {:.2}, {} rebuilds; forces {:.0} %, integrate {:.0} %, neighbours {:.0} %)",
             t.n,
             t.threads,
             t.particle_steps_per_s / 1e6,
             t.steps,
             t.wall_s,
-            t.contacts_per_particle,
+            t.coordination,
             t.rebuilds,
             100.0 * t.forces_share,
             100.0 * t.integrate_share,
@@ -473,4 +554,67 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
     println!("wall time: {}", times.join(", "));
     print_report(&r);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_command_line_definitions_are_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn study_and_prepare_take_the_scene_the_same_ways() {
+        for cmd in ["study", "prepare"] {
+            for args in [
+                vec!["noncoax", cmd, "quick", "--out", "r"],
+                vec!["noncoax", cmd, "--scene", "quick", "--out", "r"],
+            ] {
+                let cli = Cli::try_parse_from(&args).unwrap();
+                let (Command::Study(a) | Command::Prepare(a)) = cli.command else {
+                    panic!("{args:?}")
+                };
+                assert_eq!((a.scene(), a.out), ("quick", Some(PathBuf::from("r"))));
+            }
+            let Ok(Cli {
+                command: Command::Study(a) | Command::Prepare(a),
+                ..
+            }) = Cli::try_parse_from(["noncoax", cmd])
+            else {
+                panic!("{cmd} without a scene")
+            };
+            assert_eq!(a.scene(), "default");
+            assert!(
+                Cli::try_parse_from(["noncoax", cmd, "quick", "--scene", "paper"]).is_err(),
+                "{cmd}: two scenes accepted"
+            );
+        }
+    }
+
+    #[test]
+    fn enum_options_list_their_choices_and_refuse_others() {
+        let mut cmd = Cli::command();
+        let bench = cmd.find_subcommand_mut("bench").unwrap().render_long_help();
+        let text = bench.to_string();
+        for word in ["plain", "stress", "all"] {
+            assert!(text.contains(word), "{text}");
+        }
+        assert!(Cli::try_parse_from(["noncoax", "bench", "--request", "some"]).is_err());
+        assert!(Cli::try_parse_from(["noncoax", "export", "r", "iso", "--format", "vtk"]).is_err());
+        let cli =
+            Cli::try_parse_from(["noncoax", "export", "r", "iso", "--format", "lammps"]).unwrap();
+        assert!(matches!(
+            cli.command,
+            Command::Export {
+                format: export::Format::Lammps,
+                ..
+            }
+        ));
+        // One thread option, for every command.
+        assert!(Cli::try_parse_from(["noncoax", "bench", "--engine-threads", "2"]).is_err());
+        let cli = Cli::try_parse_from(["noncoax", "bench", "--threads", "2"]).unwrap();
+        assert_eq!(cli.threads, Some(2));
+    }
 }

@@ -25,6 +25,14 @@ pub fn load_scene(name_or_path: &str) -> Result<Loaded> {
     Ok(Loaded { scene, fit })
 }
 
+/// A scene from TOML text (`origin` names it in errors), its `[fit]` table
+/// checked.
+pub fn load_scene_text(text: &str, origin: &str) -> Result<Loaded> {
+    let scene = Scene::from_toml(text, origin)?;
+    let fit = fit_options(&scene, origin)?;
+    Ok(Loaded { scene, fit })
+}
+
 fn fit_options(scene: &Scene, origin: &str) -> Result<FitOptions> {
     let opts: FitOptions = toml::Value::Table(scene.fit.clone())
         .try_into()
@@ -32,6 +40,88 @@ fn fit_options(scene: &Scene, origin: &str) -> Result<FitOptions> {
     opts.validate()
         .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit]: {e}"))?;
     Ok(opts)
+}
+
+/// A loaded scene as one table: every key with its value, the `[fit]`
+/// options with their defaults filled in.
+pub fn scene_table(loaded: &Loaded) -> Result<toml::Table> {
+    let mut table = loaded.scene.to_table();
+    let fit = toml::Table::try_from(&loaded.fit).context("writing the [fit] options")?;
+    table.insert("fit".into(), toml::Value::Table(fit));
+    Ok(table)
+}
+
+/// A scene (embedded name or file) as TOML with every key, each after a
+/// comment with its meaning, unit and accepted values (`noncoax scene
+/// --print`). An embedded scene's own opening comment comes first.
+pub fn scene_listing(name_or_path: &str) -> Result<String> {
+    let loaded = load_scene(name_or_path)?;
+    let mut header: Vec<String> = Scene::embedded_text(name_or_path)
+        .map(|text| {
+            text.lines()
+                .take_while(|l| l.starts_with('#'))
+                .map(|l| l.trim_start_matches('#').trim().to_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    if !header.is_empty() {
+        header.push(String::new());
+    }
+    header.push(format!(
+        "The scene `{}` with every key: its value here, the default where the scene sets none.",
+        loaded.scene.name
+    ));
+    header.push("Each key's meaning, unit and accepted values: docs/scene.md.".into());
+    Ok(probe::keys::documented(&scene_table(&loaded)?, &header))
+}
+
+/// The embedded scenes, one line each: name, discs, directions, stored
+/// states, probe runs, and the scene's own first comment (`noncoax scene
+/// --list`).
+pub fn scene_list() -> Result<String> {
+    let mut out = String::new();
+    for (name, text) in probe::scene::EMBEDDED {
+        let scene = Scene::resolve(name)?;
+        let states = if scene.has_probes() {
+            if scene.probes.states.is_empty() {
+                scene.loading.stored_ratios.len()
+            } else {
+                scene.probes.states.len()
+            }
+        } else {
+            0
+        };
+        let about = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix('#'))
+            .map(str::trim)
+            .unwrap_or("");
+        out.push_str(&format!(
+            "{name:<8} {} discs, {} directions, {} states, {} probe runs  {about}\n",
+            scene.packing.n,
+            probe::directions::selected(&scene.probes).len(),
+            states,
+            states * probes::runs_per_state(&scene.probes),
+        ));
+    }
+    Ok(out)
+}
+
+/// The page `docs/scene.md`, from the table of keys and the embedded
+/// scenes (`noncoax scene --markdown`).
+pub fn scene_reference() -> Result<String> {
+    let default_scene = Loaded {
+        scene: Scene::from_toml("name = \"default-values\"\n", "(defaults)")?,
+        fit: FitOptions::default(),
+    };
+    let mut defaults = scene_table(&default_scene)?;
+    defaults.remove("name");
+    let scenes = probe::scene::EMBEDDED
+        .iter()
+        .map(|(name, _)| Ok((*name, scene_table(&load_scene(name)?)?)))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(probe::keys::reference(&defaults, &scenes))
 }
 
 /// The scene a run folder was made with.
@@ -45,9 +135,7 @@ pub fn run_scene(run: &RunDir) -> Result<Loaded> {
     }
     let text =
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = Scene::from_toml(&text, &path.display().to_string())?;
-    let fit = fit_options(&scene, &path.display().to_string())?;
-    Ok(Loaded { scene, fit })
+    load_scene_text(&text, &path.display().to_string())
 }
 
 /// Wall time of each stage of a run, `RUN/timings.json`: the stage's name

@@ -1,8 +1,7 @@
 //! Dense packings for throughput measurements, cached on disk.
 //!
 //! The packing of a benchmark is the compacted state of the `default` scene
-//! with `n` discs (frictionless isotropic compaction to `p0/k̄ = 5e-3`, so
-//! about two contacts per disc and overlaps of about 0.5 % of the radius),
+//! with `n` discs (frictionless isotropic compaction to `p0/k̄ = 5e-3`),
 //! then timed with the shearing friction in a fixed cell — the setting of the
 //! LAMMPS granular reference runs.
 
@@ -64,7 +63,11 @@ pub struct Throughput {
     pub wall_s: f64,
     /// `n·steps/wall_s`.
     pub particle_steps_per_s: f64,
-    /// Pairs in contact per disc.
+    /// Coordination number: contacts per disc, each contact counted at both
+    /// its discs (`2·contacts/discs`).
+    pub coordination: f64,
+    /// Contact pairs per disc, half the coordination number (kept for
+    /// readers of older output).
     pub contacts_per_particle: f64,
     /// Pair-list rebuilds during the timed steps.
     pub rebuilds: u64,
@@ -113,6 +116,7 @@ pub fn time_steps(
             steps,
             wall_s: wall,
             particle_steps_per_s: (n as f64 * steps as f64) / wall,
+            coordination: 2.0 * a.state.contacts.n_active() as f64 / n as f64,
             contacts_per_particle: a.state.contacts.n_active() as f64 / n as f64,
             rebuilds: a.state.contacts.rebuilds - r0,
             forces_share: share(t1.forces, t0.forces),

@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod directions;
+pub mod keys;
 pub mod probes;
 pub mod programme;
 pub mod progress;

@@ -164,6 +164,16 @@ pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
     out
 }
 
+/// Probe runs per probed state: each selected direction (twice with
+/// elastic twins), the doubled directions and the null probe, as
+/// [`tasks`] lists them.
+pub fn runs_per_state(p: &crate::scene::Probes) -> usize {
+    let twins = if p.elastic_twin { 2 } else { 1 };
+    directions::selected(p).len() * twins
+        + directions::homogeneity(p).len()
+        + usize::from(p.null_probe)
+}
+
 /// Steps of a null probe: the ramp and three times as long again, the span
 /// of a typical probe.
 pub fn null_steps(scene: &Scene) -> u64 {

@@ -5,6 +5,7 @@
 //! set as multiples of `k̄ = E·r̄` and rates as inertial numbers, so a scene is
 //! independent of the unit choice.
 
+use crate::keys;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -26,28 +27,180 @@ pub enum SceneError {
         /// The error.
         error: std::io::Error,
     },
-    /// The TOML is malformed or has an unknown key (the message names the
-    /// line, column and key).
-    #[error("scene {origin}: {message}")]
+    /// The TOML is malformed, a key is unknown or a value has the wrong
+    /// type.
+    #[error("scene {origin}{}: {message}", at_text(.at))]
     Parse {
         /// File or embedded name.
         origin: String,
-        /// The parser's message, with line and key.
+        /// Where in the file.
+        at: Option<Location>,
+        /// The parser's message.
         message: String,
     },
     /// A value is out of range.
-    #[error("scene {origin}: invalid `{field}`: {reason}")]
+    #[error("scene {origin}{}: invalid `{field}`: {reason}", at_text(.at))]
     Invalid {
         /// File or embedded name.
         origin: String,
+        /// Where in the file the value (or the key it is checked against)
+        /// is written; none for a default or a scene made in code.
+        at: Option<Location>,
         /// Dotted name of the field.
         field: String,
-        /// Why.
+        /// Why, with the value as written.
         reason: String,
     },
     /// No embedded scene of that name and no such file.
-    #[error("no scene named `{0}`: give one of quick, default, paper or a path to a .toml file")]
+    #[error("no scene named `{0}`: give one of {names} or a path to a .toml file", names = embedded_names())]
     Unknown(String),
+}
+
+fn embedded_names() -> String {
+    EMBEDDED
+        .iter()
+        .map(|(n, _)| *n)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A place in a scene file, counted from 1 (the column in characters).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    /// Line.
+    pub line: usize,
+    /// Column.
+    pub column: usize,
+}
+
+impl Location {
+    /// The location of byte `offset` of `text`.
+    pub fn of(text: &str, offset: usize) -> Location {
+        let before = &text[..offset.min(text.len())];
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Location {
+            line: before.matches('\n').count() + 1,
+            column: before[line_start..].chars().count() + 1,
+        }
+    }
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}, column {}", self.line, self.column)
+    }
+}
+
+fn at_text(at: &Option<Location>) -> String {
+    at.map(|l| format!(" ({l})")).unwrap_or_default()
+}
+
+/// The text of a scene file with the places of its values, to point an
+/// error at what the user wrote.
+struct Source<'a> {
+    text: &'a str,
+    doc: Option<toml::Spanned<toml::de::DeTable<'a>>>,
+}
+
+impl<'a> Source<'a> {
+    fn new(text: &'a str) -> Source<'a> {
+        Source {
+            text,
+            doc: toml::de::DeTable::parse(text).ok(),
+        }
+    }
+
+    /// The byte range of the value at a dotted key (`a.b`, `a.b[2]`), if
+    /// the file writes it.
+    fn span(&self, path: &str) -> Option<std::ops::Range<usize>> {
+        let mut table = self.doc.as_ref()?.get_ref();
+        let mut value = None;
+        for part in path.split('.') {
+            let (name, index) = match part.split_once('[') {
+                Some((n, i)) => (n, i.trim_end_matches(']').parse::<usize>().ok()),
+                None => (part, None),
+            };
+            if let Some(v) = value {
+                table = toml::de::DeValue::as_table(toml::Spanned::get_ref(v))?;
+            }
+            let mut v: &toml::Spanned<toml::de::DeValue<'a>> = table.get(name)?;
+            if let Some(i) = index {
+                v = v.get_ref().get(i)?;
+            }
+            value = Some(v);
+        }
+        value.map(toml::Spanned::span)
+    }
+
+    fn location(&self, path: &str) -> Option<Location> {
+        self.span(path).map(|s| Location::of(self.text, s.start))
+    }
+
+    /// Where the key itself (not its value) of a dotted path is written.
+    fn key_location(&self, path: &str) -> Option<Location> {
+        let (parent, name) = path.rsplit_once('.').unwrap_or(("", path));
+        let mut table = self.doc.as_ref()?.get_ref();
+        for part in parent.split('.').filter(|p| !p.is_empty()) {
+            table = table.get(part)?.get_ref().as_table()?;
+        }
+        let (key, _) = table.iter().find(|(k, _)| k.get_ref().as_ref() == name)?;
+        Some(Location::of(self.text, key.span().start))
+    }
+
+    /// The value at a dotted key as the file writes it.
+    fn written(&self, path: &str) -> Option<&'a str> {
+        let s = self.span(path)?;
+        self.text.get(s)
+    }
+}
+
+/// A bad value found by [`Scene::check`]: its key, why, and the key it is
+/// checked against (where the error points when the value itself was not
+/// written).
+struct Bad {
+    field: String,
+    reason: String,
+    against: Option<&'static str>,
+    /// The key itself is at fault (unknown), not its value.
+    key: bool,
+}
+
+impl Bad {
+    /// The error, pointing at the value in the file, or else at the key it
+    /// is checked against.
+    fn error(self, origin: &str, source: &Source<'_>) -> SceneError {
+        let at = if self.key {
+            source.key_location(&self.field)
+        } else {
+            source
+                .location(&self.field)
+                .or_else(|| self.against.and_then(|k| source.location(k)))
+        };
+        SceneError::Invalid {
+            origin: origin.to_owned(),
+            at,
+            field: self.field,
+            reason: self.reason,
+        }
+    }
+}
+
+fn bad(field: &str, reason: String) -> Bad {
+    Bad {
+        field: field.to_owned(),
+        reason,
+        against: None,
+        key: false,
+    }
+}
+
+fn bad_against(field: &str, against: &'static str, reason: String) -> Bad {
+    Bad {
+        field: field.to_owned(),
+        reason,
+        against: Some(against),
+        key: false,
+    }
 }
 
 /// A whole study's parameters.
@@ -101,7 +254,7 @@ pub struct Packing {
     pub n: usize,
     /// Smallest radius.
     pub r_min: f64,
-    /// Largest radius (SPEC: `r_max/r_min = 2`).
+    /// Largest radius (the default radii span a factor of two).
     pub r_max: f64,
     /// Areal density `ρ`.
     pub density: f64,
@@ -135,6 +288,16 @@ pub enum Mu {
 pub enum MuName {
     /// Sliding suppressed.
     NoSliding,
+}
+
+impl std::fmt::Display for Mu {
+    /// As a scene file writes it: `0.577`, `"no-sliding"`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Mu::Value(v) => f.write_str(&crate::keys::format_float(v)),
+            Mu::Named(MuName::NoSliding) => f.write_str("\"no-sliding\""),
+        }
+    }
 }
 
 impl Mu {
@@ -395,13 +558,18 @@ impl Default for Probes {
 }
 
 impl Scene {
-    /// Parse and validate a scene from TOML text; `origin` names it in errors.
+    /// Parse and validate a scene from TOML text; `origin` names it in
+    /// errors, which give the line and column of the value at fault.
     pub fn from_toml(text: &str, origin: &str) -> Result<Scene, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
             origin: origin.to_owned(),
-            message: e.to_string(),
+            at: e.span().map(|s| Location::of(text, s.start)),
+            message: e.message().trim().to_owned(),
         })?;
-        scene.validate(origin)?;
+        let source = Source::new(text);
+        scene
+            .check(Some(&source))
+            .map_err(|b| b.error(origin, &source))?;
         Ok(scene)
     }
 
@@ -429,6 +597,12 @@ impl Scene {
     /// The scene as TOML with every default filled in.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a scene always serialises")
+    }
+
+    /// The scene as a TOML table, every default filled in (the `[fit]`
+    /// table as written).
+    pub fn to_table(&self) -> toml::Table {
+        toml::Table::try_from(self).expect("a scene always serialises")
     }
 
     /// Mean radius of the radius distribution (uniform in `[r_min, r_max]`).
@@ -464,34 +638,58 @@ impl Scene {
         inertial / (2.0 * self.mean_radius() * (self.packing.density / self.p0()).sqrt())
     }
 
-    /// Check every value; the error names the first bad field.
+    /// Check every value (a scene made or changed in code); the error
+    /// names the first bad field.
     pub fn validate(&self, origin: &str) -> Result<(), SceneError> {
-        let bad = |field: &str, reason: String| SceneError::Invalid {
+        self.check(None).map_err(|b| SceneError::Invalid {
             origin: origin.to_owned(),
-            field: field.to_owned(),
-            reason,
+            at: None,
+            field: b.field,
+            reason: b.reason,
+        })
+    }
+
+    /// Check every value: first each key against its range in
+    /// [`KEYS`](crate::keys::KEYS), then the conditions that involve
+    /// several keys. `source` is the file the scene was read from, to
+    /// quote values as written.
+    fn check(&self, source: Option<&Source<'_>>) -> Result<(), Bad> {
+        let shown = |path: &str, v: &toml::Value| match source {
+            Some(src) => src
+                .written(path)
+                .map(str::to_owned)
+                .unwrap_or_else(|| format!("{} (the default)", keys::format_value(v))),
+            None => keys::format_value(v),
         };
-        let finite_pos = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be positive and finite, got {v}")))
+        let table = self.to_table();
+        for k in keys::KEYS.iter().filter(|k| !k.path.starts_with("fit.")) {
+            if let Some(v) = keys::lookup(&table, k.path) {
+                k.range
+                    .check(v)
+                    .map_err(|why| bad(k.path, format!("{why}, got {}", shown(k.path, v))))?;
             }
-        };
-        let fraction = |field: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be in [{lo}, {hi}], got {v}")))
-            }
-        };
-        let at_least = |field: &str, v: u64, lo: u64| {
-            if v >= lo {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be at least {lo}, got {v}")))
-            }
-        };
+        }
+        // The [fit] table holds only what the file writes: its keys must be
+        // known, and their values in range.
+        for (name, v) in &self.fit {
+            let path = format!("fit.{name}");
+            let Some(k) = keys::find(&path) else {
+                let known: Vec<&str> = keys::KEYS
+                    .iter()
+                    .filter_map(|k| k.path.strip_prefix("fit."))
+                    .collect();
+                return Err(Bad {
+                    key: true,
+                    ..bad(
+                        &path,
+                        format!("unknown key `{name}`; [fit] has {}", known.join(", ")),
+                    )
+                });
+            };
+            k.range
+                .check(v)
+                .map_err(|why| bad(&path, format!("{why}, got {}", shown(&path, v))))?;
+        }
         if self.name.trim().is_empty()
             || self
                 .name
@@ -500,127 +698,81 @@ impl Scene {
         {
             return Err(bad(
                 "name",
-                format!("must be letters, digits, '-' or '_', got {:?}", self.name),
-            ));
-        }
-        let p = &self.packing;
-        if p.n < 2 {
-            return Err(bad(
-                "packing.n",
-                format!("need at least 2 discs, got {}", p.n),
-            ));
-        }
-        finite_pos("packing.r_min", p.r_min)?;
-        finite_pos("packing.r_max", p.r_max)?;
-        if p.r_max < p.r_min {
-            return Err(bad(
-                "packing.r_max",
-                format!("must be at least r_min = {}, got {}", p.r_min, p.r_max),
-            ));
-        }
-        finite_pos("packing.density", p.density)?;
-        fraction("packing.loose_fraction", p.loose_fraction, 0.01, 0.6)?;
-        finite_pos("contact.young", self.contact.young)?;
-        if !(self.contact.stiffness_ratio.is_finite() && self.contact.stiffness_ratio >= 0.0) {
-            return Err(bad(
-                "contact.stiffness_ratio",
                 format!(
-                    "must be finite and non-negative, got {}",
-                    self.contact.stiffness_ratio
+                    "must be letters, digits, '-' or '_', got {}",
+                    shown("name", &toml::Value::String(self.name.clone()))
                 ),
             ));
         }
-        for (field, mu) in [
-            ("friction.compaction", self.friction.compaction),
-            ("friction.shearing", self.friction.shearing),
-            ("friction.elastic", self.friction.elastic),
-        ] {
-            if mu.friction().is_none() {
-                return Err(bad(
-                    field,
-                    format!("must be a coefficient ≥ 0 or \"no-sliding\", got {mu:?}"),
-                ));
-            }
-        }
-        let i = &self.integration;
-        fraction("integration.damping", i.damping, 0.0, 0.99)?;
-        fraction("integration.dt_safety", i.dt_safety, 1e-4, 0.5)?;
-        fraction("integration.skin", i.skin, 1e-3, 2.0)?;
-        let s = &self.servo;
-        fraction("servo.gain", s.gain, 1e-6, 1.0)?;
-        at_least("servo.stiffness_interval", s.stiffness_interval, 1)?;
-        fraction(
-            "servo.max_inertial_compaction",
-            s.max_inertial_compaction,
-            1e-9,
-            1.0,
-        )?;
-        fraction("servo.max_inertial", s.max_inertial, 1e-9, 1.0)?;
-        at_least("servo.stall_steps", s.stall_steps, 100)?;
-        let c = &self.compaction;
-        fraction("compaction.pressure_kbar", c.pressure_kbar, 1e-8, 0.1)?;
-        fraction("compaction.unbalanced_tol", c.unbalanced_tol, 1e-12, 1.0)?;
-        fraction("compaction.stress_tol", c.stress_tol, 1e-12, 0.5)?;
-        at_least("compaction.max_steps", c.max_steps, 1)?;
-        at_least("compaction.check_interval", c.check_interval, 1)?;
-        let l = &self.loading;
-        fraction("loading.inertial_number", l.inertial_number, 1e-9, 1.0)?;
-        if l.inertial_number >= s.max_inertial {
-            return Err(bad(
-                "loading.inertial_number",
+        let p = &self.packing;
+        if p.r_max < p.r_min {
+            return Err(bad_against(
+                "packing.r_max",
+                "packing.r_min",
                 format!(
-                    "must be below servo.max_inertial = {} so that the servo can hold p",
-                    s.max_inertial
+                    "must be at least packing.r_min = {}, got {}",
+                    keys::format_float(p.r_min),
+                    keys::format_float(p.r_max)
+                ),
+            ));
+        }
+        let (l, s) = (&self.loading, &self.servo);
+        if l.inertial_number >= s.max_inertial {
+            return Err(bad_against(
+                "loading.inertial_number",
+                "servo.max_inertial",
+                format!(
+                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
+                    keys::format_float(s.max_inertial),
+                    keys::format_float(l.inertial_number)
                 ),
             ));
         }
         let mut last = 0.0;
         for (k, &eta) in l.stored_ratios.iter().enumerate() {
             if !(eta.is_finite() && eta > last && eta < 1.0) {
+                let field = format!("loading.stored_ratios[{k}]");
                 return Err(bad(
-                    &format!("loading.stored_ratios[{k}]"),
+                    &field,
                     format!(
-                        "ratios must increase, each in (0, 1) (η = sin φ_mob), got {eta} after {last}"
+                        "ratios must increase, each in (0, 1) (η = sin φ_mob), got {} after {}",
+                        shown(&field, &toml::Value::Float(eta)),
+                        keys::format_float(last)
                     ),
                 ));
             }
             last = eta;
         }
-        fraction("loading.max_axial_strain", l.max_axial_strain, 1e-6, 0.5)?;
-        at_least("loading.record_interval", l.record_interval, 1)?;
-        fraction("loading.unbalanced_tol", l.unbalanced_tol, 1e-12, 1.0)?;
-        fraction("loading.stress_tol", l.stress_tol, 1e-12, 0.5)?;
-        at_least("loading.max_steps", l.max_steps, 1)?;
-        at_least("loading.checkpoint_interval", l.checkpoint_interval, 1)?;
         let pr = &self.probes;
-        at_least("probes.rings", pr.rings as u64, 1)?;
-        at_least("probes.per_ring", pr.per_ring as u64, 1)?;
-        fraction("probes.size", pr.size, 1e-8, 0.5)?;
-        at_least("probes.ramp_steps", pr.ramp_steps, 1)?;
         if pr.max_steps <= pr.ramp_steps {
-            return Err(bad(
+            return Err(bad_against(
                 "probes.max_steps",
-                format!("must exceed probes.ramp_steps = {}", pr.ramp_steps),
+                "probes.ramp_steps",
+                format!(
+                    "must exceed probes.ramp_steps = {}, got {}",
+                    pr.ramp_steps, pr.max_steps
+                ),
             ));
         }
-        at_least("probes.check_interval", pr.check_interval, 1)?;
-        fraction("probes.unbalanced_tol", pr.unbalanced_tol, 1e-12, 1.0)?;
-        fraction("probes.stress_tol", pr.stress_tol, 1e-12, 0.5)?;
         if pr.unbalanced_tol >= pr.size {
-            return Err(bad(
+            return Err(bad_against(
                 "probes.unbalanced_tol",
+                "probes.size",
                 format!(
-                    "must be well below probes.size = {}: a probe changes contact forces by about that fraction, so a larger residual would pass before the packing responds",
-                    pr.size
+                    "must be well below probes.size = {}: a probe changes contact forces by about that fraction, so a larger residual would pass before the packing responds; got {}",
+                    keys::format_float(pr.size),
+                    keys::format_float(pr.unbalanced_tol)
                 ),
             ));
         }
         if pr.stress_tol >= pr.size {
-            return Err(bad(
+            return Err(bad_against(
                 "probes.stress_tol",
+                "probes.size",
                 format!(
-                    "must be well below probes.size = {} (the probe would be lost in the tolerance)",
-                    pr.size
+                    "must be well below probes.size = {} (the probe would be lost in the tolerance), got {}",
+                    keys::format_float(pr.size),
+                    keys::format_float(pr.stress_tol)
                 ),
             ));
         }
@@ -630,7 +782,14 @@ impl Scene {
             if !names.contains(st) {
                 return Err(bad(
                     "probes.states",
-                    format!("no stored state named {st:?}; the scene stores {names:?}"),
+                    format!(
+                        "no stored state named \"{st}\"; the scene stores {}",
+                        names
+                            .iter()
+                            .map(|n| format!("\"{n}\""))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                 ));
             }
         }
