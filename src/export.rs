@@ -208,9 +208,11 @@ impl LammpsBox {
         let area = a.cross(b);
         if !(lx > 0.0 && area > 0.0 && area.is_finite()) {
             return Err(anyhow!(
-                "the cell [{:?}, {:?}] is degenerate or left-handed; LAMMPS needs a right-handed cell",
-                a,
-                b
+                "the cell with vectors a = ({}, {}) and b = ({}, {}) is degenerate or left-handed; LAMMPS needs a right-handed cell",
+                a.x,
+                a.y,
+                b.x,
+                b.y
             ));
         }
         let k = (a.dot(b) / (lx * lx)).round();

@@ -250,9 +250,9 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
     let probed = probes::probed_states(&scene, &records);
     if probed.is_empty() {
         bail!(
-            "{} has no stored state to probe (the scene stores {:?}; loading.curve_only = {})",
+            "{} has no stored state to probe (the scene stores {}; loading.curve_only = {})",
             run.root().display(),
-            scene.state_names(),
+            scene.state_names().join(", "),
             scene.loading.curve_only
         );
     }

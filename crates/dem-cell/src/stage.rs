@@ -50,6 +50,32 @@ pub struct StageOutcome {
     pub stress_error: f64,
 }
 
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StopReason::Equilibrium => "reached equilibrium",
+            StopReason::StepCap => "reached its step cap",
+            StopReason::Stalled => "stalled (the servo made no progress)",
+            StopReason::Caller => "was stopped by its caller",
+        })
+    }
+}
+
+impl std::fmt::Display for StageOutcome {
+    /// In words: `reached its step cap after 2000 steps (unbalanced-force
+    /// ratio 3.1e-4, stress error 2.0e-5 of the pressure)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let unbalanced = self
+            .unbalanced
+            .map_or_else(|| "not measured".to_owned(), |u| format!("{u:.2e}"));
+        write!(
+            f,
+            "{} after {} steps (unbalanced-force ratio {unbalanced}, stress error {:.2e} of the pressure)",
+            self.reason, self.steps, self.stress_error
+        )
+    }
+}
+
 impl Assembly {
     /// Set the friction of every contact, old and new.
     pub fn set_friction(&mut self, friction: Friction) {

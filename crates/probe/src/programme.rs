@@ -1,6 +1,7 @@
-//! The loading programme of SPEC §3: packing, frictionless isotropic
-//! compaction, isobaric deviatoric loading and stored states.
+//! The loading programme (`docs/physics.md`): packing, frictionless
+//! isotropic compaction, isobaric deviatoric loading and stored states.
 
+use crate::keys::format_float as fmt;
 use crate::run::{RunDir, write_csv, write_json};
 use crate::scene::{Scene, state_name};
 use crate::{ProbeError, progress};
@@ -223,7 +224,12 @@ pub fn compacted(
     if !out.converged {
         return Err(ProbeError::NotConverged {
             stage: "compaction".into(),
-            detail: format!("{out:?}; raise compaction.max_steps or loosen its tolerances"),
+            detail: format!(
+                "it {out}, against compaction.unbalanced_tol = {} and compaction.stress_tol = {}; raise compaction.max_steps ({}) or loosen those tolerances",
+                fmt(c.unbalanced_tol),
+                fmt(c.stress_tol),
+                c.max_steps
+            ),
         });
     }
     Ok((a, out))
@@ -424,7 +430,10 @@ fn load_and_store(
                 return Err(ProbeError::NotConverged {
                     stage: format!("stored state {name}"),
                     detail: format!(
-                        "{out:?}; raise loading.max_steps or loosen loading.unbalanced_tol/stress_tol"
+                        "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
+                        fmt(l.unbalanced_tol),
+                        fmt(l.stress_tol),
+                        l.max_steps
                     ),
                 });
             }
@@ -456,4 +465,30 @@ fn load_and_store(
     }
     bar.finish_and_clear();
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stage_that_misses_equilibrium_says_so_in_words() {
+        let mut scene = Scene::resolve("quick").unwrap();
+        scene.packing.n = 50;
+        scene.compaction.max_steps = 10;
+        let err = compacted(&scene, &mut Stepper::new(Execution::Serial))
+            .err()
+            .expect("ten steps do not compact a packing")
+            .to_string();
+        assert!(
+            err.starts_with("compaction did not reach equilibrium: it reached its step cap after 10 steps (unbalanced-force ratio ")
+                && err.contains("compaction.unbalanced_tol = 1e-4")
+                && err.contains("raise compaction.max_steps (10)"),
+            "{err}"
+        );
+        assert!(
+            !err.contains("StageOutcome") && !err.contains("StepCap"),
+            "{err}"
+        );
+    }
 }
