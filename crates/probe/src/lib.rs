@@ -1,6 +1,6 @@
 //! # probe
 //!
-//! The study's procedure (SPEC §3–4): scenes, the loading programme that
+//! The study's procedure (`docs/physics.md`): scenes, the loading programme that
 //! makes and stores states, and the stress probes with their elastic twins
 //! that give plastic strain increments. It drives `dem-cell` and writes the
 //! run folder ([`run::RunDir`]); it knows nothing of fitting or reports.
@@ -8,6 +8,7 @@
 pub mod bench;
 pub mod directions;
 pub mod keys;
+pub mod memory;
 pub mod probes;
 pub mod programme;
 pub mod progress;
@@ -81,6 +82,9 @@ pub enum ProbeError {
         /// The first difference.
         detail: String,
     },
+    /// The scene needs more memory than this machine has.
+    #[error("{0}")]
+    TooLarge(String),
     /// A state was asked for that the run does not have.
     #[error("{0}")]
     MissingState(String),

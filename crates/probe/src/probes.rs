@@ -1,4 +1,4 @@
-//! Stress probes (SPEC §4): from a stored state, move the stress target
+//! Stress probes (`docs/physics.md`): from a stored state, move the stress target
 //! linearly from `σ` to `σ + dσ`, hold it until equilibrium, and record the
 //! achieved stress increment and the strain increment; the same with sliding
 //! suppressed gives the elastic twin.
@@ -294,6 +294,8 @@ pub fn run_tasks(scene: &Scene, run: &RunDir, tasks: &[Task]) -> Result<usize, P
     if todo.is_empty() {
         return Ok(0);
     }
+    let in_flight = rayon::current_num_threads().min(todo.len());
+    crate::memory::check(scene, in_flight, "to probe", crate::memory::total())?;
     let bar = progress::probe_bar("probes", tasks.len() as u64);
     bar.set_position((tasks.len() - todo.len()) as u64);
     todo.par_iter()

@@ -318,6 +318,7 @@ fn save_progress(run: &RunDir, p: &Progress) -> Result<(), ProbeError> {
 /// checkpoint if the folder holds one. Writes `scene.toml`, `loading.csv`,
 /// `states.json` and `states/<name>.bin`.
 pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
+    crate::memory::check(scene, 1, "to prepare", crate::memory::total())?;
     std::fs::create_dir_all(run.root()).map_err(|source| ProbeError::Io {
         path: run.root().to_owned(),
         error: source,
