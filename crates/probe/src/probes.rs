@@ -318,6 +318,10 @@ pub fn read_result(run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError>
 /// One row of `RUN/probes/<state>.csv`: a direction with its total and
 /// elastic runs. Stress and strain as tensor components (xy unscaled), in
 /// the units of the scene; `dsig` is the achieved increment of the total run.
+/// The last columns repeat the achieved `dσ`, the total `dε` and the
+/// plastic `dε_p` as components on the frame `(d̂, ŝ, q̂)` of the state's
+/// stress in `states.json` (`A_d = A:d̂`, …, with Mandel vectors), the
+/// frame of the fits and the figures; they are absent from tables written before they were added.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProbeRow {
     /// Direction index in the scene's set.
@@ -372,6 +376,33 @@ pub struct ProbeRow {
     pub converged: bool,
     /// The elastic run reached equilibrium (empty without twins).
     pub converged_elastic: Option<bool>,
+    /// Achieved `dσ:d̂` (volumetric part).
+    #[serde(default)]
+    pub dsig_d: Option<f64>,
+    /// Achieved `dσ:ŝ` (coaxial deviatoric part).
+    #[serde(default)]
+    pub dsig_s: Option<f64>,
+    /// Achieved `dσ:q̂` (out-of-plane part: rotation of the principal axes).
+    #[serde(default)]
+    pub dsig_q: Option<f64>,
+    /// Total strain `dε:d̂`.
+    #[serde(default)]
+    pub deps_d: Option<f64>,
+    /// Total strain `dε:ŝ`.
+    #[serde(default)]
+    pub deps_s: Option<f64>,
+    /// Total strain `dε:q̂`.
+    #[serde(default)]
+    pub deps_q: Option<f64>,
+    /// Plastic strain `dε_p:d̂` (empty without twins).
+    #[serde(default)]
+    pub deps_p_d: Option<f64>,
+    /// Plastic strain `dε_p:ŝ`.
+    #[serde(default)]
+    pub deps_p_s: Option<f64>,
+    /// Plastic strain `dε_p:q̂`.
+    #[serde(default)]
+    pub deps_p_q: Option<f64>,
 }
 
 impl ProbeRow {
@@ -395,6 +426,16 @@ impl ProbeRow {
 /// Gather the results of a state into its table (one row per direction) and
 /// write `RUN/probes/<state>.csv`. Every result must exist.
 pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<ProbeRow>, ProbeError> {
+    // The frame of the state's stress as `states.json` records it: the one
+    // the fits and the report use.
+    let records: Vec<StateRecord> = read_json(&run.states_json())?;
+    let record = records
+        .iter()
+        .find(|r| r.name == state)
+        .ok_or_else(|| ProbeError::MissingState(format!("no state {state} in states.json")))?;
+    let basis = probe_basis(&sym(&record.sigma), scene)
+        .map_err(|e| ProbeError::Scene(format!("state {state} has no probe frame: {e}")))?;
+    let frame = |a: &[f64; 3]| basis.components(&sym(a));
     let mut rows = Vec::new();
     for d in directions::selected(&scene.probes) {
         let task = |twin| Task {
@@ -412,6 +453,9 @@ pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<Prob
         let de_e = e.as_ref().map(|e| e.deps);
         let ds_e = e.as_ref().map(|e| e.dsigma);
         let de_p = de_e.map(|de| [0, 1, 2].map(|k| t.deps[k] - de[k]));
+        let ds_f = frame(&t.dsigma);
+        let de_f = frame(&t.deps);
+        let dp_f = de_p.map(|p| frame(&p));
         rows.push(ProbeRow {
             index: d.index,
             ring: d.ring,
@@ -439,6 +483,15 @@ pub fn gather_state(scene: &Scene, run: &RunDir, state: &str) -> Result<Vec<Prob
             steps_elastic: e.as_ref().map(|e| e.steps),
             converged: t.converged,
             converged_elastic: e.as_ref().map(|e| e.converged),
+            dsig_d: Some(ds_f.d),
+            dsig_s: Some(ds_f.s),
+            dsig_q: Some(ds_f.q),
+            deps_d: Some(de_f.d),
+            deps_s: Some(de_f.s),
+            deps_q: Some(de_f.q),
+            deps_p_d: dp_f.map(|c| c.d),
+            deps_p_s: dp_f.map(|c| c.s),
+            deps_p_q: dp_f.map(|c| c.q),
         });
     }
     write_csv(&run.probe_csv(state), &rows)?;
