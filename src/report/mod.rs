@@ -221,7 +221,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     );
     let _ = writeln!(
         o,
-        "Built by `noncoax report` from the run folder alone. Conventions (SPEC §1): tension and extension positive; `p = −tr σ/2`, `q = |s|/√2`, `η = q/p`; tensors as Mandel vectors `[A11, A22, √2·A12]`; stiffness scale `k̄ = E·r̄`.\n"
+        "Built by `noncoax report` from the run folder alone. Conventions (noncoax `docs/conventions.md`): tension and extension positive; `p = −tr σ/2`, `q = |s|/√2`, `η = q/p`; tensors as Mandel vectors `[A11, A22, √2·A12]`; stiffness scale `k̄ = E·r̄`.\n"
     );
 
     o.push_str("## Scene\n\n");

@@ -8,7 +8,7 @@ use crate::{BaselineError, Calibrated, in_plane_direction};
 
 /// Classical (coaxial) plasticity with one mechanism:
 /// `dε_p = K1·N̂1·<M̂1:dσ>` with `N̂1` and `M̂1` in-plane and `K2 = 0`
-/// (SPEC §7). A rotation of the principal stress axes (`dσ_q`) produces no
+/// (`docs/physics.md`). A rotation of the principal stress axes (`dσ_q`) produces no
 /// plastic strain at all, and the plastic strain is always coaxial with the
 /// stress.
 ///

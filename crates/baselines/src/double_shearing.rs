@@ -7,13 +7,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::{BaselineError, Calibrated};
 
-/// The kinematic relation of double shearing (SPEC §7):
+/// The kinematic relation of double shearing (`docs/physics.md`):
 ///
 /// `dε1 + dε2 = A·(dε1 − dε2)·cos 2δ`,
 ///
 /// with `dε1 ≥ dε2` the principal plastic strain increments and `δ` the
 /// angle from the principal axis of the algebraically larger principal
-/// stress `σ1` (with SPEC §1's signs, the least compressive one) to that of
+/// stress `σ1` (tension positive, so the least compressive one) to that of
 /// `dε1` (`tan 2δ = 2·dε_xy/(dε_xx − dε_yy)` in the stress's principal
 /// frame). `A` is a constant of the material (it stands for its friction
 /// and dilatancy angles); `A > 0` is dilatant.
@@ -139,8 +139,8 @@ impl DoubleShearing {
 }
 
 /// The two sides of the double-shearing relation for a plastic strain
-/// increment at a stress, computed from principal values and axes as SPEC §7
-/// writes them: `(dε1 + dε2, (dε1 − dε2)·cos 2δ)`. `None` where the stress
+/// increment at a stress, computed from principal values and axes as the
+/// relation is written: `(dε1 + dε2, (dε1 − dε2)·cos 2δ)`. `None` where the stress
 /// has no deviator (no principal axes); a strain without deviator gives
 /// `(tr dε, 0)`.
 pub fn principal_sides(sigma: &Sym2, deps_p: &Sym2) -> Option<(f64, f64)> {

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::{BaselineError, Calibrated, in_plane_direction};
 
 /// The model of Tsutsumi & Hashiguchi (2005) as the source paper
-/// characterises it (SPEC §7): the two terms of the non-coaxial rule,
+/// characterises it (`docs/physics.md`): the two terms of the non-coaxial rule,
 /// `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, but with the yield direction `M̂1`
 /// forced in-plane (`m1_q = 0`), so that out-of-plane stress increments
 /// cause out-of-plane plastic strain (`K2`) and no in-plane plastic strain.

@@ -1,7 +1,7 @@
 //! # baselines
 //!
 //! One job: the classical alternatives to the study's non-coaxial flow rule
-//! (SPEC §7), each calibrated on the same probes and scored by the same
+//! (`docs/physics.md`), each calibrated on the same probes and scored by the same
 //! error measure as the main model, side by side, per state.
 //!
 //! - [`CoaxialRule`]: classical single-mechanism plasticity, `M̂1` and `N̂1`
@@ -144,7 +144,7 @@ impl Predictor for DoubleShearing {
 /// A probe is *in-plane* when its measured stress increment has
 /// `|dσ_q| ≤ IN_PLANE_TOLERANCE·|dσ|`, *out-of-plane* otherwise.
 ///
-/// `0.05` (an elevation below about 2.9°) puts the ring `φ = 0` of SPEC §4
+/// `0.05` (an elevation below about 2.9°) puts the ring `φ = 0` of the probe set
 /// in-plane whatever small rotation the servo control leaves in the
 /// achieved increment, and the next ring (`φ = 15°`, `sin φ ≈ 0.26`) and
 /// above out-of-plane.

@@ -36,7 +36,7 @@ fn check_finite(values: &[f64], field: &'static str) -> Result<(), FitError> {
 }
 
 /// The flow direction `N̂1`: the total-least-squares line through the origin
-/// of the in-plane plastic strains `(dε_d, dε_s)` (SPEC §6).
+/// of the in-plane plastic strains `(dε_d, dε_s)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DirectionFit {
     /// `N̂1` in the frame `(d̂, ŝ, q̂)`: unit, in-plane (`q = 0`), signed so
@@ -458,7 +458,7 @@ pub fn fit_slope(fit: &'static str, x: &[f64], y: &[f64]) -> Result<SlopeFit, Fi
 }
 
 /// A constant compliance `C` fitted to probes: `dε ≈ C·dσ` on Mandel
-/// vectors (the incrementally linear model of SPEC §6), and the deviations
+/// vectors (the incrementally linear model), and the deviations
 /// from it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LinearFit {

@@ -1,7 +1,7 @@
 //! # calib
 //!
 //! One job: turn the probe results of a stored state into the parameters of
-//! the double-mechanism flow rule of the source study (SPEC §6),
+//! the double-mechanism flow rule of the source study (`docs/physics.md`),
 //! `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, with goodness of fit and bootstrap
 //! intervals, plus the constant-compliance fits that measure incremental
 //! (non-)linearity of the plastic and of the elastic response.

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::FitError;
 
 /// One stress probe: the achieved stress increment, the total strain
-/// increment and the strain increment of its elastic twin (SPEC §4).
+/// increment and the strain increment of its elastic twin (`docs/physics.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ProbeSample {
     /// The achieved (measured, not target) stress increment `dσ`.

@@ -7,7 +7,7 @@ use crate::fits::HingeStatus;
 use crate::state::{StateFit, Zone};
 
 /// One row of `fits.json`: the fitted parameters of a state, compliances
-/// made dimensionless by the stiffness scale `k̄ = E·r̄` (SPEC §1), with
+/// made dimensionless by the stiffness scale `k̄ = E·r̄` (`docs/conventions.md`), with
 /// their bootstrap intervals (`[low, high]` under the same key with `_ci`
 /// appended) and the goodness of the fits.
 ///

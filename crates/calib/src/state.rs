@@ -1,4 +1,4 @@
-//! The calibration of one stored state (SPEC §6): the double-mechanism rule,
+//! The calibration of one stored state (`docs/physics.md`): the double-mechanism rule,
 //! the constant-compliance fits, the bootstrap intervals and `K2` per bin of
 //! loading.
 
@@ -90,7 +90,7 @@ pub struct RuleForm {
 }
 
 impl RuleForm {
-    /// `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, `M̂1` free (SPEC §5).
+    /// `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, `M̂1` free.
     pub const NON_COAXIAL: RuleForm = RuleForm {
         m1_in_plane: false,
         with_k2: true,

@@ -14,7 +14,7 @@
 //!     Components::new(-0.2, 0.9, 0.35),
 //! )?;
 //! let probes = SyntheticProbes::new(Sym2::new(-0.85, -1.15, 0.0), isotropic_compliance(0.5, 1.2));
-//! let set = probes.generate("eta=0.15", &rule)?; // the SPEC §4 set
+//! let set = probes.generate("eta=0.15", &rule)?; // the study's 151 directions
 //! assert_eq!(set.samples.len(), 151);
 //! let fit = fit_state(&set, &FitOptions { bootstrap: 0, ..FitOptions::default() })?;
 //! assert!((fit.k1() - 3.0).abs() < 1e-9 && (fit.k2() - 0.8).abs() < 1e-9);
@@ -77,7 +77,7 @@ pub struct SyntheticProbes {
 }
 
 impl SyntheticProbes {
-    /// The SPEC §4 defaults at `sigma`: `Δσ = 1e-2·p` (or `1e-2·|σ|` where
+    /// The study's default probes at `sigma`: `Δσ = 1e-2·p` (or `1e-2·|σ|` where
     /// `p ≤ 0`), six rings of 25 directions and the pole, half sphere, no
     /// noise, seed 0.
     pub fn new(sigma: Sym2, elastic: Compliance) -> SyntheticProbes {
@@ -97,7 +97,7 @@ impl SyntheticProbes {
     }
 
     /// The unit stress increments of this generator's direction set: the
-    /// SPEC §4 set of [`plasticity::probe_directions`] (with the pole, and
+    /// study's set of [`plasticity::probe_directions`] (with the pole, and
     /// the lower half with `full_sphere`), in its order, as tensors at the
     /// state's frame.
     pub fn directions(&self) -> Result<Vec<Sym2>, BasisError> {

@@ -70,7 +70,7 @@ fn too_few_probes() {
     ));
 }
 
-/// The probes of the SPEC set that unload mechanism 1.
+/// The probes of the study's set that unload mechanism 1.
 fn unloading_set(noise: f64) -> ProbeSet {
     let r = rule();
     let basis = StressBasis::of(&sigma()).unwrap();

@@ -1,6 +1,6 @@
 //! # dem-cell
 //!
-//! The periodic deformable cell of noncoax (SPEC §2): a cell `H` that deforms
+//! The periodic deformable cell of noncoax (`docs/physics.md`): a cell `H` that deforms
 //! with a homogeneous velocity gradient (shear included), the Love–Weber
 //! stress, mixed stress / strain-rate servo control of all three in-plane
 //! components, the equilibrium criterion, and the measurements of a state.
@@ -196,7 +196,7 @@ impl Assembly {
         summary(&self.state, &self.cell.h)
     }
 
-    /// Mean radius `r̄` and the stiffness scale `k̄ = E·r̄` (SPEC §1).
+    /// Mean radius `r̄` and the stiffness scale `k̄ = E·r̄` (`docs/conventions.md`).
     pub fn kbar(&self) -> f64 {
         self.state.params.law.young * self.state.discs.mean_radius()
     }

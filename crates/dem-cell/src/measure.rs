@@ -57,7 +57,7 @@ pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
     k / h.det()
 }
 
-/// A state's summary (SPEC §2, "Measurements per state").
+/// A state's summary: what is measured at every state (`docs/physics.md`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Solid fraction complement `1 − Σπr²/A`.

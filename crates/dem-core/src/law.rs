@@ -50,7 +50,7 @@ impl Friction {
     }
 }
 
-/// The linear spring contact law of SPEC §2: `k_n = k_t = E·2r_a r_b/(r_a + r_b)`.
+/// The linear spring contact law (`docs/physics.md`): `k_n = k_t = E·2r_a r_b/(r_a + r_b)`.
 #[derive(Debug, Clone, Copy, PartialEq, Encode, Decode, Serialize, Deserialize)]
 pub struct ContactLaw {
     /// Contact modulus `E` (force per length, per unit thickness).
@@ -89,7 +89,7 @@ pub struct Params {
     pub skin: f64,
 }
 
-/// The critical time step `sqrt(m_min/k_max)` of SPEC §2 for discs of
+/// The critical time step `sqrt(m_min/k_max)` (`docs/physics.md`) for discs of
 /// smallest mass `m_min` and largest radius `r_max`.
 pub fn critical_time_step(law: &ContactLaw, m_min: f64, r_max: f64) -> f64 {
     (m_min / law.max_stiffness(r_max)).sqrt()

@@ -1,7 +1,7 @@
 //! # dem-core
 //!
 //! The discrete element engine of noncoax: discs, contact detection, the
-//! linear frictional contact law and time integration (SPEC §2).
+//! linear frictional contact law and time integration (`docs/physics.md`).
 //!
 //! It knows nothing of periodic cells, stress, strain or servo control: the
 //! geometry of space comes in through the [`Space`] trait (open space for

@@ -1,4 +1,4 @@
-//! The contact law of SPEC §2 against analytic two-disc cases.
+//! The contact law (`docs/physics.md`) against analytic two-disc cases.
 
 mod common;
 

@@ -4,7 +4,7 @@
 //! Run with `cargo run -p plasticity --example rotating_axes`.
 //!
 //! Stresses are in units of the stiffness scale `k̄` (σ/k̄) and compliances
-//! as `K·k̄`, as in the study (SPEC §1). The parameters are illustrative
+//! as `K·k̄`, as in the study (noncoax `docs/conventions.md`). The parameters are illustrative
 //! values of the size the calibration produces, not fitted ones; load
 //! fitted ones with serde (feature `serde`) instead.
 //!

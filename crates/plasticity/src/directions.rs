@@ -1,4 +1,4 @@
-//! The stress-probe direction set of SPEC §4, on the frame `(d̂, ŝ, q̂)`.
+//! The stress-probe direction set (noncoax `docs/conventions.md`), on the frame `(d̂, ŝ, q̂)`.
 //!
 //! Directions lie on rings of constant elevation `φ` above the in-plane
 //! (coaxial) plane spanned by `d̂` and `ŝ`; on each ring the azimuth `θ` is

@@ -1,7 +1,8 @@
 //! # Modelling choices
 //!
 //! This module holds no code: it records the choices this crate makes where
-//! SPEC §5 and the source paper leave a detail open, and why.
+//! the study's definitions (noncoax `docs/conventions.md`) and the source
+//! paper leave a detail open, and why.
 //!
 //! ## Forms of a tensor
 //!
@@ -88,7 +89,7 @@
 //! mechanism produce energy); direction parameters must be finite and
 //! non-zero and are normalised. `N̂1` must be in-plane: a non-zero `q̂`
 //! component is refused rather than silently dropped, since it means the
-//! parameters came from somewhere other than the in-plane fit of SPEC §6. With
+//! parameters came from somewhere other than the in-plane fit of the calibration. With
 //! the `serde` feature the rules are stored as their parameters and
 //! validated again on loading, so a file cannot hold an invalid rule (unknown
 //! keys are refused too). A saved rule loads bit for bit when the format's

@@ -11,9 +11,9 @@
 //! calibration code), nor on rayon or faer: only nalgebra (conversions),
 //! thiserror (error types) and, behind the `serde` feature, serde.
 //!
-//! Conventions (SPEC §1): tension and extension positive; `p = −tr(σ)/2`,
-//! `s = σ + p·δ`, `q = sqrt(s:s/2)`, `η = q/p`; Mandel vectors
-//! `[A11, A22, √2·A12]`; `<x> = max(x, 0)`.
+//! Conventions (noncoax `docs/conventions.md`): tension and extension
+//! positive; `p = −tr(σ)/2`, `s = σ + p·δ`, `q = sqrt(s:s/2)`, `η = q/p`;
+//! Mandel vectors `[A11, A22, √2·A12]`; `<x> = max(x, 0)`.
 //!
 //! - [`tensor`]: [`Sym2`] (tensor components) and [`Mandel`] (Mandel vector),
 //!   invariants, direction angles `α`.

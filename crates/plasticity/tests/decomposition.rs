@@ -1,5 +1,5 @@
-//! Property tests of the identities of SPEC §5 for the split of a tensor
-//! into its in-plane and out-of-plane parts, the frame `(d̂, ŝ, q̂)`, the
+//! Property tests of the identities of the split of a tensor into its
+//! in-plane and out-of-plane parts (noncoax `docs/conventions.md`), the frame `(d̂, ŝ, q̂)`, the
 //! Mandel form and the direction angles.
 
 mod strategies;

@@ -56,7 +56,7 @@ pub enum FlowError {
         name: &'static str,
     },
     /// The flow direction `N̂1` of the non-coaxial rule has an out-of-plane
-    /// (`q̂`) component; it must be in-plane (SPEC §5).
+    /// (`q̂`) component; it must be in-plane (the rule's definition).
     #[error("flow direction `n1` must be in-plane, but its q̂ component is {q:e}")]
     OutOfPlaneFlowDirection {
         /// The `q̂` component given.

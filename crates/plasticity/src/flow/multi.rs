@@ -8,10 +8,10 @@ use crate::tensor::{Mandel, Sym2};
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum MechanismKind {
     /// Active only in loading: the Macaulay bracket `<x> = max(x, 0)`
-    /// (mechanism 1 of SPEC §5, a yield mechanism).
+    /// (mechanism 1 of the double-mechanism rule, a yield mechanism).
     Loading,
     /// Active in both senses: the plain bracket `(x) = x` (mechanism 2 of
-    /// SPEC §5, the out-of-plane mechanism `K2·dσ_q`).
+    /// the double-mechanism rule, the out-of-plane mechanism `K2·dσ_q`).
     Linear,
 }
 

@@ -39,7 +39,7 @@ impl QBranch {
     }
 }
 
-/// The calibrated double-mechanism rule of the source paper (Eq. 12, SPEC §5):
+/// The calibrated double-mechanism rule of the source paper (its Eq. 12; `docs/conventions.md`):
 ///
 /// `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`, with `dσ_q = (dσ:q̂)·q̂`,
 ///
@@ -205,8 +205,8 @@ impl NonCoaxialRule {
     /// components valid on the half `branch`: mechanism 1
     /// ([`MechanismKind::Loading`]) with `N̂1` and `M̂1` of
     /// [`NonCoaxialRule::m1_on`], and mechanism 2 ([`MechanismKind::Linear`])
-    /// with `M̂2 = N̂2 = q̂`. On [`QBranch::NonNegative`] this is SPEC §5's
-    /// double-mechanism form.
+    /// with `M̂2 = N̂2 = q̂`. On [`QBranch::NonNegative`] this is the
+    /// study's double-mechanism form.
     pub fn multi_mechanism(
         &self,
         basis: &StressBasis,

@@ -1,0 +1,137 @@
+//! The documentation stands alone: it cites no document outside the
+//! repository, every page it names exists, and the commands it shows are
+//! commands of the binary with options it accepts.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every text file of the repository's own sources and docs.
+fn files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if matches!(
+                p.extension().and_then(|e| e.to_str()),
+                Some("rs" | "md" | "toml")
+            ) {
+                out.push(p);
+            }
+        }
+    }
+    let mut out = vec![root().join("README.md")];
+    for d in ["docs", "src", "crates", "data", "tests", "benches"] {
+        walk(&root().join(d), &mut out);
+    }
+    out
+}
+
+#[test]
+fn no_document_outside_the_repository_is_cited() {
+    // Spelled in two parts so that this file does not match itself.
+    let citation = ["SPEC", " §"].concat();
+    let file = ["SPEC", ".md"].concat();
+    for f in files() {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (i, line) in text.lines().enumerate() {
+            assert!(
+                !line.contains(&citation) && !line.contains(&file),
+                "{}:{}: {line}",
+                f.display(),
+                i + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn every_page_named_exists() {
+    let mut named = 0;
+    for f in files() {
+        let text = std::fs::read_to_string(&f).unwrap();
+        for (i, _) in text.match_indices("docs/") {
+            let rest = &text[i..];
+            let end = rest
+                .find(|c: char| !(c.is_ascii_alphanumeric() || "/._-".contains(c)))
+                .unwrap_or(rest.len());
+            let path = rest[..end].trim_end_matches('.');
+            if path.ends_with(".md") {
+                named += 1;
+                assert!(root().join(path).exists(), "{} names {path}", f.display());
+            }
+        }
+    }
+    assert!(named > 20, "{named}");
+}
+
+/// The subcommands of the binary, from its help.
+fn subcommands() -> Vec<String> {
+    let out = Command::new(env!("CARGO_BIN_EXE_noncoax"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    let help = String::from_utf8(out.stdout).unwrap();
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_owned))
+        .collect()
+}
+
+#[test]
+fn the_commands_shown_are_the_binarys() {
+    let commands = subcommands();
+    assert!(commands.contains(&"study".to_owned()), "{commands:?}");
+    let mut checked = 0;
+    for f in files()
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "md"))
+    {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let mut block = false;
+        for (i, line) in text.lines().enumerate() {
+            if line.trim_start().starts_with("```") {
+                block = !block;
+            }
+            for (at, _) in line.match_indices("noncoax ") {
+                // A command line: `noncoax [--threads N] SUBCOMMAND …`
+                let words: Vec<&str> = line[at + 8..]
+                    .split(|c: char| c.is_whitespace() || c == '`')
+                    .filter(|w| !w.is_empty())
+                    .collect();
+                let mut w = words.iter().copied();
+                let mut first = w.next();
+                if first == Some("--threads") {
+                    w.next();
+                    first = w.next();
+                }
+                let Some(cmd) = first else { continue };
+                let after_tick = at > 0 && line[..at].ends_with('`');
+                let in_block = block && line.trim_start().starts_with("noncoax ");
+                if !(after_tick || in_block) || !cmd.chars().all(|c| c.is_ascii_lowercase()) {
+                    continue;
+                }
+                assert!(
+                    commands.iter().any(|c| c == cmd),
+                    "{}:{}: `noncoax {cmd}` is not a command",
+                    f.display(),
+                    i + 1
+                );
+                checked += 1;
+            }
+            assert!(
+                !line.contains("--engine-threads"),
+                "{}:{}: the thread option is --threads",
+                f.display(),
+                i + 1
+            );
+        }
+    }
+    assert!(checked > 20, "{checked}");
+}
