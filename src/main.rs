@@ -559,6 +559,7 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     #[test]
     fn the_command_line_definitions_are_consistent() {
@@ -576,7 +577,10 @@ mod tests {
                 let (Command::Study(a) | Command::Prepare(a)) = cli.command else {
                     panic!("{args:?}")
                 };
-                assert_eq!((a.scene(), a.out), ("quick", Some(PathBuf::from("r"))));
+                assert_eq!(
+                    (a.scene(), a.out.as_deref()),
+                    ("quick", Some(Path::new("r")))
+                );
             }
             let Ok(Cli {
                 command: Command::Study(a) | Command::Prepare(a),

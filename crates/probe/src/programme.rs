@@ -478,8 +478,7 @@ mod tests {
         scene.packing.n = 50;
         scene.compaction.max_steps = 10;
         let err = compacted(&scene, &mut Stepper::new(Execution::Serial))
-            .err()
-            .expect("ten steps do not compact a packing")
+            .expect_err("ten steps do not compact a packing")
             .to_string();
         assert!(
             err.starts_with("compaction did not reach equilibrium: it reached its step cap after 10 steps (unbalanced-force ratio ")
