@@ -664,7 +664,13 @@ pub fn reference(defaults: &toml::Table, scenes: &[(&str, toml::Table)]) -> Stri
         for k in KEYS.iter().filter(|k| k.split().0 == section) {
             let default = lookup(defaults, k.path)
                 .map(|v| format!("`{}`", format_value(v)))
-                .unwrap_or_else(|| "(required)".into());
+                .unwrap_or_else(|| {
+                    if k.path == "name" {
+                        "(required)".into()
+                    } else {
+                        "(unset)".into()
+                    }
+                });
             let _ = writeln!(
                 out,
                 "| `{}` | {} | {} | {} | {} |",
