@@ -187,7 +187,7 @@ fn a_bad_value_is_reported_at_its_line_and_column_as_written() {
     assert!(
         err.contains("(line 3, column 8)")
             && err.contains("`probes.stress_tol`")
-            && err.contains("got 2e-4"),
+            && err.ends_with("got 2e-4 (the default)"),
         "{err}"
     );
     // A typo'd key and a value of the wrong type: the parser's place.

@@ -712,7 +712,7 @@ impl Scene {
                 format!(
                     "must be at least packing.r_min = {}, got {}",
                     keys::format_float(p.r_min),
-                    keys::format_float(p.r_max)
+                    shown("packing.r_max", &toml::Value::Float(p.r_max))
                 ),
             ));
         }
@@ -724,7 +724,10 @@ impl Scene {
                 format!(
                     "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
                     keys::format_float(s.max_inertial),
-                    keys::format_float(l.inertial_number)
+                    shown(
+                        "loading.inertial_number",
+                        &toml::Value::Float(l.inertial_number)
+                    )
                 ),
             ));
         }
@@ -750,7 +753,11 @@ impl Scene {
                 "probes.ramp_steps",
                 format!(
                     "must exceed probes.ramp_steps = {}, got {}",
-                    pr.ramp_steps, pr.max_steps
+                    pr.ramp_steps,
+                    shown(
+                        "probes.max_steps",
+                        &toml::Value::Integer(pr.max_steps as i64)
+                    )
                 ),
             ));
         }
@@ -761,7 +768,10 @@ impl Scene {
                 format!(
                     "must be well below probes.size = {}: a probe changes contact forces by about that fraction, so a larger residual would pass before the packing responds; got {}",
                     keys::format_float(pr.size),
-                    keys::format_float(pr.unbalanced_tol)
+                    shown(
+                        "probes.unbalanced_tol",
+                        &toml::Value::Float(pr.unbalanced_tol)
+                    )
                 ),
             ));
         }
@@ -772,7 +782,7 @@ impl Scene {
                 format!(
                     "must be well below probes.size = {} (the probe would be lost in the tolerance), got {}",
                     keys::format_float(pr.size),
-                    keys::format_float(pr.stress_tol)
+                    shown("probes.stress_tol", &toml::Value::Float(pr.stress_tol))
                 ),
             ));
         }
