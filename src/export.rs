@@ -38,7 +38,7 @@ use std::str::FromStr;
 use crate::report::data::{missing, read_run_json};
 
 /// The export formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
     /// Plain CSV with a commented header.
     Csv,
@@ -208,9 +208,11 @@ impl LammpsBox {
         let area = a.cross(b);
         if !(lx > 0.0 && area > 0.0 && area.is_finite()) {
             return Err(anyhow!(
-                "the cell [{:?}, {:?}] is degenerate or left-handed; LAMMPS needs a right-handed cell",
-                a,
-                b
+                "the cell with vectors a = ({}, {}) and b = ({}, {}) is degenerate or left-handed; LAMMPS needs a right-handed cell",
+                a.x,
+                a.y,
+                b.x,
+                b.y
             ));
         }
         let k = (a.dot(b) / (lx * lx)).round();
