@@ -676,7 +676,7 @@ fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
                     label: Some((*st).to_owned()),
                 });
         }
-        p.fit_ranges(true)
+        p.fit_ranges(false)
     };
     Some(
         Figure::grid(
@@ -698,9 +698,11 @@ fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
                 panel("out-of-plane part of M̂1", "M̂1 · q̂", &|r| {
                     Some((r.m1_q, 0.0))
                 }),
-                panel("contacts at the Coulomb limit", "sliding fraction", &|r| {
-                    r.sliding_fraction.map(|v| (v, 0.0))
-                }),
+                panel(
+                    "contacts near the Coulomb limit",
+                    "fraction with |f_t|/(μ f_n) ≥ 0.9",
+                    &|r| r.near_limit_fraction.map(|v| (v, 0.0)),
+                ),
             ],
         )
         .with_note(format!(

@@ -169,7 +169,11 @@ pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
 /// elastic twins), the doubled directions and the null probe, as
 /// [`tasks`] lists them.
 pub fn runs_per_state(p: &crate::scene::Probes) -> usize {
-    let twins = if p.elastic_twin { 2 } else { 1 };
+    let twins = if p.elastic_twin && p.elastic == crate::scene::ElasticMethod::Dynamic {
+        2
+    } else {
+        1
+    };
     directions::selected(p).len() * twins
         + directions::homogeneity(p).len()
         + usize::from(p.null_probe)

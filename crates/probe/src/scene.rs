@@ -572,7 +572,7 @@ impl Default for Compaction {
 impl Default for Loading {
     fn default() -> Self {
         Loading {
-            inertial_number: 1e-4,
+            inertial_number: QUASI_STATIC_LOADING,
             stored_ratios: vec![0.15, 0.30, 0.40],
             max_axial_strain: 0.2,
             record_interval: 500,
