@@ -2,28 +2,34 @@
 
 mod common;
 
-use common::{make_kinematic, pair};
+use common::{make_kinematic, pair, unequal_pair};
 use dem_core::{Execution, Friction, OpenSpace, Request, Stepper, Vec2};
 use std::f64::consts::PI;
 
-/// Head-on collision of two equal discs (radius 1, density 1, E = 1 so
-/// `k_n = 1`), approaching at relative speed `2·v`.
-fn head_on(damping: f64, dt_fraction: f64) -> (f64, f64, f64) {
-    let m = PI; // ρπr²
-    let dt = dt_fraction * (m / 1.0).sqrt();
-    let mut s = pair(
-        Vec2::new(0.0, 0.0),
-        Vec2::new(2.0 + 1e-3, 0.0),
+/// Head-on collision of discs of radii `ra` and `rb` (density 1, E = 1),
+/// approaching along x at relative speed `1e-3` with zero total momentum,
+/// with time step `dt_fraction·sqrt(m_eff/k_n)`. Returns the contact
+/// duration, the restitution (separation speed over approach speed) and the
+/// time step.
+fn head_on(ra: f64, rb: f64, damping: f64, dt_fraction: f64) -> (f64, f64, f64) {
+    let (ma, mb) = (PI * ra * ra, PI * rb * rb);
+    let m_eff = ma * mb / (ma + mb);
+    let kn = 2.0 * ra * rb / (ra + rb);
+    let dt = dt_fraction * (m_eff / kn).sqrt();
+    let mut s = unequal_pair(
+        (Vec2::new(0.0, 0.0), ra),
+        (Vec2::new(ra + rb + 1e-3, 0.0), rb),
         Friction::Coulomb(0.5),
+        1.0,
         dt,
         damping,
     );
     let v = 1e-3;
-    s.discs.vel[0] = Vec2::new(v, 0.0);
-    s.discs.vel[1] = Vec2::new(-v, 0.0);
+    s.discs.vel[0] = Vec2::new(v * mb / (ma + mb), 0.0);
+    s.discs.vel[1] = Vec2::new(-v * ma / (ma + mb), 0.0);
     let mut stepper = Stepper::new(Execution::Serial);
     let (mut first, mut last) = (None, None);
-    for n in 0..20_000 {
+    for n in 0..200_000 {
         stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
         if s.contacts.n_active() > 0 {
             first.get_or_insert(n);
@@ -34,15 +40,35 @@ fn head_on(damping: f64, dt_fraction: f64) -> (f64, f64, f64) {
     }
     let (first, last) = (first.unwrap(), last.unwrap());
     let duration = (last - first + 1) as f64 * dt;
-    // Separation speed over approach speed.
     let v_out = s.discs.vel[1].x - s.discs.vel[0].x;
-    (duration, v_out / (2.0 * v), dt)
+    (duration, v_out / v, dt)
+}
+
+/// Contact duration and restitution of a linear contact under Cundall's
+/// local damping of factor `λ`, as this engine applies it: every disc's
+/// acceleration is scaled by `1 + λ` while its speed falls (compression) and
+/// by `1 − λ` while it rises (restitution). In the frame of zero momentum
+/// both discs brake and speed up together, so the relative motion is a
+/// half-oscillation of stiffness `(1 + λ)·k` in, then one of `(1 − λ)·k` out:
+/// the overlap peaks at `δ_max = v·sqrt(m_eff/((1 + λ)k))` and the discs
+/// leave at `v' = δ_max·sqrt((1 − λ)k/m_eff)`, so
+/// `e = sqrt((1 − λ)/(1 + λ))`, over a time
+/// `(π/2)·sqrt(m_eff/k)·(1/sqrt(1 + λ) + 1/sqrt(1 − λ))`.
+fn analytic(ra: f64, rb: f64, damping: f64) -> (f64, f64) {
+    let (ma, mb) = (PI * ra * ra, PI * rb * rb);
+    let m_eff = ma * mb / (ma + mb);
+    let kn = 2.0 * ra * rb / (ra + rb);
+    let t = 0.5 * PI * (m_eff / kn).sqrt();
+    (
+        t * (1.0 / (1.0 + damping).sqrt() + 1.0 / (1.0 - damping).sqrt()),
+        ((1.0 - damping) / (1.0 + damping)).sqrt(),
+    )
 }
 
 #[test]
 fn head_on_undamped_duration_and_restitution() {
-    let (duration, e, dt) = head_on(0.0, 0.01);
-    // m_eff = m/2, k_n = E·2r1r2/(r1+r2) = 1.
+    let (duration, e, dt) = head_on(1.0, 1.0, 0.0, 0.01);
+    // m_eff = m/2 = π/2, k_n = E·2r1r2/(r1+r2) = 1.
     let expect = PI * (PI / 2.0_f64).sqrt();
     assert!(
         (duration - expect).abs() < 2.0 * dt,
@@ -53,23 +79,65 @@ fn head_on_undamped_duration_and_restitution() {
 }
 
 #[test]
-fn head_on_damped_loses_energy() {
-    let (_, restitution, _) = head_on(0.2, 0.01);
+fn unequal_discs_collide_with_the_harmonic_mean_stiffness() {
+    // r = 0.5 and 1: k_n = E·2·0.5·1/1.5 = 2/3 (the arithmetic mean would
+    // give 0.75, a contact 6 % shorter), m_eff = (π/4·π)/(5π/4) = π/5.
+    let (duration, e, dt) = head_on(0.5, 1.0, 0.0, 0.01);
+    let expect = PI * ((PI / 5.0) / (2.0 / 3.0_f64)).sqrt();
     assert!(
-        restitution < 0.95 && restitution > 0.0,
-        "damped restitution {restitution}"
+        (duration - expect).abs() < 2.0 * dt,
+        "duration {duration}, expected {expect} (dt {dt})"
     );
+    assert!((e - 1.0).abs() < 1e-3, "restitution {e}");
+    // The same pair numbered the other way round.
+    let (swapped, ..) = head_on(1.0, 0.5, 0.0, 0.01);
+    assert!(
+        (swapped - duration).abs() < 0.5 * dt,
+        "{swapped} vs {duration}"
+    );
+}
+
+#[test]
+fn damped_restitution_and_duration_match_local_damping_of_a_linear_contact() {
+    for (ra, rb) in [(1.0, 1.0), (0.5, 1.0)] {
+        for damping in [0.1, 0.2, 0.5] {
+            let (duration, e, dt) = head_on(ra, rb, damping, 0.01);
+            let (t_expect, e_expect) = analytic(ra, rb, damping);
+            // At dt = 1e-2·sqrt(m_eff/k) the leapfrog contact misses the
+            // analytic restitution by at most 1.4e-5 (measured); the
+            // neighbouring damping forms are far off (e.g. `(1 − λ)/(1 + λ)`
+            // without the root gives 0.67 instead of 0.82 at λ = 0.2). The
+            // duration is counted in whole steps, and the factor switches at
+            // the step where the speed changes sign: within two steps.
+            assert!(
+                (e - e_expect).abs() < 1e-4,
+                "r = {ra}, {rb}, λ = {damping}: restitution {e}, analytic {e_expect}"
+            );
+            assert!(
+                (duration - t_expect).abs() < 2.0 * dt,
+                "r = {ra}, {rb}, λ = {damping}: duration {duration}, analytic {t_expect}"
+            );
+        }
+    }
 }
 
 /// Press two discs together, then shear b past a slowly along the tangent;
 /// returns the history of (tangential displacement, f_t, f_n).
 fn shear_pair(friction: Friction) -> Vec<(f64, f64, f64)> {
+    shear_unequal_pair(friction, 1.0, 1.0, 1.0)
+}
+
+/// As [`shear_pair`] for discs of radii `ra` (disc 0) and `rb` (disc 1) and
+/// `k_t/k_n = ratio`.
+fn shear_unequal_pair(friction: Friction, ra: f64, rb: f64, ratio: f64) -> Vec<(f64, f64, f64)> {
     let overlap = 0.01;
     let dt = 0.01;
-    let mut s = pair(
-        Vec2::new(0.0, 0.0),
-        Vec2::new(2.0 - overlap, 0.0),
+    let x = ra + rb - overlap;
+    let mut s = unequal_pair(
+        (Vec2::new(0.0, 0.0), ra),
+        (Vec2::new(x, 0.0), rb),
         friction,
+        ratio,
         dt,
         0.0,
     );
@@ -80,7 +148,7 @@ fn shear_pair(friction: Friction) -> Vec<(f64, f64, f64)> {
     let mut out = Vec::new();
     for n in 0..4000 {
         // Keep the normal overlap fixed: move b along y only.
-        s.discs.pos[1].x = 2.0 - overlap;
+        s.discs.pos[1].x = x;
         stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
         let (f_n, ft) = (s.contacts.normal_force[0], s.contacts.ft[0]);
         // The leapfrog velocity of step n is that of the displacement ending
@@ -118,6 +186,147 @@ fn tangential_stick_then_slide() {
         hist.last().unwrap().0 > 2.0 * slide_at,
         "test reaches sliding"
     );
+}
+
+#[test]
+fn unequal_discs_stick_with_k_t_from_the_harmonic_mean_and_the_stiffness_ratio() {
+    // r = 0.5 and 1, k_t/k_n = 0.4: k_n = 2/3, k_t = 4/15, f_n = k_n·δ.
+    let mu = 0.3;
+    for (ra, rb) in [(0.5, 1.0), (1.0, 0.5)] {
+        let hist = shear_unequal_pair(Friction::Coulomb(mu), ra, rb, 0.4);
+        let kn = 2.0 / 3.0;
+        let kt = 0.4 * kn;
+        let (_, _, f_n) = hist[0];
+        assert!(
+            (f_n - kn * 0.01).abs() < 1e-9,
+            "f_n = k_n·δ = {}, got {f_n}",
+            kn * 0.01
+        );
+        let slide_at = mu * f_n / kt;
+        let (mut stuck, mut slid) = (0, 0);
+        for &(delta, ft, f_n) in &hist {
+            if delta < 0.9 * slide_at {
+                stuck += 1;
+                assert!(
+                    (ft + kt * delta).abs() < 1e-3 * kt * delta + 1e-12,
+                    "r = {ra}, {rb}: stick at δ = {delta}: f_t = {ft}, k_t·δ = {}",
+                    kt * delta
+                );
+            } else if delta > 1.1 * slide_at {
+                slid += 1;
+                assert!((ft.abs() - mu * f_n).abs() < 1e-9, "r = {ra}, {rb}");
+            }
+        }
+        assert!(stuck > 100 && slid > 100, "{stuck} stuck, {slid} sliding");
+    }
+}
+
+/// Disc `spinning` (0 or 1) of a pressed pair of radii 0.5 (disc 0) and 1
+/// (disc 1) turns in place at `ω` for `steps` steps against the other, both
+/// kinematic, sliding suppressed, `k_t/k_n = 0.4`. Returns the state.
+fn spin_in_place(spinning: usize, omega: f64, steps: usize) -> dem_core::State {
+    let (ra, rb, overlap) = (0.5, 1.0, 0.01);
+    let mut s = unequal_pair(
+        (Vec2::new(0.0, 0.0), ra),
+        (Vec2::new(ra + rb - overlap, 0.0), rb),
+        Friction::NoSliding,
+        0.4,
+        0.01,
+        0.0,
+    );
+    make_kinematic(&mut s);
+    s.discs.spin[spinning] = omega;
+    let mut stepper = Stepper::new(Execution::Serial);
+    for _ in 0..steps {
+        stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
+    }
+    s
+}
+
+#[test]
+fn lever_arms_of_unequal_discs_are_r_minus_half_the_overlap() {
+    // The contact point sits in the middle of the overlap, at r_a − δ/2
+    // from a's centre and r_b − δ/2 from b's. A disc turning in place at ω
+    // drags its surface past the contact at ω·(r − δ/2): the spring loads
+    // at k_t·ω·(r − δ/2) per unit time, and its force turns both discs with
+    // the moments −(r_a − δ/2)·f_t and −(r_b − δ/2)·f_t.
+    let (ra, rb, overlap) = (0.5, 1.0, 0.01);
+    let (kt, dt, omega, steps) = (0.4 * 2.0 / 3.0, 0.01, 1e-3, 50);
+    let h = 0.5 * overlap;
+    for (spinning, arm) in [(0, ra - h), (1, rb - h)] {
+        let s = spin_in_place(spinning, omega, steps);
+        let ft = s.contacts.ft[0];
+        // Turning counter-clockwise, a's surface moves along +t = +y at the
+        // contact, b's along −t: either way b's surface slips along −t
+        // relative to a's, and the force on b opposes it (f_t > 0).
+        let want = kt * omega * arm * dt * steps as f64;
+        assert!(
+            (ft - want).abs() < 1e-12 * want.abs(),
+            "disc {spinning} turning: f_t = {ft}, k_t·ω·(r − δ/2)·t = {want}"
+        );
+        for (i, r) in [(0, ra), (1, rb)] {
+            let torque = s.discs.torque[i];
+            let want = -(r - h) * ft;
+            assert!(
+                (torque - want).abs() < 1e-12 * want.abs(),
+                "moment on disc {i}: {torque}, −(r − δ/2)·f_t = {want}"
+            );
+        }
+        // Forces are equal and opposite: f_n along the normal, f_t along
+        // the tangent.
+        let f_n = s.contacts.normal_force[0];
+        assert!(
+            (s.discs.force[1].x - f_n).abs() < 1e-15 && (s.discs.force[1].y - ft).abs() < 1e-15
+        );
+        assert!(
+            s.discs.force[0].x == -s.discs.force[1].x && s.discs.force[0].y == -s.discs.force[1].y
+        );
+    }
+}
+
+#[test]
+fn numbering_a_pair_the_other_way_round_changes_nothing() {
+    // An oblique, damped, sliding collision of unequal discs with spin: the
+    // same motion whichever disc is `a`.
+    let run = |swap: bool| {
+        let small = (Vec2::new(0.1, 0.2), 0.5);
+        let dir = Vec2::new(30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let big = (small.0 + dir * (1.5 - 0.004), 1.0);
+        let (d0, d1) = if swap { (big, small) } else { (small, big) };
+        let mut s = unequal_pair(d0, d1, Friction::Coulomb(0.3), 0.7, 0.01, 0.2);
+        let (i_small, i_big) = if swap { (1, 0) } else { (0, 1) };
+        s.discs.vel[i_small] = Vec2::new(2e-3, -1e-3);
+        s.discs.vel[i_big] = Vec2::new(-1e-3, 1.5e-3);
+        s.discs.spin[i_small] = 3e-3;
+        s.discs.spin[i_big] = -1e-3;
+        let mut stepper = Stepper::new(Execution::Serial);
+        let mut slid = false;
+        for _ in 0..400 {
+            stepper.step(&mut s, &mut OpenSpace, Request::NONE).unwrap();
+            let c = &s.contacts;
+            slid |= c.len() == 1 && c.ft[0].abs() == 0.3 * c.normal_force[0] && c.ft[0] != 0.0;
+        }
+        assert!(slid, "the contact slides at some point");
+        let d = &s.discs;
+        [i_small, i_big].map(|i| (d.pos[i], d.vel[i], d.spin[i], d.angle[i]))
+    };
+    let (a, b) = (run(false), run(true));
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x.0 - y.0).norm() < 1e-14,
+            "position {:?} vs {:?}",
+            x.0,
+            y.0
+        );
+        assert!(
+            (x.1 - y.1).norm() < 1e-16,
+            "velocity {:?} vs {:?}",
+            x.1,
+            y.1
+        );
+        assert!((x.2 - y.2).abs() < 1e-16, "spin {} vs {}", x.2, y.2);
+        assert!((x.3 - y.3).abs() < 1e-14, "angle {} vs {}", x.3, y.3);
+    }
 }
 
 #[test]

@@ -4,9 +4,10 @@
 mod common;
 
 use common::{bytes, compressed};
-use dem_core::{Execution, Friction, Request, State, StepError, Stepper, Vec2, checkpoint};
+use dem_core::{Execution, Friction, Mat2, Request, State, StepError, Stepper, Vec2, checkpoint};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
 
 /// Shake a packing: random velocities of about `v` so that contacts open and close.
 fn shake(state: &mut State, v: f64, seed: u64) {
@@ -47,19 +48,132 @@ fn undamped_frictionless_packing_conserves_energy() {
     );
 }
 
-#[test]
-fn frictional_undamped_packing_never_gains_energy() {
-    let (mut state, mut space) = compressed(400, 3, 0.84, Friction::Coulomb(0.3));
+/// The energy sinks of one undamped step, from the state `before` it and
+/// `after` it:
+/// - sliding, `Σ μ·f_n·|slip|` over the pairs whose trial tangential force
+///   `f_t − k_t·v_t·dt` (the spring carried on by the relative tangential
+///   velocity `v_t` of the contact points at the start of the step) was cut
+///   back to `±μ·f_n`; the slip is the cut over `k_t`;
+/// - contacts that opened, whose tangential springs are dropped with the
+///   energy `f_t²/(2k_t)` they held.
+fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
+    let (d, law, dt) = (&before.discs, before.params.law, before.params.dt);
+    let kt =
+        |a: usize, b: usize| law.normal_stiffness(d.radius[a], d.radius[b]) * law.stiffness_ratio;
+    let key = |c: &dem_core::Contacts, k: usize| (c.a[k], c.b[k], c.image[k]);
+    let old: HashMap<_, f64> = {
+        let c = &before.contacts;
+        c.active().map(|k| (key(c, k), c.ft[k])).collect()
+    };
+    let c = &after.contacts;
+    let mut still = std::collections::HashSet::new();
+    let mut slid = 0.0;
+    for k in c.active() {
+        let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+        still.insert(key(c, k));
+        let l = c.branch(k, &d.pos, h);
+        let dist = l.norm();
+        let t = (l * (1.0 / dist)).perp();
+        let half = 0.5 * (d.radius[a] + d.radius[b] - dist);
+        let vt = (d.vel[b] - d.vel[a]).dot(t)
+            - (d.spin[a] * (d.radius[a] - half) + d.spin[b] * (d.radius[b] - half));
+        let ft_old = old.get(&key(c, k)).copied().unwrap_or(0.0);
+        let trial = ft_old - kt(a, b) * vt * dt;
+        let cap = law.friction.mu() * c.normal_force[k];
+        if trial.abs() > cap {
+            slid += cap * (trial.abs() - cap) / kt(a, b);
+        }
+    }
+    let c = &before.contacts;
+    let dropped = c
+        .active()
+        .filter(|&k| !still.contains(&key(c, k)))
+        .map(|k| c.ft[k] * c.ft[k] / (2.0 * kt(c.a[k] as usize, c.b[k] as usize)))
+        .sum();
+    (slid, dropped)
+}
+
+/// Energy budget of an undamped shaken packing run for `steps` steps.
+struct Budget {
+    /// Kinetic plus elastic energy at the first step.
+    e0: f64,
+    /// Energy lost by the last step.
+    lost: f64,
+    /// Dissipated by sliding.
+    slid: f64,
+    /// Dropped with the tangential springs of contacts that opened.
+    dropped: f64,
+}
+
+fn energy_budget(friction: Friction, seed: u64, steps: usize) -> Budget {
+    let (mut state, mut space) = compressed(400, seed, 0.84, friction);
     state.params.damping = 0.0;
-    shake(&mut state, 0.02, 4);
+    shake(&mut state, 0.02, seed + 1);
     let mut stepper = Stepper::new(Execution::Serial);
     let m0 = stepper.step(&mut state, &mut space, Request::ALL).unwrap();
     let e0 = m0.kinetic.unwrap() + m0.elastic.unwrap();
-    for _ in 0..5_000 {
+    let (mut e, mut slid, mut dropped) = (e0, 0.0, 0.0);
+    for _ in 0..steps {
+        let before = state.clone();
         let m = stepper.step(&mut state, &mut space, Request::ALL).unwrap();
-        let e = m.kinetic.unwrap() + m.elastic.unwrap();
-        assert!(e < e0 * (1.0 + 2e-3), "energy rose: {e} > {e0}");
+        e = m.kinetic.unwrap() + m.elastic.unwrap();
+        let (s, d) = step_losses(&before, &state, &space.h);
+        slid += s;
+        dropped += d;
     }
+    Budget {
+        e0,
+        lost: e0 - e,
+        slid,
+        dropped,
+    }
+}
+
+#[test]
+fn energy_lost_by_a_frictional_packing_is_the_work_of_sliding() {
+    // Undamped, so sliding is the only real sink (with the little energy
+    // of springs dropped as their contacts open, at most (μ·f_n)²/(2k_t)):
+    // the energy lost over the run equals Σ μ·f_n·|slip| over steps and
+    // sliding contacts.
+    let b = energy_budget(Friction::Coulomb(0.3), 3, 5_000);
+    assert!(
+        b.slid > 0.2 * b.e0,
+        "the run slides: {:e} dissipated of {:e}",
+        b.slid,
+        b.e0
+    );
+    // The leapfrog energy of the frictionless run stays within 2e-3·E0 of
+    // its start (the test above); the balance holds to that and to the
+    // first-order split of each sliding step into stick and slip (8e-4 of
+    // the dissipated energy in this run).
+    assert!(
+        (b.lost - b.slid - b.dropped).abs() < 2e-3 * b.e0 + 1e-2 * b.slid,
+        "energy lost {:e}, dissipated by sliding {:e}, dropped {:e} (E0 {:e})",
+        b.lost,
+        b.slid,
+        b.dropped,
+        b.e0
+    );
+}
+
+#[test]
+fn without_sliding_energy_leaves_only_with_the_springs_of_opening_contacts() {
+    // Tangential springs that never slide store and return energy; the
+    // only sink left is the spring a contact drops when it opens (uncapped,
+    // it can hold much: here 60 % of the energy goes that way). A dropped
+    // spring is counted as it was at the last step in contact, missing the
+    // work of its last fraction of a step: 0.9 % of the dropped energy in
+    // this run, hence the 2 %.
+    let b = energy_budget(Friction::NoSliding, 3, 5_000);
+    assert_eq!(b.slid, 0.0);
+    assert!(b.dropped > 0.2 * b.e0, "contacts open: {:e}", b.dropped);
+    assert!(
+        (b.lost - b.dropped).abs() < 2e-3 * b.e0 + 2e-2 * b.dropped,
+        "energy lost {:e}, dropped with opening contacts {:e} (E0 {:e})",
+        b.lost,
+        b.dropped,
+        b.e0
+    );
 }
 
 fn run_on_pool(threads: usize, exec: Execution) -> Vec<u8> {

@@ -66,6 +66,31 @@ pub fn pair(xa: Vec2, xb: Vec2, friction: Friction, dt: f64, damping: f64) -> St
     )
 }
 
+/// Two discs of radii `ra` and `rb` (density 1) with the given centres, at
+/// rest, under the law `E = 1`, `k_t/k_n = stiffness_ratio`.
+pub fn unequal_pair(
+    (xa, ra): (Vec2, f64),
+    (xb, rb): (Vec2, f64),
+    friction: Friction,
+    stiffness_ratio: f64,
+    dt: f64,
+    damping: f64,
+) -> State {
+    let discs = Discs::at_rest(&[xa, xb], &[ra, rb], 1.0);
+    State::new(
+        discs,
+        Params {
+            law: ContactLaw {
+                stiffness_ratio,
+                ..law(friction)
+            },
+            dt,
+            damping,
+            skin: 0.2,
+        },
+    )
+}
+
 /// Make every disc kinematic: so heavy that contact forces do not move it;
 /// its motion is then whatever a test prescribes.
 pub fn make_kinematic(state: &mut State) {
