@@ -193,8 +193,22 @@ fn stiffness_levels_from_1e_5_to_1e_2() {
     }
 }
 
+/// The probe of the in-plane ring at azimuth `az` (90°: along ŝ, loading;
+/// 270°: along −ŝ, unloading).
+fn in_plane(rows: &[ProbeRow], az: f64) -> &ProbeRow {
+    rows.iter()
+        .find(|r| r.elevation_deg == 0.0 && r.azimuth_deg == az)
+        .unwrap()
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    probe::probes::sym(&a).norm()
+}
+
 #[test]
 fn friction_from_zero_to_no_sliding() {
+    // μ = 0: a packing that slides freely still gives finite, fittable
+    // plastic strains.
     let tmp = tempfile::tempdir().unwrap();
     let mut s = small("mu0", 0.1);
     s.friction.shearing = probe::scene::Mu::Value(0.0);
@@ -203,16 +217,62 @@ fn friction_from_zero_to_no_sliding() {
     let (fits, _) = pipeline::fit(&run).unwrap();
     assert!(fits[0].k1_kbar.is_finite() && fits[0].k1_kbar > 0.0);
 
+    // The study's friction: plastic strain comes from sliding, so at
+    // η = 0.3 loading along ŝ strains plastically about as much as
+    // elastically (here twice as much), while unloading along −ŝ, which
+    // pushes no contact towards its limit, leaves less plastic strain than
+    // the state drifts by in a probe's time (the null probe).
+    let (run, _) = probed(tmp.path(), small("mu0577", 0.3));
+    let r = rows(&run, "eta030");
+    let (load, unload) = (in_plane(&r, 90.0), in_plane(&r, 270.0));
+    let plastic = |row: &ProbeRow| norm(row.plastic_strain().unwrap());
+    let elastic = |row: &ProbeRow| norm(row.elastic_strain().unwrap());
+    assert!(
+        plastic(load) > 0.5 * elastic(load),
+        "loading: |dε_p| = {:e}, |dε_e| = {:e}",
+        plastic(load),
+        elastic(load)
+    );
+    let null = probe::probes::read_result(
+        &run,
+        &probe::probes::Task {
+            state: "eta030".into(),
+            kind: probe::probes::Kind::Null,
+            direction: 0,
+            twin: probe::probes::Twin::Total,
+        },
+    )
+    .unwrap();
+    assert!(
+        plastic(unload) < norm(null.deps),
+        "unloading: |dε_p| = {:e}, drift {:e}",
+        plastic(unload),
+        norm(null.deps)
+    );
+
+    // Sliding suppressed in the total runs too: then a total run and its
+    // elastic twin are the same computation (same checkpoint, controls and
+    // friction), so they agree bit for bit and dε_p is exactly zero. This
+    // checks that a twin differs from its total run by the friction alone.
     let mut s = small("nosliding", 0.1);
     s.friction.shearing = probe::scene::Mu::Named(probe::scene::MuName::NoSliding);
+    assert_eq!(s.friction.elastic, s.friction.shearing);
     let (run, _) = probed(tmp.path(), s);
     let r = rows(&run, "eta010");
     assert!(all_finite(&r));
-    // Without sliding the total response is the elastic one.
     for row in &r {
-        let dp = probe::probes::sym(&row.plastic_strain().unwrap()).norm();
-        let de = probe::probes::sym(&row.elastic_strain().unwrap()).norm();
-        assert!(dp < 0.05 * de, "plastic {dp} vs elastic {de}");
+        let task = |twin| probe::probes::Task {
+            state: "eta010".into(),
+            kind: probe::probes::Kind::Direction,
+            direction: row.index,
+            twin,
+        };
+        let total = probe::probes::read_result(&run, &task(probe::probes::Twin::Total)).unwrap();
+        let mut twin =
+            probe::probes::read_result(&run, &task(probe::probes::Twin::Elastic)).unwrap();
+        twin.task = total.task.clone();
+        assert_eq!(total, twin, "direction {}", row.index);
+        assert_eq!(row.plastic_strain(), Some([0.0; 3]));
     }
     // No plastic mechanism to fit: a clear error, not NaN.
     let err = pipeline::fit(&run).unwrap_err().to_string();
