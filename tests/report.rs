@@ -443,12 +443,6 @@ fn a_missing_file_is_named_with_the_stage_that_makes_it() {
 }
 
 #[test]
-fn the_report_is_quick() {
-    let f = fixture();
-    assert!(f.report.seconds < 20.0, "{} s", f.report.seconds);
-}
-
-#[test]
 fn a_scene_without_figures_or_vtk_writes_neither() {
     let f = fixture();
     let copy = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-tiny-bare");

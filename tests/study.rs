@@ -73,24 +73,15 @@ fn tiny_study_end_to_end() {
     let sigma = Sym2::new(state.sigma[0], state.sigma[1], state.sigma[2]);
     let basis = StressBasis::of(&sigma).unwrap();
     let c = |[xx, yy, xy]: [f64; 3]| basis.components(&Sym2::new(xx, yy, xy));
-    let (mut q_max, mut p_max) = (0.0f64, 0.0f64);
     for r in rows.iter().filter(|r| r.elevation_deg == 0.0) {
-        let dp = c(r.plastic_strain().unwrap());
         let ds = c([r.dsig_xx, r.dsig_yy, r.dsig_xy]);
         assert!(
             ds.q.abs() < 1e-2 * ds.norm(),
             "in-plane probe has out-of-plane dσ"
         );
-        q_max = q_max.max(dp.q.abs());
-        p_max = p_max.max(dp.in_plane().norm());
     }
-    // Coaxial state, in-plane increments: the out-of-plane plastic strain
-    // is small next to the in-plane one (compared over the ring, since an
-    // unloading probe has almost no plastic strain of either kind).
-    assert!(
-        q_max < 0.2 * p_max,
-        "in-plane probes: out-of-plane plastic strain up to {q_max:e}, in-plane up to {p_max:e}"
-    );
+    // (What the plastic strains show is checked on a larger packing over
+    // the whole sphere, tests/coaxial_state.rs.)
     // Loading along ŝ (θ = 90° on the in-plane ring) strains plastically along ŝ.
     let along_s = rows
         .iter()
@@ -108,8 +99,20 @@ fn tiny_study_end_to_end() {
         ch.elastic_r2
     );
     assert!(ch.elastic_asymmetry.unwrap() < 0.05);
+    // Doubling a probe doubles its elastic strain; only the plastic part
+    // may grow faster (more contacts reach their limit), so the ratio
+    // |dε(2Δσ)|/(2|dε(Δσ)|) departs from 1 by less than the plastic share of
+    // the strain in that direction.
     let h = ch.homogeneity_ratio.unwrap();
-    assert!((h - 1.0).abs() < 0.2, "homogeneity ratio {h}");
+    let doubled = probe::directions::homogeneity(&scene.probes);
+    assert_eq!(doubled.len(), 1);
+    let r = rows.iter().find(|r| r.index == doubled[0].index).unwrap();
+    let share = probe::probes::sym(&r.plastic_strain().unwrap()).norm()
+        / Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy).norm();
+    assert!(
+        (h - 1.0).abs() < share,
+        "homogeneity ratio {h}, plastic share {share}"
+    );
     assert!(ch.null_drift_ratio.unwrap() < 0.05);
 
     // Fits and baselines.
@@ -152,32 +155,58 @@ fn killed_probe_run_resumes_to_the_same_table() {
         .spawn()
         .unwrap();
     let dir = cut.join("probes").join("eta030");
+    let results = |dir: &Path| {
+        std::fs::read_dir(dir).map_or(0, |d| {
+            d.filter(|e| {
+                e.as_ref()
+                    .is_ok_and(|e| e.file_name().to_string_lossy().ends_with(".json"))
+            })
+            .count()
+        })
+    };
     let t0 = std::time::Instant::now();
-    loop {
-        let n = std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0);
-        if n >= 4 || t0.elapsed().as_secs() > 120 {
-            break;
-        }
+    while results(&dir) < 4 && t0.elapsed().as_secs() < 120 {
         std::thread::sleep(std::time::Duration::from_millis(5));
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let done = std::fs::read_dir(&dir).unwrap().count();
+    let done = results(&dir);
+    let total = results(&full.join("probes").join("eta030"));
+    assert!(
+        done >= 4 && done < total,
+        "killed with {done} of {total} results"
+    );
     assert!(
         !cut.join("probes").join("eta030.csv").exists(),
         "killed before the table was written"
     );
-    let status = Command::new(exe)
+    // The resumed run finds the finished results, runs only the others,
+    // and says so.
+    let out = Command::new(exe)
         .args(["probe", cut.to_str().unwrap()])
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success());
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("ran {} probe runs", total - done))
+            && err.contains(&format!("({done} already done)")),
+        "{done} of {total} done before resuming: {err}"
+    );
     let a = std::fs::read(full.join("probes").join("eta030.csv")).unwrap();
     let b = std::fs::read(cut.join("probes").join("eta030.csv")).unwrap();
     assert!(
         a == b,
         "resumed table differs (killed after {done} result files)"
     );
+    // A finished run runs nothing more.
+    let out = Command::new(exe)
+        .args(["probe", cut.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("ran "), "{err}");
 }
 
 #[test]
@@ -284,17 +313,72 @@ fn killed_prepare_resumes_to_the_same_states() {
         !cut.join("states").join("eta040.bin").exists(),
         "killed before the last state"
     );
+    // What was done before the kill: the compacted state, and a loading
+    // checkpoint to resume from.
+    assert!(
+        cut.join("loading.bin").exists(),
+        "a resume point was written"
+    );
+    let stamp = |f: &str| {
+        std::fs::metadata(cut.join(f))
+            .and_then(|m| m.modified())
+            .unwrap()
+    };
+    let iso = stamp("states/iso.bin");
     assert!(prepare(&cut).status.success());
-    for f in [
+    // Resumed, not restarted: the compaction was not run again (its
+    // state was not rewritten), and the states are those of a run never
+    // killed.
+    assert_eq!(stamp("states/iso.bin"), iso, "the compaction was redone");
+    let files = [
+        "states/iso.bin",
         "states/eta015.bin",
         "states/eta030.bin",
         "states/eta040.bin",
         "loading.csv",
         "states.json",
-    ] {
+    ];
+    for f in files {
         let a = std::fs::read(full.join(f)).unwrap();
         let b = std::fs::read(cut.join(f)).unwrap();
         assert!(a == b, "{f} differs after resuming");
+    }
+    // Once complete, prepare finds everything done, says so and writes
+    // nothing.
+    let before: Vec<_> = files.iter().map(|f| stamp(f)).collect();
+    let again = prepare(&cut);
+    assert!(again.status.success());
+    let text = String::from_utf8_lossy(&again.stdout);
+    assert!(text.contains("states already prepared"), "{text}");
+    assert_eq!(
+        files.map(stamp).to_vec(),
+        before,
+        "a complete run was rewritten"
+    );
+    // A different scene is refused in a folder that holds a run, whatever
+    // stage it is at, and the folder is left as it was.
+    let mut other = scene.clone();
+    other.seed += 1;
+    let other_file = tmp.path().join("other.toml");
+    std::fs::write(&other_file, other.to_toml()).unwrap();
+    for stage in ["prepare", "study"] {
+        let mut args = vec![stage];
+        if stage == "study" {
+            args.push("--scene");
+        }
+        args.extend([other_file.to_str().unwrap(), "--out", cut.to_str().unwrap()]);
+        let out = Command::new(exe)
+            .args(&args)
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{stage} accepted another scene");
+        assert!(
+            err.contains("different scene") && err.contains("seed"),
+            "{stage}: {err}"
+        );
+        assert_eq!(files.map(stamp).to_vec(), before, "{stage} touched the run");
     }
 }
 

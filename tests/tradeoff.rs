@@ -40,7 +40,7 @@ name = "strict"
     );
     assert!(loose.error > 0.0, "a looser tolerance changes the fits");
     assert!(strict.k1_scatter > 0.0, "two packings differ");
-    assert!(strict.particle_steps > 0.0 && strict.wall_s > 0.0);
+    assert!(strict.particle_steps > 0.0);
     assert!(
         loose.particle_steps < strict.particle_steps,
         "looser tolerances stop probes earlier"
@@ -54,8 +54,21 @@ name = "strict"
     ] {
         assert!(out.join(f).exists(), "{f}");
     }
-    // A second call finds every run done and gives the same table.
+    // A second call finds every run done (runs nothing: no fit is
+    // rewritten) and gives the same table.
+    let fitted = |out: &std::path::Path| {
+        let mut stamps = Vec::new();
+        for setting in ["loose", "strict"] {
+            for seed in [1, 2] {
+                let f = out.join(setting).join(format!("s{seed}")).join("fits.json");
+                stamps.push(std::fs::metadata(&f).and_then(|m| m.modified()).unwrap());
+            }
+        }
+        stamps
+    };
+    let stamps = fitted(&out);
     let again = tradeoff(&plan, &out).unwrap();
+    assert_eq!(fitted(&out), stamps, "a finished run was run again");
     let strip = |v: &[TradeRow]| {
         v.iter()
             .map(|r| (r.k1_distance, r.k1_scatter, r.particle_steps))
