@@ -352,29 +352,133 @@ fn sym2() -> impl Strategy<Value = Sym2> {
     (v.clone(), v.clone(), v).prop_map(|(a, b, c)| Sym2::new(a, b, c))
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
-
-    /// Arbitrary probe tables (zeros, tiny and huge values, any length) never
-    /// make the fit panic, and whatever it returns serialises as finite JSON.
-    #[test]
-    fn arbitrary_probes_never_panic(
-        samples in prop::collection::vec((sym2(), sym2(), sym2(), any::<bool>()), 0..12),
-    ) {
-        let set = ProbeSet::new(
-            "p",
-            sigma(),
-            samples
-                .into_iter()
-                .map(|(a, b, c, conv)| ProbeSample::new(a, b, c, conv))
-                .collect(),
-        );
-        let opts = FitOptions { bootstrap: 8, ..FitOptions::default() };
-        if let Ok(fit) = fit_state(&set, &opts) {
-            if let Ok(row) = FitRow::new(&fit, 1.0) {
-                let text = serde_json::to_string(&row).unwrap();
-                prop_assert!(!text.contains("NaN") && !text.contains("inf"));
-            }
+/// `a` and `b` are the same JSON tree, numbers equal to a few ulps (a JSON
+/// float read back may be one ulp off).
+fn same_json(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            (x - y).abs() <= 4.0 * f64::EPSILON * x.abs().max(y.abs())
         }
+        (Value::Array(x), Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_json(x, y))
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| same_json(v, w)))
+        }
+        (x, y) => x == y,
     }
+}
+
+/// Arbitrary probe tables (zeros, tiny and huge values, any length) never
+/// make the fit panic or produce a non-finite value: a fit is finite with
+/// unit directions, its row is accepted and reads back from its JSON as it
+/// was written (a NaN would have become `null`, which does not read back
+/// into a number), and a failure is a documented error, not a non-finite
+/// result. The generated tables reach both outcomes.
+#[test]
+fn arbitrary_probes_never_panic() {
+    use proptest::test_runner::{Config, TestRunner};
+    use std::cell::Cell;
+    // Half the tables are noise; the other half are probes of a real rule,
+    // a few to a score of them, the table scaled to tiny, ordinary or huge
+    // values, some unconverged: those mostly fit.
+    let full = full_set().samples;
+    let n = full.len();
+    let scale = prop_oneof![Just(1e-12), Just(1e12), 0.1..10.0f64];
+    let picks = prop::collection::vec((0..n, prop::bool::weighted(0.9)), 0..20);
+    let synthetic = (scale, picks).prop_map(move |(x, picks)| {
+        picks
+            .into_iter()
+            .map(|(k, conv)| {
+                let s = &full[k];
+                (s.dsigma * x, s.deps * x, s.deps_e * x, conv)
+            })
+            .collect::<Vec<_>>()
+    });
+    let noise = prop::collection::vec((sym2(), sym2(), sym2(), any::<bool>()), 0..12);
+    let strategy = prop_oneof![noise, synthetic];
+    let (fitted, refused) = (Cell::new(0), Cell::new(0));
+    let mut runner = TestRunner::new(Config {
+        cases: 200,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&strategy, |samples| {
+            let set = ProbeSet::new(
+                "p",
+                sigma(),
+                samples
+                    .into_iter()
+                    .map(|(a, b, c, conv)| ProbeSample::new(a, b, c, conv))
+                    .collect(),
+            );
+            let usable = set
+                .samples
+                .iter()
+                .filter(|s| s.converged && !s.is_null())
+                .count();
+            let opts = FitOptions {
+                bootstrap: 8,
+                ..FitOptions::default()
+            };
+            match fit_state(&set, &opts) {
+                Ok(fit) => {
+                    fitted.set(fitted.get() + 1);
+                    prop_assert!(usable >= 3, "fitted {usable} usable probes");
+                    let unit = |c: Components| {
+                        c.to_array().iter().all(|v| v.is_finite()) && (c.norm() - 1.0).abs() < 1e-12
+                    };
+                    prop_assert!(fit.k1().is_finite() && fit.k1() >= 0.0, "K1 {}", fit.k1());
+                    prop_assert!(fit.k2().is_finite() && fit.k2_over_k1.is_finite());
+                    prop_assert!(
+                        unit(fit.m1()) && unit(fit.n1()),
+                        "{:?} {:?}",
+                        fit.m1(),
+                        fit.n1()
+                    );
+                    let row = match FitRow::new(&fit, 1.0) {
+                        Ok(row) => row,
+                        Err(e) => return Err(TestCaseError::fail(format!("row refused: {e}"))),
+                    };
+                    let text = serde_json::to_string(&row).unwrap();
+                    let back: FitRow = match serde_json::from_str(&text) {
+                        Ok(back) => back,
+                        Err(e) => return Err(TestCaseError::fail(format!("{e}: {text}"))),
+                    };
+                    prop_assert!(
+                        same_json(
+                            &serde_json::to_value(&back).unwrap(),
+                            &serde_json::to_value(&row).unwrap()
+                        ),
+                        "{text}"
+                    );
+                }
+                Err(e) => {
+                    refused.set(refused.get() + 1);
+                    prop_assert!(
+                        !matches!(e, FitError::NonFiniteResult { .. }),
+                        "the fit made a non-finite value: {e}"
+                    );
+                    if usable < 3 {
+                        prop_assert!(
+                            matches!(e, FitError::TooFewProbes { .. }),
+                            "{usable} usable probes: {e}"
+                        );
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        fitted.get() >= 50 && refused.get() >= 50,
+        "{} fitted, {} refused",
+        fitted.get(),
+        refused.get()
+    );
 }

@@ -194,9 +194,12 @@ fn the_loading_zone_is_the_fit_s_own() {
 #[test]
 fn bootstrap_intervals_cover_the_truth() {
     let truth = rule();
-    let opts = FitOptions::default();
+    let opts = FitOptions {
+        bootstrap: 100,
+        ..FitOptions::default()
+    };
     let (mut k1, mut k2, mut ratio, mut m1q, mut n1d) = (0, 0, 0, 0, 0);
-    let runs = 20;
+    let runs = 200;
     let inside = |iv: [f64; 2], v: f64| usize::from(iv[0] <= v && v <= iv[1]);
     for seed in 0..runs {
         let set = probes(0.03, 100 + seed).generate("s", &truth).unwrap();
@@ -212,7 +215,12 @@ fn bootstrap_intervals_cover_the_truth() {
         // The point estimate lies inside its own interval.
         assert!(iv.k1[0] <= fit.k1() && fit.k1() <= iv.k1[1]);
     }
-    // Nominal coverage 95 %: at least 15 of 20 (the chance of fewer is < 1 %).
+    // Nominal coverage 95 %. Percentile intervals from a hundred resamples
+    // of 151 probes cover a little less (measured: 182 to 188 of these
+    // 200). At least 174 of 200: an interval of true coverage 92 % fails
+    // this with probability 0.5 %, one of 80 % passes it with 0.6 % (20
+    // runs with 15 hits, as before, passed an 80 % interval four times in
+    // five).
     for (name, hits) in [
         ("k1", k1),
         ("k2", k2),
@@ -220,7 +228,7 @@ fn bootstrap_intervals_cover_the_truth() {
         ("m1.q", m1q),
         ("n1.d", n1d),
     ] {
-        assert!(hits >= 15, "{name}: {hits}/{runs}");
+        assert!(hits >= 174, "{name}: {hits}/{runs}");
     }
 }
 

@@ -12,9 +12,15 @@ use plasticity::{
 };
 use proptest::prelude::*;
 use strategies::{
-    basis_of, coaxial_stress, conditioning, increment, magnitude, modulus_scale, multi_mechanism,
-    multi_modulus_scale, noncoaxial_rule, rotation, stress, tol, unit_components, unit_tensor,
+    basis_of, coaxial_stress, conditioning, increment, magnitude, mixed_rule_and_increment,
+    modulus_scale, multi_mechanism, multi_modulus_scale, noncoaxial_rule, rotation, stress, tol,
+    unit_components, unit_tensor, unloading_rule_and_increment,
 };
+
+/// A stress for the general rule, which does not depend on it.
+fn sigma_any() -> Sym2 {
+    Sym2::new(-0.8, -1.2, 0.1)
+}
 
 /// Central finite-difference Jacobian (Mandel components) of `f` at `u`.
 fn fd_jacobian(f: impl Fn(&Sym2) -> Sym2, u: &Sym2, h: f64) -> Compliance {
@@ -69,16 +75,36 @@ proptest! {
 
     #[test]
     fn multi_mechanism_unloading_gives_no_plastic_strain(
-        rule in multi_mechanism(), sigma in stress(), ds in increment()
+        (rule, ds) in unloading_rule_and_increment()
     ) {
-        let all_unloading = rule
+        // One to four bracketed mechanisms, all unloading under dσ.
+        prop_assert_eq!(rule.plastic_strain(&sigma_any(), &ds).unwrap().norm(), 0.0);
+        prop_assert_eq!(rule.compliance(&sigma_any(), &ds).unwrap(), Compliance::ZERO);
+    }
+
+    #[test]
+    fn multi_mechanism_strain_is_the_sum_over_its_active_mechanisms(
+        (rule, ds) in mixed_rule_and_increment()
+    ) {
+        // Two to four mechanisms, bracketed or linear, each loading or
+        // unloading: the strain and the compliance count a bracketed
+        // mechanism only while it loads, a linear one always.
+        let active: Vec<&plasticity::Mechanism> = rule
             .mechanisms
             .iter()
-            .all(|m| m.kind() == plasticity::MechanismKind::Loading && m.loading(&ds) <= 0.0);
-        if all_unloading {
-            prop_assert_eq!(rule.plastic_strain(&sigma, &ds).unwrap().norm(), 0.0);
-            prop_assert_eq!(rule.compliance(&sigma, &ds).unwrap(), Compliance::ZERO);
-        }
+            .filter(|m| m.kind() == plasticity::MechanismKind::Linear || m.loading(&ds) > 0.0)
+            .collect();
+        let want = active
+            .iter()
+            .fold(Sym2::ZERO, |acc, m| acc + m.n() * (m.k() * m.loading(&ds)));
+        let e = rule.plastic_strain(&sigma_any(), &ds).unwrap();
+        let t = tol(multi_modulus_scale(&rule) * ds.norm());
+        prop_assert!((e - want).norm() <= t, "{e:?} vs {want:?}");
+        let c = active
+            .iter()
+            .fold(Compliance::ZERO, |acc, m| acc + Compliance::outer(&m.n(), &m.m()) * m.k());
+        let got = rule.compliance(&sigma_any(), &ds).unwrap();
+        prop_assert!((got - c).norm() <= tol(multi_modulus_scale(&rule)));
     }
 
     #[test]

@@ -179,3 +179,45 @@ pub fn multi_modulus_scale(rule: &MultiMechanism) -> f64 {
 pub fn basis_of(sigma: &Sym2) -> StressBasis {
     StressBasis::of(sigma).expect("strategy stresses are not isotropic")
 }
+
+/// A rule of `n` mechanisms (`n` in `sizes`) and an increment `dσ`, where
+/// mechanism `i` has kind `kinds[i]` and loads under `dσ` (`M̂:dσ > 0`) when
+/// `loads[i]`, unloads otherwise: each `M̂` is turned to `−M̂` as needed, so
+/// the strategy reaches active and inactive mechanisms side by side as often
+/// as asked instead of by chance.
+fn rule_and_increment(
+    sizes: std::ops::RangeInclusive<usize>,
+    kind: impl Strategy<Value = MechanismKind> + Clone,
+    loads: impl Strategy<Value = bool> + Clone,
+) -> impl Strategy<Value = (MultiMechanism, Sym2)> {
+    let one = (
+        (-3.0..=3.0_f64).prop_map(|x| 10f64.powf(x)),
+        unit_tensor(),
+        unit_tensor(),
+        kind,
+        loads,
+    );
+    (prop::collection::vec(one, sizes), increment()).prop_map(|(parts, ds)| {
+        let mechanisms = parts
+            .into_iter()
+            .map(|(k, n, m, kind, load)| {
+                let along = m.mandel().dot(&ds.mandel()) > 0.0;
+                let m = if along == load { m } else { m * -1.0 };
+                Mechanism::new(k, n, m, kind).expect("valid parameters")
+            })
+            .collect();
+        (MultiMechanism::new(mechanisms), ds)
+    })
+}
+
+/// One to four bracketed mechanisms, every one unloading under the increment.
+pub fn unloading_rule_and_increment() -> impl Strategy<Value = (MultiMechanism, Sym2)> {
+    rule_and_increment(1..=4, Just(MechanismKind::Loading), Just(false))
+}
+
+/// Two to four mechanisms of either kind, each loading or unloading under the
+/// increment at random (half and half).
+pub fn mixed_rule_and_increment() -> impl Strategy<Value = (MultiMechanism, Sym2)> {
+    let kind = prop_oneof![Just(MechanismKind::Loading), Just(MechanismKind::Linear)];
+    rule_and_increment(2..=4, kind, any::<bool>())
+}
