@@ -3,17 +3,33 @@
 # this machine, compared byte for byte with a local run of the same probes.
 #
 # Needs root and Debian's slurm-wlm and munge (.ci/run installs them);
-# skips with a message where sbatch is missing. Starts munged, slurmctld and
-# slurmd in a scratch folder and stops exactly the daemons it started.
+# skips with a message where they are missing, unless NONCOAX_REQUIRE_SLURM=1
+# (set by .ci/run where it could install them): then a missing piece, a
+# cluster that does not come up or an array task that did not finish fails
+# the test. Starts munged, slurmctld and slurmd in a scratch folder and
+# stops exactly the daemons it started.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! command -v sbatch >/dev/null || ! command -v slurmctld >/dev/null; then
-    echo "slurm test skipped: sbatch/slurmctld not installed (apt-get install slurm-wlm munge)"
+skip() {
+    if [[ ${NONCOAX_REQUIRE_SLURM:-0} == 1 ]]; then
+        echo "FAIL: $1 (NONCOAX_REQUIRE_SLURM=1)"
+        exit 1
+    fi
+    echo "slurm test skipped: $1"
     exit 0
+}
+fail() {
+    echo "FAIL: $1"
+    for log in "$SCRATCH"/munge/munged.log "$SCRATCH"/slurmctld.log "$SCRATCH"/slurmd.log; do
+        [[ -f $log ]] && { echo "--- $log"; tail -20 "$log"; }
+    done
+    exit 1
+}
+if ! command -v sbatch >/dev/null || ! command -v slurmctld >/dev/null || [[ ! -x /usr/sbin/munged ]]; then
+    skip "sbatch/slurmctld/munged not installed (apt-get install slurm-wlm munge)"
 fi
 if [[ $(id -u) -ne 0 ]]; then
-    echo "slurm test skipped: starting a local cluster needs root"
-    exit 0
+    skip "starting a local cluster needs root"
 fi
 EXE=${NONCOAX:-$PWD/target/release/noncoax}
 [[ -x $EXE ]] || cargo build --release --quiet
@@ -38,10 +54,12 @@ chmod 700 "$SCRATCH/munge"; chmod 400 "$SCRATCH/munge/munge.key"
 SOCKET="$SCRATCH/munge/munge.socket"
 runuser -u munge -- /usr/sbin/munged --key-file="$SCRATCH/munge/munge.key" \
     --socket="$SOCKET" --pid-file="$SCRATCH/munge/munged.pid" \
-    --log-file="$SCRATCH/munge/munged.log" --seed-file="$SCRATCH/munge/seed" --force
+    --log-file="$SCRATCH/munge/munged.log" --seed-file="$SCRATCH/munge/seed" --force ||
+    fail "munged did not start"
 for _ in $(seq 50); do [[ -f $SCRATCH/munge/munged.pid ]] && break; sleep 0.1; done
+[[ -f $SCRATCH/munge/munged.pid ]] || fail "munged wrote no pid file"
 pids+=("$(cat "$SCRATCH/munge/munged.pid")")
-munge -S "$SOCKET" -n | unmunge -S "$SOCKET" >/dev/null
+munge -S "$SOCKET" -n | unmunge -S "$SOCKET" >/dev/null || fail "munge cannot encode and decode"
 
 HOST=$(hostname -s)
 CPUS=$(nproc)
@@ -75,13 +93,15 @@ NodeName=$HOST CPUs=$CPUS RealMemory=$MEM State=UNKNOWN
 PartitionName=test Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF=$SCRATCH/slurm.conf
-slurmctld -f "$SLURM_CONF"
-slurmd -f "$SLURM_CONF"
-for _ in $(seq 100); do
-    sinfo -h -o %t 2>/dev/null | grep -qE '^(idle|mix|alloc)' && break
+slurmctld -f "$SLURM_CONF" || fail "slurmctld did not start"
+slurmd -f "$SLURM_CONF" || fail "slurmd did not start"
+up=0
+for _ in $(seq 150); do
+    if sinfo -h -o %t 2>/dev/null | grep -qE '^(idle|mix|alloc)'; then up=1; break; fi
     sleep 0.2
 done
-sinfo
+sinfo || true
+[[ $up == 1 ]] || fail "the node did not come up in 30 s"
 
 # The same prepared run twice: probes locally in one, on the array in the other.
 "$EXE" prepare quick --out "$SCRATCH/local" >/dev/null
@@ -92,8 +112,20 @@ for _ in $(seq 1200); do
     [[ -z $(squeue -h -o %i) ]] && break
     sleep 0.5
 done
-"$EXE" slurm status "$SCRATCH/cluster"
-"$EXE" probe "$SCRATCH/cluster" >/dev/null
+[[ -z $(squeue -h -o %i) ]] || fail "the array still runs after 10 min"
+# Every array task must have run its batch: otherwise the local `probe`
+# below would quietly compute what the array failed to.
+done_line=$("$EXE" slurm status "$SCRATCH/cluster")
+echo "$done_line"
+if ! [[ $done_line =~ ^([0-9]+)/([0-9]+)\ array\ tasks\ done,\ ([0-9]+)/([0-9]+)\ probe\ runs$ ]] ||
+    [[ ${BASH_REMATCH[1]} != "${BASH_REMATCH[2]}" || ${BASH_REMATCH[3]} != "${BASH_REMATCH[4]}" ]]; then
+    fail "the array did not run every task: $done_line"
+fi
+# Gathering must find every result and run nothing.
+"$EXE" probe "$SCRATCH/cluster" >/dev/null 2>"$SCRATCH/gather.err"
+if grep -q "^ran " "$SCRATCH/gather.err"; then
+    fail "gathering the array's results ran probes: $(cat "$SCRATCH/gather.err")"
+fi
 status=0
 for f in "$SCRATCH"/local/probes/*.csv; do
     name=$(basename "$f")
