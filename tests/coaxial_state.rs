@@ -239,8 +239,9 @@ fn the_lower_half_of_the_sphere_mirrors_the_upper_half() {
     // size (even), the out-of-plane one changes sign (odd). The packing
     // departs from this by its own sampling asymmetry: over five packings of
     // 1,000 discs (seeds 1–4 and 7) the departure measured as in
-    // `mirror_departure` is at most 0.29; the bound 0.5 leaves room for
-    // other packings while a response of the wrong parity gives more than 1.
+    // `mirror_departure` is at most 0.29 (this fixture with `scene.seed`
+    // set to each); the bound 0.5 leaves room for other packings while a
+    // response of the wrong parity gives more than 1.
     let f = fixture();
     let pairs = f.mirror_pairs();
     assert!(pairs.len() >= 3, "{} loading mirror pairs", pairs.len());
