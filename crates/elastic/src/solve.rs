@@ -121,17 +121,17 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
         let last = residual;
         (r, residual) = residual_of(&x);
         passes += 1;
-        if !(residual < 0.5 * last) {
+        if residual.is_nan() || residual >= 0.5 * last {
             break;
         }
     }
-    if !(residual <= 1e-10) {
+    if residual.is_nan() || residual > 1e-10 {
         let lu = k.sp_lu().map_err(|e| fact(&e))?;
         x = b.clone();
         lu.solve_in_place(x.as_mut());
         residual = residual_of(&x).1;
     }
-    if !(residual <= 1e-8) {
+    if residual.is_nan() || residual > 1e-8 {
         return Err(StaticError::Singular { residual });
     }
     let mut d = net.s_e;
@@ -151,7 +151,9 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
             [dsym(0, 2), dsym(1, 2), dsym(2, 2)],
         ]),
     ];
-    if !(det > 0.0) || minors.iter().any(|m| !(*m > 0.0)) {
+    // Not positive, or NaN.
+    let positive = |x: f64| x > 0.0;
+    if !positive(det) || !minors.iter().all(|&m| positive(m)) {
         return Err(StaticError::CondensedSingular { det });
     }
     let c = inverse3(&d, det);

@@ -108,8 +108,8 @@ fn square_lattice_has_the_hand_stiffness() {
     // overlap over the branch length (1 %), not more, and not by nothing.
     let full = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap();
     let overlap = 2.0 - l;
-    for i in 0..2 {
-        assert!(rel(full.stiffness[i][i], want[i][i]) < 1e-12);
+    for (i, row) in want.iter().enumerate().take(2) {
+        assert!(rel(full.stiffness[i][i], row[i]) < 1e-12);
     }
     let change = rel(full.stiffness[2][2], want[2][2]);
     assert!(
