@@ -104,6 +104,9 @@ fn every_listed_file_is_written() {
     }
     for t in [
         "states",
+        "elastic",
+        "mobilisation",
+        "unloading",
         "checks",
         "fits",
         "k2-bins",
