@@ -21,10 +21,11 @@
 //!
 //! These last terms make the tangent non-symmetric (the tangential force is
 //! history, not the gradient of a potential), but only slightly: the sparse
-//! Cholesky factorization of its symmetric part both checks the stability
-//! of the state (positive second-order work, Hill's criterion) and, by
-//! iterative refinement, solves the whole system (a sparse LU takes over
-//! should the refinement not converge). Discs with fewer than two contacts (rattlers, removed repeatedly)
+//! Cholesky factorization of its symmetric part checks Hill's criterion of
+//! stability (positive second-order work) and, by iterative refinement,
+//! solves the whole system; where the criterion fails (a soft mode that the
+//! carried forces soften further), or the refinement does not converge, a
+//! sparse LU of the whole tangent solves it and the state is flagged. Discs with fewer than two contacts (rattlers, removed repeatedly)
 //! carry no stiffness and are left out; the rigid translation of the whole
 //! packing, the one remaining zero-stiffness mode, is removed by holding one
 //! disc's fluctuation fixed (the result does not depend on which).
@@ -56,9 +57,11 @@ pub enum StaticError {
     /// its tangent is not positive definite).
     #[error("the contact network is not stable: {0}")]
     Unstable(String),
-    /// The factorization succeeded but the solution does not satisfy the
-    /// equations (a numerically singular network).
-    #[error("the contact network is numerically singular: relative residual {residual:e}")]
+    /// The solution does not satisfy the equations: the network has a
+    /// mechanism (a numerically singular tangent).
+    #[error(
+        "the contact network has a mechanism (its tangent is singular): relative residual {residual:e}"
+    )]
     Singular {
         /// `‖K·x − b‖/‖b‖` of the worst right-hand side.
         residual: f64,

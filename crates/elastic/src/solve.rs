@@ -38,8 +38,16 @@ pub struct ElasticTensor {
     pub moduli: Moduli,
     /// The stiffness scale `k̄` the moduli are divided by.
     pub kbar: f64,
-    /// Estimate of the 1-norm condition number of the discs' tangent `K_uu`.
+    /// Estimate of the 1-norm condition number of the discs' tangent `K_uu`
+    /// (of its symmetric part where that solved it).
     pub condition: f64,
+    /// Hill's criterion: the second-order work `u·K_uu·u` of the discs'
+    /// tangent is positive for every `u` (its symmetric part is positive
+    /// definite). Sufficient for the stability of the network, not
+    /// necessary; `false` flags a state with a soft mode that the carried
+    /// forces turn soft enough to lose it.
+    #[serde(default = "yes")]
+    pub second_order_work_positive: bool,
     /// Largest relative residual `‖K_uu·x − b‖/‖b‖` of the three solves.
     pub residual: f64,
     /// Unknowns of the solve.
@@ -67,6 +75,10 @@ pub fn elastic_tensor_with(
     condense(&net, kbar)
 }
 
+fn yes() -> bool {
+    true
+}
+
 /// Solve the network for unit cell strains and condense.
 fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
     let n = net.n_dof;
@@ -80,12 +92,11 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
             .iter()
             .flat_map(|&(r, c, v)| [(r, c, 0.5 * v), (c, r, 0.5 * v)]),
     );
-    let llt = ks.sp_cholesky(Side::Lower).map_err(|_| {
-        StaticError::Unstable(format!(
-            "the symmetric part of the tangent of {} unknowns ({} contacts) is not positive definite: the network has a mechanism or is past its stability limit",
-            n, net.contacts
-        ))
-    })?;
+    // Hill's criterion: positive second-order work, u·K·u > 0 for every u,
+    // is the positive definiteness of the symmetric part. It is sufficient
+    // for stability, not necessary (the tangent is not symmetric), so a
+    // state that fails it is still solved, by LU, and flagged.
+    let llt = ks.sp_cholesky(Side::Lower).ok();
     // The antisymmetric part (the terms of the carried forces) is small
     // next to the springs, of the order of the overlap over the disc size,
     // so the Cholesky factors of the symmetric part solve the whole system
@@ -112,24 +123,30 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
         (r, worst)
     };
     let mut x = b.clone();
-    llt.solve_in_place(x.as_mut());
-    let (mut r, mut residual) = residual_of(&x);
-    let mut passes = 0;
-    while residual > 1e-13 && passes < 30 {
-        llt.solve_in_place(r.as_mut());
-        x += &r;
-        let last = residual;
+    let mut residual = f64::NAN;
+    if let Some(llt) = &llt {
+        llt.solve_in_place(x.as_mut());
+        let mut r;
         (r, residual) = residual_of(&x);
-        passes += 1;
-        if residual.is_nan() || residual >= 0.5 * last {
-            break;
+        let mut passes = 0;
+        while residual > 1e-13 && passes < 30 {
+            llt.solve_in_place(r.as_mut());
+            x += &r;
+            let last = residual;
+            (r, residual) = residual_of(&x);
+            passes += 1;
+            if residual.is_nan() || residual >= 0.5 * last {
+                break;
+            }
         }
     }
+    let mut lu = None;
     if residual.is_nan() || residual > 1e-10 {
-        let lu = k.sp_lu().map_err(|e| fact(&e))?;
+        let f = k.sp_lu().map_err(|e| fact(&e))?;
         x = b.clone();
-        lu.solve_in_place(x.as_mut());
+        f.solve_in_place(x.as_mut());
         residual = residual_of(&x).1;
+        lu = Some(f);
     }
     if residual.is_nan() || residual > 1e-8 {
         return Err(StaticError::Singular { residual });
@@ -171,7 +188,22 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
         symmetry_defect: defect,
         moduli,
         kbar,
-        condition: condition_estimate(&ks, &llt, n),
+        condition: match (&llt, &lu) {
+            (_, Some(f)) => condition_estimate(
+                &k,
+                |m| f.solve_in_place(m.as_mut()),
+                |m| f.solve_transpose_in_place(m.as_mut()),
+                n,
+            ),
+            (Some(f), None) => condition_estimate(
+                &ks,
+                |m| f.solve_in_place(m.as_mut()),
+                |m| f.solve_in_place(m.as_mut()),
+                n,
+            ),
+            (None, None) => f64::NAN,
+        },
+        second_order_work_positive: llt.is_some(),
         residual,
         unknowns: n,
         contacts: net.contacts,
@@ -230,11 +262,12 @@ fn inverse3(m: &[[f64; 3]; 3], det: f64) -> [[f64; 3]; 3] {
     inv
 }
 
-/// Hager's estimate of `‖K‖₁·‖K⁻¹‖₁` of the symmetric part from a few
-/// solves with its Cholesky factors.
+/// Hager's estimate of `‖K‖₁·‖K⁻¹‖₁` from a few solves with the factors
+/// of `K` (`solve`, and `solve_t` with its transpose).
 fn condition_estimate(
     k: &SparseColMat<usize, f64>,
-    lu: &faer::sparse::linalg::solvers::Llt<usize, f64>,
+    solve: impl Fn(&mut Mat<f64>),
+    solve_t: impl Fn(&mut Mat<f64>),
     n: usize,
 ) -> f64 {
     let mut norm_k: f64 = 0.0;
@@ -246,10 +279,10 @@ fn condition_estimate(
     let mut estimate = 0.0;
     for _ in 0..5 {
         let mut y = x.clone();
-        lu.solve_in_place(y.as_mut());
+        solve(&mut y);
         estimate = (0..n).map(|i| y[(i, 0)].abs()).sum::<f64>();
         let mut z = Mat::<f64>::from_fn(n, 1, |i, _| if y[(i, 0)] >= 0.0 { 1.0 } else { -1.0 });
-        lu.solve_in_place(z.as_mut());
+        solve_t(&mut z);
         let (j, zmax) = (0..n)
             .map(|i| (i, z[(i, 0)].abs()))
             .fold((0, 0.0), |acc, v| if v.1 > acc.1 { v } else { acc });

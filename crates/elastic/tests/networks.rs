@@ -98,6 +98,7 @@ fn square_lattice_has_the_hand_stiffness() {
     assert_eq!(plain.contacts, 18);
     assert_eq!(plain.rattlers, 0);
     assert!(plain.symmetry_defect < 1e-14);
+    assert!(plain.second_order_work_positive);
     // The moduli of D: K = k_n/2, G_dev = k_n/2, G_xy = k_t/2 (per k̄ = 1).
     assert!(rel(plain.moduli.bulk, kn / 2.0) < 1e-12);
     assert!(rel(plain.moduli.shear_dev, kn / 2.0) < 1e-12);
@@ -250,6 +251,15 @@ fn a_law_without_tangential_stiffness_is_refused() {
 fn a_network_with_a_free_direction_is_refused() {
     let a = lattice(3, 1.98, 2.5, 1.0);
     let e = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap_err();
-    assert!(matches!(e, StaticError::Unstable(_)), "{e:?}");
-    assert!(e.to_string().contains("mechanism"));
+    assert!(
+        matches!(
+            e,
+            StaticError::Singular { .. } | StaticError::Factorization(_)
+        ),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("mechanism") || e.to_string().contains("factorization"),
+        "{e}"
+    );
 }

@@ -457,12 +457,6 @@ pub const KEYS: &[Key] = &[
         AtLeast(0),
     ),
     key(
-        "fit.cv_folds",
-        "folds of the cross-validation over probe directions that scores every model out of sample (0: none)",
-        "",
-        Rule("0, or at least 2"),
-    ),
-    key(
         "fit.seed",
         "seed of the bootstrap's random generator",
         "",
@@ -491,6 +485,12 @@ pub const KEYS: &[Key] = &[
         "bins of the loading measure `<M̂1:dσ̂>` in (0, 1] for `K2` per bin (0: none)",
         "",
         AtLeast(0),
+    ),
+    key(
+        "fit.cv_folds",
+        "folds of the cross-validation over probe directions that scores every model out of sample (0: none)",
+        "",
+        Rule("0, or at least 2"),
     ),
 ];
 
