@@ -44,7 +44,14 @@ pub fn elastic_tensors(
     let path = run.elastic_json();
     if path.exists() {
         let old: Vec<StateElastic> = read_json(&path)?;
-        if old.len() == records.len() && old.iter().zip(records).all(|(o, r)| o.state == r.name) {
+        // A state without a tensor is tried again: the solve is cheap next
+        // to a probe stage.
+        if old.len() == records.len()
+            && old
+                .iter()
+                .zip(records)
+                .all(|(o, r)| o.state == r.name && o.tensor.is_some())
+        {
             return Ok(old);
         }
     }
