@@ -698,7 +698,7 @@ impl Scene {
     /// loaded during one stress-wave crossing of the cell (whose width grows
     /// as `√n`) stays the same.
     pub fn quasi_static_loading(&self) -> f64 {
-        QUASI_STATIC_LOADING * (4000.0 / self.packing.n.max(1) as f64).sqrt().min(1.0)
+        QUASI_STATIC_LOADING * (4000.0 / self.packing.n.max(1) as f64).sqrt()
     }
 
     /// A warning when the loading is faster than [`Scene::quasi_static_loading`]:

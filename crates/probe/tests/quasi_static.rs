@@ -24,6 +24,12 @@ fn loading_faster_than_the_limit_is_warned_about() {
     assert!(s.loading_rate_warning().is_some());
     s.loading.inertial_number = 0.5 * QUASI_STATIC_LOADING;
     assert_eq!(s.loading_rate_warning(), None);
+    // A tenth of the discs: the limit √10 times faster, so the quick
+    // scene's 3e-5 at 400 discs is inside it.
+    s.packing.n = 400;
+    s.loading.inertial_number = 3e-5;
+    assert!((s.quasi_static_loading() - 10f64.sqrt() * QUASI_STATIC_LOADING).abs() < 1e-18);
+    assert_eq!(s.loading_rate_warning(), None);
     // A curve-only scene stores no state: its rate is for the curve alone.
     s.loading.inertial_number = 1e-4;
     s.loading.curve_only = true;
@@ -32,7 +38,7 @@ fn loading_faster_than_the_limit_is_warned_about() {
 
 #[test]
 fn the_embedded_scenes_load_in_the_quasi_static_limit() {
-    for name in ["default", "paper"] {
+    for name in ["quick", "default", "paper"] {
         let s = Scene::resolve(name).unwrap();
         assert_eq!(s.loading_rate_warning(), None, "{name}");
     }
