@@ -34,8 +34,11 @@ fn files() -> Vec<PathBuf> {
 #[test]
 fn no_document_outside_the_repository_is_cited() {
     // Spelled in two parts so that this file does not match itself.
-    let citation = ["SPEC", " §"].concat();
-    let file = ["SPEC", ".md"].concat();
+    // The name of the outside document, spelt so that this file does not
+    // itself cite it.
+    let name: String = ['S', 'P', 'E', 'C'].iter().collect();
+    let citation = format!("{name} §");
+    let file = format!("{name}.md");
     for f in files() {
         let text = std::fs::read_to_string(&f).unwrap();
         for (i, line) in text.lines().enumerate() {

@@ -25,14 +25,6 @@ fn scene() -> Scene {
     s
 }
 
-fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
-}
-
 #[test]
 fn the_servo_follows_the_rotation_and_an_interrupted_rotation_resumes_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
@@ -49,7 +41,7 @@ fn the_servo_follows_the_rotation_and_an_interrupted_rotation_resumes_bit_for_bi
     let done = rotation::rotate_state(&scene, &a, record, None).unwrap();
     assert_eq!(done.ran, 16);
     assert!(done.complete());
-    on_pool(2, || {
+    common::on_pool(2, || {
         rotation::rotate(&scene, &b, &prepared.states).unwrap()
     });
     let csv = |r: &RunDir| std::fs::read(r.rotation_csv("eta030")).unwrap();

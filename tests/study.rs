@@ -18,14 +18,6 @@ fn tiny_scene() -> Scene {
     common::small_scene("tiny", 300, &[0.3])
 }
 
-fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
-}
-
 #[test]
 fn tiny_study_end_to_end() {
     let tmp = tempfile::tempdir().unwrap();
@@ -55,8 +47,8 @@ fn tiny_study_end_to_end() {
     // Probes on one and two threads, in two copies of the prepared run.
     let b = RunDir::new(tmp.path().join("b"));
     copy_dir(a.root(), b.root());
-    let checks = on_pool(1, || pipeline::probe(&a).unwrap());
-    on_pool(2, || pipeline::probe(&b).unwrap());
+    let checks = common::on_pool(1, || pipeline::probe(&a).unwrap());
+    common::on_pool(2, || pipeline::probe(&b).unwrap());
     let csv = |r: &RunDir| std::fs::read(r.probe_csv("eta030")).unwrap();
     assert!(
         csv(&a) == csv(&b),

@@ -15,7 +15,9 @@ pub mod servo;
 pub mod stage;
 
 pub use cell::{Cell, velocity_gradient};
-pub use measure::{Mobilisation, Summary, affine_stiffness, love_weber, mobilisation, summary};
+pub use measure::{
+    Mobilisation, Summary, affine_stiffness, love_weber, mobilisation, network_discs, summary,
+};
 pub use servo::{Control, Servo, ServoConfig, ServoStatus, Target};
 pub use stage::{Stage, StageOutcome, StopReason};
 

@@ -84,12 +84,9 @@ pub struct Summary {
 pub fn summary(state: &State, h: &Mat2) -> Summary {
     let c = &state.contacts;
     let n = state.discs.len();
-    let mut degree = vec![0u32; n];
     let mut phi = [0.0f64; 3];
     let active: Vec<usize> = c.active().collect();
     for &k in &active {
-        degree[c.a[k] as usize] += 1;
-        degree[c.b[k] as usize] += 1;
         let l = c.branch(k, &state.discs.pos, h);
         let nn = l * (1.0 / l.norm());
         phi[0] += nn.x * nn.x;
@@ -102,28 +99,11 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
             *v /= nc as f64;
         }
     }
-    // Rattlers: remove discs with fewer than two contacts until none is left.
-    let mut rattler = vec![false; n];
-    loop {
-        let mut changed = false;
-        for i in 0..n {
-            if !rattler[i] && degree[i] < 2 {
-                rattler[i] = true;
-                changed = true;
-                for &k in &active {
-                    let (a, b) = (c.a[k] as usize, c.b[k] as usize);
-                    if a == i && !rattler[b] {
-                        degree[b] -= 1;
-                    } else if b == i && !rattler[a] {
-                        degree[a] -= 1;
-                    }
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
+    let pairs: Vec<(usize, usize)> = active
+        .iter()
+        .map(|&k| (c.a[k] as usize, c.b[k] as usize))
+        .collect();
+    let rattler: Vec<bool> = network_discs(n, &pairs).iter().map(|k| !k).collect();
     let kept = rattler.iter().filter(|r| !**r).count();
     let kept_contacts = active
         .iter()
@@ -216,6 +196,39 @@ pub fn mobilisation(state: &State) -> Option<Mobilisation> {
         mean: sum / n as f64,
         histogram: counts.map(frac),
     })
+}
+
+/// Which of `n` discs belong to the load-bearing network of the contacts
+/// `pairs` (`(a, b)`, a disc touching its own image counted twice): those
+/// left with at least two contacts after removing, repeatedly, every disc
+/// with fewer (the rattlers). The result is the graph's 2-core, whatever
+/// the order of removal.
+pub fn network_discs(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
+    let mut degree = vec![0u32; n];
+    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &(a, b) in pairs {
+        degree[a] += 1;
+        degree[b] += 1;
+        adjacent[a].push(b);
+        adjacent[b].push(a);
+    }
+    let mut kept = vec![true; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&i| degree[i] < 2).collect();
+    while let Some(i) = stack.pop() {
+        if !kept[i] {
+            continue;
+        }
+        kept[i] = false;
+        for &j in &adjacent[i] {
+            if kept[j] && j != i {
+                degree[j] -= 1;
+                if degree[j] < 2 {
+                    stack.push(j);
+                }
+            }
+        }
+    }
+    kept
 }
 
 /// Mandel vector of a tensor as an nalgebra vector.

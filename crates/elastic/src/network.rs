@@ -113,7 +113,8 @@ impl Network {
             }
         }
         let n_active = pairs.len();
-        let kept = network_discs(n, &pairs);
+        let ends: Vec<(usize, usize)> = pairs.iter().map(|p| (p.a, p.b)).collect();
+        let kept = dem_cell::network_discs(n, &ends);
         let pairs: Vec<Pair> = pairs
             .into_iter()
             .filter(|p| kept[p.a] && kept[p.b])
@@ -259,34 +260,4 @@ impl Network {
         }
         Ok(net)
     }
-}
-
-/// Which discs belong to the network: those left with at least two
-/// contacts after removing, repeatedly, every disc with fewer.
-fn network_discs(n: usize, pairs: &[Pair]) -> Vec<bool> {
-    let mut degree = vec![0u32; n];
-    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for p in pairs {
-        degree[p.a] += 1;
-        degree[p.b] += 1;
-        adjacent[p.a].push(p.b);
-        adjacent[p.b].push(p.a);
-    }
-    let mut kept = vec![true; n];
-    let mut stack: Vec<usize> = (0..n).filter(|&i| degree[i] < 2).collect();
-    while let Some(i) = stack.pop() {
-        if !kept[i] {
-            continue;
-        }
-        kept[i] = false;
-        for &j in &adjacent[i] {
-            if kept[j] && j != i {
-                degree[j] -= 1;
-                if degree[j] < 2 {
-                    stack.push(j);
-                }
-            }
-        }
-    }
-    kept
 }
