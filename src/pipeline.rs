@@ -218,6 +218,10 @@ pub struct Checks {
     pub null_steps: Option<u64>,
     /// Median steps of a probe.
     pub median_steps: u64,
+    /// The probe ramp (`probes.ramp_steps`) in shear-wave crossings of the
+    /// state's cell (where its static elastic tensor is known).
+    #[serde(default)]
+    pub ramp_crossings: Option<f64>,
 }
 
 /// The probe table of a state as a calibration set; an error where a probe
@@ -289,11 +293,11 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
         };
         let rows = probes::gather_state(&scene, run, &rec.name, compliance)?;
         let basic = probes::basic_checks(&scene, run, &rec.name, &rows)?;
-        let static_c = tensors
-            .iter()
-            .find(|t| t.state == rec.name)
-            .and_then(|t| t.tensor.as_ref())
-            .map(|t| t.compliance);
+        let own = tensors.iter().find(|t| t.state == rec.name);
+        let static_c = own.and_then(|t| t.tensor.as_ref()).map(|t| t.compliance);
+        let ramp_crossings = own
+            .and_then(|t| t.wave_crossing_steps)
+            .map(|c| scene.probes.ramp_steps as f64 / c);
         let mut static_vs_twins = None;
         let (elastic_r2, elastic_asymmetry) = if scene.runs_twins() {
             let set = probe_set(rec, &rows)?;
@@ -328,6 +332,7 @@ pub fn probe(run: &RunDir) -> Result<Vec<Checks>> {
             n_converged: basic.n_converged,
             null_steps: basic.null_steps,
             median_steps: basic.median_steps,
+            ramp_crossings,
         });
     }
     write_json(&run.checks_json(), &all)?;

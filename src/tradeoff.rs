@@ -47,6 +47,11 @@ pub struct Plan {
     /// the per-state table is also drawn against it, on a log scale).
     #[serde(default)]
     pub x_label: Option<String>,
+    /// Run folders already prepared, by seed (`prepared = { 1 = "runs/paper" }`):
+    /// a setting whose states those would equal (same packing, loading and
+    /// seed) probes them instead of preparing its own.
+    #[serde(default)]
+    pub prepared: std::collections::BTreeMap<String, std::path::PathBuf>,
 }
 
 /// One setting: a name and scene values to change (dotted keys).
@@ -61,6 +66,10 @@ pub struct Setting {
     /// The value of the plan's `x_label` quantity at this setting.
     #[serde(default)]
     pub x: Option<f64>,
+    /// The line this setting belongs to in the convergence figure, where a
+    /// plan varies `x` along several lines (e.g. two ramp shapes).
+    #[serde(default)]
+    pub series: Option<String>,
 }
 
 impl Plan {
@@ -82,6 +91,11 @@ impl Plan {
             }
             if plan.setting[..i].iter().any(|o| o.name == s.name) {
                 bail!("plan {origin}: setting name {:?} appears twice", s.name);
+            }
+        }
+        for seed in plan.prepared.keys() {
+            if !seed.parse::<u64>().is_ok_and(|s| plan.seeds.contains(&s)) {
+                bail!("plan {origin}: `prepared` names {seed:?}, which is not one of the seeds");
             }
         }
         if !plan.setting.iter().any(|s| s.name == plan.reference) {
@@ -149,9 +163,23 @@ pub struct RunOutcome {
     pub states: Vec<StateRecord>,
 }
 
-fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunOutcome> {
+fn run_folder(dir: &Path, setting: &Setting, seed: u64) -> RunDir {
+    RunDir::new(dir.join(&setting.name).join(format!("s{seed}")))
+}
+
+/// Run one setting and seed. `shared` is the run of an earlier setting with
+/// the same seed whose states this one's would equal (it changes only the
+/// probes, fits or report): its states are probed instead of preparing them
+/// again, and its `prepare` time counts in this setting's wall time.
+fn run_one(
+    plan: &Plan,
+    setting: &Setting,
+    seed: u64,
+    dir: &Path,
+    shared: Option<&RunDir>,
+) -> Result<RunOutcome> {
     let scene = plan.scene(setting, seed)?;
-    let run = RunDir::new(dir.join(&setting.name).join(format!("s{seed}")));
+    let run = run_folder(dir, setting, seed);
     let fit = toml::Value::Table(scene.fit.clone())
         .try_into()
         .map_err(|e| anyhow::anyhow!("setting {:?}: invalid [fit]: {e}", setting.name))?;
@@ -161,11 +189,20 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
     };
     let done = run.root().join("fits.json");
     if !done.exists() {
+        if let Some(source) = shared {
+            probe::share_prepared(&scene, source, &run)?;
+        }
         pipeline::prepare(&loaded, &run)?;
         pipeline::probe(&run)?;
         pipeline::fit(&run)?;
     }
-    let timings: pipeline::Timings = read_json(&run.root().join("timings.json"))?;
+    let mut timings: pipeline::Timings = read_json(&run.root().join("timings.json"))?;
+    if let (None, Some(source)) = (timings.get("prepare"), shared) {
+        let theirs: pipeline::Timings = read_json(&source.root().join("timings.json"))?;
+        if let Some(t) = theirs.get("prepare") {
+            timings.insert("prepare".into(), *t);
+        }
+    }
     let wall_s = ["prepare", "elastic", "probe", "fit"]
         .iter()
         .filter_map(|k| timings.get(*k))
@@ -500,6 +537,8 @@ pub struct StateRow {
     pub setting: String,
     /// Its `x` value, if the plan gives one.
     pub x: Option<f64>,
+    /// Its line in the convergence figure, if the plan gives one.
+    pub series: Option<String>,
     /// State.
     pub state: String,
     /// Seeds with a fit of this state.
@@ -520,6 +559,18 @@ pub struct StateRow {
     pub m1_q_vs_ref: f64,
     /// Mean `N̂1` component along `d̂`.
     pub n1_d: f64,
+    /// Mean `K2/K1`.
+    pub k2_over_k1: f64,
+    /// Mean over seeds of `|N̂1 − N̂1,ref|`, paired by seed.
+    pub n1_vs_ref: f64,
+    /// Mean first-order homogeneity ratio (1 when homogeneous).
+    pub homogeneity_ratio: Option<f64>,
+    /// Mean null-probe drift over the median probe strain.
+    pub null_drift_ratio: Option<f64>,
+    /// Mean probe ramp in shear-wave crossings of the cell.
+    pub ramp_crossings: Option<f64>,
+    /// Mean of the median steps of a probe run.
+    pub median_steps: f64,
     /// Mean porosity.
     pub porosity: f64,
     /// Mean coordination number.
@@ -555,10 +606,20 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
             );
             let (mut por, mut coord, mut aniso) = (Vec::new(), Vec::new(), Vec::new());
             let (mut slide, mut near, mut mob) = (Vec::new(), Vec::new(), Vec::new());
+            let (mut ratio, mut n1r) = (Vec::new(), Vec::new());
+            let (mut homog, mut drift, mut cross, mut steps) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for r in &mine {
                 let Some(f) = r.fits.iter().find(|f| f.state == f0.state) else {
                     continue;
                 };
+                if let Some(c) = r.checks.iter().find(|c| c.state == f0.state) {
+                    homog.extend(c.homogeneity_ratio);
+                    drift.extend(c.null_drift_ratio);
+                    cross.extend(c.ramp_crossings);
+                    steps.push(c.median_steps as f64);
+                }
+                ratio.push(f.k2_over_k1);
                 k1.push(f.k1_kbar);
                 k2.push(f.k2_kbar);
                 mq.push(f.m1[2]);
@@ -579,12 +640,14 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                     k1r.push(f.k1_kbar / g.k1_kbar - 1.0);
                     k2r.push(f.k2_kbar / g.k2_kbar - 1.0);
                     mqr.push(f.m1[2] - g.m1[2]);
+                    n1r.push(dist(&f.n1, &g.n1));
                 }
             }
             let opt = |v: &[f64]| (!v.is_empty()).then(|| mean(v));
             out.push(StateRow {
                 setting: setting.name.clone(),
                 x: setting.x,
+                series: setting.series.clone(),
                 state: f0.state.clone(),
                 seeds: k1.len(),
                 k1_kbar: mean(&k1),
@@ -595,6 +658,12 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                 m1_q: mean(&mq),
                 m1_q_vs_ref: mean(&mqr),
                 n1_d: mean(&nd),
+                k2_over_k1: mean(&ratio),
+                n1_vs_ref: mean(&n1r),
+                homogeneity_ratio: opt(&homog),
+                null_drift_ratio: opt(&drift),
+                ramp_crossings: opt(&cross),
+                median_steps: mean(&steps),
                 porosity: mean(&por),
                 coordination: mean(&coord),
                 anisotropy: mean(&aniso),
@@ -635,6 +704,23 @@ fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
             opt(r.mobilisation, 3),
         ));
     }
+    s.push_str(&format!(
+        "\n## Per state: the probes\n\nMeans over seeds; `vs {}` paired by seed. Ramp: `probes.ramp_steps` in shear-wave crossings of the cell (from the state's static elastic tensor); homogeneity: `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous; drift: the null probe's strain over the median probe's.\n\n| setting | state | ramp (crossings) | median steps | K2/K1 | \\|Δ N̂1\\| | homogeneity | drift |\n|---|---|---|---|---|---|---|---|\n",
+        plan.reference
+    ));
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.0} | {:.3} | {:.4} | {} | {} |\n",
+            r.setting,
+            r.state,
+            opt(r.ramp_crossings, 2),
+            r.median_steps,
+            r.k2_over_k1,
+            r.n1_vs_ref,
+            opt(r.homogeneity_ratio, 4),
+            opt(r.null_drift_ratio, 4),
+        ));
+    }
     if plan.x_label.is_some() {
         s.push_str("\n![Convergence per state](convergence.png)\n");
     }
@@ -642,23 +728,29 @@ fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
 }
 
 /// The per-state quantities against the settings' `x` (log scale), one line
-/// per state; `None` unless every setting has an `x`.
+/// per state and series; `None` unless every setting has an `x`.
 fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
     let label = plan.x_label.as_ref()?;
     if plan.setting.iter().any(|s| s.x.is_none_or(|x| x <= 0.0)) {
         return None;
     }
-    let mut states: Vec<&str> = rows.iter().map(|r| r.state.as_str()).collect();
-    states.dedup();
-    states.sort_unstable();
-    states.dedup();
+    let mut lines: Vec<(&str, Option<&str>)> = rows
+        .iter()
+        .map(|r| (r.state.as_str(), r.series.as_deref()))
+        .collect();
+    lines.sort_unstable();
+    lines.dedup();
     let xl = format!("log10 {label}");
     let panel = |title: &str, y: &str, pick: &dyn Fn(&StateRow) -> Option<(f64, f64)>| {
         let mut p = Panel::new(title, xl.clone(), y).legend_at(Legend::UpperRight);
-        for (i, st) in states.iter().enumerate() {
+        for (i, (st, series)) in lines.iter().enumerate() {
+            let name = match series {
+                Some(s) => format!("{st} {s}"),
+                None => (*st).to_owned(),
+            };
             let pts: Vec<(f64, f64, f64, f64)> = rows
                 .iter()
-                .filter(|r| r.state == *st)
+                .filter(|r| r.state == *st && r.series.as_deref() == *series)
                 .filter_map(|r| {
                     let (v, e) = pick(r)?;
                     Some((r.x?.log10(), v, v - e, v + e))
@@ -673,7 +765,7 @@ fn convergence(plan: &Plan, rows: &[StateRow]) -> Option<Figure> {
                 .with(Item::ErrorBars {
                     pts,
                     colour: palette(i),
-                    label: Some((*st).to_owned()),
+                    label: Some(name),
                 });
         }
         p.fit_ranges(false)
@@ -724,10 +816,33 @@ pub fn tradeoff(plan: &Plan, dir: &Path) -> Result<Vec<TradeRow>> {
         }
     }
     let mut runs = Vec::new();
-    for s in &plan.setting {
+    for (i, s) in plan.setting.iter().enumerate() {
         for &seed in &plan.seeds {
             eprintln!("tradeoff: {} seed {seed}", s.name);
-            runs.push(run_one(plan, s, seed, dir)?);
+            let part = probe::prepare_part(&plan.scene(s, seed)?);
+            let mut shared = plan
+                .prepared
+                .get(&seed.to_string())
+                .map(|p| RunDir::new(p.clone()))
+                .filter(|r| {
+                    let same = pipeline::run_scene(r)
+                        .is_ok_and(|l| probe::prepare_part(&l.scene) == part);
+                    if !same {
+                        eprintln!(
+                            "tradeoff: {}: {} holds other states (another packing or loading); it prepares its own",
+                            s.name,
+                            r.root().display()
+                        );
+                    }
+                    same
+                });
+            for o in plan.setting[..i].iter().filter(|_| shared.is_none()) {
+                if probe::prepare_part(&plan.scene(o, seed)?) == part {
+                    shared = Some(run_folder(dir, o, seed));
+                    break;
+                }
+            }
+            runs.push(run_one(plan, s, seed, dir, shared.as_ref())?);
         }
     }
     let rows = summarise(plan, &runs);

@@ -221,6 +221,7 @@ pub fn checks(d: &RunData) -> Pair {
         "null drift",
         "converged",
         "median steps",
+        "ramp (wave crossings)",
     ]);
     let mut csv = Table::new(&[
         "state",
@@ -233,6 +234,7 @@ pub fn checks(d: &RunData) -> Pair {
         "n_converged",
         "null_steps",
         "median_steps",
+        "ramp_crossings",
     ]);
     for c in &d.checks {
         md.push(vec![
@@ -243,6 +245,7 @@ pub fn checks(d: &RunData) -> Pair {
             opt(c.null_drift_ratio),
             format!("{}/{}", c.n_converged, c.n_probes),
             c.median_steps.to_string(),
+            c.ramp_crossings.map_or("–".into(), |v| format!("{v:.2}")),
         ]);
         csv.push(vec![
             c.state.clone(),
@@ -255,6 +258,7 @@ pub fn checks(d: &RunData) -> Pair {
             c.n_converged.to_string(),
             c.null_steps.map_or(String::new(), |v| v.to_string()),
             c.median_steps.to_string(),
+            full(c.ramp_crossings),
         ]);
     }
     Pair {

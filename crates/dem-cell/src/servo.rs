@@ -39,6 +39,33 @@ pub enum Target {
     /// `−2p − σ_other`, the other normal component as measured. Only for xx
     /// or yy.
     Pressure(f64),
+    /// From `from` to `to` along half a cosine period,
+    /// `from + (to − from)·(1 − cos πs)/2` with `s = (step − start)/steps`,
+    /// then held: the same end points as [`Target::Ramp`], but the target's
+    /// rate starts and ends at zero instead of jumping, so the cell is not
+    /// struck at either end.
+    CosineRamp {
+        /// Value at `start`.
+        from: f64,
+        /// Value from `start + steps` on.
+        to: f64,
+        /// First step of the ramp.
+        start: u64,
+        /// Length of the ramp in steps.
+        steps: u64,
+    },
+}
+
+/// How far a ramp of `steps` steps from `start` has gone at `step`: 0 up to
+/// `start`, 1 from `start + steps` on, linear in between.
+fn ramp_progress(step: u64, start: u64, steps: u64) -> f64 {
+    if step >= start.saturating_add(steps) {
+        1.0
+    } else if step <= start {
+        0.0
+    } else {
+        (step - start) as f64 / steps as f64
+    }
 }
 
 impl Target {
@@ -52,12 +79,21 @@ impl Target {
                 start,
                 steps,
             } => {
-                if step <= start || steps == 0 {
-                    if step >= start + steps { to } else { from }
-                } else if step >= start + steps {
+                let s = ramp_progress(step, start, steps);
+                // The end point exactly, whatever the rounding in between.
+                if s >= 1.0 { to } else { from + (to - from) * s }
+            }
+            Target::CosineRamp {
+                from,
+                to,
+                start,
+                steps,
+            } => {
+                let s = ramp_progress(step, start, steps);
+                if s >= 1.0 {
                     to
                 } else {
-                    from + (to - from) * ((step - start) as f64 / steps as f64)
+                    from + (to - from) * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
                 }
             }
             Target::Pressure(p) => {
@@ -70,7 +106,7 @@ impl Target {
     /// The value the target settles at (for tolerances and reports).
     pub fn final_value(&self, component: usize, sigma: &Sym2) -> f64 {
         match *self {
-            Target::Ramp { to, .. } => to,
+            Target::Ramp { to, .. } | Target::CosineRamp { to, .. } => to,
             t => t.value(u64::MAX, component, sigma),
         }
     }
@@ -375,6 +411,29 @@ mod tests {
         assert_eq!(r.value(0, 0, &s), 1.0);
         assert_eq!(r.value(12, 0, &s), 2.0);
         assert_eq!(r.value(99, 0, &s), 3.0);
+        let c = Target::CosineRamp {
+            from: 1.0,
+            to: 3.0,
+            start: 10,
+            steps: 4,
+        };
+        assert_eq!(c.value(0, 0, &s), 1.0);
+        assert_eq!(c.value(10, 0, &s), 1.0);
+        // Half way the two shapes agree; a quarter in, the cosine lags.
+        assert!((c.value(12, 0, &s) - 2.0).abs() < 1e-15);
+        assert!((c.value(11, 0, &s) - (2.0 - 2f64.sqrt() / 2.0)).abs() < 1e-15);
+        assert!(c.value(11, 0, &s) < r.value(11, 0, &s));
+        assert_eq!(c.value(14, 0, &s), 3.0);
+        assert_eq!(c.final_value(0, &s), 3.0);
+        // A ramp of no length is a step.
+        let step = Target::CosineRamp {
+            from: 1.0,
+            to: 3.0,
+            start: 10,
+            steps: 0,
+        };
+        assert_eq!(step.value(9, 0, &s), 1.0);
+        assert_eq!(step.value(10, 0, &s), 3.0);
         let p = Target::Pressure(2.0);
         let sig = Sym2::new(-1.0, -3.5, 0.0);
         assert_eq!(p.value(0, 0, &sig), -0.5);

@@ -325,9 +325,15 @@ pub const KEYS: &[Key] = &[
     ),
     key(
         "probes.ramp_steps",
-        "steps of the linear ramp of the stress target",
+        "steps of the ramp of the stress target from the state's stress to the probe's",
         "steps",
         AtLeast(1),
+    ),
+    key(
+        "probes.ramp_shape",
+        "shape of that ramp: `linear` (constant rate) or `cosine` (half a cosine period: the rate starts and ends at zero)",
+        "",
+        Word(&["linear", "cosine"]),
     ),
     key(
         "probes.max_steps",

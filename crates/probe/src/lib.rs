@@ -18,7 +18,7 @@ pub mod run;
 pub mod scene;
 pub mod statics;
 
-pub use programme::{LoadingRow, Prepared, StateRecord, prepare};
+pub use programme::{LoadingRow, Prepared, StateRecord, prepare, prepare_part, share_prepared};
 pub use run::RunDir;
 pub use scene::{Scene, SceneError};
 

@@ -11,7 +11,7 @@
 use crate::directions;
 use crate::programme::{StateRecord, execution_for, servo_config};
 use crate::run::{RunDir, read_json, write_csv, write_json};
-use crate::scene::Scene;
+use crate::scene::{RampShape, Scene};
 use crate::{ProbeError, progress};
 use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::Stepper;
@@ -224,11 +224,20 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
     .expect("scene validated");
     let start = a.state.step;
     let ramp = |c: f64, d: f64| {
-        Control::Stress(Target::Ramp {
-            from: c,
-            to: c + d,
-            start,
-            steps: p.ramp_steps,
+        let (from, to, steps) = (c, c + d, p.ramp_steps);
+        Control::Stress(match p.ramp_shape {
+            RampShape::Linear => Target::Ramp {
+                from,
+                to,
+                start,
+                steps,
+            },
+            RampShape::Cosine => Target::CosineRamp {
+                from,
+                to,
+                start,
+                steps,
+            },
         })
     };
     let controls = [

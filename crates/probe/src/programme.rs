@@ -468,6 +468,100 @@ fn load_and_store(
     Ok(())
 }
 
+/// The part of `scene` that decides what `prepare` makes: everything but
+/// its name and the settings of the later stages (probes, fit, rotation,
+/// report). Two scenes with equal parts prepare identical states.
+pub fn prepare_part(scene: &Scene) -> Scene {
+    Scene {
+        name: String::new(),
+        probes: Default::default(),
+        rotation: Default::default(),
+        report: Default::default(),
+        fit: Default::default(),
+        ..scene.clone()
+    }
+}
+
+/// The files `prepare` writes besides `scene.toml` (the loading curve, its
+/// checkpoint, the list of states) and the state checkpoints.
+fn prepared_files(run: &RunDir, states: &[StateRecord]) -> Vec<std::path::PathBuf> {
+    let mut files = vec![
+        run.loading_csv(),
+        run.loading_checkpoint(),
+        run.states_json(),
+    ];
+    files.extend(states.iter().map(|s| run.state(&s.name)));
+    files
+}
+
+/// Give `run` the prepared states of the run `source`, where the two scenes
+/// differ only in the later stages' settings (see [`prepare_part`]): the
+/// files are linked (copied where links are impossible), `run` gets
+/// `scene`'s own `scene.toml`, and its `prepare` then finds the loading
+/// complete. A sweep of probe settings thus probes the very same states
+/// without loading them again. Returns false, changing nothing, where `run`
+/// already holds a loading of its own.
+pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bool, ProbeError> {
+    let path = source.scene();
+    let text = std::fs::read_to_string(&path).map_err(|error| ProbeError::Io {
+        path: path.clone(),
+        error,
+    })?;
+    let theirs = Scene::from_toml(&text, &path.display().to_string())?;
+    if prepare_part(&theirs) != prepare_part(scene) {
+        let a = prepare_part(&theirs).to_toml();
+        let b = prepare_part(scene).to_toml();
+        let detail = a
+            .lines()
+            .zip(b.lines())
+            .find(|(x, y)| x != y)
+            .map(|(x, y)| format!("`{x}` there, `{y}` here"))
+            .unwrap_or_else(|| "they differ".into());
+        return Err(ProbeError::Scene(format!(
+            "the states of {} were prepared differently ({detail}): they cannot be shared",
+            source.root().display()
+        )));
+    }
+    let done = source.loading_checkpoint().exists()
+        && dem_core::checkpoint::load::<Progress>(
+            &source.loading_checkpoint(),
+            PROGRESS_KIND,
+            PROGRESS_VERSION,
+        )?
+        .0
+        .done;
+    if !done {
+        return Err(ProbeError::Scene(format!(
+            "{} has not finished preparing: run `noncoax prepare` there first",
+            source.root().display()
+        )));
+    }
+    if run.loading_checkpoint().exists() {
+        return Ok(false);
+    }
+    crate::check_scene_matches(scene, run)?;
+    let records: Vec<StateRecord> = crate::run::read_json(&source.states_json())?;
+    let states_dir = run.state(ISOTROPIC);
+    let states_dir = states_dir.parent().expect("a state file lies in a folder");
+    std::fs::create_dir_all(states_dir).map_err(|error| ProbeError::Io {
+        path: states_dir.to_owned(),
+        error,
+    })?;
+    crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    // The checkpoint of the loading last: its presence marks the share done.
+    let mut files: Vec<_> = prepared_files(source, &records)
+        .into_iter()
+        .zip(prepared_files(run, &records))
+        .collect();
+    files.sort_by_key(|(from, _)| *from == source.loading_checkpoint());
+    for (from, to) in files {
+        if std::fs::hard_link(&from, &to).is_err() {
+            std::fs::copy(&from, &to).map_err(|error| ProbeError::Io { path: to, error })?;
+        }
+    }
+    Ok(true)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

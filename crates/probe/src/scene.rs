@@ -409,8 +409,10 @@ pub struct Probes {
     pub full_sphere: bool,
     /// Probe radius `Δσ/p`.
     pub size: f64,
-    /// Steps of the linear ramp of the stress target.
+    /// Steps of the ramp of the stress target.
     pub ramp_steps: u64,
+    /// Shape of that ramp.
+    pub ramp_shape: RampShape,
     /// Step cap of one probe.
     pub max_steps: u64,
     /// Steps between equilibrium checks.
@@ -442,6 +444,19 @@ pub struct Probes {
 /// K2 and M̂1 within 3 % of those of a ten times slower loading, measured
 /// at 4,000 discs over three packings (`data/tradeoff/loading-rate.toml`).
 pub const QUASI_STATIC_LOADING: f64 = 1e-5;
+
+/// How a probe's stress target moves from the state's stress to the
+/// probe's, over `probes.ramp_steps`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RampShape {
+    /// At a constant rate.
+    #[default]
+    Linear,
+    /// Along half a cosine period: the rate rises from zero and falls back
+    /// to it, so neither end of the ramp strikes the cell.
+    Cosine,
+}
 
 /// How the elastic response of a probe is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -608,6 +623,7 @@ impl Default for Probes {
             full_sphere: false,
             size: 1e-2,
             ramp_steps: 2000,
+            ramp_shape: RampShape::Linear,
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,

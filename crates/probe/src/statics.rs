@@ -24,6 +24,27 @@ pub struct StateElastic {
     pub tensor: Option<ElasticTensor>,
     /// Why it has none (a mechanism, an unstable or empty network).
     pub error: Option<String>,
+    /// Steps a shear wave takes to cross the cell (see
+    /// [`wave_crossing_steps`]), where the state has a tensor.
+    #[serde(default)]
+    pub wave_crossing_steps: Option<f64>,
+}
+
+/// The steps a shear wave takes to cross the cell of `a`: the cell's width
+/// `√A` over the shear-wave speed `√(G/ρ)`, with `G` the smaller of the
+/// tensor's two shear moduli (the slower wave, the one equilibrium waits
+/// for) and `ρ` the discs' mass per unit area of the cell. A quasi-static
+/// ramp of the stress lasts several of these. `None` where the tensor has
+/// no positive shear modulus.
+pub fn wave_crossing_steps(a: &Assembly, t: &ElasticTensor) -> Option<f64> {
+    let g = t.moduli.shear_dev.min(t.moduli.shear_xy);
+    if g.is_nan() || g <= 0.0 {
+        return None;
+    }
+    let area = a.cell.area();
+    let rho = a.state.discs.mass.iter().sum::<f64>() / area;
+    let crossing_time = area.sqrt() / (g / rho).sqrt();
+    Some(crossing_time / a.state.params.dt)
 }
 
 /// The elastic tensor of one stored state, from its checkpoint.
@@ -31,8 +52,21 @@ pub fn state_tensor(
     run: &RunDir,
     name: &str,
 ) -> Result<Result<ElasticTensor, elastic::StaticError>, ProbeError> {
+    Ok(state_elastic(run, name)?.map(|(t, _)| t))
+}
+
+/// The elastic tensor of one stored state and its wave-crossing steps.
+fn state_elastic(
+    run: &RunDir,
+    name: &str,
+) -> Result<Result<(ElasticTensor, Option<f64>), elastic::StaticError>, ProbeError> {
     let a = Assembly::load(&run.state(name))?;
-    Ok(elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar()))
+    Ok(
+        elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar()).map(|t| {
+            let crossing = wave_crossing_steps(&a, &t);
+            (t, crossing)
+        }),
+    )
 }
 
 /// The elastic tensors of `records`, read from `RUN/elastic.json` when it
@@ -47,10 +81,9 @@ pub fn elastic_tensors(
         // A state without a tensor is tried again: the solve is cheap next
         // to a probe stage.
         if old.len() == records.len()
-            && old
-                .iter()
-                .zip(records)
-                .all(|(o, r)| o.state == r.name && o.tensor.is_some())
+            && old.iter().zip(records).all(|(o, r)| {
+                o.state == r.name && o.tensor.is_some() && o.wave_crossing_steps.is_some()
+            })
         {
             return Ok(old);
         }
@@ -58,12 +91,13 @@ pub fn elastic_tensors(
     let all = records
         .par_iter()
         .map(|r| {
-            let t = state_tensor(run, &r.name)?;
+            let t = state_elastic(run, &r.name)?;
             Ok(StateElastic {
                 state: r.name.clone(),
                 eta: r.eta,
                 error: t.as_ref().err().map(|e| format!("state {}: {e}", r.name)),
-                tensor: t.ok(),
+                wave_crossing_steps: t.as_ref().ok().and_then(|(_, c)| *c),
+                tensor: t.ok().map(|(t, _)| t),
             })
         })
         .collect::<Result<Vec<_>, ProbeError>>()?;
