@@ -490,3 +490,43 @@ fn a_scene_without_elastic_twins_probes_but_does_not_fit() {
     assert!(md.contains("## Engine self-checks") && !md.contains("## Fitted flow rule"));
     assert!(md.contains("probes/eta030.csv"));
 }
+
+/// The loading curve goes on through its peak after the last stored state
+/// (`loading.continue_to_strain`) without touching the states: the same
+/// checkpoints, and the shorter curve is the start of the longer one.
+#[test]
+fn continued_loading_passes_the_peak_and_leaves_the_states_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut stop = common::small_scene("stop", 250, &[0.2]);
+    stop.loading.continue_to_strain = 0.0;
+    let mut go_on = stop.clone();
+    go_on.loading.continue_to_strain = 0.04;
+    let (a, b) = (
+        probe::RunDir::new(tmp.path().join("stop")),
+        probe::RunDir::new(tmp.path().join("go-on")),
+    );
+    probe::prepare(&stop, &a).unwrap();
+    probe::prepare(&go_on, &b).unwrap();
+    for f in ["states.json", "states/iso.bin", "states/eta020.bin"] {
+        assert_eq!(
+            std::fs::read(a.root().join(f)).unwrap(),
+            std::fs::read(b.root().join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let rows = |r: &probe::RunDir| -> Vec<probe::LoadingRow> {
+        probe::run::read_csv(&r.loading_csv()).unwrap()
+    };
+    let (short, long) = (rows(&a), rows(&b));
+    assert!(long.len() > short.len());
+    assert_eq!(short[..], long[..short.len()]);
+    let last = long.last().unwrap();
+    assert!(last.axial_strain >= 0.04, "{}", last.axial_strain);
+    // Through the peak: the ratio rose well above the stored one and came
+    // down from its maximum, while the packing dilated.
+    let peak = long.iter().map(|r| r.eta).fold(0.0, f64::max);
+    assert!(peak > 0.3, "peak {peak}");
+    assert!(last.eta < peak, "{} at the end, peak {peak}", last.eta);
+    assert!(last.volumetric_strain < 0.0, "dilation");
+    assert!(long[short.len()..].iter().all(|r| r.stored.is_empty()));
+}

@@ -108,11 +108,27 @@ fn loading_measure(m1: &[f64; 3], p: &Probe) -> f64 {
 /// marked.
 pub fn loading(d: &RunData) -> Figure {
     let rows = &d.loading;
-    let curve = |f: &dyn Fn(&probe::LoadingRow) -> f64| -> Vec<(f64, f64)> {
+    // The rows after the last stored state are the faster continuation of
+    // the curve (`loading.continue_to_strain`), drawn apart.
+    let split = rows
+        .iter()
+        .rposition(|r| !r.stored.is_empty())
+        .map_or(rows.len(), |i| i + 1);
+    let l = &d.scene.loading;
+    let continued = l.continue_to_strain > 0.0 && split < rows.len() && !l.curve_only;
+    let split = if continued { split } else { rows.len() };
+    let part = |rows: &[probe::LoadingRow], f: &dyn Fn(&probe::LoadingRow) -> f64| {
         rows.iter()
             .map(|r| (100.0 * r.axial_strain, f(r)))
-            .collect()
+            .collect::<Vec<_>>()
     };
+    let curve = |f: &dyn Fn(&probe::LoadingRow) -> f64| part(&rows[..split], f);
+    // Joined at the last stored state.
+    let after = |f: &dyn Fn(&probe::LoadingRow) -> f64| part(&rows[split.saturating_sub(1)..], f);
+    let rate = format!(
+        "continued at I = {}",
+        probe::keys::format_float(l.continue_inertial_number)
+    );
     let stored: Vec<&probe::LoadingRow> = rows.iter().filter(|r| !r.stored.is_empty()).collect();
     let marks = |f: &dyn Fn(&probe::LoadingRow) -> f64| -> Vec<Item> {
         let mut items = vec![
@@ -140,6 +156,9 @@ pub fn loading(d: &RunData) -> Figure {
     let ev = |r: &probe::LoadingRow| 100.0 * r.volumetric_strain;
     let mut a = Panel::new("stress ratio", "axial strain ε_a = −ε_yy (%)", "η = q/p")
         .with(Item::line(curve(&eta), palette(0), 2).labelled("isobaric loading, p = p0"));
+    if continued {
+        a = a.with(Item::line(after(&eta), palette(1), 2).labelled(&rate));
+    }
     for m in marks(&eta) {
         a = a.with(m);
     }
@@ -149,6 +168,9 @@ pub fn loading(d: &RunData) -> Figure {
         "ε_v = −(ε_xx + ε_yy) (%, compression > 0)",
     )
     .with(Item::line(curve(&ev), palette(0), 2));
+    if continued {
+        b = b.with(Item::line(after(&ev), palette(1), 2));
+    }
     for m in marks(&ev) {
         b = b.with(m);
     }

@@ -292,6 +292,19 @@ pub const KEYS: &[Key] = &[
         "",
         Switch,
     ),
+    key(
+        "loading.continue_to_strain",
+        "after the last stored state, go on loading to this axial strain, for the loading curve through its peak (0: stop at the last state)",
+        "",
+        Between(0.0, 1.0),
+    ),
+    key(
+        "loading.continue_inertial_number",
+        "rate of that continuation, as an inertial number",
+        "",
+        Between(1e-9, 1.0),
+    )
+    .and("below `servo.max_inertial`"),
     // [probes]
     key(
         "probes.rings",

@@ -365,9 +365,15 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
 }
 
 fn loading_controls(scene: &Scene) -> [Control; 3] {
+    loading_at(scene, scene.loading.inertial_number)
+}
+
+/// Isobaric loading at the rate of inertial number `inertial`: `σxx`
+/// following `p0`, `yy` compressed, no shear.
+fn loading_at(scene: &Scene, inertial: f64) -> [Control; 3] {
     [
         Control::Stress(Target::Pressure(scene.p0())),
-        Control::StrainRate(-scene.strain_rate(scene.loading.inertial_number)),
+        Control::StrainRate(-scene.strain_rate(inertial)),
         Control::Stress(Target::Fixed(0.0)),
     ]
 }
@@ -393,9 +399,23 @@ fn load_and_store(
     let bar = progress::stage_bar("loading", 1000);
     let mut since_checkpoint = 0u64;
     let storing = !l.curve_only;
+    let continued = loading_at(scene, l.continue_inertial_number);
     loop {
         if storing && prog.next >= ratios.len() {
-            break;
+            // Every state is stored: the curve goes on, faster, to
+            // `continue_to_strain` (the controls are part of the checkpoint,
+            // so a resumed continuation keeps its rate).
+            let a = &mut prog.assembly;
+            let ended = prog.rows.last().is_some_and(|r| {
+                r.stored.is_empty()
+                    && r.axial_strain >= l.continue_to_strain.min(l.max_axial_strain)
+            });
+            if l.continue_to_strain <= 0.0 || ended {
+                break;
+            }
+            if a.servo.controls != continued {
+                a.servo.set_controls(continued);
+            }
         }
         let a = &mut prog.assembly;
         let record_now = a.state.step % l.record_interval == 0;
@@ -414,7 +434,7 @@ fn load_and_store(
             bar.set_position((1000.0 * (eta / target_eta.max(1e-9)).min(1.0)) as u64);
             bar.set_message(format!("η {eta:.3}  axial strain {axial:.4}"));
         }
-        if storing && eta >= ratios[prog.next] {
+        if storing && prog.next < ratios.len() && eta >= ratios[prog.next] {
             let name = state_name(ratios[prog.next]);
             let target = target_stress(p0, ratios[prog.next]);
             let stage = Stage {
@@ -449,7 +469,7 @@ fn load_and_store(
             continue;
         }
         if axial > l.max_axial_strain {
-            if !storing {
+            if !storing || prog.next >= ratios.len() {
                 break;
             }
             let peak = prog.rows.iter().map(|r| r.eta).fold(eta, f64::max);

@@ -393,6 +393,12 @@ pub struct Loading {
     pub checkpoint_interval: u64,
     /// Stop after the loading curve: store and probe no state.
     pub curve_only: bool,
+    /// After the last stored state, go on loading to this axial strain, for
+    /// the loading curve through its peak (0: stop at the last state).
+    pub continue_to_strain: f64,
+    /// The rate of that continuation, as an inertial number: the curve
+    /// alone is far less sensitive to the rate than the states' moduli.
+    pub continue_inertial_number: f64,
 }
 
 /// Stress probes.
@@ -596,6 +602,8 @@ impl Default for Loading {
             max_steps: 1_000_000,
             checkpoint_interval: 200_000,
             curve_only: false,
+            continue_to_strain: 0.0,
+            continue_inertial_number: 3e-4,
         }
     }
 }
@@ -835,6 +843,20 @@ impl Scene {
                     shown(
                         "loading.inertial_number",
                         &toml::Value::Float(l.inertial_number)
+                    )
+                ),
+            ));
+        }
+        if l.continue_inertial_number >= s.max_inertial {
+            return Err(bad_against(
+                "loading.continue_inertial_number",
+                "servo.max_inertial",
+                format!(
+                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
+                    keys::format_float(s.max_inertial),
+                    shown(
+                        "loading.continue_inertial_number",
+                        &toml::Value::Float(l.continue_inertial_number)
                     )
                 ),
             ));
