@@ -348,6 +348,16 @@ enum SlurmCommand {
         /// Submit the array with sbatch.
         #[arg(long)]
         submit: bool,
+        /// One core's throughput for the predicted cost, particle-steps per
+        /// second (this machine: 10–14 M in probe runs at 50,000 discs,
+        /// docs/cluster.md).
+        #[arg(long, default_value_t = 12e6)]
+        core_rate: f64,
+        /// Steps of one probe run for the predicted cost, where the run holds
+        /// no finished probe run to measure it from (default: the ramp alone,
+        /// a lower bound).
+        #[arg(long)]
+        steps_per_run: Option<f64>,
     },
     /// How many array tasks and probe runs are done.
     Status {
@@ -368,8 +378,23 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             time,
             max_parallel,
             submit,
+            core_rate,
+            steps_per_run,
         } => {
             let run = RunDir::new(run);
+            let p = noncoax::slurm::predict(&run, batch, core_rate, steps_per_run)?;
+            println!(
+                "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
+                p.runs,
+                p.tasks,
+                p.steps_per_run,
+                p.steps_from,
+                p.discs,
+                p.particle_steps,
+                p.core_hours,
+                p.core_rate / 1e6,
+                p.task_hours
+            );
             let script = noncoax::slurm::plan(
                 &run,
                 &noncoax::slurm::ScriptOptions {

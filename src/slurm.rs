@@ -112,6 +112,86 @@ pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
     Ok(script)
 }
 
+/// What a job array of a run will cost, from measured per-probe costs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// Probe runs in all.
+    pub runs: usize,
+    /// Array tasks.
+    pub tasks: usize,
+    /// Discs.
+    pub discs: usize,
+    /// Steps of one probe run (of a run with a direction; null probes run
+    /// their fixed length).
+    pub steps_per_run: f64,
+    /// Where that figure comes from: `measured` (the mean of the runs this
+    /// run already holds), `given` or `ramp` (the ramp alone: a lower
+    /// bound).
+    pub steps_from: String,
+    /// One core's throughput assumed, particle-steps per second.
+    pub core_rate: f64,
+    /// Particle-steps of the whole array.
+    pub particle_steps: f64,
+    /// Core-hours of the whole array.
+    pub core_hours: f64,
+    /// Hours of the longest array task.
+    pub task_hours: f64,
+}
+
+/// Predict the cost of the run's array with `batch` runs per task at
+/// `core_rate` particle-steps per second per core. The steps of a probe run
+/// are the mean of those the run already holds, else `steps_per_run`, else
+/// the ramp alone.
+pub fn predict(
+    run: &RunDir,
+    batch: usize,
+    core_rate: f64,
+    steps_per_run: Option<f64>,
+) -> Result<Prediction> {
+    if batch == 0 {
+        bail!("--batch must be at least 1");
+    }
+    if !(core_rate.is_finite() && core_rate > 0.0) {
+        bail!("--core-rate must be a positive number, got {core_rate}");
+    }
+    let scene = run_scene(run)?.scene;
+    let tasks = run_tasks(run)?;
+    let done: Vec<f64> = tasks
+        .iter()
+        .filter(|t| t.kind != probes::Kind::Null && t.result_path(run).exists())
+        .map(|t| probes::read_result(run, t).map(|r| r.steps as f64))
+        .collect::<Result<_, _>>()?;
+    let (steps, from) = if !done.is_empty() {
+        (done.iter().sum::<f64>() / done.len() as f64, "measured")
+    } else if let Some(s) = steps_per_run {
+        (s, "given")
+    } else {
+        (scene.probes.ramp_steps as f64, "ramp")
+    };
+    let cost = |t: &Task| match t.kind {
+        probes::Kind::Null => probes::null_steps(&scene) as f64,
+        _ => steps,
+    };
+    let n = scene.packing.n as f64;
+    let batches: Vec<f64> = tasks
+        .chunks(batch)
+        .map(|b| b.iter().map(cost).sum::<f64>() * n)
+        .collect();
+    let particle_steps: f64 = batches.iter().sum();
+    let longest = batches.iter().copied().fold(0.0, f64::max);
+    Ok(Prediction {
+        runs: tasks.len(),
+        tasks: batches.len(),
+        discs: scene.packing.n,
+        steps_per_run: steps,
+        steps_from: from.into(),
+        core_rate,
+        particle_steps,
+        core_hours: particle_steps / core_rate / 3600.0,
+        task_hours: longest / core_rate / 3600.0,
+    })
+}
+
 fn shell_quote(p: &Path) -> String {
     format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
 }

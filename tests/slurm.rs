@@ -130,6 +130,32 @@ fn a_planned_array_run_task_by_task_gives_the_local_tables() {
         }
     }
     assert_eq!(status(&array), "1/4 array tasks done, 6/20 probe runs");
+    // The predicted cost: before any run, the ramp alone (a lower bound);
+    // now, the mean steps of the runs done, which settle after the ramp.
+    let ramp = scene.probes.ramp_steps as f64;
+    let nulls = 4.0 * ramp;
+    let mut before = scene.clone();
+    before.name = "before".into();
+    let fresh = tmp.path().join("fresh");
+    ok(&noncoax(&[
+        "prepare",
+        common::write_scene(tmp.path(), &before).to_str().unwrap(),
+        "--out",
+        fresh.to_str().unwrap(),
+    ]));
+    let p = noncoax::slurm::predict(&RunDir::new(&fresh), 6, 1e7, None).unwrap();
+    assert_eq!((p.runs, p.tasks, p.steps_from.as_str()), (20, 4, "ramp"));
+    let expect = 300.0 * (19.0 * ramp + nulls);
+    assert!((p.particle_steps - expect).abs() < 1e-6 * expect, "{p:?}");
+    assert!((p.core_hours - expect / 1e7 / 3600.0).abs() < 1e-12);
+    let given = noncoax::slurm::predict(&RunDir::new(&fresh), 6, 1e7, Some(3.0 * ramp)).unwrap();
+    assert_eq!(given.steps_from, "given");
+    assert!(given.particle_steps > p.particle_steps);
+    let m = noncoax::slurm::predict(&run, 6, 1e7, None).unwrap();
+    assert_eq!(m.steps_from, "measured");
+    assert!(m.steps_per_run > ramp, "{m:?}");
+    assert!(m.task_hours <= m.core_hours && m.task_hours > 0.0);
+    assert!(noncoax::slurm::predict(&run, 6, 0.0, None).is_err());
     // A resubmitted task finds its work done.
     let out = ok(&noncoax(&["probe", a, "--task", "1"]));
     assert_eq!(out.trim(), "task 1: ran 0 probe runs");
