@@ -1,6 +1,6 @@
 //! The `noncoax` command line: runs the study's stages on a run folder.
 
-use noncoax::{export, pipeline, report};
+use noncoax::{ensemble, export, pipeline, report};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
@@ -34,9 +34,15 @@ struct SceneArgs {
     /// The scene, as a positional argument (the same as `--scene`).
     #[arg(value_name = "SCENE", conflicts_with = "scene")]
     scene_positional: Option<String>,
-    /// Run folder (default runs/<scene name>).
+    /// Run folder (default runs/<scene name>, for an ensemble
+    /// runs/<scene name>-ensemble).
     #[arg(long, value_name = "RUN")]
     out: Option<PathBuf>,
+    /// An ensemble over several packings: a count N (seeds 1 to N) or a
+    /// list (1,4,7); one run folder per seed under RUN/seeds/, combined in
+    /// RUN/ensemble.json. Overrides the scene's `seeds`.
+    #[arg(long, value_name = "SEEDS")]
+    seeds: Option<String>,
 }
 
 impl SceneArgs {
@@ -204,11 +210,46 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
-        Command::Study(args) => study(args.scene(), args.out.clone()),
+        Command::Study(args) => study(args.scene(), args.out.clone(), args.seeds.as_deref()),
         Command::Prepare(args) => {
             let loaded = pipeline::load_scene(args.scene())?;
+            if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
+                let ens = open_ensemble(&loaded, &seeds, args.out)?;
+                for (seed, p) in ensemble::prepare(&ens)? {
+                    println!("seed {seed}: {} states stored", p.states.len());
+                }
+                return Ok(());
+            }
             let run = run_dir(&loaded.scene, args.out);
             prepare(&loaded, &run)
+        }
+        Command::Probe { run, task: None } if ensemble::is_root(&run) => {
+            for (seed, checks) in ensemble::probe(&ensemble::Ensemble::open(&run)?)? {
+                println!("seed {seed}:");
+                print_checks(&checks);
+            }
+            Ok(())
+        }
+        Command::Fit { run } if ensemble::is_root(&run) => {
+            for (seed, fits) in ensemble::fit(&ensemble::Ensemble::open(&run)?)? {
+                println!("seed {seed}:");
+                print_fits(&fits);
+            }
+            Ok(())
+        }
+        Command::Rotate { run } if ensemble::is_root(&run) => {
+            for (seed, out) in ensemble::rotate(&ensemble::Ensemble::open(&run)?)? {
+                println!("seed {seed}:");
+                print_rotations(&out);
+            }
+            Ok(())
+        }
+        Command::Report { run } if ensemble::is_root(&run) => {
+            let ens = ensemble::Ensemble::open(&run)?;
+            let r = ensemble::report(&ens)?;
+            print_ensemble(&ensemble::aggregate_run(&ens)?);
+            print_report(&r);
+            Ok(())
         }
         Command::Probe { run, task: None } => {
             let checks = pipeline::probe(&RunDir::new(run))?;
@@ -414,6 +455,13 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
 }
 
 fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
+    if ensemble::is_root(run.root()) {
+        anyhow::bail!(
+            "{} holds an ensemble ({}): give --seeds to resume it, or choose another --out",
+            run.root().display(),
+            ensemble::ENSEMBLE_TOML
+        );
+    }
     let p0 = loaded.scene.p0();
     if let Some(w) = loaded.scene.loading_rate_warning() {
         eprintln!("warning: {w}");
@@ -599,8 +647,63 @@ fn bench(
     Ok(())
 }
 
-fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
+/// The ensemble of `loaded` over `seeds` in `out` (default
+/// `runs/<name>-ensemble`).
+fn open_ensemble(
+    loaded: &pipeline::Loaded,
+    seeds: &[u64],
+    out: Option<PathBuf>,
+) -> Result<ensemble::Ensemble> {
+    let root = out
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-ensemble", loaded.scene.name)));
+    ensemble::Ensemble::create(loaded, seeds, &root)
+}
+
+fn print_ensemble(r: &ensemble::EnsembleResult) {
+    let f = |s: Option<&ensemble::Stat>| match s {
+        Some(ensemble::Stat {
+            mean: Some(m),
+            std: Some(sd),
+            ..
+        }) => format!("{m:.4} ± {sd:.4}"),
+        Some(ensemble::Stat { mean: Some(m), .. }) => format!("{m:.4}"),
+        _ => "-".into(),
+    };
+    for s in r.states.iter().filter(|s| !s.fitted.is_empty()) {
+        println!(
+            "{:>8}  η {}  seeds {}/{}  K1·k̄ {}  K2·k̄ {}  K2/K1 {}",
+            s.state,
+            f(s.get("eta")),
+            s.fitted.len(),
+            s.seeds.len(),
+            f(s.get("k1_kbar")),
+            f(s.get("k2_kbar")),
+            f(s.get("k2_over_k1"))
+        );
+    }
+    for x in &r.failures {
+        println!("seed {} state {} not fitted: {}", x.seed, x.state, x.error);
+    }
+}
+
+fn study(scene: &str, out: Option<PathBuf>, seeds: Option<&str>) -> Result<()> {
     let loaded = pipeline::load_scene(scene)?;
+    if let Some(seeds) = ensemble::seeds_of(&loaded.scene, seeds)? {
+        let ens = open_ensemble(&loaded, &seeds, out)?;
+        println!(
+            "ensemble of scene `{}` over seeds {:?} in {}",
+            loaded.scene.name,
+            seeds,
+            ens.root.root().display()
+        );
+        if let Some(w) = loaded.scene.loading_rate_warning() {
+            eprintln!("warning: {w}");
+        }
+        let r = ensemble::study(&ens)?;
+        print_ensemble(&r);
+        println!("report: {}", ens.root.root().join("report.md").display());
+        return Ok(());
+    }
     let run = run_dir(&loaded.scene, out);
     println!(
         "study of scene `{}` in {}",

@@ -19,13 +19,14 @@ use probe::run::{read_json, write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The plan of a job array.
+/// The plan of a job array (of a run's probe tasks, or of an ensemble's
+/// [`SeedTask`](crate::ensemble::SeedTask)s).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plan {
+pub struct Plan<T = Task> {
     /// Probe runs per array task.
     pub batch: usize,
     /// The batches; array task `i` runs `batches[i]`.
-    pub batches: Vec<Vec<Task>>,
+    pub batches: Vec<Vec<T>>,
 }
 
 /// Options of the array script.
@@ -60,13 +61,28 @@ fn run_tasks(run: &RunDir) -> Result<Vec<Task>> {
     Ok(probes::tasks(&scene, &probed))
 }
 
-/// Write the plan and the array script; returns the script's path.
+/// Write the plan and the array script; returns the script's path. An
+/// ensemble root gets one array over every seed's probes.
 pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
+    if crate::ensemble::is_root(run.root()) {
+        return crate::ensemble::slurm_plan(&crate::ensemble::Ensemble::open(run.root())?, opts);
+    }
+    let tasks = run_tasks(run)?;
+    write_plan(run, &tasks, &run_scene(run)?.scene.name, opts)
+}
+
+/// Write the plan of `tasks` in `RUN/slurm/tasks.json` and the array script
+/// that runs it (`noncoax probe RUN --task i`); returns the script's path.
+pub fn write_plan<T: Serialize + Clone>(
+    run: &RunDir,
+    tasks: &[T],
+    name: &str,
+    opts: &ScriptOptions,
+) -> Result<PathBuf> {
     if opts.batch == 0 {
         bail!("--batch must be at least 1");
     }
-    let tasks = run_tasks(run)?;
-    let batches: Vec<Vec<Task>> = tasks.chunks(opts.batch).map(<[Task]>::to_vec).collect();
+    let batches: Vec<Vec<T>> = tasks.chunks(opts.batch).map(<[T]>::to_vec).collect();
     let n = batches.len();
     write_json(
         &plan_path(run),
@@ -86,10 +102,7 @@ pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
         "# Probes of {} as a job array: task i runs batch i of slurm/tasks.json.\n",
         root.display()
     ));
-    s.push_str(&format!(
-        "#SBATCH --job-name=noncoax-{}\n",
-        run_scene(run)?.scene.name
-    ));
+    s.push_str(&format!("#SBATCH --job-name=noncoax-{name}\n"));
     let limit = opts
         .max_parallel
         .map(|m| format!("%{m}"))
@@ -116,14 +129,18 @@ fn shell_quote(p: &Path) -> String {
     format!("'{}'", p.display().to_string().replace('\'', "'\\''"))
 }
 
-/// Run batch `index` of the run's plan (the body of one array task).
-pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
-    let plan: Plan = read_json(&plan_path(run)).with_context(|| {
+/// The job-array plan of a run folder or an ensemble root.
+pub fn read_plan<T: serde::de::DeserializeOwned>(run: &RunDir) -> Result<Plan<T>> {
+    read_json(&plan_path(run)).with_context(|| {
         format!(
             "no job-array plan in {}: run `noncoax slurm plan` first",
             run.root().display()
         )
-    })?;
+    })
+}
+
+/// Batch `index` of a plan.
+pub fn batch<T>(plan: &Plan<T>, index: usize) -> Result<&[T]> {
     let batch = plan.batches.get(index).with_context(|| {
         format!(
             "task {index} is not in the plan ({} tasks, 0 to {})",
@@ -131,6 +148,16 @@ pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
             plan.batches.len().saturating_sub(1)
         )
     })?;
+    Ok(batch)
+}
+
+/// Run batch `index` of the run's plan (the body of one array task).
+pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
+    if crate::ensemble::is_root(run.root()) {
+        return crate::ensemble::run_batch(&crate::ensemble::Ensemble::open(run.root())?, index);
+    }
+    let plan: Plan = read_plan(run)?;
+    let batch = batch(&plan, index)?;
     let scene = run_scene(run)?.scene;
     Ok(probes::run_tasks(&scene, run, batch)?)
 }
@@ -150,13 +177,20 @@ pub struct Status {
 
 /// Count finished array tasks and probe runs.
 pub fn status(run: &RunDir) -> Result<Status> {
+    if crate::ensemble::is_root(run.root()) {
+        return crate::ensemble::slurm_status(&crate::ensemble::Ensemble::open(run.root())?);
+    }
     let plan: Plan = read_json(&plan_path(run))
         .with_context(|| format!("no job-array plan in {}", run.root().display()))?;
-    let done = |t: &Task| t.result_path(run).exists();
-    Ok(Status {
+    Ok(count(&plan, |t| t.result_path(run).exists()))
+}
+
+/// The array tasks and probe runs of `plan` that are `done`.
+pub fn count<T>(plan: &Plan<T>, done: impl Fn(&T) -> bool) -> Status {
+    Status {
         tasks: plan.batches.len(),
-        tasks_done: plan.batches.iter().filter(|b| b.iter().all(done)).count(),
+        tasks_done: plan.batches.iter().filter(|b| b.iter().all(&done)).count(),
         runs: plan.batches.iter().map(Vec::len).sum(),
         runs_done: plan.batches.iter().flatten().filter(|t| done(t)).count(),
-    })
+    }
 }

@@ -18,6 +18,7 @@
 //! Every run is an ordinary run folder `DIR/<setting>/s<seed>`, so the sweep
 //! resumes where it stopped.
 
+use crate::ensemble::stats;
 use crate::pipeline::{self, Checks, Loaded};
 use crate::report::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use anyhow::{Context, Result, bail};
@@ -102,6 +103,7 @@ impl Plan {
                 .with_context(|| format!("setting {:?}", setting.name))?;
         }
         doc.insert("seed".into(), toml::Value::Integer(seed as i64));
+        doc.remove("seeds");
         doc.insert(
             "name".into(),
             toml::Value::String(format!("{}-s{seed}", setting.name)),
@@ -242,23 +244,18 @@ pub struct TradeRow {
     pub error: f64,
 }
 
+// The sweep's tables show 0 where a statistic is undefined (no value, or
+// one seed).
 fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len().max(1) as f64
+    stats::mean(v).unwrap_or(0.0)
 }
 
 fn std(v: &[f64]) -> f64 {
-    let m = mean(v);
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64).sqrt()
+    stats::std(v).unwrap_or(0.0)
 }
 
 fn mean_vec(v: &[[f64; 3]]) -> [f64; 3] {
-    let mut m = [0.0; 3];
-    for x in v {
-        for i in 0..3 {
-            m[i] += x[i] / v.len() as f64;
-        }
-    }
-    m
+    stats::mean_components(v).unwrap_or([0.0; 3])
 }
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {

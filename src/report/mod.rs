@@ -26,6 +26,7 @@
 
 pub mod data;
 mod elastic;
+pub mod ensemble;
 pub mod figures;
 pub mod plot;
 pub mod reference;

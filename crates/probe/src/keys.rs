@@ -101,6 +101,12 @@ pub const KEYS: &[Key] = &[
         Rule("letters, digits, '-' or '_'"),
     ),
     key("seed", "seed of the random packing", "", AtLeast(0)),
+    key(
+        "seeds",
+        "seeds of an ensemble: `noncoax study` runs the scene once per seed (`seed` replaced) into `RUN/seeds/<seed>/` and combines them (`--seeds` overrides); empty for one study of `seed`",
+        "",
+        Rule("distinct integers ≥ 0"),
+    ),
     // [packing]
     key("packing.n", "number of discs", "discs", AtLeast(2))
         .and("and a scene this machine's memory holds (checked by `prepare`)"),

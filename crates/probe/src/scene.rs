@@ -212,6 +212,11 @@ pub struct Scene {
     /// Seed of the random packing.
     #[serde(default = "defaults::seed")]
     pub seed: u64,
+    /// Seeds of an ensemble: `noncoax study` runs one study per seed (the
+    /// scene with `seed` replaced) and combines them; empty for one study
+    /// of `seed`.
+    #[serde(default)]
+    pub seeds: Vec<u64>,
     /// The discs.
     #[serde(default)]
     pub packing: Packing,
@@ -795,6 +800,14 @@ impl Scene {
                     shown("name", &toml::Value::String(self.name.clone()))
                 ),
             ));
+        }
+        for (k, seed) in self.seeds.iter().enumerate() {
+            if self.seeds[..k].contains(seed) {
+                return Err(bad(
+                    &format!("seeds[{k}]"),
+                    format!("must differ from the other seeds, got {seed} again"),
+                ));
+            }
         }
         let p = &self.packing;
         if p.r_max < p.r_min {

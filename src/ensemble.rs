@@ -1,0 +1,973 @@
+//! Seed ensembles: one scene studied on several packings (seeds), and the
+//! packing-to-packing scatter of every fitted parameter and state measure.
+//!
+//! ```text
+//! RUN/ensemble.toml        the scene as run, its `seeds` the ensemble's
+//! RUN/seeds/<seed>/        one ordinary run folder per seed (the scene with
+//!                          `seed` replaced), resumable on its own
+//! RUN/ensemble.json        per state: mean, standard deviation and standard
+//!                          error over seeds of every parameter and measure,
+//!                          beside each seed's value; the fits that failed
+//! RUN/report.md            the ensemble's report (RUN/tables/, RUN/figures/)
+//! RUN/timings.json         wall time of the ensemble's stages
+//! RUN/slurm/               the job array over every seed's probes
+//! ```
+//!
+//! The stages run over all seeds at once: the seeds' loading programmes in
+//! parallel, then every probe run of every seed on one rayon pool (the union
+//! of the tasks, so the pool stays busy to the last probe), then each seed's
+//! tables, fits and report. Each member is the run folder a study of that
+//! seed alone would make, with the same bytes, so an ensemble resumes (and
+//! grows by seeds) like a study.
+
+pub mod stats;
+
+use crate::pipeline::{self, Checks, FitFailure, Loaded};
+use anyhow::{Context, Result, bail};
+use calib::FitRow;
+use probe::probes::{self, Task};
+use probe::run::{read_json, write_atomic, write_json};
+use probe::{RunDir, Scene, StateRecord};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The file that makes a folder an ensemble root.
+pub const ENSEMBLE_TOML: &str = "ensemble.toml";
+
+/// True when `root` holds an ensemble (`RUN/ensemble.toml`).
+pub fn is_root(root: &Path) -> bool {
+    root.join(ENSEMBLE_TOML).exists()
+}
+
+/// The seeds of `--seeds`: a count `N` (seeds 1 to N) or a comma-separated
+/// list (`1,4,7`).
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
+    let t = text.trim();
+    let bad = |w: &str| {
+        anyhow::anyhow!(
+            "--seeds {text}: `{w}` is not a seed (give a count N for seeds 1 to N, or a list such as 1,4,7 of integers ≥ 0)"
+        )
+    };
+    if !t.contains(',') {
+        let n: u64 = t.parse().map_err(|_| bad(t))?;
+        if n == 0 {
+            bail!("--seeds 0: an ensemble needs at least one seed");
+        }
+        return Ok((1..=n).collect());
+    }
+    let mut seeds = Vec::new();
+    for w in t.split(',').map(str::trim) {
+        let s: u64 = w.parse().map_err(|_| bad(w))?;
+        if seeds.contains(&s) {
+            bail!("--seeds {text}: seed {s} appears twice");
+        }
+        seeds.push(s);
+    }
+    Ok(seeds)
+}
+
+/// The seeds a command runs: those of `--seeds` where given, else the
+/// scene's `seeds`; `None` for a single study.
+pub fn seeds_of(scene: &Scene, flag: Option<&str>) -> Result<Option<Vec<u64>>> {
+    match flag {
+        Some(f) => parse_seeds(f).map(Some),
+        None if scene.seeds.is_empty() => Ok(None),
+        None => Ok(Some(scene.seeds.clone())),
+    }
+}
+
+/// The scene of one member: `scene` with `seed` replaced and no `seeds`.
+pub fn seed_scene(scene: &Scene, seed: u64) -> Scene {
+    let mut s = scene.clone();
+    s.seed = seed;
+    s.seeds.clear();
+    s
+}
+
+/// One seed's run.
+pub struct Member {
+    /// Its seed.
+    pub seed: u64,
+    /// Its run folder, `RUN/seeds/<seed>`.
+    pub run: RunDir,
+    /// Its scene and fit options.
+    pub loaded: Loaded,
+}
+
+/// An ensemble: the scene, its seeds and its root folder.
+pub struct Ensemble {
+    /// The root folder.
+    pub root: RunDir,
+    /// The scene, `seeds` holding the ensemble's seeds.
+    pub loaded: Loaded,
+}
+
+/// `RUN/seeds/<seed>`.
+pub fn member_dir(root: &Path, seed: u64) -> PathBuf {
+    root.join("seeds").join(seed.to_string())
+}
+
+impl Ensemble {
+    /// Set up (or reopen, to resume or to add seeds) the ensemble of
+    /// `loaded` over `seeds` in `root`: writes `RUN/ensemble.toml`. A root
+    /// that holds a single run, or an ensemble of another scene, is refused.
+    pub fn create(loaded: &Loaded, seeds: &[u64], root: &Path) -> Result<Ensemble> {
+        if seeds.is_empty() {
+            bail!("an ensemble needs at least one seed");
+        }
+        let run = RunDir::new(root);
+        if run.scene().exists() {
+            bail!(
+                "{} holds a single run (scene.toml), not an ensemble: choose another output folder for the ensemble",
+                root.display()
+            );
+        }
+        let mut scene = loaded.scene.clone();
+        scene.seeds = seeds.to_vec();
+        scene
+            .validate("--seeds")
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let path = root.join(ENSEMBLE_TOML);
+        if path.exists() {
+            let old = Ensemble::open(root)?;
+            let (a, b) = (
+                seed_scene(&old.loaded.scene, 0),
+                seed_scene(&loaded.scene, 0),
+            );
+            if a != b {
+                let detail = a
+                    .to_toml()
+                    .lines()
+                    .zip(b.to_toml().lines())
+                    .find(|(x, y)| x != y)
+                    .map(|(x, y)| format!("`{x}` there, `{y}` here"))
+                    .unwrap_or_else(|| "they differ".into());
+                bail!(
+                    "{} holds an ensemble of a different scene ({detail}); choose another output folder or remove it",
+                    path.display()
+                );
+            }
+        }
+        std::fs::create_dir_all(root).with_context(|| format!("creating {}", root.display()))?;
+        write_atomic(&path, scene.to_toml().as_bytes())?;
+        Ensemble::open(root)
+    }
+
+    /// The ensemble in `root` (from `RUN/ensemble.toml`).
+    pub fn open(root: &Path) -> Result<Ensemble> {
+        let path = root.join(ENSEMBLE_TOML);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "reading {}: run `noncoax study SCENE --seeds …` or `noncoax prepare SCENE --seeds …` first",
+                path.display()
+            )
+        })?;
+        let loaded = pipeline::load_scene_text(&text, &path.display().to_string())?;
+        if loaded.scene.seeds.is_empty() {
+            bail!("{}: `seeds` is empty", path.display());
+        }
+        Ok(Ensemble {
+            root: RunDir::new(root),
+            loaded,
+        })
+    }
+
+    /// The seeds, in the order given.
+    pub fn seeds(&self) -> &[u64] {
+        &self.loaded.scene.seeds
+    }
+
+    /// Every member, in the order of the seeds.
+    pub fn members(&self) -> Vec<Member> {
+        self.seeds()
+            .iter()
+            .map(|&seed| Member {
+                seed,
+                run: RunDir::new(member_dir(self.root.root(), seed)),
+                loaded: Loaded {
+                    scene: seed_scene(&self.loaded.scene, seed),
+                    fit: self.loaded.fit.clone(),
+                },
+            })
+            .collect()
+    }
+
+    fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
+        pipeline::record_time(&self.root, stage, start.elapsed().as_secs_f64())
+    }
+}
+
+/// Run `f` on every member in parallel, in the order of the seeds, each
+/// error naming its seed.
+fn each<T: Send>(
+    members: &[Member],
+    f: impl Fn(&Member) -> Result<T> + Sync + Send,
+) -> Result<Vec<(u64, T)>> {
+    members
+        .par_iter()
+        .map(|m| {
+            f(m).map(|t| (m.seed, t))
+                .with_context(|| format!("seed {} ({})", m.seed, m.run.root().display()))
+        })
+        .collect()
+}
+
+/// Prepare every seed (resuming), the seeds' loading programmes in
+/// parallel.
+pub fn prepare(ens: &Ensemble) -> Result<Vec<(u64, probe::Prepared)>> {
+    let members = ens.members();
+    let t = Instant::now();
+    let out = each(&members, |m| pipeline::prepare(&m.loaded, &m.run))?;
+    if out.iter().any(|(_, p)| !p.resumed_complete) {
+        ens.record_time("prepare", t)?;
+    }
+    Ok(out)
+}
+
+/// A probe run of one seed: a task of the ensemble's job array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedTask {
+    /// The seed.
+    pub seed: u64,
+    /// The probe run in that seed's run folder.
+    #[serde(flatten)]
+    pub task: Task,
+}
+
+/// Every probe run of every seed, seed by seed in the order of the seeds,
+/// each seed's in the order `noncoax probe` runs them.
+pub fn tasks(ens: &Ensemble) -> Result<Vec<SeedTask>> {
+    let mut out = Vec::new();
+    for m in ens.members() {
+        let records = pipeline::states(&m.run).with_context(|| {
+            format!(
+                "seed {}: no stored states in {}: run `noncoax prepare … --seeds …` first",
+                m.seed,
+                m.run.root().display()
+            )
+        })?;
+        let probed = probes::probed_states(&m.loaded.scene, &records);
+        if probed.is_empty() {
+            bail!(
+                "seed {}: {} has no stored state to probe",
+                m.seed,
+                m.run.root().display()
+            );
+        }
+        out.extend(
+            probes::tasks(&m.loaded.scene, &probed)
+                .into_iter()
+                .map(|task| SeedTask { seed: m.seed, task }),
+        );
+    }
+    Ok(out)
+}
+
+/// The result file of a seed's task.
+pub fn result_path(ens: &Ensemble, t: &SeedTask) -> PathBuf {
+    t.task
+        .result_path(&RunDir::new(member_dir(ens.root.root(), t.seed)))
+}
+
+/// Run the given tasks not yet done, all on the current rayon pool at once,
+/// each result written as soon as it is known. Returns how many ran.
+pub fn run_tasks(ens: &Ensemble, tasks: &[SeedTask]) -> Result<usize> {
+    let members = ens.members();
+    let todo: Vec<&SeedTask> = tasks
+        .iter()
+        .filter(|t| !result_path(ens, t).exists())
+        .collect();
+    if todo.is_empty() {
+        return Ok(0);
+    }
+    let in_flight = rayon::current_num_threads().min(todo.len());
+    probe::memory::check(
+        &ens.loaded.scene,
+        in_flight,
+        "to probe",
+        probe::memory::total(),
+    )?;
+    let bar = probe::progress::probe_bar("probes", tasks.len() as u64);
+    bar.set_position((tasks.len() - todo.len()) as u64);
+    todo.par_iter()
+        .map(|t| {
+            let m = members
+                .iter()
+                .find(|m| m.seed == t.seed)
+                .with_context(|| format!("seed {} is not in the ensemble", t.seed))?;
+            let r = probes::run_task(&m.loaded.scene, &m.run, &t.task)
+                .with_context(|| format!("seed {}", t.seed))?;
+            write_json(&t.task.result_path(&m.run), &r)?;
+            bar.inc(1);
+            Ok(())
+        })
+        .collect::<Result<Vec<()>>>()?;
+    bar.finish_and_clear();
+    Ok(todo.len())
+}
+
+/// Run (or resume) every probe of every seed on one pool, then gather each
+/// seed's tables and self-checks.
+pub fn probe(ens: &Ensemble) -> Result<Vec<(u64, Vec<Checks>)>> {
+    let all = tasks(ens)?;
+    let t = Instant::now();
+    let ran = run_tasks(ens, &all)?;
+    if ran > 0 {
+        ens.record_time("probe", t)?;
+        eprintln!(
+            "ran {ran} probe runs of {} seeds in {:.1} s ({} already done)",
+            ens.seeds().len(),
+            t.elapsed().as_secs_f64(),
+            all.len() - ran
+        );
+    }
+    each(&ens.members(), |m| pipeline::probe(&m.run))
+}
+
+/// Fit every seed. A seed none of whose states could be fitted is not an
+/// error of the ensemble: its `fit-errors.json` says why, and the ensemble
+/// reports it.
+pub fn fit(ens: &Ensemble) -> Result<Vec<(u64, Vec<FitRow>)>> {
+    let t = Instant::now();
+    let out = each(&ens.members(), |m| match pipeline::fit(&m.run) {
+        Ok((fits, _)) => Ok(fits),
+        Err(e) => {
+            let failures: Vec<FitFailure> =
+                read_json(&m.run.root().join("fit-errors.json")).unwrap_or_default();
+            let fits: Vec<FitRow> = read_json(&m.run.root().join("fits.json")).unwrap_or_default();
+            if fits.is_empty() && !failures.is_empty() {
+                eprintln!("seed {}: {e:#}", m.seed);
+                Ok(Vec::new())
+            } else {
+                Err(e)
+            }
+        }
+    })?;
+    ens.record_time("fit", t)?;
+    Ok(out)
+}
+
+/// Rotate the principal stress axes in every seed (the scene's
+/// `[rotation]`).
+pub fn rotate(ens: &Ensemble) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)>> {
+    let t = Instant::now();
+    let out = each(&ens.members(), |m| pipeline::rotate(&m.run))?;
+    if out.iter().any(|(_, o)| o.iter().any(|o| o.ran > 0)) {
+        ens.record_time("rotate", t)?;
+    }
+    Ok(out)
+}
+
+/// Each seed's report, `RUN/ensemble.json` and the ensemble's report.
+pub fn report(ens: &Ensemble) -> Result<crate::report::Report> {
+    let t = Instant::now();
+    each(&ens.members(), |m| crate::report::report(&m.run))?;
+    let result = aggregate_run(ens)?;
+    write_json(&ens.root.root().join("ensemble.json"), &result)?;
+    let mut r = crate::report::ensemble::report(ens, &result)?;
+    r.seconds = t.elapsed().as_secs_f64();
+    ens.record_time("report", t)?;
+    Ok(r)
+}
+
+/// The whole ensemble study: prepare, probe, fit, rotate (where the scene
+/// asks) and report, resuming.
+pub fn study(ens: &Ensemble) -> Result<EnsembleResult> {
+    let scene = &ens.loaded.scene;
+    prepare(ens)?;
+    if scene.has_probes() {
+        probe(ens)?;
+    }
+    if scene.has_fits() {
+        fit(ens)?;
+    }
+    if scene.rotation.enabled {
+        rotate(ens)?;
+    }
+    report(ens)?;
+    Ok(read_json(&ens.root.root().join("ensemble.json"))?)
+}
+
+/// What the ensemble reads of one seed's run folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeedData {
+    /// The seed.
+    pub seed: u64,
+    /// Its stored states (`states.json`).
+    pub states: Vec<StateRecord>,
+    /// Its fits (`fits.json`; none where the run was not fitted).
+    pub fits: Vec<FitRow>,
+    /// The states its fit could not fit (`fit-errors.json`).
+    pub failures: Vec<FitFailure>,
+}
+
+impl SeedData {
+    /// Read a member's run folder.
+    pub fn load(seed: u64, run: &RunDir) -> Result<SeedData> {
+        let opt = |file: &str| -> Result<Option<PathBuf>> {
+            let p = run.root().join(file);
+            Ok(p.exists().then_some(p))
+        };
+        Ok(SeedData {
+            seed,
+            states: pipeline::states(run).with_context(|| format!("seed {seed}"))?,
+            fits: match opt("fits.json")? {
+                Some(p) => read_json(&p)?,
+                None => Vec::new(),
+            },
+            failures: match opt("fit-errors.json")? {
+                Some(p) => read_json(&p)?,
+                None => Vec::new(),
+            },
+        })
+    }
+}
+
+/// One seed's value of a quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedValue {
+    /// The seed.
+    pub seed: u64,
+    /// Its value.
+    pub value: f64,
+}
+
+/// A quantity over the seeds that have it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// The quantity (`k1_kbar`, `porosity`, …).
+    pub name: String,
+    /// Seeds with a value.
+    pub n: usize,
+    /// Mean over them (circular for an angle).
+    pub mean: Option<f64>,
+    /// Sample standard deviation (divisor n − 1); none for one seed.
+    pub std: Option<f64>,
+    /// Standard error of the mean, `std/√n`.
+    pub stderr: Option<f64>,
+    /// `std/|mean|`, the relative scatter between packings.
+    pub relative_std: Option<f64>,
+    /// True for an angle in degrees, averaged on the circle.
+    pub circular: bool,
+    /// Each seed's value.
+    pub values: Vec<SeedValue>,
+}
+
+impl Stat {
+    /// The statistics of `values`.
+    pub fn of(name: &str, values: Vec<SeedValue>, circular: bool) -> Stat {
+        let v: Vec<f64> = values.iter().map(|s| s.value).collect();
+        let (mean, std) = if circular {
+            (stats::circular_mean_deg(&v), stats::circular_std_deg(&v))
+        } else {
+            (stats::mean(&v), stats::std(&v))
+        };
+        let stderr = std.map(|s| s / (v.len() as f64).sqrt());
+        Stat {
+            name: name.to_owned(),
+            n: v.len(),
+            mean,
+            std,
+            stderr,
+            relative_std: match (std, mean) {
+                (Some(s), Some(m)) if m != 0.0 && !circular => Some(s / m.abs()),
+                _ => None,
+            },
+            circular,
+            values,
+        }
+    }
+}
+
+/// One seed's unit vector.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedVector {
+    /// The seed.
+    pub seed: u64,
+    /// Its components `[d, s, q]`.
+    pub value: [f64; 3],
+}
+
+/// A fitted direction over the seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DirectionStat {
+    /// `m1` or `n1`.
+    pub name: String,
+    /// Seeds with a value.
+    pub n: usize,
+    /// The mean direction (normalised resultant), its resultant length and
+    /// the spread of the seeds' directions about it.
+    pub mean: Option<stats::MeanDirection>,
+    /// Each seed's direction.
+    pub values: Vec<SeedVector>,
+}
+
+/// One stored state over the seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleState {
+    /// The state (`eta030`, …).
+    pub state: String,
+    /// Seeds that stored it.
+    pub seeds: Vec<u64>,
+    /// Seeds with a fit of it.
+    pub fitted: Vec<u64>,
+    /// Seeds whose fit of it failed (left out of the fitted statistics).
+    pub failed: Vec<u64>,
+    /// State measures from `states.json`: `eta`, `p`, `q`, `porosity`,
+    /// `coordination`, `coordination_no_rattlers`, `anisotropy`,
+    /// `axial_strain`, and the contacts' `sliding_fraction`,
+    /// `near_limit_fraction`, `mobilisation`.
+    pub measures: Vec<Stat>,
+    /// Fitted parameters from `fits.json`: `k1_kbar`, `k2_kbar`,
+    /// `k2_over_k1`, the components `m1_d`, `m1_s`, `m1_q`, `n1_d`, `n1_s`,
+    /// the angles `m1_angle_deg` (in-plane, from d̂ towards ŝ, circular),
+    /// `m1_elevation_deg` (towards q̂), `n1_angle_deg` (circular), the
+    /// bootstrap's relative half-width of K1 `k1_ci_half_width`, and the
+    /// fits' `r2_in_plane`, `r2_out_of_plane`.
+    pub fit: Vec<Stat>,
+    /// `M̂1` and `N̂1` as mean directions.
+    pub directions: Vec<DirectionStat>,
+}
+
+impl EnsembleState {
+    /// The fitted or measured quantity `name`.
+    pub fn get(&self, name: &str) -> Option<&Stat> {
+        self.fit
+            .iter()
+            .chain(&self.measures)
+            .find(|s| s.name == name)
+    }
+}
+
+/// A state of one seed that could not be fitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedFailure {
+    /// The seed.
+    pub seed: u64,
+    /// The state.
+    pub state: String,
+    /// Its stress ratio.
+    pub eta: f64,
+    /// Why (from the seed's `fit-errors.json`).
+    pub error: String,
+}
+
+/// A parameter's relative scatter between packings, mean over the fitted
+/// states (the "scatter" of `noncoax tradeoff`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scatter {
+    /// The parameter.
+    pub name: String,
+    /// Mean over the states of `std/|mean|` (for the directions: of the
+    /// spread in degrees).
+    pub mean_over_states: Option<f64>,
+    /// States it is the mean of.
+    pub states: usize,
+}
+
+/// `RUN/ensemble.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleResult {
+    /// The scene's name.
+    pub scene: String,
+    /// Discs per packing.
+    pub discs: usize,
+    /// The seeds.
+    pub seeds: Vec<u64>,
+    /// Per stored state.
+    pub states: Vec<EnsembleState>,
+    /// Every state of a seed whose fit failed.
+    pub failures: Vec<SeedFailure>,
+    /// The scatter between packings of the main parameters.
+    pub scatter: Vec<Scatter>,
+}
+
+/// The names of the scatter summary: relative for the moduli, degrees for
+/// the directions.
+pub const SCATTER: [&str; 5] = ["k1_kbar", "k2_kbar", "k2_over_k1", "m1", "n1"];
+
+/// Combine the seeds: per state (in the order the seeds stored them), the
+/// statistics of every measure over the seeds that stored it and of every
+/// fitted parameter over the seeds that fitted it. A fit that failed for a
+/// seed is listed in `failures` and left out of the statistics.
+pub fn aggregate(scene: &str, discs: usize, seeds: &[SeedData]) -> EnsembleResult {
+    let mut names: Vec<String> = Vec::new();
+    for s in seeds {
+        for r in &s.states {
+            if !names.contains(&r.name) {
+                names.push(r.name.clone());
+            }
+        }
+    }
+    let mut failures = Vec::new();
+    for s in seeds {
+        for f in &s.failures {
+            failures.push(SeedFailure {
+                seed: s.seed,
+                state: f.state.clone(),
+                eta: f.eta,
+                error: f.error.clone(),
+            });
+        }
+    }
+    let states: Vec<EnsembleState> = names.iter().map(|name| state_stats(name, seeds)).collect();
+    let scatter = SCATTER
+        .iter()
+        .map(|q| {
+            let per_state: Vec<f64> = states
+                .iter()
+                .filter_map(|s| match *q {
+                    "m1" | "n1" => s
+                        .directions
+                        .iter()
+                        .find(|d| d.name == *q)
+                        .and_then(|d| d.mean?.spread_deg),
+                    _ => s.get(q)?.relative_std,
+                })
+                .collect();
+            Scatter {
+                name: (*q).to_owned(),
+                mean_over_states: stats::mean(&per_state),
+                states: per_state.len(),
+            }
+        })
+        .collect();
+    EnsembleResult {
+        scene: scene.to_owned(),
+        discs,
+        seeds: seeds.iter().map(|s| s.seed).collect(),
+        states,
+        failures,
+        scatter,
+    }
+}
+
+fn state_stats(name: &str, seeds: &[SeedData]) -> EnsembleState {
+    let records: Vec<(u64, &StateRecord)> = seeds
+        .iter()
+        .filter_map(|s| Some((s.seed, s.states.iter().find(|r| r.name == name)?)))
+        .collect();
+    let fits: Vec<(u64, &FitRow)> = seeds
+        .iter()
+        .filter_map(|s| Some((s.seed, s.fits.iter().find(|f| f.state == name)?)))
+        .collect();
+    let failed: Vec<u64> = seeds
+        .iter()
+        .filter(|s| s.failures.iter().any(|f| f.state == name))
+        .filter(|s| !fits.iter().any(|(seed, _)| *seed == s.seed))
+        .map(|s| s.seed)
+        .collect();
+    let measure = |q: &str, f: &dyn Fn(&StateRecord) -> Option<f64>| {
+        let v = records
+            .iter()
+            .filter_map(|(seed, r)| {
+                Some(SeedValue {
+                    seed: *seed,
+                    value: f(r)?,
+                })
+            })
+            .collect();
+        Stat::of(q, v, false)
+    };
+    let mob = |r: &StateRecord| r.mobilisation.as_ref().cloned();
+    let measures = vec![
+        measure("eta", &|r| Some(r.eta)),
+        measure("p", &|r| Some(r.p)),
+        measure("q", &|r| Some(r.q)),
+        measure("porosity", &|r| Some(r.porosity)),
+        measure("coordination", &|r| Some(r.coordination)),
+        measure("coordination_no_rattlers", &|r| {
+            Some(r.coordination_no_rattlers)
+        }),
+        measure("anisotropy", &|r| Some(r.anisotropy)),
+        measure("axial_strain", &|r| Some(r.axial_strain)),
+        measure("sliding_fraction", &|r| mob(r).map(|m| m.sliding_fraction)),
+        measure("near_limit_fraction", &|r| {
+            mob(r).map(|m| m.near_limit_fraction)
+        }),
+        measure("mobilisation", &|r| mob(r).map(|m| m.mean)),
+    ];
+    let param = |q: &str, circular: bool, f: &dyn Fn(&FitRow) -> Option<f64>| {
+        let v = fits
+            .iter()
+            .filter_map(|(seed, r)| {
+                Some(SeedValue {
+                    seed: *seed,
+                    value: f(r)?,
+                })
+            })
+            .collect();
+        Stat::of(q, v, circular)
+    };
+    let fit = if fits.is_empty() {
+        Vec::new()
+    } else {
+        vec![
+            param("k1_kbar", false, &|f| Some(f.k1_kbar)),
+            param("k2_kbar", false, &|f| Some(f.k2_kbar)),
+            param("k2_over_k1", false, &|f| Some(f.k2_over_k1)),
+            param("m1_d", false, &|f| Some(f.m1[0])),
+            param("m1_s", false, &|f| Some(f.m1[1])),
+            param("m1_q", false, &|f| Some(f.m1[2])),
+            param("n1_d", false, &|f| Some(f.n1[0])),
+            param("n1_s", false, &|f| Some(f.n1[1])),
+            param("m1_angle_deg", true, &|f| {
+                Some(f.m1[1].atan2(f.m1[0]).to_degrees())
+            }),
+            param("m1_elevation_deg", false, &|f| {
+                Some(f.m1[2].clamp(-1.0, 1.0).asin().to_degrees())
+            }),
+            param("n1_angle_deg", true, &|f| {
+                Some(f.n1[1].atan2(f.n1[0]).to_degrees())
+            }),
+            param("k1_ci_half_width", false, &|f| {
+                let [lo, hi] = f.k1_kbar_ci?;
+                (f.k1_kbar != 0.0).then(|| (hi - lo) / (2.0 * f.k1_kbar.abs()))
+            }),
+            param("r2_in_plane", false, &|f| f.r2_in_plane),
+            param("r2_out_of_plane", false, &|f| f.r2_out_of_plane),
+        ]
+    };
+    let direction = |q: &str, f: &dyn Fn(&FitRow) -> [f64; 3]| {
+        let values: Vec<SeedVector> = fits
+            .iter()
+            .map(|(seed, r)| SeedVector {
+                seed: *seed,
+                value: f(r),
+            })
+            .collect();
+        let v: Vec<[f64; 3]> = values.iter().map(|s| s.value).collect();
+        DirectionStat {
+            name: q.to_owned(),
+            n: v.len(),
+            mean: stats::mean_direction(&v),
+            values,
+        }
+    };
+    let directions = if fits.is_empty() {
+        Vec::new()
+    } else {
+        vec![direction("m1", &|f| f.m1), direction("n1", &|f| f.n1)]
+    };
+    EnsembleState {
+        state: name.to_owned(),
+        seeds: records.iter().map(|(s, _)| *s).collect(),
+        fitted: fits.iter().map(|(s, _)| *s).collect(),
+        failed,
+        measures,
+        fit,
+        directions,
+    }
+}
+
+/// Read every member and combine them.
+pub fn aggregate_run(ens: &Ensemble) -> Result<EnsembleResult> {
+    let data = ens
+        .members()
+        .iter()
+        .map(|m| SeedData::load(m.seed, &m.run))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(aggregate(
+        &ens.loaded.scene.name,
+        ens.loaded.scene.packing.n,
+        &data,
+    ))
+}
+
+/// The job array of an ensemble: one plan over every seed's probes.
+pub fn slurm_plan(ens: &Ensemble, opts: &crate::slurm::ScriptOptions) -> Result<PathBuf> {
+    let all = tasks(ens)?;
+    crate::slurm::write_plan(&ens.root, &all, &ens.loaded.scene.name, opts)
+}
+
+/// Run batch `index` of the ensemble's job array.
+pub fn run_batch(ens: &Ensemble, index: usize) -> Result<usize> {
+    let plan: crate::slurm::Plan<SeedTask> = crate::slurm::read_plan(&ens.root)?;
+    run_tasks(ens, crate::slurm::batch(&plan, index)?)
+}
+
+/// How far the ensemble's job array has got.
+pub fn slurm_status(ens: &Ensemble) -> Result<crate::slurm::Status> {
+    let plan: crate::slurm::Plan<SeedTask> = crate::slurm::read_plan(&ens.root)?;
+    Ok(crate::slurm::count(&plan, |t| result_path(ens, t).exists()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(name: &str, eta: f64, porosity: f64) -> StateRecord {
+        StateRecord {
+            name: name.into(),
+            eta,
+            p: 1.0,
+            q: eta,
+            sigma: [-1.0 - eta, -1.0 + eta, 0.0],
+            porosity,
+            coordination: 4.0,
+            coordination_no_rattlers: 4.2,
+            anisotropy: 0.1,
+            unbalanced: 1e-5,
+            steps: 100,
+            converged: true,
+            step: 1000,
+            axial_strain: 0.01,
+            kbar: 1.0,
+            mobilisation: None,
+        }
+    }
+
+    fn fit(state: &str, k1: f64, m1_angle_deg: f64) -> FitRow {
+        let a = m1_angle_deg.to_radians();
+        FitRow {
+            state: state.into(),
+            eta: Some(0.3),
+            k1_kbar: k1,
+            k1_kbar_ci: Some([0.9 * k1, 1.1 * k1]),
+            k2_kbar: 0.1 * k1,
+            k2_kbar_ci: None,
+            k2_over_k1: 0.1,
+            k2_over_k1_ci: None,
+            m1: [a.cos(), a.sin(), 0.0],
+            m1_ci: None,
+            n1: [0.0, 1.0, 0.0],
+            n1_ci: None,
+            r2_in_plane: Some(0.9),
+            r2_out_of_plane: None,
+            n_probes: 9,
+            n_converged: 9,
+            elastic_r2: None,
+            elastic_asymmetry: None,
+            n_used: 9,
+            n_loading: 5,
+            hinge_status: calib::HingeStatus::Converged,
+            hinge_iterations: 1,
+            n1_line_fraction: 1.0,
+            linear_r2: None,
+            linear_relative_rms: None,
+            bootstrap_resamples: 0,
+            bootstrap_failed: 0,
+            k2_bins: Vec::new(),
+        }
+    }
+
+    fn seed(seed: u64, k1: Option<f64>, porosity: f64) -> SeedData {
+        let failures = if k1.is_none() {
+            vec![FitFailure {
+                state: "eta030".into(),
+                eta: 0.3,
+                error: "degenerate probe set".into(),
+            }]
+        } else {
+            Vec::new()
+        };
+        SeedData {
+            seed,
+            states: vec![
+                record("iso", 0.0, porosity),
+                record("eta030", 0.3, porosity),
+            ],
+            fits: k1.map(|k| fit("eta030", k, 60.0)).into_iter().collect(),
+            failures,
+        }
+    }
+
+    #[test]
+    fn a_failed_fit_is_reported_and_left_out_of_the_mean() {
+        let seeds = [
+            seed(1, Some(1.0), 0.15),
+            seed(2, None, 0.16),
+            seed(3, Some(3.0), 0.17),
+        ];
+        let r = aggregate("quick", 400, &seeds);
+        assert_eq!(r.seeds, [1, 2, 3]);
+        assert_eq!(
+            r.failures,
+            [SeedFailure {
+                seed: 2,
+                state: "eta030".into(),
+                eta: 0.3,
+                error: "degenerate probe set".into()
+            }]
+        );
+        let st = r.states.iter().find(|s| s.state == "eta030").unwrap();
+        assert_eq!(
+            (st.fitted.as_slice(), st.failed.as_slice()),
+            (&[1, 3][..], &[2][..])
+        );
+        let k1 = st.get("k1_kbar").unwrap();
+        assert_eq!(k1.n, 2);
+        assert_eq!(k1.mean, Some(2.0));
+        assert_eq!(k1.values.iter().map(|v| v.seed).collect::<Vec<_>>(), [1, 3]);
+        assert!((k1.std.unwrap() - 2f64.sqrt()).abs() < 1e-12);
+        assert!((k1.stderr.unwrap() - 1.0).abs() < 1e-12);
+        assert!((k1.relative_std.unwrap() - 2f64.sqrt() / 2.0).abs() < 1e-12);
+        // The failed seed's state measures still count: its state exists.
+        let por = st.get("porosity").unwrap();
+        assert_eq!(por.n, 3);
+        assert!((por.mean.unwrap() - 0.16).abs() < 1e-12);
+        // The unprobed state has measures but no fits, and is no failure.
+        let iso = r.states.iter().find(|s| s.state == "iso").unwrap();
+        assert!(iso.fit.is_empty() && iso.failed.is_empty() && iso.directions.is_empty());
+        // The scatter summary is over the one fitted state.
+        let sc = r.scatter.iter().find(|s| s.name == "k1_kbar").unwrap();
+        assert_eq!(sc.states, 1);
+        assert_eq!(sc.mean_over_states, k1.relative_std);
+    }
+
+    #[test]
+    fn one_seed_has_means_and_no_spread() {
+        let r = aggregate("quick", 400, &[seed(5, Some(2.5), 0.15)]);
+        let st = r.states.iter().find(|s| s.state == "eta030").unwrap();
+        let k1 = st.get("k1_kbar").unwrap();
+        assert_eq!((k1.n, k1.mean), (1, Some(2.5)));
+        assert_eq!((k1.std, k1.stderr, k1.relative_std), (None, None, None));
+        let m1 = &st.directions[0];
+        assert_eq!(m1.mean.unwrap().spread_deg, None);
+        let sc = r.scatter.iter().find(|s| s.name == "k1_kbar").unwrap();
+        assert_eq!((sc.mean_over_states, sc.states), (None, 0));
+        // Undefined values are null in the JSON and read back as none.
+        let text = serde_json::to_string(&r).unwrap();
+        assert!(text.contains("\"std\":null"), "{text}");
+        let back: EnsembleResult = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, r);
+    }
+
+    #[test]
+    fn directions_and_angles_average_as_directions() {
+        let mut a = seed(1, Some(1.0), 0.15);
+        let mut b = seed(2, Some(1.0), 0.15);
+        a.fits = vec![fit("eta030", 1.0, 170.0)];
+        b.fits = vec![fit("eta030", 1.0, -170.0)];
+        let r = aggregate("quick", 400, &[a, b]);
+        let st = r.states.iter().find(|s| s.state == "eta030").unwrap();
+        let angle = st.get("m1_angle_deg").unwrap();
+        assert!(angle.circular);
+        assert!(stats::wrap_deg(angle.mean.unwrap() - 180.0).abs() < 1e-9);
+        assert!((angle.std.unwrap() - 200f64.sqrt()).abs() < 1e-9);
+        let m1 = st.directions.iter().find(|d| d.name == "m1").unwrap();
+        let mean = m1.mean.unwrap();
+        assert!((mean.direction[0] + 1.0).abs() < 1e-12);
+        assert!((mean.spread_deg.unwrap() - 10.0).abs() < 1e-9);
+        assert_eq!(angle.relative_std, None);
+    }
+
+    #[test]
+    fn seeds_are_a_count_or_a_list() {
+        assert_eq!(parse_seeds("5").unwrap(), [1, 2, 3, 4, 5]);
+        assert_eq!(parse_seeds("1,4,7").unwrap(), [1, 4, 7]);
+        assert_eq!(parse_seeds(" 3, 0 ").unwrap(), [3, 0]);
+        for (bad, says) in [
+            ("0", "at least one seed"),
+            ("x", "`x` is not a seed"),
+            ("1,-2", "`-2` is not a seed"),
+            ("1,,2", "`` is not a seed"),
+            ("2,2", "seed 2 appears twice"),
+        ] {
+            let e = parse_seeds(bad).unwrap_err().to_string();
+            assert!(e.contains("--seeds") && e.contains(says), "{bad}: {e}");
+        }
+    }
+}
