@@ -326,6 +326,14 @@ pub fn probe(ens: &Ensemble) -> Result<Vec<(u64, Vec<Checks>)>> {
     each(&ens.members(), |m| pipeline::probe(&m.run))
 }
 
+/// True when a member was fitted and none of its states could be.
+fn all_failed(run: &RunDir) -> bool {
+    let failures: Vec<FitFailure> =
+        read_json(&run.root().join("fit-errors.json")).unwrap_or_default();
+    let fits: Vec<FitRow> = read_json(&run.root().join("fits.json")).unwrap_or_default();
+    fits.is_empty() && !failures.is_empty()
+}
+
 /// Fit every seed. A seed none of whose states could be fitted is not an
 /// error of the ensemble: its `fit-errors.json` says why, and the ensemble
 /// reports it.
@@ -333,17 +341,11 @@ pub fn fit(ens: &Ensemble) -> Result<Vec<(u64, Vec<FitRow>)>> {
     let t = Instant::now();
     let out = each(&ens.members(), |m| match pipeline::fit(&m.run) {
         Ok((fits, _)) => Ok(fits),
-        Err(e) => {
-            let failures: Vec<FitFailure> =
-                read_json(&m.run.root().join("fit-errors.json")).unwrap_or_default();
-            let fits: Vec<FitRow> = read_json(&m.run.root().join("fits.json")).unwrap_or_default();
-            if fits.is_empty() && !failures.is_empty() {
-                eprintln!("seed {}: {e:#}", m.seed);
-                Ok(Vec::new())
-            } else {
-                Err(e)
-            }
+        Err(e) if all_failed(&m.run) => {
+            eprintln!("seed {}: {e:#}", m.seed);
+            Ok(Vec::new())
         }
+        Err(e) => Err(e),
     })?;
     ens.record_time("fit", t)?;
     Ok(out)
@@ -363,7 +365,16 @@ pub fn rotate(ens: &Ensemble) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)
 /// Each seed's report, `RUN/ensemble.json` and the ensemble's report.
 pub fn report(ens: &Ensemble) -> Result<crate::report::Report> {
     let t = Instant::now();
-    each(&ens.members(), |m| crate::report::report(&m.run))?;
+    each(&ens.members(), |m| match crate::report::report(&m.run) {
+        Ok(r) => Ok(Some(r)),
+        // A seed none of whose states was fitted has no report of its own;
+        // the ensemble's report says why.
+        Err(e) if all_failed(&m.run) => {
+            eprintln!("seed {}: no report: {e:#}", m.seed);
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    })?;
     let result = aggregate_run(ens)?;
     write_json(&ens.root.root().join("ensemble.json"), &result)?;
     let mut r = crate::report::ensemble::report(ens, &result)?;

@@ -453,6 +453,9 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
         .iter()
         .map(|&s| {
             let rel = member_dir(std::path::Path::new(""), s).join("report.md");
+            if !run.root().join(&rel).exists() {
+                return format!("{s} (none: no state fitted)");
+            }
             let rel = rel.to_string_lossy().replace('\\', "/");
             format!("[{s}]({rel})")
         })
