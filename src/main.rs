@@ -423,19 +423,22 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             steps_per_run,
         } => {
             let run = RunDir::new(run);
-            let p = noncoax::slurm::predict(&run, batch, core_rate, steps_per_run)?;
-            println!(
-                "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
-                p.runs,
-                p.tasks,
-                p.steps_per_run,
-                p.steps_from,
-                p.discs,
-                p.particle_steps,
-                p.core_hours,
-                p.core_rate / 1e6,
-                p.task_hours
-            );
+            // The cost of one run's array (an ensemble's seeds each have theirs).
+            if run.scene().exists() {
+                let p = noncoax::slurm::predict(&run, batch, core_rate, steps_per_run)?;
+                println!(
+                    "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
+                    p.runs,
+                    p.tasks,
+                    p.steps_per_run,
+                    p.steps_from,
+                    p.discs,
+                    p.particle_steps,
+                    p.core_hours,
+                    p.core_rate / 1e6,
+                    p.task_hours
+                );
+            }
             let script = noncoax::slurm::plan(
                 &run,
                 &noncoax::slurm::ScriptOptions {
