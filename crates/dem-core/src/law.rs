@@ -11,6 +11,7 @@
 //!   `f_n·n` with `f_n = k_n·δ ≥ 0` (repulsive, cohesionless) and the
 //!   tangential part `f_t·t`; `a` receives the opposite.
 
+use crate::geom::Vec2;
 use bincode::{Decode, Encode};
 use serde::{Deserialize, Serialize};
 
@@ -72,6 +73,126 @@ impl ContactLaw {
     /// `E·r_max`.
     pub fn max_stiffness(&self, r_max: f64) -> f64 {
         self.young * r_max * self.stiffness_ratio.max(1.0)
+    }
+
+    /// The law of one disc–disc pair over one time step: discs of radii `ra`
+    /// and `rb`, branch vector `branch` from the centre of `a` to (the image
+    /// of) `b`, tangential force `ft` carried from the last step, time step
+    /// `dt`. `None` for an open pair (`|l| ≥ r_a + r_b`: no force, the
+    /// history is lost).
+    ///
+    /// In contact: `f_n = k_n·δ`; the contact point sits in the middle of
+    /// the overlap, so the lever arms are `r − δ/2` (they sum to the centre
+    /// distance, and a rigid rotation of the pair makes no slip); the
+    /// tangential spring is loaded by the sliding velocity
+    /// `v_t = (v_b − v_a)·t − (ω_a·(r_a − δ/2) + ω_b·(r_b − δ/2))` as
+    /// `f_t ← f_t − k_t·v_t·dt`, then capped at `±μ·f_n` (Coulomb),
+    /// left uncapped ([`Friction::NoSliding`]) or zero
+    /// ([`Friction::Frictionless`], where `motion` is never called, so the
+    /// caller reads no velocities).
+    #[inline(always)]
+    pub fn disc_disc(
+        &self,
+        ra: f64,
+        rb: f64,
+        branch: Vec2,
+        ft: f64,
+        dt: f64,
+        motion: impl FnOnce() -> PairMotion,
+    ) -> Option<DiscContact> {
+        let d2 = branch.norm2();
+        let rs = ra + rb;
+        if d2 >= rs * rs {
+            return None;
+        }
+        // sqrt(d2) and 1/d2 run side by side: 1/|l| = sqrt(d2)·(1/d2).
+        let dist = d2.sqrt();
+        let normal = branch * (dist * (1.0 / d2));
+        let tangent = normal.perp();
+        // Computed, not stored per pair: the step kernel is bound by memory
+        // traffic more than by arithmetic.
+        let k_n = self.normal_stiffness(ra, rb);
+        let overlap = rs - dist;
+        let f_n = k_n * overlap;
+        let h = 0.5 * overlap;
+        let (arm_a, arm_b) = (ra - h, rb - h);
+        let k_t = k_n * self.stiffness_ratio;
+        let f_t = match self.friction {
+            Friction::Frictionless => 0.0,
+            friction => {
+                let m = motion();
+                let vt = m.vrel.dot(tangent) - (m.spin_a * arm_a + m.spin_b * arm_b);
+                let trial = ft - k_t * vt * dt;
+                match friction {
+                    Friction::Coulomb(mu) => {
+                        // Plain comparisons (not `max`/`min`, whose NaN
+                        // handling lengthens the dependency chain); a NaN is
+                        // caught by the step's chokepoint.
+                        let cap = mu * f_n;
+                        if trial > cap {
+                            cap
+                        } else if trial < -cap {
+                            -cap
+                        } else {
+                            trial
+                        }
+                    }
+                    _ => trial,
+                }
+            }
+        };
+        Some(DiscContact {
+            normal,
+            tangent,
+            f_n,
+            f_t,
+            k_n,
+            k_t,
+            arm_a,
+            arm_b,
+        })
+    }
+}
+
+/// The motion of a pair that the tangential update reads: the relative
+/// velocity of the centres (`b` minus `a`, the background flow `L·l`
+/// included) and the two spins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairMotion {
+    /// `v_b − v_a (+ L·l)`.
+    pub vrel: Vec2,
+    /// Spin of `a`.
+    pub spin_a: f64,
+    /// Spin of `b`.
+    pub spin_b: f64,
+}
+
+/// One pair in contact after [`ContactLaw::disc_disc`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscContact {
+    /// Unit normal `n`, from `a` to `b`.
+    pub normal: Vec2,
+    /// Tangent `t = e_z × n`.
+    pub tangent: Vec2,
+    /// Normal force `f_n = k_n·δ ≥ 0`.
+    pub f_n: f64,
+    /// Tangential force, updated and capped.
+    pub f_t: f64,
+    /// Normal stiffness.
+    pub k_n: f64,
+    /// Tangential stiffness `k_t = k_n·(k_t/k_n)`.
+    pub k_t: f64,
+    /// Lever arm of `a`, `r_a − δ/2`.
+    pub arm_a: f64,
+    /// Lever arm of `b`, `r_b − δ/2`.
+    pub arm_b: f64,
+}
+
+impl DiscContact {
+    /// The force of `a` on `b`, `f_n·n + f_t·t`.
+    #[inline(always)]
+    pub fn force(&self) -> Vec2 {
+        self.normal * self.f_n + self.tangent * self.f_t
     }
 }
 

@@ -24,7 +24,7 @@
 use crate::contacts::{Contacts, GridScratch};
 use crate::discs::Discs;
 use crate::geom::{Mat2, Vec2};
-use crate::law::{Friction, Params};
+use crate::law::{PairMotion, Params};
 use crate::space::Space;
 use crate::{State, StepError};
 use rayon::prelude::*;
@@ -652,9 +652,20 @@ impl PairCtx<'_> {
                     self.h.apply_image(c)
                 };
                 let sep = xb + shift - xa;
-                let d2 = sep.norm2();
-                let rs = ra + rb;
-                if d2 >= rs * rs {
+                let motion = || {
+                    // SAFETY: as above.
+                    let (vb, wb) = unsafe { (*vel.get_unchecked(ib), *spin.get_unchecked(ib)) };
+                    let mut vrel = vb - va;
+                    if affine {
+                        vrel += self.l.apply(sep);
+                    }
+                    PairMotion {
+                        vrel,
+                        spin_a: wa,
+                        spin_b: wb,
+                    }
+                };
+                let Some(c) = law.disc_disc(ra, rb, sep, ft[k], dt, motion) else {
                     // Open: no force, history lost.
                     ft[k] = 0.0;
                     fnorm[k] = 0.0;
@@ -663,65 +674,23 @@ impl PairCtx<'_> {
                         slot += 1;
                     }
                     continue;
-                }
-                // sqrt(d2) and 1/d2 run side by side: 1/|l| = sqrt(d2)·(1/d2).
-                let dist = d2.sqrt();
-                let nrm = sep * (dist * (1.0 / d2));
-                let tng = nrm.perp();
-                // Computed, not stored per pair: the kernel is bound by
-                // memory traffic more than by arithmetic.
-                let kn = law.young * 2.0 * ra * rb / rs;
-                let overlap = rs - dist;
-                let f_n = kn * overlap;
-                // The contact point sits in the middle of the overlap: lever
-                // arms r − δ/2 sum to the centre distance, so a rigid
-                // rotation of the pair makes no slip.
-                let h = 0.5 * overlap;
-                let kt = kn * law.stiffness_ratio;
-                let f_t = match law.friction {
-                    Friction::Frictionless => 0.0,
-                    friction => {
-                        // SAFETY: as above.
-                        let (vb, wb) = unsafe { (*vel.get_unchecked(ib), *spin.get_unchecked(ib)) };
-                        let mut vrel = vb - va;
-                        if affine {
-                            vrel += self.l.apply(sep);
-                        }
-                        let vt = vrel.dot(tng) - (wa * (ra - h) + wb * (rb - h));
-                        let trial = ft[k] - kt * vt * dt;
-                        match friction {
-                            Friction::Coulomb(mu) => {
-                                // Plain comparisons (not `max`/`min`, whose NaN
-                                // handling lengthens the dependency chain); a
-                                // NaN is caught by the chokepoint.
-                                let cap = mu * f_n;
-                                if trial > cap {
-                                    cap
-                                } else if trial < -cap {
-                                    -cap
-                                } else {
-                                    trial
-                                }
-                            }
-                            _ => trial,
-                        }
-                    }
                 };
-                let f = nrm * f_n + tng * f_t;
+                let (f_n, f_t) = (c.f_n, c.f_t);
+                let f = c.force();
                 ft[k] = f_t;
                 fnorm[k] = f_n;
                 // The moment of the tangential force about each centre has
-                // the same sign for both discs: −(r − δ/2)·f_t.
+                // the same sign for both discs: −arm·f_t.
                 own_f -= f;
-                own_t -= (ra - h) * f_t;
+                own_t -= c.arm_a * f_t;
                 if internal {
                     // SAFETY: internal pairs have `base ≤ ib < end`.
                     unsafe {
                         *force.get_unchecked_mut(ib - base) += f;
-                        *torque.get_unchecked_mut(ib - base) -= (rb - h) * f_t;
+                        *torque.get_unchecked_mut(ib - base) -= c.arm_b * f_t;
                     }
                 } else {
-                    cross[slot] = (f, -((rb - h) * f_t));
+                    cross[slot] = (f, -(c.arm_b * f_t));
                     slot += 1;
                 }
                 sums.finite += f.x + f.y;
@@ -735,6 +704,7 @@ impl PairCtx<'_> {
                     sums.count += 1;
                 }
                 if ENERGY {
+                    let (kn, kt) = (c.k_n, c.k_t);
                     sums.elastic +=
                         0.5 * f_n * f_n / kn + if kt > 0.0 { 0.5 * f_t * f_t / kt } else { 0.0 };
                 }

@@ -3,7 +3,8 @@
 mod common;
 
 use common::{make_kinematic, pair, unequal_pair};
-use dem_core::{Execution, Friction, OpenSpace, Request, Stepper, Vec2};
+use dem_core::{ContactLaw, Execution, Friction, OpenSpace, PairMotion, Request, Stepper, Vec2};
+use std::cell::Cell;
 use std::f64::consts::PI;
 
 /// Head-on collision of discs of radii `ra` and `rb` (density 1, E = 1),
@@ -411,4 +412,168 @@ fn rigid_rotation_keeps_force_magnitudes() {
 fn rot(v: Vec2, th: f64) -> Vec2 {
     let (s, c) = th.sin_cos();
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+// The disc–disc law alone (`ContactLaw::disc_disc`), without a step.
+
+fn coulomb(mu: f64, ratio: f64) -> ContactLaw {
+    ContactLaw {
+        young: 1.0,
+        stiffness_ratio: ratio,
+        friction: Friction::Coulomb(mu),
+    }
+}
+
+/// `b` sliding past `a` along the tangent at `vt`, no spin.
+fn sliding_at(vt: f64, tangent: Vec2) -> impl Fn() -> PairMotion {
+    move || PairMotion {
+        vrel: tangent * vt,
+        spin_a: 0.0,
+        spin_b: 0.0,
+    }
+}
+
+#[test]
+fn the_law_loads_the_tangential_spring_by_the_sliding_velocity() {
+    // r = 0.5 and 1 at 45°, overlap 0.01: k_n = 2/3, k_t = 0.4·k_n.
+    let (ra, rb, overlap, dt) = (0.5, 1.0, 0.01, 0.1);
+    let dir = Vec2::new(1.0, 1.0) * (1.0 / 2f64.sqrt());
+    let branch = dir * (ra + rb - overlap);
+    let law = coulomb(0.5, 0.4);
+    let t = dir.perp();
+    let c = law
+        .disc_disc(ra, rb, branch, 0.0, dt, sliding_at(1e-3, t))
+        .expect("in contact");
+    let kn = 2.0 / 3.0;
+    assert!((c.k_n - kn).abs() < 1e-15 && (c.k_t - 0.4 * kn).abs() < 1e-15);
+    assert!((c.f_n - kn * overlap).abs() < 1e-14, "f_n = {}", c.f_n);
+    assert!((c.normal - dir).norm() < 1e-15 && (c.tangent - t).norm() < 1e-15);
+    assert!((c.arm_a - (ra - overlap / 2.0)).abs() < 1e-15);
+    assert!((c.arm_b - (rb - overlap / 2.0)).abs() < 1e-15);
+    // Stick: one increment −k_t·v_t·dt, added to the carried force.
+    let inc = -c.k_t * 1e-3 * dt;
+    assert!((c.f_t - inc).abs() < 1e-18, "f_t = {}", c.f_t);
+    let c2 = law
+        .disc_disc(ra, rb, branch, c.f_t, dt, sliding_at(1e-3, t))
+        .unwrap();
+    assert!((c2.f_t - 2.0 * inc).abs() < 1e-18);
+    let f = c.force();
+    assert!((f - (dir * c.f_n + t * c.f_t)).norm() < 1e-18);
+}
+
+#[test]
+fn the_law_caps_the_tangential_force_at_coulomb_and_unloads_elastically() {
+    let (ra, rb, overlap, dt, mu) = (1.0, 1.0, 0.02, 0.05, 0.3);
+    let branch = Vec2::new(ra + rb - overlap, 0.0);
+    let law = coulomb(mu, 1.0);
+    let t = Vec2::new(0.0, 1.0);
+    let cap = mu * 1.0 * overlap; // k_n = 1
+    // A trial beyond the cap either way is held at ±μ·f_n.
+    for (v, sign) in [(1.0, -1.0), (-1.0, 1.0)] {
+        let c = law
+            .disc_disc(ra, rb, branch, 0.0, dt, sliding_at(v, t))
+            .unwrap();
+        assert!(
+            (c.f_t - sign * cap).abs() < 1e-15,
+            "v = {v}: f_t = {}",
+            c.f_t
+        );
+    }
+    // Sliding on: still at the cap.
+    let c = law
+        .disc_disc(ra, rb, branch, -cap, dt, sliding_at(1e-3, t))
+        .unwrap();
+    assert_eq!(c.f_t, -mu * c.f_n);
+    assert!((c.f_t + cap).abs() < 1e-15);
+    // Reversing the slip unloads the spring from the cap by k_t·|v_t|·dt,
+    // it does not jump to the other side.
+    let c = law
+        .disc_disc(ra, rb, branch, -cap, dt, sliding_at(-1e-3, t))
+        .unwrap();
+    let expected = -cap + 1.0 * 1e-3 * dt;
+    assert!((c.f_t - expected).abs() < 1e-15, "f_t = {}", c.f_t);
+    assert!(c.f_t.abs() < cap);
+    // A smaller overlap lowers the cap: a force carried above it is cut.
+    let branch2 = Vec2::new(ra + rb - overlap / 2.0, 0.0);
+    let c = law
+        .disc_disc(ra, rb, branch2, -cap, dt, sliding_at(0.0, t))
+        .unwrap();
+    assert!((c.f_t + cap / 2.0).abs() < 1e-15, "f_t = {}", c.f_t);
+    // Sliding suppressed: the same trial is never capped.
+    let free = ContactLaw {
+        friction: Friction::NoSliding,
+        ..law
+    };
+    let c = free
+        .disc_disc(ra, rb, branch, 0.0, dt, sliding_at(1.0, t))
+        .unwrap();
+    assert!((c.f_t + dt).abs() < 1e-15 && c.f_t.abs() > cap);
+}
+
+#[test]
+fn the_law_makes_no_slip_for_a_rigid_rotation_of_the_pair() {
+    // Both discs turn at ω and b is carried round a at ω·|l|: the lever
+    // arms r − δ/2 sum to |l|, so the sliding velocity is zero.
+    let (ra, rb, overlap, omega) = (0.5, 1.0, 0.03, 0.7);
+    let d = ra + rb - overlap;
+    let branch = Vec2::new(0.6, 0.8) * d;
+    let law = coulomb(0.5, 1.0);
+    let t = Vec2::new(0.6, 0.8).perp();
+    let c = law
+        .disc_disc(ra, rb, branch, 0.0, 1.0, || PairMotion {
+            vrel: t * (omega * d),
+            spin_a: omega,
+            spin_b: omega,
+        })
+        .unwrap();
+    assert!(c.f_t.abs() < 1e-15, "f_t = {}", c.f_t);
+    // Spinning a alone slides the contact by ω·(r_a − δ/2).
+    let dt = 0.01;
+    let c = law
+        .disc_disc(ra, rb, branch, 0.0, dt, || PairMotion {
+            vrel: Vec2::ZERO,
+            spin_a: omega,
+            spin_b: 0.0,
+        })
+        .unwrap();
+    let expected = c.k_t * omega * (ra - overlap / 2.0) * dt;
+    assert!(expected < 0.5 * c.f_n, "below the cap");
+    assert!((c.f_t - expected).abs() < 1e-14, "f_t = {}", c.f_t);
+}
+
+#[test]
+fn the_law_opens_a_separated_pair_without_reading_velocities() {
+    let law = coulomb(0.5, 1.0);
+    let read = Cell::new(0);
+    let motion = || {
+        read.set(read.get() + 1);
+        PairMotion {
+            vrel: Vec2::new(0.0, 1.0),
+            spin_a: 0.0,
+            spin_b: 0.0,
+        }
+    };
+    // Apart, and just touching (δ = 0): open, whatever force was carried.
+    for x in [2.5, 2.0] {
+        assert!(
+            law.disc_disc(1.0, 1.0, Vec2::new(x, 0.0), 0.1, 0.1, motion)
+                .is_none(),
+            "x = {x}"
+        );
+    }
+    assert_eq!(read.get(), 0);
+    // Frictionless: in contact, no tangential force, no velocity read.
+    let smooth = ContactLaw {
+        friction: Friction::Frictionless,
+        ..law
+    };
+    let c = smooth
+        .disc_disc(1.0, 1.0, Vec2::new(1.9, 0.0), 0.1, 0.1, motion)
+        .unwrap();
+    assert_eq!((c.f_t, read.get()), (0.0, 0));
+    assert!((c.f_n - 0.1).abs() < 1e-15);
+    // With friction the motion is read once.
+    law.disc_disc(1.0, 1.0, Vec2::new(1.9, 0.0), 0.0, 0.1, motion)
+        .unwrap();
+    assert_eq!(read.get(), 1);
 }
