@@ -66,24 +66,55 @@ fn only_calib_and_elastic_depend_on_faer() {
     }
 }
 
-/// Within `elastic`, only the solve touches faer: every source file is read,
-/// so a new module cannot escape the check.
-#[test]
-fn only_the_static_solve_uses_faer() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/elastic/src");
-    let mut seen = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let text = std::fs::read_to_string(&path).unwrap();
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        seen += 1;
-        assert_eq!(
-            text.contains("faer::"),
-            name == "solve.rs",
-            "{name}: faer belongs in solve.rs alone"
-        );
+/// Every `.rs` file under `dir`, found recursively, as paths relative to it.
+fn rust_sources(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                todo.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
     }
-    assert!(seen >= 3);
+    out.sort();
+    out
+}
+
+/// Within `calib` only the least squares and within `elastic` only the
+/// solve touch faer, and no other crate does: every source file of every
+/// crate is found by walking its `src/`, so a new module cannot escape the
+/// check.
+#[test]
+fn faer_is_spoken_to_in_one_file_per_crate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let owners = [("calib", "lstsq.rs"), ("elastic", "solve.rs")];
+    let mut crates: Vec<(String, std::path::PathBuf)> = WORKSPACE
+        .iter()
+        .map(|k| (k.to_string(), root.join("crates").join(k).join("src")))
+        .collect();
+    crates.push(("noncoax".into(), root.join("src")));
+    for (k, dir) in crates {
+        let files = rust_sources(&dir);
+        assert!(!files.is_empty(), "{k}: no sources in {}", dir.display());
+        let owner = owners.iter().find(|(o, _)| *o == k).map(|(_, f)| *f);
+        for rel in files {
+            let text = std::fs::read_to_string(dir.join(&rel)).unwrap();
+            let uses = text.contains("faer::") || text.contains("use faer");
+            let name = rel.to_string_lossy().replace('\\', "/");
+            assert_eq!(
+                uses,
+                owner == Some(name.as_str()),
+                "{k}/src/{name}: faer belongs in {} alone",
+                owner.map_or("no file of this crate".to_string(), |f| format!(
+                    "{k}/src/{f}"
+                ))
+            );
+        }
+    }
 }
 
 #[test]
