@@ -35,7 +35,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use crate::report::data::{missing, read_run_json};
+use probe::run::File;
 
 /// The export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -69,14 +69,12 @@ impl Format {
 
 /// The default output file: `RUN/export/<state>.csv` or `.data`.
 pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
-    run.root()
-        .join("export")
-        .join(format!("{state}.{}", format.extension()))
+    run.export(state, format.extension())
 }
 
 /// Export state `state` of `run` in `format` to `out`.
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
-    let records: Vec<StateRecord> = read_run_json(run, "states.json")?;
+    let records: Vec<StateRecord> = run.read_json(File::States, &[])?;
     if !records.iter().any(|r| r.name == state) {
         let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
         bail!(
@@ -85,10 +83,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
             names.join(", ")
         );
     }
-    let path = run.state(state);
-    if !path.exists() {
-        return Err(missing(run, &path, "states"));
-    }
+    let path = run.require(File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
     let scene = crate::pipeline::run_scene(run)?.scene;
     let title = format!(

@@ -443,7 +443,7 @@ fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
     Ok(())
 }
 
-fn print_checks(checks: &[pipeline::Checks]) {
+fn print_checks(checks: &[probe::probes::Checks]) {
     for c in checks {
         let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.4}"));
         println!(

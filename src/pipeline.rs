@@ -2,14 +2,17 @@
 //! Each stage reads what the previous one wrote, so any can be rerun alone.
 
 use anyhow::{Context, Result, bail};
+use calib::FitFailure;
 use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
+use probe::probes::Checks;
 use probe::probes::{self, ProbeRow};
-use probe::run::{read_csv, read_json, write_json};
+use probe::run::{File, StageTimer, read_json, record_time, write_json};
 use probe::{RunDir, Scene, StateRecord};
-use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+pub use probe::run::Timings;
 
 /// A scene with its fit options checked.
 pub struct Loaded {
@@ -139,85 +142,9 @@ pub fn run_scene(run: &RunDir) -> Result<Loaded> {
     load_scene_text(&text, &path.display().to_string())
 }
 
-/// Wall time of each stage of a run, `RUN/timings.json`: the stage's name
-/// and the seconds of its last invocation that computed something (a stage
-/// found complete is not timed again).
-pub type Timings = std::collections::BTreeMap<String, f64>;
-
-/// Record that `stage` took `seconds` in `RUN/timings.json`.
-pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<()> {
-    let path = run.root().join("timings.json");
-    let mut t: Timings = if path.exists() {
-        read_json(&path)?
-    } else {
-        Timings::new()
-    };
-    t.insert(stage.to_owned(), seconds);
-    write_json(&path, &t)?;
-    Ok(())
-}
-
-/// Records the wall time of a stage in `RUN/timings.json` when dropped.
-pub struct StageTimer<'a> {
-    run: &'a RunDir,
-    stage: &'static str,
-    start: Instant,
-}
-
-impl<'a> StageTimer<'a> {
-    /// Start timing `stage`.
-    pub fn new(run: &'a RunDir, stage: &'static str) -> StageTimer<'a> {
-        StageTimer {
-            run,
-            stage,
-            start: Instant::now(),
-        }
-    }
-}
-
-impl Drop for StageTimer<'_> {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            // Timing is a report detail: a failure to write it must not hide
-            // the stage's own result.
-            let _ = record_time(self.run, self.stage, self.start.elapsed().as_secs_f64());
-        }
-    }
-}
-
 /// The states recorded in `RUN/states.json`.
 pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
     Ok(read_json(&run.states_json())?)
-}
-
-/// One object of `RUN/checks.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Checks {
-    /// State.
-    pub state: String,
-    /// Its stress ratio.
-    pub eta: f64,
-    /// R² of a constant compliance fitted to the elastic twins.
-    pub elastic_r2: Option<f64>,
-    /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
-    pub elastic_asymmetry: Option<f64>,
-    /// `‖C_static − C_twins‖/‖C_twins‖`: the static elastic compliance of
-    /// the state against the constant compliance fitted to its elastic twins
-    /// (only where both exist).
-    #[serde(default)]
-    pub static_vs_twins: Option<f64>,
-    /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
-    pub homogeneity_ratio: Option<f64>,
-    /// Null-probe strain over the median probe strain.
-    pub null_drift_ratio: Option<f64>,
-    /// Probes in the table.
-    pub n_probes: usize,
-    /// Probes whose runs converged.
-    pub n_converged: usize,
-    /// Steps of the null probe.
-    pub null_steps: Option<u64>,
-    /// Median steps of a probe.
-    pub median_steps: u64,
 }
 
 /// The probe table of a state as a calibration set; an error where a probe
@@ -381,17 +308,6 @@ pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
     Ok(prepared)
 }
 
-/// A state that could not be fitted, as recorded in `RUN/fit-errors.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FitFailure {
-    /// The state.
-    pub state: String,
-    /// Its stress ratio.
-    pub eta: f64,
-    /// Why (a degenerate or too small probe set, an isotropic state, …).
-    pub error: String,
-}
-
 /// Fit every probed state and compare the baselines: `RUN/fits.json`,
 /// `RUN/baselines.json`, and `RUN/fit-errors.json` for the states whose
 /// probes do not support a fit (an error is data here: the other states
@@ -416,9 +332,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let mut table = Vec::new();
     let mut failures = Vec::new();
     for rec in probes::probed_states(&scene, &records) {
-        let path = run.probe_csv(&rec.name);
-        let rows: Vec<ProbeRow> = read_csv(&path)
-            .with_context(|| format!("probe table of {}: run `noncoax probe` first", rec.name))?;
+        let rows: Vec<ProbeRow> = run.read_csv(File::ProbeTable, &[&rec.name])?;
         let set = probe_set(rec, &rows)?;
         if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
             let error = format!(
@@ -455,9 +369,9 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
             }
         }
     }
-    write_json(&run.root().join("fits.json"), &fits)?;
-    write_json(&run.root().join("baselines.json"), &table)?;
-    write_json(&run.root().join("fit-errors.json"), &failures)?;
+    write_json(&run.fits_json(), &fits)?;
+    write_json(&run.baselines_json(), &table)?;
+    write_json(&run.fit_errors_json(), &failures)?;
     if fits.is_empty() {
         let why: Vec<String> = failures
             .iter()

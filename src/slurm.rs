@@ -15,7 +15,8 @@ use crate::pipeline::{run_scene, states};
 use anyhow::{Context, Result, bail};
 use probe::RunDir;
 use probe::probes::{self, Task};
-use probe::run::{read_json, write_atomic, write_json};
+use probe::run::File;
+use probe::run::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -41,14 +42,6 @@ pub struct ScriptOptions {
     pub max_parallel: Option<usize>,
 }
 
-fn slurm_dir(run: &RunDir) -> PathBuf {
-    run.root().join("slurm")
-}
-
-fn plan_path(run: &RunDir) -> PathBuf {
-    slurm_dir(run).join("tasks.json")
-}
-
 /// The probe tasks of a run, as `noncoax probe RUN` would run them.
 fn run_tasks(run: &RunDir) -> Result<Vec<Task>> {
     let scene = run_scene(run)?.scene;
@@ -69,7 +62,7 @@ pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
     let batches: Vec<Vec<Task>> = tasks.chunks(opts.batch).map(<[Task]>::to_vec).collect();
     let n = batches.len();
     write_json(
-        &plan_path(run),
+        &run.slurm_tasks(),
         &Plan {
             batch: opts.batch,
             batches,
@@ -78,7 +71,7 @@ pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
     let exe = std::env::current_exe().context("locating the noncoax executable")?;
     let root = std::fs::canonicalize(run.root())
         .with_context(|| format!("resolving {}", run.root().display()))?;
-    let logs = root.join("slurm").join("logs");
+    let logs = RunDir::new(&root).slurm_logs();
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
     let mut s = String::new();
     s.push_str("#!/bin/bash\n");
@@ -107,7 +100,7 @@ pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
         shell_quote(&exe),
         shell_quote(&root)
     ));
-    let script = slurm_dir(run).join("probe.sbatch");
+    let script = run.slurm_script();
     write_atomic(&script, s.as_bytes())?;
     Ok(script)
 }
@@ -118,12 +111,7 @@ fn shell_quote(p: &Path) -> String {
 
 /// Run batch `index` of the run's plan (the body of one array task).
 pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
-    let plan: Plan = read_json(&plan_path(run)).with_context(|| {
-        format!(
-            "no job-array plan in {}: run `noncoax slurm plan` first",
-            run.root().display()
-        )
-    })?;
+    let plan: Plan = run.read_json(File::SlurmTasks, &[])?;
     let batch = plan.batches.get(index).with_context(|| {
         format!(
             "task {index} is not in the plan ({} tasks, 0 to {})",
@@ -150,8 +138,7 @@ pub struct Status {
 
 /// Count finished array tasks and probe runs.
 pub fn status(run: &RunDir) -> Result<Status> {
-    let plan: Plan = read_json(&plan_path(run))
-        .with_context(|| format!("no job-array plan in {}", run.root().display()))?;
+    let plan: Plan = run.read_json(File::SlurmTasks, &[])?;
     let done = |t: &Task| t.result_path(run).exists();
     Ok(Status {
         tasks: plan.batches.len(),

@@ -18,11 +18,12 @@
 //! Every run is an ordinary run folder `DIR/<setting>/s<seed>`, so the sweep
 //! resumes where it stopped.
 
-use crate::pipeline::{self, Checks, Loaded};
+use crate::pipeline::{self, Loaded};
 use crate::report::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use anyhow::{Context, Result, bail};
 use calib::FitRow;
 use probe::probes;
+use probe::probes::Checks;
 use probe::run::{read_json, write_atomic, write_csv};
 use probe::{RunDir, Scene, StateRecord};
 use serde::{Deserialize, Serialize};
@@ -159,13 +160,13 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         scene: scene.clone(),
         fit,
     };
-    let done = run.root().join("fits.json");
+    let done = run.fits_json();
     if !done.exists() {
         pipeline::prepare(&loaded, &run)?;
         pipeline::probe(&run)?;
         pipeline::fit(&run)?;
     }
-    let timings: pipeline::Timings = read_json(&run.root().join("timings.json"))?;
+    let timings: probe::run::Timings = read_json(&run.timings_json())?;
     let wall_s = ["prepare", "elastic", "probe", "fit"]
         .iter()
         .filter_map(|k| timings.get(*k))

@@ -138,3 +138,50 @@ fn the_commands_shown_are_the_binarys() {
     }
     assert!(checked > 20, "{checked}");
 }
+
+/// The block of `page` between the run folder's markers, and the page with
+/// `new` in its place.
+fn run_folder_block(page: &str, new: &str) -> (String, String) {
+    const BEGIN: &str =
+        "<!-- begin run folder: generated from probe::run::FILES, checked by tests/docs.rs -->\n";
+    const END: &str = "<!-- end run folder -->\n";
+    let i = page.find(BEGIN).expect("the begin marker") + BEGIN.len();
+    let j = page[i..].find(END).expect("the end marker") + i;
+    let replaced = format!("{}{new}{}", &page[..i], &page[j..]);
+    (page[i..j].to_owned(), replaced)
+}
+
+/// The file lists of `README.md` and `docs/report.md` are generated from the
+/// run folder's table; `NONCOAX_BLESS=1 cargo test --release --test docs`
+/// rewrites them after a change of the table.
+#[test]
+fn the_run_folder_lists_are_the_table() {
+    let pages = [
+        (
+            "README.md",
+            format!("```text\n{}```\n", probe::run::listing()),
+        ),
+        ("docs/report.md", probe::run::markdown()),
+    ];
+    for (page, generated) in pages {
+        let path = root().join(page);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (block, replaced) = run_folder_block(&text, &generated);
+        if std::env::var_os("NONCOAX_BLESS").is_some() {
+            std::fs::write(&path, replaced).unwrap();
+            continue;
+        }
+        assert!(
+            block == generated,
+            "{page}: the run folder's file list is out of date; regenerate it with `NONCOAX_BLESS=1 cargo test --release --test docs`"
+        );
+        // Every file of the table is named on the page.
+        for f in probe::run::FILES {
+            assert!(
+                block.contains(&format!("RUN/{}", f.path)),
+                "{page}: {}",
+                f.path
+            );
+        }
+    }
+}

@@ -2,8 +2,9 @@
 //! clear error, never NaN passed on and never a hang (every stage has a
 //! step cap).
 
-use noncoax::pipeline::{self, Checks, Loaded};
+use noncoax::pipeline::{self, Loaded};
 use plasticity::Sym2;
+use probe::probes::Checks;
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
 use probe::{ProbeError, RunDir, Scene};
@@ -133,7 +134,7 @@ fn the_isotropic_state_is_probed_in_the_reference_frame() {
     // The fit refuses the isotropic state (ŝ undefined) as data and fits the other.
     let (fits, _) = pipeline::fit(&run).unwrap();
     assert_eq!(fits.len(), 1);
-    let failures: Vec<pipeline::FitFailure> =
+    let failures: Vec<calib::FitFailure> =
         probe::run::read_json(&run.root().join("fit-errors.json")).unwrap();
     assert_eq!(failures.len(), 1);
     assert!(

@@ -226,7 +226,7 @@ fn vtk_files_read_back_with_every_disc_and_contact() {
         let a = Assembly::load(&f.run.state(&s.name)).unwrap();
         let n = a.state.discs.len();
         let active: Vec<usize> = a.state.contacts.active().collect();
-        let vtk = report::vtk_dir(&f.run);
+        let vtk = f.run.vtk_dir();
 
         let discs = piece(&vtk.join(format!("{}-discs.vtu", s.name)));
         assert_eq!(discs.num_points(), n);
@@ -370,7 +370,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
         }
     }
     // The CSV twin holds the same values at full precision.
-    let mut r = csv::Reader::from_path(report::tables_dir(&f.run).join("fits.csv")).unwrap();
+    let mut r = csv::Reader::from_path(f.run.tables_dir().join("fits.csv")).unwrap();
     let headers = r.headers().unwrap().clone();
     let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
     for (rec, fit) in r.records().map(Result::unwrap).zip(&fits) {
@@ -405,7 +405,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
 fn the_comparison_with_the_source_matches_states_by_eta() {
     use noncoax::report::reference::{Comparison, PARAMETERS, Published};
     let f = fixture();
-    let c: Comparison = read_json(&report::comparison_json(&f.run));
+    let c: Comparison = read_json(&f.run.comparison_json());
     let published = Published::embedded().unwrap();
     assert_eq!(c.states.len(), 1);
     let st = &c.states[0];
@@ -583,7 +583,7 @@ fn a_scene_without_figures_or_vtk_writes_neither() {
 #[test]
 fn the_pole_probe_is_marked_and_the_mechanism_plots_are_coloured() {
     let f = fixture();
-    let dir = report::figures_dir(&f.run);
+    let dir = f.run.figures_dir();
     let texts = |stem: &str| -> Vec<String> {
         let text = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
         let doc = roxmltree::Document::parse(&text).unwrap();

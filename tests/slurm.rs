@@ -65,7 +65,10 @@ fn a_planned_array_run_task_by_task_gives_the_local_tables() {
     ok(&noncoax(&["prepare", file.to_str().unwrap(), "--out", a]));
     common::copy_dir(&array, &local);
     let err = failed(&noncoax(&["slurm", "status", a]));
-    assert!(err.contains("no job-array plan"), "{err}");
+    assert!(
+        err.contains("slurm/tasks.json missing") && err.contains("noncoax slurm plan"),
+        "{err}"
+    );
     let err = failed(&noncoax(&["probe", a, "--task", "0"]));
     assert!(err.contains("slurm plan"), "{err}");
     let err = failed(&noncoax(&["slurm", "plan", a, "--batch", "0"]));

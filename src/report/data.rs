@@ -8,43 +8,15 @@ use baselines::{BaselineRow, DoubleShearing, Model};
 use calib::{FitOptions, FitRow, LinearFit, ProbeSet};
 use plasticity::{Components, NonCoaxialRule, StressBasis, Sym2};
 use probe::probes::ProbeRow;
-use probe::run::{read_csv, read_json};
+use probe::run::read_json;
 use probe::{LoadingRow, RunDir, Scene, StateRecord};
-use serde::de::DeserializeOwned;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use super::reference::Published;
-use crate::pipeline::{self, Checks, Timings};
-
-/// The stage that writes a file of the run folder, as the command to run.
-fn maker(file: &str) -> &'static str {
-    match file {
-        "probes" | "checks.json" => "noncoax probe",
-        "fits.json" | "baselines.json" => "noncoax fit",
-        _ => "noncoax prepare",
-    }
-}
-
-/// An error naming a missing file of the run folder and the stage that
-/// makes it.
-pub fn missing(run: &RunDir, path: &Path, stage_key: &str) -> anyhow::Error {
-    anyhow!(
-        "{} missing: run `{} {}`",
-        path.display(),
-        maker(stage_key),
-        run.root().display()
-    )
-}
-
-/// Read a JSON file of the run folder, naming the stage that makes it when
-/// it is missing.
-pub fn read_run_json<T: DeserializeOwned>(run: &RunDir, file: &str) -> Result<T> {
-    let path = run.root().join(file);
-    if !path.exists() {
-        return Err(missing(run, &path, file));
-    }
-    Ok(read_json(&path)?)
-}
+use crate::pipeline;
+use calib::FitFailure;
+use probe::probes::Checks;
+use probe::run::{File, Timings};
 
 /// One probed state with everything its figures and tables need.
 #[derive(Debug, Clone)]
@@ -182,7 +154,7 @@ pub struct RunData {
     /// `timings.json`, if present.
     pub timings: Option<Timings>,
     /// `fit-errors.json`: probed states that could not be fitted.
-    pub fit_failures: Vec<pipeline::FitFailure>,
+    pub fit_failures: Vec<FitFailure>,
     /// The published values of the source study (embedded).
     pub published: Published,
 }
@@ -191,35 +163,31 @@ impl RunData {
     /// Read the run folder.
     pub fn load(run: &RunDir) -> Result<RunData> {
         let loaded = pipeline::run_scene(run)?;
-        let states: Vec<StateRecord> = read_run_json(run, "states.json")?;
-        let loading_path = run.loading_csv();
-        if !loading_path.exists() {
-            return Err(missing(run, &loading_path, "loading.csv"));
-        }
-        let loading: Vec<LoadingRow> = read_csv(&loading_path)?;
+        let states: Vec<StateRecord> = run.read_json(File::States, &[])?;
+        let loading: Vec<LoadingRow> = run.read_csv(File::LoadingCsv, &[])?;
         // A scene that asks for just the loading curve has no probe stages;
         // one probed without elastic twins has no fits.
         let scene = &loaded.scene;
         let checks: Vec<Checks> = if scene.has_probes() {
-            read_run_json(run, "checks.json")?
+            run.read_json(File::Checks, &[])?
         } else {
             Vec::new()
         };
         let (fits, baselines): (Vec<FitRow>, Vec<BaselineRow>) = if scene.has_fits() {
             (
-                read_run_json(run, "fits.json")?,
-                read_run_json(run, "baselines.json")?,
+                run.read_json(File::Fits, &[])?,
+                run.read_json(File::Baselines, &[])?,
             )
         } else {
             (Vec::new(), Vec::new())
         };
-        let timings_path = run.root().join("timings.json");
+        let timings_path = run.timings_json();
         let timings = if timings_path.exists() {
             Some(read_json(&timings_path)?)
         } else {
             None
         };
-        let failures_path = run.root().join("fit-errors.json");
+        let failures_path = run.fit_errors_json();
         let fit_failures = if failures_path.exists() {
             read_json(&failures_path)?
         } else {
@@ -238,11 +206,7 @@ impl RunData {
                         run.states_json().display()
                     )
                 })?;
-            let path = run.probe_csv(&record.name);
-            if !path.exists() {
-                return Err(missing(run, &path, "probes"));
-            }
-            let rows: Vec<ProbeRow> = read_csv(&path)?;
+            let rows: Vec<ProbeRow> = run.read_csv(File::ProbeTable, &[&record.name])?;
             probed.push(state_data(
                 &loaded.scene,
                 &loaded.fit,
@@ -256,7 +220,7 @@ impl RunData {
         if probed.is_empty() && loaded.scene.has_fits() {
             bail!(
                 "{} holds no fitted state: run `noncoax fit {}`",
-                run.root().join("fits.json").display(),
+                run.fits_json().display(),
                 run.root().display()
             );
         }
@@ -278,12 +242,7 @@ impl RunData {
     /// The checkpoint of a state, or an error naming it and the stage that
     /// makes it.
     pub fn checkpoint(&self, name: &str) -> Result<PathBuf> {
-        let path = self.run.state(name);
-        if path.exists() {
-            Ok(path)
-        } else {
-            Err(missing(&self.run, &path, "states"))
-        }
+        Ok(self.run.require(File::StateCheckpoint, &[name])?)
     }
 }
 

@@ -1,21 +1,10 @@
 //! The report of a run (`noncoax report RUN`, the last stage of `noncoax
 //! study`): figures, tables, VTK files and `RUN/report.md`, built from the
-//! run folder alone, without rerunning anything.
-//!
-//! ```text
-//! RUN/report.md                    what a researcher reads first
-//! RUN/figures/<figure>.png, .svg   loading curve, K2/K1 against η, the
-//!                                  comparison with the source, and per
-//!                                  probed state: envelopes, flow, alpha,
-//!                                  in-plane, k1, k2, double-shearing,
-//!                                  linearity, predicted; per rotated state:
-//!                                  rotation
-//! RUN/tables/<table>.csv           every table of report.md at full precision
-//! RUN/comparison.json              the run against the published values
-//! RUN/vtk/<state>-discs.vtu        discs of each stored state
-//! RUN/vtk/<state>-contacts.vtu     its contact force network
-//! RUN/vtk/<state>-cell.vtu         its periodic cell
-//! ```
+//! run folder alone, without rerunning anything. What it reads and writes
+//! is listed in the run folder's table, `probe::run::FILES`; the figures
+//! are the loading curve, K2/K1 against η, the comparison with the source,
+//! and per probed state: envelopes, flow, alpha, in-plane, k1, k2,
+//! double-shearing, linearity, predicted; per rotated state: rotation.
 //!
 //! The fitted rule is rebuilt from `fits.json` (the rule's `K1`, `K2`, `M̂1`,
 //! `N̂1` in the `(d̂, ŝ, q̂)` frame of the state's stress from `states.json`),
@@ -54,27 +43,6 @@ pub struct Report {
     pub seconds: f64,
 }
 
-/// `RUN/figures/`.
-pub fn figures_dir(run: &RunDir) -> PathBuf {
-    run.root().join("figures")
-}
-
-/// `RUN/tables/`.
-pub fn tables_dir(run: &RunDir) -> PathBuf {
-    run.root().join("tables")
-}
-
-/// `RUN/vtk/`.
-pub fn vtk_dir(run: &RunDir) -> PathBuf {
-    run.root().join("vtk")
-}
-
-/// `RUN/comparison.json`: the run against the published values
-/// ([`reference::Comparison`]).
-pub fn comparison_json(run: &RunDir) -> PathBuf {
-    run.root().join("comparison.json")
-}
-
 fn make_dir(path: &Path) -> Result<()> {
     std::fs::create_dir_all(path).with_context(|| format!("creating {}", path.display()))
 }
@@ -84,7 +52,7 @@ fn make_dir(path: &Path) -> Result<()> {
 pub fn report(run: &RunDir) -> Result<Report> {
     let start = Instant::now();
     let d = RunData::load(run)?;
-    let (fig_dir, tab_dir, vtk_dir) = (figures_dir(run), tables_dir(run), vtk_dir(run));
+    let (fig_dir, tab_dir, vtk_dir) = (run.figures_dir(), run.tables_dir(), run.vtk_dir());
     for dir in [&fig_dir, &tab_dir, &vtk_dir] {
         make_dir(dir)?;
     }
@@ -148,7 +116,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
     }
     if d.scene.has_fits() {
         written.extend([&fits_csv, &bins, &baselines, &source]);
-        let path = comparison_json(run);
+        let path = run.comparison_json();
         probe::run::write_json(&path, &comparison)?;
         files.push(path);
     }
@@ -182,11 +150,11 @@ pub fn report(run: &RunDir) -> Result<Report> {
             rotation: &rotation::markdown(&d, &rotated, &rotation_tables, d.scene.report.figures),
         },
     );
-    let markdown = run.root().join("report.md");
+    let markdown = run.report_md();
     probe::run::write_atomic(&markdown, md.as_bytes())?;
     files.push(markdown.clone());
     let seconds = start.elapsed().as_secs_f64();
-    crate::pipeline::record_time(run, "report", seconds)?;
+    probe::run::record_time(run, "report", seconds)?;
     Ok(Report {
         markdown,
         files,
@@ -231,7 +199,7 @@ fn rel(run: &RunDir, path: &Path) -> String {
 }
 
 fn csv_link(run: &RunDir, pair: &tables::Pair) -> String {
-    let path = tables_dir(run).join(format!("{}.csv", pair.name));
+    let path = run.tables_dir().join(format!("{}.csv", pair.name));
     let r = rel(run, &path);
     format!("CSV: [{r}]({r})\n")
 }

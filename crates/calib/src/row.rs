@@ -195,3 +195,14 @@ impl FitRow {
         }
     }
 }
+
+/// A state that could not be fitted, as the fit stage records it (`fit-errors.json` of a run).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FitFailure {
+    /// The state.
+    pub state: String,
+    /// Its stress ratio.
+    pub eta: f64,
+    /// Why (a degenerate or too small probe set, an isotropic state, …).
+    pub error: String,
+}

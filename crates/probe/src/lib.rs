@@ -47,6 +47,14 @@ pub enum ProbeError {
         /// The error.
         error: std::io::Error,
     },
+    /// A file of the run folder is missing.
+    #[error("{path} missing: run `{run}`")]
+    Missing {
+        /// The file.
+        path: PathBuf,
+        /// The command that makes it.
+        run: String,
+    },
     /// A file has the wrong format.
     #[error("{path}: {detail}")]
     Format {

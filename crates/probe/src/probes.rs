@@ -72,7 +72,7 @@ impl Task {
 
     /// Path of its result.
     pub fn result_path(&self, run: &RunDir) -> PathBuf {
-        run.probe_dir(&self.state).join(self.file_name())
+        run.probe_result(&self.state, &self.file_name())
     }
 }
 
@@ -188,14 +188,7 @@ pub fn null_steps(scene: &Scene) -> u64 {
 /// Run one probe from the state checkpoint in `run` and return its result
 /// (not written).
 pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
-    let path = run.state(&task.state);
-    if !path.exists() {
-        return Err(ProbeError::MissingState(format!(
-            "no checkpoint {} for state {}: run `noncoax prepare` first",
-            path.display(),
-            task.state
-        )));
-    }
+    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
     let mut a = Assembly::load(&path)?;
     let p = &scene.probes;
     let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
@@ -534,6 +527,36 @@ pub struct BasicChecks {
     pub n_probes: usize,
     /// Probes whose total and elastic runs both converged.
     pub n_converged: usize,
+}
+
+/// One object of `RUN/checks.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    /// State.
+    pub state: String,
+    /// Its stress ratio.
+    pub eta: f64,
+    /// R² of a constant compliance fitted to the elastic twins.
+    pub elastic_r2: Option<f64>,
+    /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
+    pub elastic_asymmetry: Option<f64>,
+    /// `‖C_static − C_twins‖/‖C_twins‖`: the static elastic compliance of
+    /// the state against the constant compliance fitted to its elastic twins
+    /// (only where both exist).
+    #[serde(default)]
+    pub static_vs_twins: Option<f64>,
+    /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
+    pub homogeneity_ratio: Option<f64>,
+    /// Null-probe strain over the median probe strain.
+    pub null_drift_ratio: Option<f64>,
+    /// Probes in the table.
+    pub n_probes: usize,
+    /// Probes whose runs converged.
+    pub n_converged: usize,
+    /// Steps of the null probe.
+    pub null_steps: Option<u64>,
+    /// Median steps of a probe.
+    pub median_steps: u64,
 }
 
 /// Homogeneity and drift checks of a state from its results.

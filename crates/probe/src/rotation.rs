@@ -310,13 +310,7 @@ fn rotate_state_counted(
     let mut prog: Progress = if checkpoint.exists() {
         dem_core::checkpoint::load(&checkpoint, PROGRESS_KIND, PROGRESS_VERSION)?.0
     } else {
-        let path = run.state(name);
-        if !path.exists() {
-            return Err(ProbeError::MissingState(format!(
-                "no checkpoint {} for state {name}: run `noncoax prepare` first",
-                path.display()
-            )));
-        }
+        let path = run.require(crate::run::File::StateCheckpoint, &[name])?;
         let mut a = Assembly::load(&path)?;
         let friction = scene.friction.shearing.friction().expect("scene validated");
         a.set_friction(friction);
