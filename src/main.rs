@@ -6,7 +6,6 @@ use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use probe::RunDir;
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -413,12 +412,21 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
     RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
 }
 
-fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
-    let p0 = loaded.scene.p0();
+fn warn_loading_rate(loaded: &pipeline::Loaded) {
     if let Some(w) = loaded.scene.loading_rate_warning() {
         eprintln!("warning: {w}");
     }
+}
+
+fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
+    warn_loading_rate(loaded);
     let prepared = pipeline::prepare(loaded, run).context("prepare")?;
+    print_prepared(loaded, run, &prepared);
+    Ok(())
+}
+
+fn print_prepared(loaded: &pipeline::Loaded, run: &RunDir, prepared: &probe::Prepared) {
+    let p0 = loaded.scene.p0();
     if prepared.resumed_complete {
         println!("{}: states already prepared", run.root().display());
     }
@@ -440,7 +448,6 @@ fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
             }
         );
     }
-    Ok(())
 }
 
 fn print_checks(checks: &[probe::probes::Checks]) {
@@ -607,46 +614,29 @@ fn study(scene: &str, out: Option<PathBuf>) -> Result<()> {
         loaded.scene.name,
         run.root().display()
     );
-    // The stages the scene asks for, each timed.
-    let scene = &loaded.scene;
-    let mut times: Vec<(&str, f64)> = Vec::new();
-    let t = Instant::now();
-    prepare(&loaded, &run)?;
-    times.push(("prepare", t.elapsed().as_secs_f64()));
-    if scene.has_probes() {
-        let t = Instant::now();
-        let checks = pipeline::probe(&run)?;
-        print_checks(&checks);
-        times.push(("probe", t.elapsed().as_secs_f64()));
-    } else {
-        println!(
-            "loading.curve_only = true: no probes or fits; the report holds the loading curve"
-        );
-    }
-    if scene.has_fits() {
-        let t = Instant::now();
-        let (fits, _) = pipeline::fit(&run)?;
-        print_fits(&fits);
-        times.push(("fit", t.elapsed().as_secs_f64()));
-    } else if scene.has_probes() {
-        println!(
-            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response"
-        );
-    }
-    if scene.rotation.enabled {
-        let t = Instant::now();
-        let out = pipeline::rotate(&run)?;
-        print_rotations(&out);
-        times.push(("rotate", t.elapsed().as_secs_f64()));
-    }
-    let r = report::report(&run)?;
-    times.push(("report", r.seconds));
-    let times: Vec<String> = times
+    warn_loading_rate(&loaded);
+    let show = |d: &pipeline::Done<'_>| match d {
+        pipeline::Done::Prepared(p) => print_prepared(&loaded, &run, p),
+        pipeline::Done::Probed(c) => print_checks(c),
+        pipeline::Done::Fitted(f) => print_fits(f),
+        pipeline::Done::Rotated(r) => print_rotations(r),
+        pipeline::Done::Reported(_) => {}
+        pipeline::Done::Skipped(why) => println!("{why}"),
+    };
+    let options = pipeline::StudyOptions {
+        report: true,
+        on_stage: Some(&show),
+    };
+    let outcome = pipeline::study(&loaded, &run, &options)?;
+    let times: Vec<String> = outcome
+        .times
         .iter()
         .map(|(stage, s)| format!("{stage} {s:.1} s"))
         .collect();
     println!("wall time: {}", times.join(", "));
-    print_report(&r);
+    if let Some(r) = &outcome.report {
+        print_report(r);
+    }
     Ok(())
 }
 

@@ -384,3 +384,122 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     }
     Ok((fits, table))
 }
+
+/// A stage of [`study`] as it finishes, for callers that show progress.
+#[derive(Debug)]
+pub enum Done<'a> {
+    /// The loading programme: the stored states.
+    Prepared(&'a probe::Prepared),
+    /// The probes: each state's self-checks.
+    Probed(&'a [Checks]),
+    /// The fit: each state's parameters.
+    Fitted(&'a [FitRow]),
+    /// The rotation of the principal stress axes.
+    Rotated(&'a [probe::rotation::Outcome]),
+    /// The report.
+    Reported(&'a crate::report::Report),
+    /// A stage the scene does not ask for, and why.
+    Skipped(&'static str),
+}
+
+/// How [`study`] runs.
+#[derive(Clone, Copy)]
+pub struct StudyOptions<'a> {
+    /// Build the report at the end.
+    pub report: bool,
+    /// Called as each stage finishes.
+    pub on_stage: Option<&'a dyn Fn(&Done<'_>)>,
+}
+
+impl Default for StudyOptions<'_> {
+    fn default() -> Self {
+        StudyOptions {
+            report: true,
+            on_stage: None,
+        }
+    }
+}
+
+/// What [`study`] ran and gave.
+#[derive(Debug)]
+pub struct StudyOutcome {
+    /// The loading programme's states.
+    pub prepared: probe::Prepared,
+    /// Self-checks per probed state (empty for a curve-only scene).
+    pub checks: Vec<Checks>,
+    /// Fits per state (empty without probes or elastic twins).
+    pub fits: Vec<FitRow>,
+    /// Baseline scores (empty where there are no fits).
+    pub baselines: Vec<baselines::BaselineRow>,
+    /// Rotations (empty unless `rotation.enabled`).
+    pub rotations: Vec<probe::rotation::Outcome>,
+    /// The report, where asked for.
+    pub report: Option<crate::report::Report>,
+    /// Wall time of each stage run, in order (s).
+    pub times: Vec<(&'static str, f64)>,
+}
+
+/// The study of `loaded` in `run`, in its one order: prepare → probe (if the
+/// scene has probes) → fit (if they have elastic twins) → rotate (if
+/// `rotation.enabled`) → report (if `options.report`). Every stage resumes,
+/// so calling it again on a finished run recomputes nothing but the fit and
+/// the report.
+pub fn study(loaded: &Loaded, run: &RunDir, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
+    let scene = &loaded.scene;
+    let tell = |d: Done<'_>| {
+        if let Some(f) = options.on_stage {
+            f(&d);
+        }
+    };
+    let mut times = Vec::new();
+    let t = Instant::now();
+    let prepared = prepare(loaded, run).context("prepare")?;
+    times.push(("prepare", t.elapsed().as_secs_f64()));
+    tell(Done::Prepared(&prepared));
+    let mut checks = Vec::new();
+    if scene.has_probes() {
+        let t = Instant::now();
+        checks = probe(run)?;
+        times.push(("probe", t.elapsed().as_secs_f64()));
+        tell(Done::Probed(&checks));
+    } else {
+        tell(Done::Skipped(
+            "loading.curve_only = true: no probes or fits; the report holds the loading curve",
+        ));
+    }
+    let (mut fits, mut table) = (Vec::new(), Vec::new());
+    if scene.has_fits() {
+        let t = Instant::now();
+        (fits, table) = fit(run)?;
+        times.push(("fit", t.elapsed().as_secs_f64()));
+        tell(Done::Fitted(&fits));
+    } else if scene.has_probes() {
+        tell(Done::Skipped(
+            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
+        ));
+    }
+    let mut rotations = Vec::new();
+    if scene.rotation.enabled {
+        let t = Instant::now();
+        rotations = rotate(run)?;
+        times.push(("rotate", t.elapsed().as_secs_f64()));
+        tell(Done::Rotated(&rotations));
+    }
+    let report = if options.report {
+        let r = crate::report::report(run)?;
+        times.push(("report", r.seconds));
+        tell(Done::Reported(&r));
+        Some(r)
+    } else {
+        None
+    };
+    Ok(StudyOutcome {
+        prepared,
+        checks,
+        fits,
+        baselines: table,
+        rotations,
+        report,
+        times,
+    })
+}

@@ -160,11 +160,20 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         scene: scene.clone(),
         fit,
     };
-    let done = run.fits_json();
-    if !done.exists() {
-        pipeline::prepare(&loaded, &run)?;
-        pipeline::probe(&run)?;
-        pipeline::fit(&run)?;
+    // A run with its last stage's file is complete: not studied again.
+    let last = if scene.has_fits() {
+        run.fits_json()
+    } else if scene.has_probes() {
+        run.checks_json()
+    } else {
+        run.states_json()
+    };
+    if !last.exists() {
+        let options = pipeline::StudyOptions {
+            report: false,
+            on_stage: None,
+        };
+        pipeline::study(&loaded, &run, &options)?;
     }
     let timings: probe::run::Timings = read_json(&run.timings_json())?;
     let wall_s = ["prepare", "elastic", "probe", "fit"]
@@ -188,8 +197,16 @@ fn run_one(plan: &Plan, setting: &Setting, seed: u64, dir: &Path) -> Result<RunO
         n: scene.packing.n,
         wall_s,
         particle_steps: scene.packing.n as f64 * (loading_steps + probe_steps) as f64,
-        fits: read_json(&done)?,
-        checks: read_json(&run.checks_json())?,
+        fits: if scene.has_fits() {
+            read_json(&run.fits_json())?
+        } else {
+            Vec::new()
+        },
+        checks: if scene.has_probes() {
+            read_json(&run.checks_json())?
+        } else {
+            Vec::new()
+        },
         states: records,
     })
 }

@@ -490,3 +490,58 @@ fn a_scene_without_elastic_twins_probes_but_does_not_fit() {
     assert!(md.contains("## Engine self-checks") && !md.contains("## Fitted flow rule"));
     assert!(md.contains("probes/eta030.csv"));
 }
+
+/// The one study order, called as a library (as the tradeoff sweeps and
+/// seed ensembles call it): each scene runs the stages it asks for, and
+/// says which it skipped.
+#[test]
+fn the_study_runs_the_stages_its_scene_asks_for() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut curve = common::small_scene("curve-only", 300, &[0.3]);
+    curve.loading.curve_only = true;
+    curve.loading.max_axial_strain = 0.02;
+    let mut twinless = tiny_scene();
+    twinless.name = "twinless".into();
+    twinless.probes.elastic_twin = false;
+    let cases = [
+        (curve, vec!["prepare"], vec!["prepared", "skipped"]),
+        (
+            twinless,
+            vec!["prepare", "probe"],
+            vec!["prepared", "probed", "skipped"],
+        ),
+        (
+            tiny_scene(),
+            vec!["prepare", "probe", "fit"],
+            vec!["prepared", "probed", "fitted"],
+        ),
+    ];
+    for (scene, stages, events) in cases {
+        let loaded = pipeline::load_scene_text(&scene.to_toml(), &scene.name).unwrap();
+        let run = RunDir::new(tmp.path().join(&scene.name));
+        let seen = std::cell::RefCell::new(Vec::new());
+        let record = |d: &pipeline::Done<'_>| {
+            seen.borrow_mut().push(match d {
+                pipeline::Done::Prepared(_) => "prepared",
+                pipeline::Done::Probed(_) => "probed",
+                pipeline::Done::Fitted(_) => "fitted",
+                pipeline::Done::Rotated(_) => "rotated",
+                pipeline::Done::Reported(_) => "reported",
+                pipeline::Done::Skipped(_) => "skipped",
+            })
+        };
+        let options = pipeline::StudyOptions {
+            report: false,
+            on_stage: Some(&record),
+        };
+        let out = pipeline::study(&loaded, &run, &options).unwrap();
+        let ran: Vec<&str> = out.times.iter().map(|(s, _)| *s).collect();
+        assert_eq!(ran, stages, "{}", scene.name);
+        assert_eq!(*seen.borrow(), events, "{}", scene.name);
+        assert!(out.report.is_none() && !run.report_md().exists());
+        assert_eq!(out.checks.is_empty(), !scene.has_probes(), "{}", scene.name);
+        assert_eq!(out.fits.is_empty(), !scene.has_fits(), "{}", scene.name);
+        assert_eq!(run.fits_json().exists(), scene.has_fits());
+        assert!(!out.prepared.states.is_empty());
+    }
+}
