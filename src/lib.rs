@@ -2,11 +2,10 @@
 //!
 //! The study's stages glued on a run folder, as used by the `noncoax`
 //! command line and by the cross-crate tests: [`pipeline`] runs
-//! prepare → probe → fit on `RUN/`, [`report`] builds the figures, tables
-//! and VTK files of a run, [`export`] writes a stored state for other codes.
+//! prepare → probe → fit → rotate → report on `RUN/` (the report and the
+//! export of a state are the `report` crate's), [`slurm`] plans the probes
+//! as a job array, [`tradeoff`] sweeps the accuracy knobs.
 
-pub mod export;
 pub mod pipeline;
-pub mod report;
 pub mod slurm;
 pub mod tradeoff;

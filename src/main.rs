@@ -1,6 +1,7 @@
 //! The `noncoax` command line: runs the study's stages on a run folder.
 
-use noncoax::{export, pipeline, report};
+use noncoax::pipeline;
+use report::export;
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};

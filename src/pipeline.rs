@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use calib::FitFailure;
-use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
+use calib::{FitOptions, FitRow};
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
 use probe::probes::Checks;
@@ -12,39 +12,9 @@ use probe::run::{File, StageTimer, read_json, record_time, write_json};
 use probe::{RunDir, Scene, StateRecord};
 use std::time::Instant;
 
+pub use report::run::{Loaded, load_scene, load_scene_text, probe_set, run_scene};
+
 pub use probe::run::Timings;
-
-/// A scene with its fit options checked.
-pub struct Loaded {
-    /// The scene.
-    pub scene: Scene,
-    /// Its calibration options.
-    pub fit: FitOptions,
-}
-
-/// Resolve a scene (embedded name or file) and check its `[fit]` table.
-pub fn load_scene(name_or_path: &str) -> Result<Loaded> {
-    let scene = Scene::resolve(name_or_path)?;
-    let fit = fit_options(&scene, name_or_path)?;
-    Ok(Loaded { scene, fit })
-}
-
-/// A scene from TOML text (`origin` names it in errors), its `[fit]` table
-/// checked.
-pub fn load_scene_text(text: &str, origin: &str) -> Result<Loaded> {
-    let scene = Scene::from_toml(text, origin)?;
-    let fit = fit_options(&scene, origin)?;
-    Ok(Loaded { scene, fit })
-}
-
-fn fit_options(scene: &Scene, origin: &str) -> Result<FitOptions> {
-    let opts: FitOptions = toml::Value::Table(scene.fit.clone())
-        .try_into()
-        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit] table: {e}"))?;
-    opts.validate()
-        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit]: {e}"))?;
-    Ok(opts)
-}
 
 /// A loaded scene as one table: every key with its value, the `[fit]`
 /// options with their defaults filled in.
@@ -128,51 +98,9 @@ pub fn scene_reference() -> Result<String> {
     Ok(probe::keys::reference(&defaults, &scenes))
 }
 
-/// The scene a run folder was made with.
-pub fn run_scene(run: &RunDir) -> Result<Loaded> {
-    let path = run.scene();
-    if !path.exists() {
-        bail!(
-            "{} is not a run folder (no scene.toml): run `noncoax prepare` or `noncoax study` first",
-            run.root().display()
-        );
-    }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    load_scene_text(&text, &path.display().to_string())
-}
-
 /// The states recorded in `RUN/states.json`.
 pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
     Ok(read_json(&run.states_json())?)
-}
-
-/// The probe table of a state as a calibration set; an error where a probe
-/// has no elastic twin (plastic strains unknown).
-pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
-    let samples = rows
-        .iter()
-        .map(|r| {
-            let [xx, yy, xy] = r.elastic_strain().ok_or_else(|| no_twins(&record.name))?;
-            Ok(ProbeSample::new(
-                Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
-                Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
-                Sym2::new(xx, yy, xy),
-                r.converged_all(),
-            ))
-        })
-        .collect::<Result<_>>()?;
-    Ok(ProbeSet::new(
-        record.name.clone(),
-        probes::sym(&record.sigma),
-        samples,
-    ))
-}
-
-fn no_twins(state: &str) -> anyhow::Error {
-    anyhow::anyhow!(
-        "the probes of {state} have no elastic twins (probes.elastic_twin = false): their plastic strains, and so the fit, are unknown; the probe table holds the total response"
-    )
 }
 
 /// Run (or resume) every probe of the run, gather the tables and write the
@@ -397,7 +325,7 @@ pub enum Done<'a> {
     /// The rotation of the principal stress axes.
     Rotated(&'a [probe::rotation::Outcome]),
     /// The report.
-    Reported(&'a crate::report::Report),
+    Reported(&'a report::Report),
     /// A stage the scene does not ask for, and why.
     Skipped(&'static str),
 }
@@ -434,7 +362,7 @@ pub struct StudyOutcome {
     /// Rotations (empty unless `rotation.enabled`).
     pub rotations: Vec<probe::rotation::Outcome>,
     /// The report, where asked for.
-    pub report: Option<crate::report::Report>,
+    pub report: Option<report::Report>,
     /// Wall time of each stage run, in order (s).
     pub times: Vec<(&'static str, f64)>,
 }
@@ -486,7 +414,7 @@ pub fn study(loaded: &Loaded, run: &RunDir, options: &StudyOptions<'_>) -> Resul
         tell(Done::Rotated(&rotations));
     }
     let report = if options.report {
-        let r = crate::report::report(run)?;
+        let r = report::report(run)?;
         times.push(("report", r.seconds));
         tell(Done::Reported(&r));
         Some(r)

@@ -19,13 +19,13 @@
 //! resumes where it stopped.
 
 use crate::pipeline::{self, Loaded};
-use crate::report::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use anyhow::{Context, Result, bail};
 use calib::FitRow;
 use probe::probes;
 use probe::probes::Checks;
 use probe::run::{read_json, write_atomic, write_csv};
 use probe::{RunDir, Scene, StateRecord};
+use report::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

@@ -25,6 +25,7 @@ const WORKSPACE: &[&str] = &[
     "calib",
     "baselines",
     "elastic",
+    "report",
 ];
 
 fn internal(krate: &str) -> BTreeSet<String> {
@@ -53,6 +54,63 @@ fn each_crate_depends_only_on_the_layers_below_it() {
     );
     assert_eq!(internal("calib"), set(&["plasticity"]));
     assert_eq!(internal("baselines"), set(&["plasticity", "calib"]));
+    // The report reads the stages' files (probe, calib, baselines), the
+    // constitutive side (plasticity) and the stored states for its VTK
+    // files and exports (dem-core, dem-cell); no stage depends on it.
+    assert_eq!(
+        internal("report"),
+        set(&[
+            "dem-core",
+            "dem-cell",
+            "probe",
+            "plasticity",
+            "calib",
+            "baselines"
+        ])
+    );
+    for k in WORKSPACE {
+        assert!(!internal(k).contains("report"), "{k} depends on report");
+    }
+    let root: BTreeSet<String> = root_deps()
+        .into_iter()
+        .filter(|d| WORKSPACE.contains(&d.as_str()))
+        .collect();
+    assert_eq!(
+        root,
+        set(&[
+            "report",
+            "probe",
+            "calib",
+            "baselines",
+            "elastic",
+            "plasticity",
+            "dem-core"
+        ])
+    );
+}
+
+/// The binary's own dependencies: the command line over the crates.
+fn root_deps() -> BTreeSet<String> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    let doc: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    doc["dependencies"]
+        .as_table()
+        .unwrap()
+        .keys()
+        .cloned()
+        .collect()
+}
+
+#[test]
+fn figures_are_drawn_in_the_report_alone() {
+    for k in WORKSPACE {
+        assert_eq!(deps(k).contains("plotters"), *k == "report", "{k}");
+    }
+    let root = root_deps();
+    assert!(
+        root.contains("report") && !root.contains("plotters"),
+        "{root:?}"
+    );
 }
 
 #[test]
@@ -127,10 +185,12 @@ fn plasticity_pulls_in_almost_nothing() {
     assert!(!d.contains("rayon"));
 }
 
+/// anyhow is for the application level: the binary and the report, which
+/// sits above every stage; no library crate below them uses it.
 #[test]
-fn anyhow_stays_in_the_binary() {
+fn anyhow_stays_in_the_binary_and_the_report() {
     for k in WORKSPACE {
-        assert!(!deps(k).contains("anyhow"), "{k} uses anyhow");
+        assert_eq!(deps(k).contains("anyhow"), *k == "report", "{k} and anyhow");
     }
 }
 

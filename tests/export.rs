@@ -5,9 +5,9 @@
 
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use noncoax::export::{self, Format, LammpsBox};
 use noncoax::pipeline;
 use probe::{RunDir, Scene};
+use report::export::{self, Format, LammpsBox};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;

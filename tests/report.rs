@@ -7,8 +7,8 @@ use baselines::{BaselineRow, Model};
 use calib::FitRow;
 use dem_cell::Assembly;
 use noncoax::pipeline;
-use noncoax::report::{self, RunData};
 use probe::{RunDir, Scene, StateRecord};
+use report::RunData;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -403,7 +403,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
 /// compare.
 #[test]
 fn the_comparison_with_the_source_matches_states_by_eta() {
-    use noncoax::report::reference::{Comparison, PARAMETERS, Published};
+    use report::reference::{Comparison, PARAMETERS, Published};
     let f = fixture();
     let c: Comparison = read_json(&f.run.comparison_json());
     let published = Published::embedded().unwrap();

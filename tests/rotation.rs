@@ -201,8 +201,8 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
 
     // The predictions are the fitted rule and the elastic compliance of the
     // twins, integrated along the measured stresses.
-    let d = noncoax::report::RunData::load(&run).unwrap();
-    let states = noncoax::report::rotation::load(&d).unwrap();
+    let d = report::RunData::load(&run).unwrap();
+    let states = report::rotation::load(&d).unwrap();
     assert_eq!(states.len(), 1);
     let st = &states[0];
     let fit = &d.probed[0].fit;
@@ -224,7 +224,7 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     let path: Vec<_> = st.rows.iter().map(RotationRow::sigma).collect();
     let want = plasticity::path::integrate(&model, &path).unwrap();
     let state = &st.predictions[0];
-    assert_eq!(state.model, noncoax::report::rotation::PathModel::State);
+    assert_eq!(state.model, report::rotation::PathModel::State);
     assert_eq!(state.points, want);
 
     // The error measure: zero for a DEM path that is the model's own.
@@ -234,15 +234,9 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
         (r.eps_xx, r.eps_yy, r.eps_xy) = (e.xx, e.yy, e.xy);
     }
     for i in 1..own.rows.len() {
-        assert_eq!(
-            noncoax::report::rotation::strain_error(&own, state, i),
-            Some(0.0)
-        );
+        assert_eq!(report::rotation::strain_error(&own, state, i), Some(0.0));
     }
-    assert_eq!(
-        noncoax::report::rotation::holds_up_to(&own, state),
-        (20.0, true)
-    );
+    assert_eq!(report::rotation::holds_up_to(&own, state), (20.0, true));
 
     // The CSV twin: 5° and 15° reached, 45° and 90° not; a coaxial rule
     // predicts (nearly) no plastic strain on this path.
@@ -261,7 +255,7 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
 }
 
 fn rotation_models() -> Vec<&'static str> {
-    noncoax::report::rotation::PathModel::ALL
+    report::rotation::PathModel::ALL
         .iter()
         .map(|m| m.name())
         .collect()

@@ -15,10 +15,12 @@
 
 pub mod data;
 mod elastic;
+pub mod export;
 pub mod figures;
 pub mod plot;
 pub mod reference;
 pub mod rotation;
+pub mod run;
 pub mod tables;
 pub mod vtk;
 

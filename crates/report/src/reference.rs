@@ -15,7 +15,7 @@ use super::data::{RunData, StateData};
 pub const PUBLISHED_FILE: &str = "data/reference/pouragha2021.toml";
 
 /// The published values as embedded at build time.
-const PUBLISHED_TOML: &str = include_str!("../../data/reference/pouragha2021.toml");
+const PUBLISHED_TOML: &str = include_str!("../../../data/reference/pouragha2021.toml");
 
 /// A state of a run and a published state are the same state when their
 /// stress ratios differ by at most this much. Stored states sit at their

@@ -38,7 +38,8 @@ use std::str::FromStr;
 use probe::run::File;
 
 /// The export formats.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Format {
     /// Plain CSV with a commented header.
     Csv,
@@ -85,7 +86,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
     }
     let path = run.require(File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = crate::pipeline::run_scene(run)?.scene;
+    let scene = crate::run::run_scene(run)?.scene;
     let title = format!(
         "noncoax state {state} of run {} (scene {})",
         run.root().display(),
