@@ -1,5 +1,6 @@
-//! The study's stages on a run folder: prepare → probe → fit (→ report).
-//! Each stage reads what the previous one wrote, so any can be rerun alone.
+//! The study's stages on a run folder — prepare, probe, fit, rotate — and
+//! [`study`], their one order (→ report). Each stage reads what the previous
+//! one wrote, so any can be rerun alone.
 
 use anyhow::{Context, Result, bail};
 use calib::FitFailure;
