@@ -385,11 +385,12 @@ pub fn markdown() -> String {
 /// The run folder's files as a plain listing (path, meaning), for
 /// `README.md`.
 pub fn listing() -> String {
-    let width = FILES.iter().map(|f| f.path.len()).max().unwrap_or(0) + 4;
+    // The paths in a column two wider than the longest.
+    let width = FILES.iter().map(|f| f.path.len() + 4).max().unwrap_or(0) + 2;
     let mut out = String::new();
     for f in FILES {
         let path = format!("RUN/{}", f.path);
-        out.push_str(&format!("{path:<w$}  {}\n", f.meaning, w = width + 2));
+        out.push_str(&format!("{path:<width$}  {}\n", f.meaning));
     }
     out
 }
