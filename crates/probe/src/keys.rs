@@ -292,6 +292,19 @@ pub const KEYS: &[Key] = &[
         "",
         Switch,
     ),
+    key(
+        "loading.continue_to_strain",
+        "after the last stored state, go on loading to this axial strain, for the loading curve through its peak (0: stop at the last state)",
+        "",
+        Between(0.0, 1.0),
+    ),
+    key(
+        "loading.continue_inertial_number",
+        "rate of that continuation, as an inertial number",
+        "",
+        Between(1e-9, 1.0),
+    )
+    .and("below `servo.max_inertial`"),
     // [probes]
     key(
         "probes.rings",
@@ -325,9 +338,15 @@ pub const KEYS: &[Key] = &[
     ),
     key(
         "probes.ramp_steps",
-        "steps of the linear ramp of the stress target",
+        "steps of the ramp of the stress target from the state's stress to the probe's",
         "steps",
         AtLeast(1),
+    ),
+    key(
+        "probes.ramp_shape",
+        "shape of that ramp: `linear` (constant rate) or `cosine` (half a cosine period: the rate starts and ends at zero)",
+        "",
+        Word(&["linear", "cosine"]),
     ),
     key(
         "probes.max_steps",

@@ -365,9 +365,15 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
 }
 
 fn loading_controls(scene: &Scene) -> [Control; 3] {
+    loading_at(scene, scene.loading.inertial_number)
+}
+
+/// Isobaric loading at the rate of inertial number `inertial`: `σxx`
+/// following `p0`, `yy` compressed, no shear.
+fn loading_at(scene: &Scene, inertial: f64) -> [Control; 3] {
     [
         Control::Stress(Target::Pressure(scene.p0())),
-        Control::StrainRate(-scene.strain_rate(scene.loading.inertial_number)),
+        Control::StrainRate(-scene.strain_rate(inertial)),
         Control::Stress(Target::Fixed(0.0)),
     ]
 }
@@ -393,9 +399,23 @@ fn load_and_store(
     let bar = progress::stage_bar("loading", 1000);
     let mut since_checkpoint = 0u64;
     let storing = !l.curve_only;
+    let continued = loading_at(scene, l.continue_inertial_number);
     loop {
         if storing && prog.next >= ratios.len() {
-            break;
+            // Every state is stored: the curve goes on, faster, to
+            // `continue_to_strain` (the controls are part of the checkpoint,
+            // so a resumed continuation keeps its rate).
+            let a = &mut prog.assembly;
+            let ended = prog.rows.last().is_some_and(|r| {
+                r.stored.is_empty()
+                    && r.axial_strain >= l.continue_to_strain.min(l.max_axial_strain)
+            });
+            if l.continue_to_strain <= 0.0 || ended {
+                break;
+            }
+            if a.servo.controls != continued {
+                a.servo.set_controls(continued);
+            }
         }
         let a = &mut prog.assembly;
         let record_now = a.state.step % l.record_interval == 0;
@@ -414,7 +434,7 @@ fn load_and_store(
             bar.set_position((1000.0 * (eta / target_eta.max(1e-9)).min(1.0)) as u64);
             bar.set_message(format!("η {eta:.3}  axial strain {axial:.4}"));
         }
-        if storing && eta >= ratios[prog.next] {
+        if storing && prog.next < ratios.len() && eta >= ratios[prog.next] {
             let name = state_name(ratios[prog.next]);
             let target = target_stress(p0, ratios[prog.next]);
             let stage = Stage {
@@ -449,7 +469,7 @@ fn load_and_store(
             continue;
         }
         if axial > l.max_axial_strain {
-            if !storing {
+            if !storing || prog.next >= ratios.len() {
                 break;
             }
             let peak = prog.rows.iter().map(|r| r.eta).fold(eta, f64::max);
@@ -466,6 +486,100 @@ fn load_and_store(
     }
     bar.finish_and_clear();
     Ok(())
+}
+
+/// The part of `scene` that decides what `prepare` makes: everything but
+/// its name and the settings of the later stages (probes, fit, rotation,
+/// report). Two scenes with equal parts prepare identical states.
+pub fn prepare_part(scene: &Scene) -> Scene {
+    Scene {
+        name: String::new(),
+        probes: Default::default(),
+        rotation: Default::default(),
+        report: Default::default(),
+        fit: Default::default(),
+        ..scene.clone()
+    }
+}
+
+/// The files `prepare` writes besides `scene.toml` (the loading curve, its
+/// checkpoint, the list of states) and the state checkpoints.
+fn prepared_files(run: &RunDir, states: &[StateRecord]) -> Vec<std::path::PathBuf> {
+    let mut files = vec![
+        run.loading_csv(),
+        run.loading_checkpoint(),
+        run.states_json(),
+    ];
+    files.extend(states.iter().map(|s| run.state(&s.name)));
+    files
+}
+
+/// Give `run` the prepared states of the run `source`, where the two scenes
+/// differ only in the later stages' settings (see [`prepare_part`]): the
+/// files are linked (copied where links are impossible), `run` gets
+/// `scene`'s own `scene.toml`, and its `prepare` then finds the loading
+/// complete. A sweep of probe settings thus probes the very same states
+/// without loading them again. Returns false, changing nothing, where `run`
+/// already holds a loading of its own.
+pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bool, ProbeError> {
+    let path = source.scene();
+    let text = std::fs::read_to_string(&path).map_err(|error| ProbeError::Io {
+        path: path.clone(),
+        error,
+    })?;
+    let theirs = Scene::from_toml(&text, &path.display().to_string())?;
+    if prepare_part(&theirs) != prepare_part(scene) {
+        let a = prepare_part(&theirs).to_toml();
+        let b = prepare_part(scene).to_toml();
+        let detail = a
+            .lines()
+            .zip(b.lines())
+            .find(|(x, y)| x != y)
+            .map(|(x, y)| format!("`{x}` there, `{y}` here"))
+            .unwrap_or_else(|| "they differ".into());
+        return Err(ProbeError::Scene(format!(
+            "the states of {} were prepared differently ({detail}): they cannot be shared",
+            source.root().display()
+        )));
+    }
+    let done = source.loading_checkpoint().exists()
+        && dem_core::checkpoint::load::<Progress>(
+            &source.loading_checkpoint(),
+            PROGRESS_KIND,
+            PROGRESS_VERSION,
+        )?
+        .0
+        .done;
+    if !done {
+        return Err(ProbeError::Scene(format!(
+            "{} has not finished preparing: run `noncoax prepare` there first",
+            source.root().display()
+        )));
+    }
+    if run.loading_checkpoint().exists() {
+        return Ok(false);
+    }
+    crate::check_scene_matches(scene, run)?;
+    let records: Vec<StateRecord> = crate::run::read_json(&source.states_json())?;
+    let states_dir = run.state(ISOTROPIC);
+    let states_dir = states_dir.parent().expect("a state file lies in a folder");
+    std::fs::create_dir_all(states_dir).map_err(|error| ProbeError::Io {
+        path: states_dir.to_owned(),
+        error,
+    })?;
+    crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    // The checkpoint of the loading last: its presence marks the share done.
+    let mut files: Vec<_> = prepared_files(source, &records)
+        .into_iter()
+        .zip(prepared_files(run, &records))
+        .collect();
+    files.sort_by_key(|(from, _)| *from == source.loading_checkpoint());
+    for (from, to) in files {
+        if std::fs::hard_link(&from, &to).is_err() {
+            std::fs::copy(&from, &to).map_err(|error| ProbeError::Io { path: to, error })?;
+        }
+    }
+    Ok(true)
 }
 
 #[cfg(test)]

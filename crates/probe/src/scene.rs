@@ -393,6 +393,12 @@ pub struct Loading {
     pub checkpoint_interval: u64,
     /// Stop after the loading curve: store and probe no state.
     pub curve_only: bool,
+    /// After the last stored state, go on loading to this axial strain, for
+    /// the loading curve through its peak (0: stop at the last state).
+    pub continue_to_strain: f64,
+    /// The rate of that continuation, as an inertial number: the curve
+    /// alone is far less sensitive to the rate than the states' moduli.
+    pub continue_inertial_number: f64,
 }
 
 /// Stress probes.
@@ -409,8 +415,10 @@ pub struct Probes {
     pub full_sphere: bool,
     /// Probe radius `Δσ/p`.
     pub size: f64,
-    /// Steps of the linear ramp of the stress target.
+    /// Steps of the ramp of the stress target.
     pub ramp_steps: u64,
+    /// Shape of that ramp.
+    pub ramp_shape: RampShape,
     /// Step cap of one probe.
     pub max_steps: u64,
     /// Steps between equilibrium checks.
@@ -442,6 +450,19 @@ pub struct Probes {
 /// K2 and M̂1 within 3 % of those of a ten times slower loading, measured
 /// at 4,000 discs over three packings (`data/tradeoff/loading-rate.toml`).
 pub const QUASI_STATIC_LOADING: f64 = 1e-5;
+
+/// How a probe's stress target moves from the state's stress to the
+/// probe's, over `probes.ramp_steps`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RampShape {
+    /// At a constant rate.
+    #[default]
+    Linear,
+    /// Along half a cosine period: the rate rises from zero and falls back
+    /// to it, so neither end of the ramp strikes the cell.
+    Cosine,
+}
 
 /// How the elastic response of a probe is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -581,6 +602,8 @@ impl Default for Loading {
             max_steps: 1_000_000,
             checkpoint_interval: 200_000,
             curve_only: false,
+            continue_to_strain: 0.0,
+            continue_inertial_number: 3e-4,
         }
     }
 }
@@ -608,6 +631,7 @@ impl Default for Probes {
             full_sphere: false,
             size: 1e-2,
             ramp_steps: 2000,
+            ramp_shape: RampShape::Linear,
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,
@@ -819,6 +843,20 @@ impl Scene {
                     shown(
                         "loading.inertial_number",
                         &toml::Value::Float(l.inertial_number)
+                    )
+                ),
+            ));
+        }
+        if l.continue_inertial_number >= s.max_inertial {
+            return Err(bad_against(
+                "loading.continue_inertial_number",
+                "servo.max_inertial",
+                format!(
+                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
+                    keys::format_float(s.max_inertial),
+                    shown(
+                        "loading.continue_inertial_number",
+                        &toml::Value::Float(l.continue_inertial_number)
                     )
                 ),
             ));
