@@ -21,10 +21,13 @@
 //! grows by seeds) like a study.
 
 pub mod stats;
+pub mod summary;
 
-use crate::pipeline::{self, Checks, FitFailure, Loaded};
+use crate::pipeline::{self, Loaded};
 use anyhow::{Context, Result, bail};
+use calib::FitFailure;
 use calib::FitRow;
+use probe::probes::Checks;
 use probe::probes::{self, Task};
 use probe::run::{read_json, write_atomic, write_json};
 use probe::{RunDir, Scene, StateRecord};
@@ -195,7 +198,11 @@ impl Ensemble {
     }
 
     fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
-        pipeline::record_time(&self.root, stage, start.elapsed().as_secs_f64())
+        Ok(probe::run::record_time(
+            &self.root,
+            stage,
+            start.elapsed().as_secs_f64(),
+        )?)
     }
 }
 
@@ -363,9 +370,9 @@ pub fn rotate(ens: &Ensemble) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)
 }
 
 /// Each seed's report, `RUN/ensemble.json` and the ensemble's report.
-pub fn report(ens: &Ensemble) -> Result<crate::report::Report> {
+pub fn report(ens: &Ensemble) -> Result<report::Report> {
     let t = Instant::now();
-    each(&ens.members(), |m| match crate::report::report(&m.run) {
+    each(&ens.members(), |m| match report::report(&m.run) {
         Ok(r) => Ok(Some(r)),
         // A seed none of whose states was fitted has no report of its own;
         // the ensemble's report says why.
@@ -377,7 +384,7 @@ pub fn report(ens: &Ensemble) -> Result<crate::report::Report> {
     })?;
     let result = aggregate_run(ens)?;
     write_json(&ens.root.root().join("ensemble.json"), &result)?;
-    let mut r = crate::report::ensemble::report(ens, &result)?;
+    let mut r = summary::report(ens, &result)?;
     r.seconds = t.elapsed().as_secs_f64();
     ens.record_time("report", t)?;
     Ok(r)

@@ -1,12 +1,12 @@
 //! The `noncoax` command line: runs the study's stages on a run folder.
 
-use noncoax::{ensemble, export, pipeline, report};
+use noncoax::{ensemble, pipeline};
+use report::export;
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use probe::RunDir;
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -482,7 +482,14 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
     RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
 }
 
-fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
+fn warn_loading_rate(loaded: &pipeline::Loaded) {
+    if let Some(w) = loaded.scene.loading_rate_warning() {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// A single run's stage refuses an ensemble's folder.
+fn not_an_ensemble(run: &RunDir) -> Result<()> {
     if ensemble::is_root(run.root()) {
         anyhow::bail!(
             "{} holds an ensemble ({}): give --seeds to resume it, or choose another --out",
@@ -490,11 +497,19 @@ fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
             ensemble::ENSEMBLE_TOML
         );
     }
-    let p0 = loaded.scene.p0();
-    if let Some(w) = loaded.scene.loading_rate_warning() {
-        eprintln!("warning: {w}");
-    }
+    Ok(())
+}
+
+fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
+    not_an_ensemble(run)?;
+    warn_loading_rate(loaded);
     let prepared = pipeline::prepare(loaded, run).context("prepare")?;
+    print_prepared(loaded, run, &prepared);
+    Ok(())
+}
+
+fn print_prepared(loaded: &pipeline::Loaded, run: &RunDir, prepared: &probe::Prepared) {
+    let p0 = loaded.scene.p0();
     if prepared.resumed_complete {
         println!("{}: states already prepared", run.root().display());
     }
@@ -516,10 +531,9 @@ fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
             }
         );
     }
-    Ok(())
 }
 
-fn print_checks(checks: &[pipeline::Checks]) {
+fn print_checks(checks: &[probe::probes::Checks]) {
     for c in checks {
         let f = |v: Option<f64>| v.map_or("-".to_owned(), |v| format!("{v:.4}"));
         println!(
@@ -738,46 +752,30 @@ fn study(scene: &str, out: Option<PathBuf>, seeds: Option<&str>) -> Result<()> {
         loaded.scene.name,
         run.root().display()
     );
-    // The stages the scene asks for, each timed.
-    let scene = &loaded.scene;
-    let mut times: Vec<(&str, f64)> = Vec::new();
-    let t = Instant::now();
-    prepare(&loaded, &run)?;
-    times.push(("prepare", t.elapsed().as_secs_f64()));
-    if scene.has_probes() {
-        let t = Instant::now();
-        let checks = pipeline::probe(&run)?;
-        print_checks(&checks);
-        times.push(("probe", t.elapsed().as_secs_f64()));
-    } else {
-        println!(
-            "loading.curve_only = true: no probes or fits; the report holds the loading curve"
-        );
-    }
-    if scene.has_fits() {
-        let t = Instant::now();
-        let (fits, _) = pipeline::fit(&run)?;
-        print_fits(&fits);
-        times.push(("fit", t.elapsed().as_secs_f64()));
-    } else if scene.has_probes() {
-        println!(
-            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response"
-        );
-    }
-    if scene.rotation.enabled {
-        let t = Instant::now();
-        let out = pipeline::rotate(&run)?;
-        print_rotations(&out);
-        times.push(("rotate", t.elapsed().as_secs_f64()));
-    }
-    let r = report::report(&run)?;
-    times.push(("report", r.seconds));
-    let times: Vec<String> = times
+    not_an_ensemble(&run)?;
+    warn_loading_rate(&loaded);
+    let show = |d: &pipeline::Done<'_>| match d {
+        pipeline::Done::Prepared(p) => print_prepared(&loaded, &run, p),
+        pipeline::Done::Probed(c) => print_checks(c),
+        pipeline::Done::Fitted(f) => print_fits(f),
+        pipeline::Done::Rotated(r) => print_rotations(r),
+        pipeline::Done::Reported(_) => {}
+        pipeline::Done::Skipped(why) => println!("{why}"),
+    };
+    let options = pipeline::StudyOptions {
+        report: true,
+        on_stage: Some(&show),
+    };
+    let outcome = pipeline::study(&loaded, &run, &options)?;
+    let times: Vec<String> = outcome
+        .times
         .iter()
         .map(|(stage, s)| format!("{stage} {s:.1} s"))
         .collect();
     println!("wall time: {}", times.join(", "));
-    print_report(&r);
+    if let Some(r) = &outcome.report {
+        print_report(r);
+    }
     Ok(())
 }
 

@@ -1,47 +1,21 @@
-//! The study's stages on a run folder: prepare → probe → fit (→ report).
-//! Each stage reads what the previous one wrote, so any can be rerun alone.
+//! The study's stages on a run folder — prepare, probe, fit, rotate — and
+//! [`study`], their one order (→ report). Each stage reads what the previous
+//! one wrote, so any can be rerun alone.
 
 use anyhow::{Context, Result, bail};
-use calib::{FitOptions, FitRow, ProbeSample, ProbeSet};
+use calib::FitFailure;
+use calib::{FitOptions, FitRow};
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
+use probe::probes::Checks;
 use probe::probes::{self, ProbeRow};
-use probe::run::{read_csv, read_json, write_json};
+use probe::run::{File, StageTimer, read_json, record_time, write_json};
 use probe::{RunDir, Scene, StateRecord};
-use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// A scene with its fit options checked.
-pub struct Loaded {
-    /// The scene.
-    pub scene: Scene,
-    /// Its calibration options.
-    pub fit: FitOptions,
-}
+pub use report::run::{Loaded, load_scene, load_scene_text, probe_set, run_scene};
 
-/// Resolve a scene (embedded name or file) and check its `[fit]` table.
-pub fn load_scene(name_or_path: &str) -> Result<Loaded> {
-    let scene = Scene::resolve(name_or_path)?;
-    let fit = fit_options(&scene, name_or_path)?;
-    Ok(Loaded { scene, fit })
-}
-
-/// A scene from TOML text (`origin` names it in errors), its `[fit]` table
-/// checked.
-pub fn load_scene_text(text: &str, origin: &str) -> Result<Loaded> {
-    let scene = Scene::from_toml(text, origin)?;
-    let fit = fit_options(&scene, origin)?;
-    Ok(Loaded { scene, fit })
-}
-
-fn fit_options(scene: &Scene, origin: &str) -> Result<FitOptions> {
-    let opts: FitOptions = toml::Value::Table(scene.fit.clone())
-        .try_into()
-        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit] table: {e}"))?;
-    opts.validate()
-        .map_err(|e| anyhow::anyhow!("scene {origin}: invalid [fit]: {e}"))?;
-    Ok(opts)
-}
+pub use probe::run::Timings;
 
 /// A loaded scene as one table: every key with its value, the `[fit]`
 /// options with their defaults filled in.
@@ -125,131 +99,9 @@ pub fn scene_reference() -> Result<String> {
     Ok(probe::keys::reference(&defaults, &scenes))
 }
 
-/// The scene a run folder was made with.
-pub fn run_scene(run: &RunDir) -> Result<Loaded> {
-    let path = run.scene();
-    if !path.exists() {
-        bail!(
-            "{} is not a run folder (no scene.toml): run `noncoax prepare` or `noncoax study` first",
-            run.root().display()
-        );
-    }
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    load_scene_text(&text, &path.display().to_string())
-}
-
-/// Wall time of each stage of a run, `RUN/timings.json`: the stage's name
-/// and the seconds of its last invocation that computed something (a stage
-/// found complete is not timed again).
-pub type Timings = std::collections::BTreeMap<String, f64>;
-
-/// Record that `stage` took `seconds` in `RUN/timings.json`.
-pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<()> {
-    let path = run.root().join("timings.json");
-    let mut t: Timings = if path.exists() {
-        read_json(&path)?
-    } else {
-        Timings::new()
-    };
-    t.insert(stage.to_owned(), seconds);
-    write_json(&path, &t)?;
-    Ok(())
-}
-
-/// Records the wall time of a stage in `RUN/timings.json` when dropped.
-pub struct StageTimer<'a> {
-    run: &'a RunDir,
-    stage: &'static str,
-    start: Instant,
-}
-
-impl<'a> StageTimer<'a> {
-    /// Start timing `stage`.
-    pub fn new(run: &'a RunDir, stage: &'static str) -> StageTimer<'a> {
-        StageTimer {
-            run,
-            stage,
-            start: Instant::now(),
-        }
-    }
-}
-
-impl Drop for StageTimer<'_> {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            // Timing is a report detail: a failure to write it must not hide
-            // the stage's own result.
-            let _ = record_time(self.run, self.stage, self.start.elapsed().as_secs_f64());
-        }
-    }
-}
-
 /// The states recorded in `RUN/states.json`.
 pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
     Ok(read_json(&run.states_json())?)
-}
-
-/// One object of `RUN/checks.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Checks {
-    /// State.
-    pub state: String,
-    /// Its stress ratio.
-    pub eta: f64,
-    /// R² of a constant compliance fitted to the elastic twins.
-    pub elastic_r2: Option<f64>,
-    /// Asymmetry `|C − Cᵀ|/(2|C|)` of that compliance.
-    pub elastic_asymmetry: Option<f64>,
-    /// `‖C_static − C_twins‖/‖C_twins‖`: the static elastic compliance of
-    /// the state against the constant compliance fitted to its elastic twins
-    /// (only where both exist).
-    #[serde(default)]
-    pub static_vs_twins: Option<f64>,
-    /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
-    pub homogeneity_ratio: Option<f64>,
-    /// Null-probe strain over the median probe strain.
-    pub null_drift_ratio: Option<f64>,
-    /// Probes in the table.
-    pub n_probes: usize,
-    /// Probes whose runs converged.
-    pub n_converged: usize,
-    /// Steps of the null probe.
-    pub null_steps: Option<u64>,
-    /// Median steps of a probe.
-    pub median_steps: u64,
-    /// The probe ramp (`probes.ramp_steps`) in shear-wave crossings of the
-    /// state's cell (where its static elastic tensor is known).
-    #[serde(default)]
-    pub ramp_crossings: Option<f64>,
-}
-
-/// The probe table of a state as a calibration set; an error where a probe
-/// has no elastic twin (plastic strains unknown).
-pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
-    let samples = rows
-        .iter()
-        .map(|r| {
-            let [xx, yy, xy] = r.elastic_strain().ok_or_else(|| no_twins(&record.name))?;
-            Ok(ProbeSample::new(
-                Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
-                Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
-                Sym2::new(xx, yy, xy),
-                r.converged_all(),
-            ))
-        })
-        .collect::<Result<_>>()?;
-    Ok(ProbeSet::new(
-        record.name.clone(),
-        probes::sym(&record.sigma),
-        samples,
-    ))
-}
-
-fn no_twins(state: &str) -> anyhow::Error {
-    anyhow::anyhow!(
-        "the probes of {state} have no elastic twins (probes.elastic_twin = false): their plastic strains, and so the fit, are unknown; the probe table holds the total response"
-    )
 }
 
 /// Run (or resume) every probe of the run, gather the tables and write the
@@ -386,17 +238,6 @@ pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
     Ok(prepared)
 }
 
-/// A state that could not be fitted, as recorded in `RUN/fit-errors.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FitFailure {
-    /// The state.
-    pub state: String,
-    /// Its stress ratio.
-    pub eta: f64,
-    /// Why (a degenerate or too small probe set, an isotropic state, …).
-    pub error: String,
-}
-
 /// Fit every probed state and compare the baselines: `RUN/fits.json`,
 /// `RUN/baselines.json`, and `RUN/fit-errors.json` for the states whose
 /// probes do not support a fit (an error is data here: the other states
@@ -421,9 +262,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     let mut table = Vec::new();
     let mut failures = Vec::new();
     for rec in probes::probed_states(&scene, &records) {
-        let path = run.probe_csv(&rec.name);
-        let rows: Vec<ProbeRow> = read_csv(&path)
-            .with_context(|| format!("probe table of {}: run `noncoax probe` first", rec.name))?;
+        let rows: Vec<ProbeRow> = run.read_csv(File::ProbeTable, &[&rec.name])?;
         let set = probe_set(rec, &rows)?;
         if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
             let error = format!(
@@ -460,9 +299,9 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
             }
         }
     }
-    write_json(&run.root().join("fits.json"), &fits)?;
-    write_json(&run.root().join("baselines.json"), &table)?;
-    write_json(&run.root().join("fit-errors.json"), &failures)?;
+    write_json(&run.fits_json(), &fits)?;
+    write_json(&run.baselines_json(), &table)?;
+    write_json(&run.fit_errors_json(), &failures)?;
     if fits.is_empty() {
         let why: Vec<String> = failures
             .iter()
@@ -474,4 +313,123 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
         bail!("no state could be fitted: {}", why.join("; "));
     }
     Ok((fits, table))
+}
+
+/// A stage of [`study`] as it finishes, for callers that show progress.
+#[derive(Debug)]
+pub enum Done<'a> {
+    /// The loading programme: the stored states.
+    Prepared(&'a probe::Prepared),
+    /// The probes: each state's self-checks.
+    Probed(&'a [Checks]),
+    /// The fit: each state's parameters.
+    Fitted(&'a [FitRow]),
+    /// The rotation of the principal stress axes.
+    Rotated(&'a [probe::rotation::Outcome]),
+    /// The report.
+    Reported(&'a report::Report),
+    /// A stage the scene does not ask for, and why.
+    Skipped(&'static str),
+}
+
+/// How [`study`] runs.
+#[derive(Clone, Copy)]
+pub struct StudyOptions<'a> {
+    /// Build the report at the end.
+    pub report: bool,
+    /// Called as each stage finishes.
+    pub on_stage: Option<&'a dyn Fn(&Done<'_>)>,
+}
+
+impl Default for StudyOptions<'_> {
+    fn default() -> Self {
+        StudyOptions {
+            report: true,
+            on_stage: None,
+        }
+    }
+}
+
+/// What [`study`] ran and gave.
+#[derive(Debug)]
+pub struct StudyOutcome {
+    /// The loading programme's states.
+    pub prepared: probe::Prepared,
+    /// Self-checks per probed state (empty for a curve-only scene).
+    pub checks: Vec<Checks>,
+    /// Fits per state (empty without probes or elastic twins).
+    pub fits: Vec<FitRow>,
+    /// Baseline scores (empty where there are no fits).
+    pub baselines: Vec<baselines::BaselineRow>,
+    /// Rotations (empty unless `rotation.enabled`).
+    pub rotations: Vec<probe::rotation::Outcome>,
+    /// The report, where asked for.
+    pub report: Option<report::Report>,
+    /// Wall time of each stage run, in order (s).
+    pub times: Vec<(&'static str, f64)>,
+}
+
+/// The study of `loaded` in `run`, in its one order: prepare → probe (if the
+/// scene has probes) → fit (if they have elastic twins) → rotate (if
+/// `rotation.enabled`) → report (if `options.report`). Every stage resumes,
+/// so calling it again on a finished run recomputes nothing but the fit and
+/// the report.
+pub fn study(loaded: &Loaded, run: &RunDir, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
+    let scene = &loaded.scene;
+    let tell = |d: Done<'_>| {
+        if let Some(f) = options.on_stage {
+            f(&d);
+        }
+    };
+    let mut times = Vec::new();
+    let t = Instant::now();
+    let prepared = prepare(loaded, run).context("prepare")?;
+    times.push(("prepare", t.elapsed().as_secs_f64()));
+    tell(Done::Prepared(&prepared));
+    let mut checks = Vec::new();
+    if scene.has_probes() {
+        let t = Instant::now();
+        checks = probe(run)?;
+        times.push(("probe", t.elapsed().as_secs_f64()));
+        tell(Done::Probed(&checks));
+    } else {
+        tell(Done::Skipped(
+            "loading.curve_only = true: no probes or fits; the report holds the loading curve",
+        ));
+    }
+    let (mut fits, mut table) = (Vec::new(), Vec::new());
+    if scene.has_fits() {
+        let t = Instant::now();
+        (fits, table) = fit(run)?;
+        times.push(("fit", t.elapsed().as_secs_f64()));
+        tell(Done::Fitted(&fits));
+    } else if scene.has_probes() {
+        tell(Done::Skipped(
+            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
+        ));
+    }
+    let mut rotations = Vec::new();
+    if scene.rotation.enabled {
+        let t = Instant::now();
+        rotations = rotate(run)?;
+        times.push(("rotate", t.elapsed().as_secs_f64()));
+        tell(Done::Rotated(&rotations));
+    }
+    let report = if options.report {
+        let r = report::report(run)?;
+        times.push(("report", r.seconds));
+        tell(Done::Reported(&r));
+        Some(r)
+    } else {
+        None
+    };
+    Ok(StudyOutcome {
+        prepared,
+        checks,
+        fits,
+        baselines: table,
+        rotations,
+        report,
+        times,
+    })
 }

@@ -15,7 +15,8 @@ use crate::pipeline::{run_scene, states};
 use anyhow::{Context, Result, bail};
 use probe::RunDir;
 use probe::probes::{self, Task};
-use probe::run::{read_json, write_atomic, write_json};
+use probe::run::File;
+use probe::run::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -40,14 +41,6 @@ pub struct ScriptOptions {
     pub time: String,
     /// Most array tasks running at once (none: no limit).
     pub max_parallel: Option<usize>,
-}
-
-fn slurm_dir(run: &RunDir) -> PathBuf {
-    run.root().join("slurm")
-}
-
-fn plan_path(run: &RunDir) -> PathBuf {
-    slurm_dir(run).join("tasks.json")
 }
 
 /// The probe tasks of a run, as `noncoax probe RUN` would run them.
@@ -85,7 +78,7 @@ pub fn write_plan<T: Serialize + Clone>(
     let batches: Vec<Vec<T>> = tasks.chunks(opts.batch).map(<[T]>::to_vec).collect();
     let n = batches.len();
     write_json(
-        &plan_path(run),
+        &run.slurm_tasks(),
         &Plan {
             batch: opts.batch,
             batches,
@@ -94,7 +87,7 @@ pub fn write_plan<T: Serialize + Clone>(
     let exe = std::env::current_exe().context("locating the noncoax executable")?;
     let root = std::fs::canonicalize(run.root())
         .with_context(|| format!("resolving {}", run.root().display()))?;
-    let logs = root.join("slurm").join("logs");
+    let logs = RunDir::new(&root).slurm_logs();
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
     let mut s = String::new();
     s.push_str("#!/bin/bash\n");
@@ -120,7 +113,7 @@ pub fn write_plan<T: Serialize + Clone>(
         shell_quote(&exe),
         shell_quote(&root)
     ));
-    let script = slurm_dir(run).join("probe.sbatch");
+    let script = run.slurm_script();
     write_atomic(&script, s.as_bytes())?;
     Ok(script)
 }
@@ -211,12 +204,7 @@ fn shell_quote(p: &Path) -> String {
 
 /// The job-array plan of a run folder or an ensemble root.
 pub fn read_plan<T: serde::de::DeserializeOwned>(run: &RunDir) -> Result<Plan<T>> {
-    read_json(&plan_path(run)).with_context(|| {
-        format!(
-            "no job-array plan in {}: run `noncoax slurm plan` first",
-            run.root().display()
-        )
-    })
+    Ok(run.read_json(File::SlurmTasks, &[])?)
 }
 
 /// Batch `index` of a plan.
@@ -260,8 +248,7 @@ pub fn status(run: &RunDir) -> Result<Status> {
     if crate::ensemble::is_root(run.root()) {
         return crate::ensemble::slurm_status(&crate::ensemble::Ensemble::open(run.root())?);
     }
-    let plan: Plan = read_json(&plan_path(run))
-        .with_context(|| format!("no job-array plan in {}", run.root().display()))?;
+    let plan: Plan = read_plan(run)?;
     Ok(count(&plan, |t| t.result_path(run).exists()))
 }
 

@@ -19,13 +19,14 @@
 //! resumes where it stopped.
 
 use crate::ensemble::stats;
-use crate::pipeline::{self, Checks, Loaded};
-use crate::report::plot::{Figure, Item, Legend, Marker, Panel, palette};
+use crate::pipeline::{self, Loaded};
 use anyhow::{Context, Result, bail};
 use calib::FitRow;
 use probe::probes;
+use probe::probes::Checks;
 use probe::run::{read_json, write_atomic, write_csv};
 use probe::{RunDir, Scene, StateRecord};
+use report::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -189,18 +190,27 @@ fn run_one(
         scene: scene.clone(),
         fit,
     };
-    let done = run.root().join("fits.json");
-    if !done.exists() {
+    // A run with its last stage's file is complete: not studied again.
+    let last = if scene.has_fits() {
+        run.fits_json()
+    } else if scene.has_probes() {
+        run.checks_json()
+    } else {
+        run.states_json()
+    };
+    if !last.exists() {
         if let Some(source) = shared {
             probe::share_prepared(&scene, source, &run)?;
         }
-        pipeline::prepare(&loaded, &run)?;
-        pipeline::probe(&run)?;
-        pipeline::fit(&run)?;
+        let options = pipeline::StudyOptions {
+            report: false,
+            on_stage: None,
+        };
+        pipeline::study(&loaded, &run, &options)?;
     }
-    let mut timings: pipeline::Timings = read_json(&run.root().join("timings.json"))?;
+    let mut timings: probe::run::Timings = read_json(&run.timings_json())?;
     if let (None, Some(source)) = (timings.get("prepare"), shared) {
-        let theirs: pipeline::Timings = read_json(&source.root().join("timings.json"))?;
+        let theirs: probe::run::Timings = read_json(&source.timings_json())?;
         if let Some(t) = theirs.get("prepare") {
             timings.insert("prepare".into(), *t);
         }
@@ -226,8 +236,16 @@ fn run_one(
         n: scene.packing.n,
         wall_s,
         particle_steps: scene.packing.n as f64 * (loading_steps + probe_steps) as f64,
-        fits: read_json(&done)?,
-        checks: read_json(&run.checks_json())?,
+        fits: if scene.has_fits() {
+            read_json(&run.fits_json())?
+        } else {
+            Vec::new()
+        },
+        checks: if scene.has_probes() {
+            read_json(&run.checks_json())?
+        } else {
+            Vec::new()
+        },
         states: records,
     })
 }

@@ -74,7 +74,7 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
     assert!(worst < 0.1, "strains differ by up to {worst}");
     // The two are different runs: the shape was applied.
     assert_ne!(a[0].deps_xx, b[0].deps_xx);
-    let checks: Vec<pipeline::Checks> = read_json(&cosine.checks_json()).unwrap();
+    let checks: Vec<probe::probes::Checks> = read_json(&cosine.checks_json()).unwrap();
     let tensors: Vec<StateElastic> = read_json(&cosine.elastic_json()).unwrap();
     let crossing = tensors
         .iter()

@@ -13,12 +13,12 @@
 //! RUN/figures/ensemble-states.png, .svg the state measures against η
 //! ```
 
-use super::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
-use super::tables::{Pair, Table, full, num, opt};
-use super::{Report, csv_link, figures_dir, make_dir, table, tables_dir};
 use crate::ensemble::{Ensemble, EnsembleResult, EnsembleState, Stat, member_dir};
 use anyhow::Result;
 use probe::run::{read_json, write_atomic};
+use report::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
+use report::tables::{Pair, Table, full, num, opt};
+use report::{Report, csv_link, make_dir, table};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -415,7 +415,7 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
     let start = std::time::Instant::now();
     let run = &ens.root;
     let scene = &ens.loaded.scene;
-    let (fig_dir, tab_dir) = (figures_dir(run), tables_dir(run));
+    let (fig_dir, tab_dir) = (run.figures_dir(), run.tables_dir());
     make_dir(&fig_dir)?;
     make_dir(&tab_dir)?;
     let mut files: Vec<PathBuf> = vec![run.root().join("ensemble.json")];

@@ -51,7 +51,7 @@ pub fn with_ci(v: f64, ci: Option<[f64; 2]>) -> String {
 
 /// A value at full precision for CSV (shortest text that reads back to the
 /// same `f64`), empty for none.
-pub(crate) fn full(x: Option<f64>) -> String {
+pub fn full(x: Option<f64>) -> String {
     x.map_or(String::new(), |v| format!("{v}"))
 }
 
