@@ -43,6 +43,12 @@ struct SceneArgs {
     /// RUN/ensemble.json. Overrides the scene's `seeds`.
     #[arg(long, value_name = "SEEDS")]
     seeds: Option<String>,
+    /// Probe the states already prepared in this run folder instead of
+    /// preparing them again: the scene may differ from that run's only in
+    /// the later stages (probes, fit, rotation, report); the prepared files
+    /// are linked into the new run folder.
+    #[arg(long, value_name = "RUN", conflicts_with = "seeds")]
+    states_from: Option<PathBuf>,
 }
 
 impl SceneArgs {
@@ -210,7 +216,10 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
-        Command::Study(args) => study(args.scene(), args.out.clone(), args.seeds.as_deref()),
+        Command::Study(args) => {
+            share_states(&args)?;
+            study(args.scene(), args.out.clone(), args.seeds.as_deref())
+        }
         Command::Prepare(args) => {
             let loaded = pipeline::load_scene(args.scene())?;
             if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
@@ -220,6 +229,7 @@ fn run(cli: Cli) -> Result<()> {
                 }
                 return Ok(());
             }
+            share_states(&args)?;
             let run = run_dir(&loaded.scene, args.out);
             prepare(&loaded, &run)
         }
@@ -486,6 +496,27 @@ fn warn_loading_rate(loaded: &pipeline::Loaded) {
     if let Some(w) = loaded.scene.loading_rate_warning() {
         eprintln!("warning: {w}");
     }
+}
+
+/// `--states-from`: link the prepared states of another run into the run
+/// folder of `args`, where its scene allows.
+fn share_states(args: &SceneArgs) -> Result<()> {
+    let Some(from) = &args.states_from else {
+        return Ok(());
+    };
+    let loaded = pipeline::load_scene(args.scene())?;
+    let run = run_dir(&loaded.scene, args.out.clone());
+    let source = RunDir::new(from);
+    if probe::share_prepared(&loaded.scene, &source, &run)
+        .with_context(|| format!("--states-from {}", from.display()))?
+    {
+        println!(
+            "{}: the states of {} (linked)",
+            run.root().display(),
+            from.display()
+        );
+    }
+    Ok(())
 }
 
 /// A single run's stage refuses an ensemble's folder.

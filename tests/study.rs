@@ -607,3 +607,48 @@ fn continued_loading_passes_the_peak_and_leaves_the_states_alone() {
     assert!(last.volumetric_strain < 0.0, "dilation");
     assert!(long[short.len()..].iter().all(|r| r.stored.is_empty()));
 }
+
+/// `--states-from`: a study with other probe settings probes the states
+/// another run prepared, and one with another packing is refused.
+#[test]
+fn states_from_links_the_prepared_states_of_an_equal_preparation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_noncoax");
+    let first = common::small_scene("first", 150, &[0.2]);
+    let mut longer = first.clone();
+    longer.name = "longer".into();
+    longer.probes.ramp_steps *= 2;
+    let mut other = first.clone();
+    other.name = "other".into();
+    other.packing.n = 160;
+    let run = |scene: &Scene, out: &str, from: Option<&str>| {
+        let file = write_scene(tmp.path(), scene);
+        let mut args = vec![
+            "prepare".to_owned(),
+            file.display().to_string(),
+            "--out".into(),
+            tmp.path().join(out).display().to_string(),
+        ];
+        if let Some(f) = from {
+            args.extend([
+                "--states-from".into(),
+                tmp.path().join(f).display().to_string(),
+            ]);
+        }
+        Command::new(exe).args(&args).output().unwrap()
+    };
+    assert!(run(&first, "a", None).status.success());
+    let linked = run(&longer, "b", Some("a"));
+    assert!(linked.status.success());
+    assert!(String::from_utf8_lossy(&linked.stdout).contains("(linked)"));
+    let read = |p: &str| std::fs::read(tmp.path().join(p)).unwrap();
+    assert_eq!(read("a/states.json"), read("b/states.json"));
+    assert_eq!(read("a/states/eta020.bin"), read("b/states/eta020.bin"));
+    let refused = run(&other, "c", Some("a"));
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("--states-from") && err.contains("n = 160"),
+        "{err}"
+    );
+}
