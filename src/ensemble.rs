@@ -41,7 +41,7 @@ pub const ENSEMBLE_TOML: &str = "ensemble.toml";
 
 /// True when `root` holds an ensemble (`RUN/ensemble.toml`).
 pub fn is_root(root: &Path) -> bool {
-    root.join(ENSEMBLE_TOML).exists()
+    RunDir::new(root).ensemble_scene().exists()
 }
 
 /// The seeds of `--seeds`: a count `N` (seeds 1 to N) or a comma-separated
@@ -109,7 +109,7 @@ pub struct Ensemble {
 
 /// `RUN/seeds/<seed>`.
 pub fn member_dir(root: &Path, seed: u64) -> PathBuf {
-    root.join("seeds").join(seed.to_string())
+    RunDir::new(root).seed_run(seed).root().to_owned()
 }
 
 impl Ensemble {
@@ -132,7 +132,7 @@ impl Ensemble {
         scene
             .validate("--seeds")
             .map_err(|e| anyhow::anyhow!("{e}"))?;
-        let path = root.join(ENSEMBLE_TOML);
+        let path = RunDir::new(root).ensemble_scene();
         if path.exists() {
             let old = Ensemble::open(root)?;
             let (a, b) = (
@@ -160,7 +160,7 @@ impl Ensemble {
 
     /// The ensemble in `root` (from `RUN/ensemble.toml`).
     pub fn open(root: &Path) -> Result<Ensemble> {
-        let path = root.join(ENSEMBLE_TOML);
+        let path = RunDir::new(root).ensemble_scene();
         let text = std::fs::read_to_string(&path).with_context(|| {
             format!(
                 "reading {}: run `noncoax study SCENE --seeds …` or `noncoax prepare SCENE --seeds …` first",
@@ -335,9 +335,8 @@ pub fn probe(ens: &Ensemble) -> Result<Vec<(u64, Vec<Checks>)>> {
 
 /// True when a member was fitted and none of its states could be.
 fn all_failed(run: &RunDir) -> bool {
-    let failures: Vec<FitFailure> =
-        read_json(&run.root().join("fit-errors.json")).unwrap_or_default();
-    let fits: Vec<FitRow> = read_json(&run.root().join("fits.json")).unwrap_or_default();
+    let failures: Vec<FitFailure> = read_json(&run.fit_errors_json()).unwrap_or_default();
+    let fits: Vec<FitRow> = read_json(&run.fits_json()).unwrap_or_default();
     fits.is_empty() && !failures.is_empty()
 }
 
@@ -383,7 +382,7 @@ pub fn report(ens: &Ensemble) -> Result<report::Report> {
         Err(e) => Err(e),
     })?;
     let result = aggregate_run(ens)?;
-    write_json(&ens.root.root().join("ensemble.json"), &result)?;
+    write_json(&ens.root.ensemble_json(), &result)?;
     let mut r = summary::report(ens, &result)?;
     r.seconds = t.elapsed().as_secs_f64();
     ens.record_time("report", t)?;
@@ -405,7 +404,7 @@ pub fn study(ens: &Ensemble) -> Result<EnsembleResult> {
         rotate(ens)?;
     }
     report(ens)?;
-    Ok(read_json(&ens.root.root().join("ensemble.json"))?)
+    Ok(ens.root.read_json(probe::run::File::EnsembleResult, &[])?)
 }
 
 /// What the ensemble reads of one seed's run folder.

@@ -418,7 +418,7 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
     let (fig_dir, tab_dir) = (run.figures_dir(), run.tables_dir());
     make_dir(&fig_dir)?;
     make_dir(&tab_dir)?;
-    let mut files: Vec<PathBuf> = vec![run.root().join("ensemble.json")];
+    let mut files: Vec<PathBuf> = vec![run.ensemble_json()];
     let fits = Pair {
         name: "ensemble-fits",
         md: fits_table(r),

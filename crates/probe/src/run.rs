@@ -93,6 +93,9 @@ pub enum File {
     SlurmTasks,
     SlurmScript,
     SlurmLogs,
+    EnsembleScene,
+    SeedRun,
+    EnsembleResult,
 }
 
 /// One file (or folder, a path ending in `/`) of a run folder.
@@ -297,6 +300,27 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Slurm],
         read_by: &[],
         meaning: "the array tasks' output",
+    },
+    RunFile {
+        file: File::EnsembleScene,
+        path: "ensemble.toml",
+        written_by: &[Prepare],
+        read_by: &[Prepare, Probe, Rotate, Fit, Report, Slurm],
+        meaning: "an ensemble's root (`--seeds`): the scene and its seeds",
+    },
+    RunFile {
+        file: File::SeedRun,
+        path: "seeds/<seed>/",
+        written_by: &[Prepare, Probe, Rotate, Fit, Report],
+        read_by: &[Probe, Rotate, Fit, Report, Slurm],
+        meaning: "an ensemble's member: an ordinary run folder of the scene with that seed",
+    },
+    RunFile {
+        file: File::EnsembleResult,
+        path: "ensemble.json",
+        written_by: &[Report],
+        read_by: &[Report],
+        meaning: "an ensemble's statistics per state: mean, standard deviation and standard error over the seeds of every fitted parameter and state measure, beside each seed's value",
     },
 ];
 
@@ -553,6 +577,18 @@ impl RunDir {
     /// `RUN/slurm/tasks.json`.
     pub fn slurm_tasks(&self) -> PathBuf {
         self.path(File::SlurmTasks, &[])
+    }
+    /// `RUN/ensemble.toml` of an ensemble's root.
+    pub fn ensemble_scene(&self) -> PathBuf {
+        self.path(File::EnsembleScene, &[])
+    }
+    /// `RUN/seeds/<seed>/`, an ensemble's member.
+    pub fn seed_run(&self, seed: u64) -> RunDir {
+        RunDir::new(self.path(File::SeedRun, &[&seed.to_string()]))
+    }
+    /// `RUN/ensemble.json`.
+    pub fn ensemble_json(&self) -> PathBuf {
+        self.path(File::EnsembleResult, &[])
     }
     /// `RUN/slurm/probe.sbatch`.
     pub fn slurm_script(&self) -> PathBuf {
