@@ -83,6 +83,97 @@ fn fits_table(r: &EnsembleResult) -> Table {
     t
 }
 
+/// The parameters set beside the published ones.
+const COMPARED: [&str; 9] = [
+    "k1_kbar",
+    "k2_kbar",
+    "k2_over_k1",
+    "m1_d",
+    "m1_s",
+    "m1_q",
+    "n1_d",
+    "n1_s",
+    "anisotropy",
+];
+
+/// How far the ensemble's mean is from a published value of one packing of
+/// `published_discs`, in units of its uncertainty: `(mean − published) /
+/// √(SE² + σ_pub²)`, with `SE` the standard error of the mean and
+/// `σ_pub = std·√(discs/published_discs)` the scatter between packings at
+/// the published size (the `1/√N` rule). `None` without a scatter.
+pub fn z_score(stat: &Stat, discs: usize, published_discs: usize, published: f64) -> Option<f64> {
+    let (mean, std, se) = (stat.mean?, stat.std?, stat.stderr?);
+    let sampling = std * (discs as f64 / published_discs.max(1) as f64).sqrt();
+    let sigma = (se * se + sampling * sampling).sqrt();
+    (sigma > 0.0).then(|| (mean - published) / sigma)
+}
+
+/// The ensemble against the source's published values: per matched state
+/// and parameter, ours (mean ± std, standard error), the published value,
+/// the ratio and the z-score of [`z_score`]. `None` where no state matches.
+fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
+    let published = report::reference::Published::embedded()?;
+    let mut md = Table::new(&["state", "parameter", "ours", "published", "ratio", "z"]);
+    let mut csv = Table::new(&[
+        "state",
+        "parameter",
+        "mean",
+        "std",
+        "stderr",
+        "published",
+        "ratio",
+        "z",
+    ]);
+    for st in &r.states {
+        let Some(eta) = st.get("eta").and_then(|s| s.mean) else {
+            continue;
+        };
+        let Some(p) = published
+            .state
+            .iter()
+            .find(|p| (p.eta - eta).abs() <= report::reference::ETA_TOLERANCE)
+        else {
+            continue;
+        };
+        for name in COMPARED {
+            let Some(stat) = st.get(name) else { continue };
+            let Some(mean) = stat.mean else { continue };
+            let value = report::reference::published_value(p, name);
+            let z = z_score(stat, r.discs, published.source.discs as usize, value);
+            let ratio = (value != 0.0).then(|| mean / value);
+            md.push(vec![
+                st.state.clone(),
+                name.to_owned(),
+                match (stat.std, stat.stderr) {
+                    (Some(sd), Some(se)) => format!("{} ± {} ({})", num(mean), num(sd), num(se)),
+                    _ => num(mean),
+                },
+                num(value),
+                opt(ratio),
+                z.map_or("–".into(), |z| format!("{z:+.1}")),
+            ]);
+            csv.push(vec![
+                st.state.clone(),
+                name.to_owned(),
+                full(Some(mean)),
+                full(stat.std),
+                full(stat.stderr),
+                full(Some(value)),
+                full(ratio),
+                full(z),
+            ]);
+        }
+    }
+    if csv.rows.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(Pair {
+        name: "ensemble-comparison",
+        md,
+        csv,
+    }))
+}
+
 fn scatter_table(r: &EnsembleResult) -> Pair {
     let fitted: Vec<&EnsembleState> = r.states.iter().filter(|s| !s.fitted.is_empty()).collect();
     let mut headers = vec!["parameter".to_owned()];
@@ -492,6 +583,12 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
     o.push_str("## Scatter between packings\n\n");
     o.push_str("The relative standard deviation over seeds of the moduli and the rms angle of the directions, per state and their mean over the states (the *scatter* columns of `noncoax tradeoff`).\n\n");
     table(&mut o, run, &scatter);
+    if let Some(c) = comparison_table(r)? {
+        o.push_str("## Against the source\n\n");
+        o.push_str("Each state beside the published values of the source study (`data/reference/pouragha2021.toml`, one packing of its disc count), matched by `η` within 0.01. Ours: mean ± standard deviation over the seeds (standard error). `z`: the difference over `√(SE² + σ_pub²)`, where `σ_pub = std·√(discs/published discs)` is the scatter one packing of the published size carries (the `1/√N` rule); `|z| ≤ 2` is agreement within the sampling of both.\n\n");
+        table(&mut o, run, &c);
+        files.push(c.write(&run.tables_dir())?);
+    }
     o.push_str("## State measures\n\n");
     o.push_str(&states_table(r).markdown());
     o.push('\n');
@@ -519,4 +616,43 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
         files,
         seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stat(values: &[f64]) -> Stat {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let std = (values.len() > 1)
+            .then(|| (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
+        Stat {
+            name: "k1_kbar".into(),
+            n: values.len(),
+            mean: Some(mean),
+            std,
+            stderr: std.map(|s| s / n.sqrt()),
+            relative_std: std.map(|s| s / mean.abs()),
+            circular: false,
+            values: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_z_score_counts_both_samplings() {
+        // Mean 2, std 1, SE 0.5; at 4 times the discs the published packing
+        // scatters by 0.5: σ = √(0.25 + 0.25).
+        let s = stat(&[1.0, 2.0, 3.0, 2.0, 2.0]);
+        let std = s.std.unwrap();
+        let se = s.stderr.unwrap();
+        let pub_sigma = std * 0.5;
+        let z = z_score(&s, 1000, 4000, 1.0).unwrap();
+        assert!((z - 1.0 / (se * se + pub_sigma * pub_sigma).sqrt()).abs() < 1e-12);
+        // The same packing size: the published value scatters as ours.
+        let z_same = z_score(&s, 1000, 1000, 1.0).unwrap();
+        assert!(z_same < z);
+        // One seed has no scatter: no score, not a division by zero.
+        assert_eq!(z_score(&stat(&[2.0]), 1000, 4000, 1.0), None);
+    }
 }
