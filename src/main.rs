@@ -400,8 +400,8 @@ enum SlurmCommand {
         #[arg(long)]
         submit: bool,
         /// One core's throughput for the predicted cost, particle-steps per
-        /// second (this machine: 10–14 M in probe runs at 50,000 discs,
-        /// docs/cluster.md).
+        /// second (the default is conservative: this machine's cores ran the
+        /// paper study's probe runs at 23 M each, docs/paper-scale.md).
         #[arg(long, default_value_t = 12e6)]
         core_rate: f64,
         /// Steps of one probe run for the predicted cost, where the run holds
