@@ -11,31 +11,7 @@ use std::process::{Command, Output};
 
 mod common;
 
-fn noncoax(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_noncoax"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn failed(out: &Output) -> String {
-    assert!(
-        !out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use common::{failed, noncoax, ok};
 
 /// Three hundred discs, two stored states, nine directions.
 fn scene() -> Scene {

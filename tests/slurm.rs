@@ -19,31 +19,7 @@ struct Plan {
     batches: Vec<Vec<Task>>,
 }
 
-fn noncoax(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_noncoax"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .unwrap()
-}
-
-fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn failed(out: &Output) -> String {
-    assert!(
-        !out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stdout)
-    );
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+use common::{failed, noncoax, ok};
 
 fn status(run: &Path) -> String {
     ok(&noncoax(&["slurm", "status", run.to_str().unwrap()]))

@@ -623,20 +623,15 @@ mod tests {
     use super::*;
 
     fn stat(values: &[f64]) -> Stat {
-        let n = values.len() as f64;
-        let mean = values.iter().sum::<f64>() / n;
-        let std = (values.len() > 1)
-            .then(|| (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt());
-        Stat {
-            name: "k1_kbar".into(),
-            n: values.len(),
-            mean: Some(mean),
-            std,
-            stderr: std.map(|s| s / n.sqrt()),
-            relative_std: std.map(|s| s / mean.abs()),
-            circular: false,
-            values: Vec::new(),
-        }
+        let seeds = values
+            .iter()
+            .enumerate()
+            .map(|(i, &value)| crate::ensemble::SeedValue {
+                seed: i as u64 + 1,
+                value,
+            })
+            .collect();
+        Stat::of("k1_kbar", seeds, false)
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use probe::Scene;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 /// The quick scene cut down for tests: `n` discs, the given stored ratios,
 /// nine probe directions (the in-plane ring at θ = 0°, 90°, 180°, 270°, a
@@ -46,4 +47,33 @@ pub fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .build()
         .unwrap()
         .install(f)
+}
+
+/// Run the `noncoax` binary with `args`.
+pub fn noncoax(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_noncoax"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .unwrap()
+}
+
+/// The standard output of a command that must succeed.
+pub fn ok(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The standard error of a command that must fail.
+pub fn failed(out: &Output) -> String {
+    assert!(
+        !out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8_lossy(&out.stderr).into_owned()
 }

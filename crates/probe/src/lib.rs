@@ -120,15 +120,19 @@ pub fn check_scene_matches(scene: &Scene, run: &RunDir) -> Result<(), ProbeError
     })?;
     let existing = Scene::from_toml(&text, &path.display().to_string())?;
     if existing != *scene {
-        let a = existing.to_toml();
-        let b = scene.to_toml();
-        let detail = a
-            .lines()
-            .zip(b.lines())
-            .find(|(x, y)| x != y)
-            .map(|(x, y)| format!("`{x}` there, `{y}` here"))
-            .unwrap_or_else(|| "they differ".into());
+        let detail = first_difference(&existing, scene);
         return Err(ProbeError::SceneMismatch { path, detail });
     }
     Ok(())
+}
+
+/// The first line where the TOML of two scenes differs, as
+/// "`there` there, `here` here".
+pub(crate) fn first_difference(there: &Scene, here: &Scene) -> String {
+    let (a, b) = (there.to_toml(), here.to_toml());
+    a.lines()
+        .zip(b.lines())
+        .find(|(x, y)| x != y)
+        .map(|(x, y)| format!("`{x}` there, `{y}` here"))
+        .unwrap_or_else(|| "they differ".into())
 }

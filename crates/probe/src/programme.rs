@@ -529,14 +529,7 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
     })?;
     let theirs = Scene::from_toml(&text, &path.display().to_string())?;
     if prepare_part(&theirs) != prepare_part(scene) {
-        let a = prepare_part(&theirs).to_toml();
-        let b = prepare_part(scene).to_toml();
-        let detail = a
-            .lines()
-            .zip(b.lines())
-            .find(|(x, y)| x != y)
-            .map(|(x, y)| format!("`{x}` there, `{y}` here"))
-            .unwrap_or_else(|| "they differ".into());
+        let detail = crate::first_difference(&prepare_part(&theirs), &prepare_part(scene));
         return Err(ProbeError::Scene(format!(
             "the states of {} were prepared differently ({detail}): they cannot be shared",
             source.root().display()
