@@ -7,7 +7,6 @@ use noncoax::ensemble::{self, EnsembleResult, SeedTask};
 use probe::Scene;
 use probe::run::read_json;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 mod common;
 

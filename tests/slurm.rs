@@ -8,7 +8,7 @@ use probe::probes::{self, Task};
 use probe::run::read_json;
 use probe::{RunDir, Scene};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
 mod common;
 
