@@ -13,6 +13,10 @@
 //! [[setting]]
 //! name = "n1000"
 //! set = { "packing.n" = 1000 }
+//! [[setting]]
+//! name = "n8000"
+//! set = { "packing.n" = 8000 }
+//! seeds = [1, 2]            # fewer seeds where a setting costs more
 //! ```
 //!
 //! Every run is an ordinary run folder `DIR/<setting>/s<seed>`, so the sweep
@@ -72,6 +76,11 @@ pub struct Setting {
     /// plan varies `x` along several lines (e.g. two ramp shapes).
     #[serde(default)]
     pub series: Option<String>,
+    /// Seeds of this setting, where they differ from the plan's (fewer for
+    /// a costly setting); paired distances use the seeds it shares with
+    /// the reference.
+    #[serde(default)]
+    pub seeds: Option<Vec<u64>>,
 }
 
 impl Plan {
@@ -94,6 +103,9 @@ impl Plan {
             if plan.setting[..i].iter().any(|o| o.name == s.name) {
                 bail!("plan {origin}: setting name {:?} appears twice", s.name);
             }
+            if s.seeds.as_ref().is_some_and(|v| v.is_empty()) {
+                bail!("plan {origin}: setting {:?} has an empty `seeds`", s.name);
+            }
         }
         for seed in plan.prepared.keys() {
             if !seed.parse::<u64>().is_ok_and(|s| plan.seeds.contains(&s)) {
@@ -107,6 +119,11 @@ impl Plan {
             );
         }
         Ok(plan)
+    }
+
+    /// The seeds `setting` runs: its own, or the plan's.
+    pub fn seeds_of<'a>(&'a self, setting: &'a Setting) -> &'a [u64] {
+        setting.seeds.as_deref().unwrap_or(&self.seeds)
     }
 
     /// The scene of `setting` with `seed`, validated.
@@ -473,14 +490,15 @@ fn markdown(plan: &Plan, rows: &[TradeRow]) -> String {
         "# Speed–accuracy trade\n\nBase scene `{}`, seeds {:?}; distances from the setting `{}`.\n\n",
         plan.base, plan.seeds, plan.reference
     ));
-    s.push_str("| setting | changes | n | wall s | particle-steps | K1 scatter | K2/K1 scatter | M̂1 scatter | N̂1 scatter | distance | K1 dist. | K2/K1 dist. | M̂1 dist. | N̂1 dist. | elastic R² min | homog. err. | converged | error |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| setting | changes | n | seeds | wall s | particle-steps | K1 scatter | K2/K1 scatter | M̂1 scatter | N̂1 scatter | distance | K1 dist. | K2/K1 dist. | M̂1 dist. | N̂1 dist. | elastic R² min | homog. err. | converged | error |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.1} | {:.2e} | {:.3} | {:.3} | {:.3} | {:.4} | {} | {:.3} | {:.3} | {:.3} | {:.4} | {:.5} | {:.3} | {:.3} | {:.3} |\n",
+            "| {} | {} | {} | {} | {:.1} | {:.2e} | {:.3} | {:.3} | {:.3} | {:.4} | {} | {:.3} | {:.3} | {:.3} | {:.4} | {:.5} | {:.3} | {:.3} | {:.3} |\n",
             r.setting,
             r.changes,
             r.n,
+            r.seeds,
             r.wall_s,
             r.particle_steps,
             r.k1_scatter,
@@ -826,13 +844,13 @@ pub fn tradeoff(plan: &Plan, dir: &Path) -> Result<Vec<TradeRow>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     // Check every scene before running anything.
     for s in &plan.setting {
-        for &seed in &plan.seeds {
+        for &seed in plan.seeds_of(s) {
             plan.scene(s, seed)?;
         }
     }
     let mut runs = Vec::new();
     for (i, s) in plan.setting.iter().enumerate() {
-        for &seed in &plan.seeds {
+        for &seed in plan.seeds_of(s) {
             eprintln!("tradeoff: {} seed {seed}", s.name);
             let part = probe::prepare_part(&plan.scene(s, seed)?);
             let mut shared = plan
@@ -851,7 +869,10 @@ pub fn tradeoff(plan: &Plan, dir: &Path) -> Result<Vec<TradeRow>> {
                     }
                     same
                 });
-            for o in plan.setting[..i].iter().filter(|_| shared.is_none()) {
+            let earlier = plan.setting[..i]
+                .iter()
+                .filter(|o| plan.seeds_of(o).contains(&seed));
+            for o in earlier.filter(|_| shared.is_none()) {
                 if probe::prepare_part(&plan.scene(o, seed)?) == part {
                     shared = Some(run_folder(dir, o, seed));
                     break;

@@ -292,6 +292,11 @@ fn killed_prepare_resumes_to_the_same_states() {
     scene.name = "resume".into();
     // Rolling checkpoints often, so that the kill lands between two of them.
     scene.loading.checkpoint_interval = 300;
+    // Fast loading away from the stored ratios: the resumed part changes
+    // rate twice (fast after eta015, slow from η = 0.20), from the
+    // checkpoint.
+    scene.loading.fast_inertial_number = 10.0 * scene.loading.inertial_number;
+    scene.loading.slow_window = 0.1;
     let scene_file = write_scene(tmp.path(), &scene);
     let exe = env!("CARGO_BIN_EXE_noncoax");
     let (full, cut) = (tmp.path().join("full"), tmp.path().join("cut"));
@@ -606,6 +611,83 @@ fn continued_loading_passes_the_peak_and_leaves_the_states_alone() {
     assert!(last.eta < peak, "{} at the end, peak {peak}", last.eta);
     assert!(last.volumetric_strain < 0.0, "dilation");
     assert!(long[short.len()..].iter().all(|r| r.stored.is_empty()));
+}
+
+/// `loading.fast_inertial_number`: the axial strain rate is the fast one
+/// wherever the ratio is more than `loading.slow_window` below the next
+/// stored ratio, and `loading.inertial_number` over that window; without it
+/// the whole loading is at the slow rate.
+#[test]
+fn fast_loading_slows_down_over_a_window_before_each_stored_ratio() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut slow = common::small_scene("slow", 250, &[0.15, 0.3]);
+    slow.loading.record_interval = 50;
+    let mut fast = slow.clone();
+    fast.name = "fast".into();
+    fast.loading.fast_inertial_number = 8.0 * slow.loading.inertial_number;
+    fast.loading.slow_window = 0.06;
+    let rates = |scene: &Scene| -> (Vec<(f64, f64, usize)>, u64) {
+        let run = probe::RunDir::new(tmp.path().join(&scene.name));
+        let last = probe::prepare(scene, &run)
+            .unwrap()
+            .states
+            .last()
+            .unwrap()
+            .step;
+        let rows: Vec<probe::LoadingRow> = probe::run::read_csv(&run.loading_csv()).unwrap();
+        // (η, axial strain per step, stored ratios passed) of each interval
+        // between two rows of the loading (the rows of a stored state's
+        // relaxation, at fixed stress, left out).
+        let mut passed = 0;
+        let mut out = Vec::new();
+        for w in rows.windows(2) {
+            if !w[1].stored.is_empty() {
+                passed += 1;
+            }
+            if w[0].stored.is_empty() && w[1].stored.is_empty() && w[1].step > w[0].step {
+                let rate = (w[1].axial_strain - w[0].axial_strain) / (w[1].step - w[0].step) as f64;
+                out.push((w[1].eta, rate, passed));
+            }
+        }
+        (out, last)
+    };
+    let ((r_slow, slow_steps), (r_fast, fast_steps)) = (rates(&slow), rates(&fast));
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    // The continuation after the last stored state (at its own rate) left out.
+    let base = median(&mut r_slow.iter().filter(|r| r.2 < 2).map(|r| r.1).collect());
+    let ratios = [0.15, 0.3];
+    let (mut far, mut near) = (Vec::new(), Vec::new());
+    for &(eta, rate, passed) in r_fast.iter().filter(|r| r.2 < 2) {
+        // Keep clear of the switch itself (one interval straddles it).
+        let to_go = ratios[passed] - eta;
+        if to_go > fast.loading.slow_window + 0.02 {
+            far.push(rate);
+        } else if to_go < fast.loading.slow_window - 0.02 {
+            near.push(rate);
+        }
+    }
+    assert!(
+        far.len() >= 3 && near.len() >= 3,
+        "{} far, {} near",
+        far.len(),
+        near.len()
+    );
+    let (far, near) = (median(&mut far), median(&mut near));
+    // The axial strain is rate controlled; its rate per step changes with
+    // the cell's length only by the strain itself, a few per cent here.
+    assert!(
+        (far / base / 8.0 - 1.0).abs() < 0.03,
+        "far {far:e}, slow {base:e}"
+    );
+    assert!(
+        (near / base - 1.0).abs() < 0.03,
+        "near {near:e}, slow {base:e}"
+    );
+    // Fewer steps to the last state.
+    assert!(fast_steps < slow_steps, "{fast_steps} against {slow_steps}");
 }
 
 /// `--states-from`: a study with other probe settings probes the states

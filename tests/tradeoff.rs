@@ -24,13 +24,23 @@ name = "loose"
 set = {{ "probes.unbalanced_tol" = 5e-3, "probes.stress_tol" = 5e-3 }}
 [[setting]]
 name = "strict"
+[[setting]]
+name = "one-seed"
+set = {{ "probes.size" = 2e-2 }}
+seeds = [2]
 "#,
         base.display()
     );
     let plan = Plan::from_toml(&text, "test").unwrap();
     let out = tmp.path().join("sweep");
     let rows = tradeoff(&plan, &out).unwrap();
-    assert_eq!(rows.len(), 2);
+    assert_eq!(rows.len(), 3);
+    // A setting with its own seeds runs those only, and is paired with the
+    // reference on them.
+    let one = rows.iter().find(|r| r.setting == "one-seed").unwrap();
+    assert_eq!(one.seeds, 1);
+    assert!(!out.join("one-seed").join("s1").exists());
+    assert!(one.k1_distance > 0.0, "a larger probe changes K1");
     let strict = rows.iter().find(|r| r.setting == "strict").unwrap();
     let loose = rows.iter().find(|r| r.setting == "loose").unwrap();
     assert_eq!(strict.seeds, 2);
@@ -108,6 +118,10 @@ fn bad_plans_are_refused_with_the_reason() {
         (
             "base = \"quick\"\nseeds = [1]\nreference = \"a\"\n[[setting]]\nname = \"a\"\nsett = {}\n",
             "sett",
+        ),
+        (
+            "base = \"quick\"\nseeds = [1]\nreference = \"a\"\n[[setting]]\nname = \"a\"\nseeds = []\n",
+            "setting \"a\" has an empty `seeds`",
         ),
     ] {
         let e = Plan::from_toml(text, "t").unwrap_err().to_string();

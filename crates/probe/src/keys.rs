@@ -311,6 +311,19 @@ pub const KEYS: &[Key] = &[
         Between(1e-9, 1.0),
     )
     .and("below `servo.max_inertial`"),
+    key(
+        "loading.fast_inertial_number",
+        "a faster rate (inertial number) for the loading wherever the stress ratio is more than `loading.slow_window` below the next stored ratio; `loading.inertial_number` over that window (0: the whole loading at `loading.inertial_number`)",
+        "",
+        Between(0.0, 1.0),
+    )
+    .and("0, or above `loading.inertial_number` and below `servo.max_inertial`"),
+    key(
+        "loading.slow_window",
+        "width in stress ratio of the slow loading before each stored ratio, where `loading.fast_inertial_number` is set",
+        "",
+        Between(1e-6, 1.0),
+    ),
     // [probes]
     key(
         "probes.rings",

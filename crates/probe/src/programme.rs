@@ -364,8 +364,17 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
     })
 }
 
-fn loading_controls(scene: &Scene) -> [Control; 3] {
-    loading_at(scene, scene.loading.inertial_number)
+/// The loading controls at stress ratio `eta` on the way to the stored ratio
+/// `next`: `loading.inertial_number` within `loading.slow_window` of it, or
+/// with no faster rate set; `loading.fast_inertial_number` below that.
+fn loading_controls(scene: &Scene, eta: f64, next: Option<f64>) -> [Control; 3] {
+    let l = &scene.loading;
+    let far = next.is_some_and(|r| eta < r - l.slow_window);
+    if l.fast_inertial_number > 0.0 && far {
+        loading_at(scene, l.fast_inertial_number)
+    } else {
+        loading_at(scene, l.inertial_number)
+    }
 }
 
 /// Isobaric loading at the rate of inertial number `inertial`: `σxx`
@@ -392,13 +401,16 @@ fn load_and_store(
         let a = &mut prog.assembly;
         a.set_friction(shearing);
         a.servo.config = servo_config(scene, scene.servo.max_inertial, l.stress_tol);
-        a.servo.set_controls(loading_controls(scene));
+        let eta = a.stress().0.eta().unwrap_or(0.0);
+        a.servo
+            .set_controls(loading_controls(scene, eta, storing_next(l, 0)));
         prog.started = true;
     }
     let target_eta = ratios.last().copied().unwrap_or(0.0);
     let bar = progress::stage_bar("loading", 1000);
     let mut since_checkpoint = 0u64;
     let storing = !l.curve_only;
+    let slow = loading_at(scene, l.inertial_number);
     let continued = loading_at(scene, l.continue_inertial_number);
     loop {
         if storing && prog.next >= ratios.len() {
@@ -428,6 +440,17 @@ fn load_and_store(
         let sigma = a.servo.stress().expect("loading is stress controlled");
         let eta = sigma.eta().unwrap_or(0.0);
         let axial = -a.strain().yy;
+        // Fast far from the next stored ratio, slow over the window before
+        // it; once slow, slow until it is stored (no switching back on the
+        // stress ratio's fluctuations).
+        let heading = storing_next(l, prog.next);
+        if l.fast_inertial_number > 0.0
+            && heading.is_some()
+            && a.servo.controls != slow
+            && loading_controls(scene, eta, heading) == slow
+        {
+            a.servo.set_controls(slow);
+        }
         if record_now {
             prog.rows
                 .push(row(a, m.unbalanced().unwrap_or(0.0), p0, ""));
@@ -463,7 +486,9 @@ fn load_and_store(
             prog.rows
                 .push(row(a, out.unbalanced.unwrap_or(0.0), p0, &name));
             prog.next += 1;
-            a.servo.set_controls(loading_controls(scene));
+            let eta = a.stress().0.eta().unwrap_or(0.0);
+            a.servo
+                .set_controls(loading_controls(scene, eta, storing_next(l, prog.next)));
             save_progress(run, prog)?;
             since_checkpoint = 0;
             continue;
@@ -486,6 +511,14 @@ fn load_and_store(
     }
     bar.finish_and_clear();
     Ok(())
+}
+
+/// The stored ratio the loading is heading for after `next` states are
+/// stored, if it stores states and has one left.
+fn storing_next(l: &crate::scene::Loading, next: usize) -> Option<f64> {
+    (!l.curve_only)
+        .then(|| l.stored_ratios.get(next).copied())
+        .flatten()
 }
 
 /// The part of `scene` that decides what `prepare` makes: everything but

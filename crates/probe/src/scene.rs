@@ -404,6 +404,14 @@ pub struct Loading {
     /// The rate of that continuation, as an inertial number: the curve
     /// alone is far less sensitive to the rate than the states' moduli.
     pub continue_inertial_number: f64,
+    /// A faster rate (inertial number) for the loading far from the stored
+    /// ratios: it applies wherever `η` is more than `slow_window` below the
+    /// next stored ratio, and `inertial_number` over that window (0: the
+    /// whole loading at `inertial_number`).
+    pub fast_inertial_number: f64,
+    /// Width in `η` of the slow loading before each stored ratio, where
+    /// `fast_inertial_number` is set.
+    pub slow_window: f64,
 }
 
 /// Stress probes.
@@ -455,6 +463,14 @@ pub struct Probes {
 /// K2 and M̂1 within 3 % of those of a ten times slower loading, measured
 /// at 4,000 discs over three packings (`data/tradeoff/loading-rate.toml`).
 pub const QUASI_STATIC_LOADING: f64 = 1e-5;
+
+/// The narrowest window of slow loading before each stored ratio, in
+/// stress ratio, after a loading ten times faster than the limit
+/// (`loading.fast_inertial_number`), whose states answer as those of a
+/// loading slow throughout: K1, K2 and M̂1 within the paired scatter of two
+/// slow loadings, at 4,000 discs over three packings
+/// (`data/tradeoff/loading-path.toml`).
+pub const QUASI_STATIC_WINDOW: f64 = 0.1;
 
 /// How a probe's stress target moves from the state's stress to the
 /// probe's, over `probes.ramp_steps`.
@@ -609,6 +625,8 @@ impl Default for Loading {
             curve_only: false,
             continue_to_strain: 0.0,
             continue_inertial_number: 3e-4,
+            fast_inertial_number: 0.0,
+            slow_window: QUASI_STATIC_WINDOW,
         }
     }
 }
@@ -735,12 +753,25 @@ impl Scene {
     /// compliances come out low.
     pub fn loading_rate_warning(&self) -> Option<String> {
         let limit = self.quasi_static_loading();
-        (self.has_probes() && self.loading.inertial_number > 1.01 * limit).then(|| {
-            format!(
+        let l = &self.loading;
+        if !self.has_probes() {
+            None
+        } else if l.inertial_number > 1.01 * limit {
+            Some(format!(
                 "loading.inertial_number = {} is faster than the quasi-static limit {limit:.1e} for {} discs: the stored states' plastic compliances come out low (by a quarter to a third at 1e-4 and 4,000 discs; docs/tradeoff.md, \"Loading rate\")",
-                self.loading.inertial_number, self.packing.n
-            )
-        })
+                l.inertial_number, self.packing.n
+            ))
+        } else if l.fast_inertial_number > 1.01 * limit
+            && l.slow_window < (1.0 - 1e-9) * QUASI_STATIC_WINDOW
+        {
+            Some(format!(
+                "loading.slow_window = {} after the fast loading at loading.fast_inertial_number = {} is narrower than the {QUASI_STATIC_WINDOW} measured to give the states of a slow loading: they keep a memory of the fast one (a window of 0.05 moved K1 and K2 at η = 0.4 by up to 4 and 7 % at 4,000 discs; docs/tradeoff.md, \"Loading path\")",
+                keys::format_float(l.slow_window),
+                keys::format_float(l.fast_inertial_number)
+            ))
+        } else {
+            None
+        }
     }
 
     /// The stiffness scale `k̄ = E·r̄`.
@@ -870,6 +901,34 @@ impl Scene {
                     shown(
                         "loading.continue_inertial_number",
                         &toml::Value::Float(l.continue_inertial_number)
+                    )
+                ),
+            ));
+        }
+        if l.fast_inertial_number > 0.0 && l.fast_inertial_number >= s.max_inertial {
+            return Err(bad_against(
+                "loading.fast_inertial_number",
+                "servo.max_inertial",
+                format!(
+                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
+                    keys::format_float(s.max_inertial),
+                    shown(
+                        "loading.fast_inertial_number",
+                        &toml::Value::Float(l.fast_inertial_number)
+                    )
+                ),
+            ));
+        }
+        if l.fast_inertial_number > 0.0 && l.fast_inertial_number <= l.inertial_number {
+            return Err(bad_against(
+                "loading.fast_inertial_number",
+                "loading.inertial_number",
+                format!(
+                    "must be 0 (off) or above loading.inertial_number = {}, got {}",
+                    keys::format_float(l.inertial_number),
+                    shown(
+                        "loading.fast_inertial_number",
+                        &toml::Value::Float(l.fast_inertial_number)
                     )
                 ),
             ));
@@ -1025,16 +1084,15 @@ mod tests {
     }
 
     #[test]
-    fn the_paper_scene_ramps_slower_than_a_wave_crosses_its_cell() {
-        let paper = Scene::resolve("paper").unwrap();
-        let default = Scene::resolve("default").unwrap();
-        // The wave crossing grows as the cell's width, √N: in crossings the
-        // paper ramp (one, measured enough at its size) is at least half the
-        // default's (1.7 at η = 0.4), and so at least one crossing.
-        let width_ratio = (paper.packing.n as f64 / default.packing.n as f64).sqrt();
-        assert!(
-            paper.probes.ramp_steps as f64 >= width_ratio * default.probes.ramp_steps as f64 * 0.5
-        );
-        assert!(paper.probes.max_steps > paper.probes.ramp_steps);
+    fn the_default_and_paper_ramps_are_as_long_as_measured_enough() {
+        // The ramp's error follows its length in steps, not the cell's size:
+        // about 4,200 steps bring K1 within 1.5 % of an eight-crossing ramp
+        // at 4,000, 16,000 and 50,000 discs (docs/tradeoff.md, "Probe
+        // ramp"); 2,000 leave it 4 % high at η = 0.4.
+        for name in ["default", "paper"] {
+            let scene = Scene::resolve(name).unwrap();
+            assert!(scene.probes.ramp_steps >= 4200, "{name}");
+            assert!(scene.probes.max_steps > scene.probes.ramp_steps, "{name}");
+        }
     }
 }

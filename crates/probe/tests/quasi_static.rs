@@ -2,7 +2,7 @@
 //! quasi-static limit for its size is warned about, one at the limit is not.
 
 use probe::Scene;
-use probe::scene::QUASI_STATIC_LOADING;
+use probe::scene::{QUASI_STATIC_LOADING, QUASI_STATIC_WINDOW};
 
 #[test]
 fn loading_faster_than_the_limit_is_warned_about() {
@@ -30,6 +30,18 @@ fn loading_faster_than_the_limit_is_warned_about() {
     s.loading.inertial_number = 3e-5;
     assert!((s.quasi_static_loading() - 10f64.sqrt() * QUASI_STATIC_LOADING).abs() < 1e-18);
     assert_eq!(s.loading_rate_warning(), None);
+    // Fast far from the stored ratios: warned about with a slow window
+    // narrower than the one measured to give the slow loading's states.
+    s.loading.inertial_number = 3e-5;
+    s.loading.fast_inertial_number = 3e-4;
+    s.loading.slow_window = 0.05;
+    let w = s.loading_rate_warning().expect("too narrow a window");
+    assert!(w.contains("loading.slow_window = 0.05"), "{w}");
+    s.loading.slow_window = QUASI_STATIC_WINDOW;
+    assert_eq!(s.loading_rate_warning(), None);
+    s.loading.fast_inertial_number = 0.0;
+    s.loading.slow_window = 0.05;
+    assert_eq!(s.loading_rate_warning(), None, "the window is unused");
     // A curve-only scene stores no state: its rate is for the curve alone.
     s.loading.inertial_number = 1e-4;
     s.loading.curve_only = true;
