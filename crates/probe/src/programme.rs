@@ -369,12 +369,17 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
 /// with no faster rate set; `loading.fast_inertial_number` below that.
 fn loading_controls(scene: &Scene, eta: f64, next: Option<f64>) -> [Control; 3] {
     let l = &scene.loading;
-    let far = next.is_some_and(|r| eta < r - l.slow_window);
-    if l.fast_inertial_number > 0.0 && far {
+    if fast_at(l, eta, next) {
         loading_at(scene, l.fast_inertial_number)
     } else {
         loading_at(scene, l.inertial_number)
     }
+}
+
+/// Whether the loading at stress ratio `eta`, heading for the stored ratio
+/// `next`, is far enough below it for `loading.fast_inertial_number`.
+fn fast_at(l: &crate::scene::Loading, eta: f64, next: Option<f64>) -> bool {
+    l.fast_inertial_number > 0.0 && next.is_some_and(|r| eta < r - l.slow_window)
 }
 
 /// Isobaric loading at the rate of inertial number `inertial`: `σxx`
@@ -444,11 +449,7 @@ fn load_and_store(
         // it; once slow, slow until it is stored (no switching back on the
         // stress ratio's fluctuations).
         let heading = storing_next(l, prog.next);
-        if l.fast_inertial_number > 0.0
-            && heading.is_some()
-            && a.servo.controls != slow
-            && loading_controls(scene, eta, heading) == slow
-        {
+        if heading.is_some() && a.servo.controls != slow && !fast_at(l, eta, heading) {
             a.servo.set_controls(slow);
         }
         if record_now {
@@ -486,9 +487,9 @@ fn load_and_store(
             prog.rows
                 .push(row(a, out.unbalanced.unwrap_or(0.0), p0, &name));
             prog.next += 1;
-            let eta = a.stress().0.eta().unwrap_or(0.0);
+            let stored = prog.records.last().expect("just stored").eta;
             a.servo
-                .set_controls(loading_controls(scene, eta, storing_next(l, prog.next)));
+                .set_controls(loading_controls(scene, stored, storing_next(l, prog.next)));
             save_progress(run, prog)?;
             since_checkpoint = 0;
             continue;

@@ -877,47 +877,27 @@ impl Scene {
             ));
         }
         let (l, s) = (&self.loading, &self.servo);
-        if l.inertial_number >= s.max_inertial {
-            return Err(bad_against(
-                "loading.inertial_number",
-                "servo.max_inertial",
-                format!(
-                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
-                    keys::format_float(s.max_inertial),
-                    shown(
-                        "loading.inertial_number",
-                        &toml::Value::Float(l.inertial_number)
-                    )
-                ),
-            ));
-        }
-        if l.continue_inertial_number >= s.max_inertial {
-            return Err(bad_against(
+        // Every loading rate in use must leave the servo room to hold p.
+        for (field, rate) in [
+            ("loading.inertial_number", l.inertial_number),
+            (
                 "loading.continue_inertial_number",
-                "servo.max_inertial",
-                format!(
-                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
-                    keys::format_float(s.max_inertial),
-                    shown(
-                        "loading.continue_inertial_number",
-                        &toml::Value::Float(l.continue_inertial_number)
-                    )
-                ),
-            ));
-        }
-        if l.fast_inertial_number > 0.0 && l.fast_inertial_number >= s.max_inertial {
-            return Err(bad_against(
-                "loading.fast_inertial_number",
-                "servo.max_inertial",
-                format!(
-                    "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
-                    keys::format_float(s.max_inertial),
-                    shown(
-                        "loading.fast_inertial_number",
-                        &toml::Value::Float(l.fast_inertial_number)
-                    )
-                ),
-            ));
+                l.continue_inertial_number,
+            ),
+            ("loading.fast_inertial_number", l.fast_inertial_number),
+        ] {
+            let off = field == "loading.fast_inertial_number" && rate == 0.0;
+            if !off && rate >= s.max_inertial {
+                return Err(bad_against(
+                    field,
+                    "servo.max_inertial",
+                    format!(
+                        "must be below servo.max_inertial = {} so that the servo can hold p, got {}",
+                        keys::format_float(s.max_inertial),
+                        shown(field, &toml::Value::Float(rate))
+                    ),
+                ));
+            }
         }
         if l.fast_inertial_number > 0.0 && l.fast_inertial_number <= l.inertial_number {
             return Err(bad_against(

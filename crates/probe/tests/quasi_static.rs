@@ -32,7 +32,6 @@ fn loading_faster_than_the_limit_is_warned_about() {
     assert_eq!(s.loading_rate_warning(), None);
     // Fast far from the stored ratios: warned about with a slow window
     // narrower than the one measured to give the slow loading's states.
-    s.loading.inertial_number = 3e-5;
     s.loading.fast_inertial_number = 3e-4;
     s.loading.slow_window = 0.05;
     let w = s.loading_rate_warning().expect("too narrow a window");
