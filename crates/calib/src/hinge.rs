@@ -388,11 +388,16 @@ impl<const N: usize> Problem<'_, N> {
         Ok((std::array::from_fn(|j| s.x[j][0]), s.condition))
     }
 
-    /// The probes on the boundary `g·x = 0` ([`ON_BOUNDARY`]).
+    /// The probes on the boundary `g·x = 0` ([`ON_BOUNDARY`]). A probe with
+    /// `x = 0` (a pure `dσ_q` probe of an in-plane fit) is on no boundary:
+    /// it is outside every zone and makes no kink.
     pub(crate) fn boundary(&self, g: &[f64; N]) -> Vec<usize> {
         let gn = norm(g);
         (0..self.x.len())
-            .filter(|&i| dot(g, &self.x[i]).abs() <= ON_BOUNDARY * gn * norm(&self.x[i]))
+            .filter(|&i| {
+                let xn = norm(&self.x[i]);
+                xn > 0.0 && dot(g, &self.x[i]).abs() <= ON_BOUNDARY * gn * xn
+            })
             .collect()
     }
 
@@ -466,12 +471,27 @@ impl<const N: usize> Problem<'_, N> {
             .filter(|&i| zone[i])
             .map(|i| norm(&self.x[i]) * self.y[i].abs())
             .sum();
-        let mut g = g0;
+        // The start is moved along its ray (which stays in the closure) to
+        // the length of the zone's least squares: from a start far longer
+        // than the minimum (a unit vector of `zones` where `g` is of order
+        // 1e-8, with x in Pa and strains of 1e-6) the path's rounding would
+        // be relative to the start, not to the minimum.
+        let free = self.constrained_lstsq(zone, &[])?;
+        let (g0n, freen) = (norm(&g0), norm(&free));
+        let mut g = if g0n > 0.0 && freen > 0.0 {
+            g0.map(|v| v * (freen / g0n))
+        } else {
+            g0
+        };
+        let mut first = Some(free);
         let mut on: Vec<usize> = Vec::new();
         // An active-set method visits each working set at most once; the cap
         // only guards against rounding.
         for _ in 0..4 * (n + N) + 8 {
-            let target = self.constrained_lstsq(zone, &on)?;
+            let target = match first.take() {
+                Some(free) => free,
+                None => self.constrained_lstsq(zone, &on)?,
+            };
             let step: [f64; N] = std::array::from_fn(|j| target[j] - g[j]);
             if norm(&step) <= 1e-13 * norm(&target).max(norm(&g)) {
                 g = target;
@@ -1185,6 +1205,234 @@ mod tests {
         }
         check::<2>();
         check::<3>();
+    }
+
+    /// The least squares `min_g Σ (y_i − g·x_i)²` over the rows `keep`, by
+    /// the normal equations.
+    fn lsq<const N: usize>(x: &[[f64; N]], y: &[f64], keep: impl Fn(usize) -> bool) -> [f64; N] {
+        let mut m = vec![vec![0.0; N]; N];
+        let mut r = vec![0.0; N];
+        for i in (0..x.len()).filter(|&i| keep(i)) {
+            for j in 0..N {
+                r[j] += x[i][j] * y[i];
+                for k in 0..N {
+                    m[j][k] += x[i][j] * x[i][k];
+                }
+            }
+        }
+        let v = gauss(m, r).unwrap();
+        std::array::from_fn(|j| v[j])
+    }
+
+    #[test]
+    fn the_starts_are_the_least_squares_of_all_probes_and_of_those_with_y_above_zero() {
+        // Noise-free: the unloading probes have y = 0 exactly, as synthetic
+        // and elastic-only probes do; they are not among those with y > 0.
+        let (x, y) = problem::<3>(12, 5, 0.0);
+        let zeros = y.iter().filter(|&&v| v == 0.0).count();
+        assert!(zeros >= 3, "{zeros} probes with y = 0");
+        let warm = [0.1, 0.2, 0.3];
+        let st = starts(&x, &y, Some(warm)).unwrap();
+        assert_eq!(st.len(), 3);
+        let near = |a: &[f64; 3], b: &[f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-10);
+        assert!(near(&st[0], &lsq(&x, &y, |_| true)), "{:?}", st[0]);
+        assert!(near(&st[1], &lsq(&x, &y, |i| y[i] > 0.0)), "{:?}", st[1]);
+        assert!(!near(&st[1], &lsq(&x, &y, |i| y[i] >= 0.0)));
+        assert_eq!(st[2], warm);
+        // N independent probes are enough to start; fewer are refused.
+        assert!(starts(&x[..3], &y[..3], None).is_ok());
+        assert_eq!(
+            starts(&x[..2], &y[..2], None).unwrap_err(),
+            FitError::TooFewProbes {
+                fit: "hinge",
+                needed: 3,
+                got: 2
+            }
+        );
+    }
+
+    #[test]
+    fn the_fits_do_not_depend_on_the_units_of_the_data() {
+        // x and y in other units (stress increments in Pa or in units of p,
+        // strains of order 1e-6): g scales as c_y/c_x and the objective as
+        // c_y², the status stays: the tolerances are relative to |g|·|x| and
+        // to the gradient's own scale.
+        let mut kinks = 0;
+        for (seed, x, y) in small::<3>().take(60) {
+            let (Ok(a), Ok(e)) = (hinge(&x, &y, 100, None), exhaustive(&x, &y)) else {
+                continue;
+            };
+            kinks += usize::from(e.status == HingeStatus::Boundary);
+            for (cx, cy) in [(1e-4, 1e-6), (1e4, 1.0), (1.0, 1e6)] {
+                let xc: Vec<[f64; 3]> = x.iter().map(|xi| xi.map(|v| v * cx)).collect();
+                let yc: Vec<f64> = y.iter().map(|v| v * cy).collect();
+                let local = hinge(&xc, &yc, 100, None).unwrap();
+                for (fit, at) in [(&local, &a), (&exhaustive(&xc, &yc).unwrap(), &e)] {
+                    assert_eq!(fit.status, at.status, "seed {seed}, {cx} {cy}");
+                    assert!(
+                        close(fit.objective / (cy * cy), at.objective, &y),
+                        "seed {seed}"
+                    );
+                }
+                // The local search takes the same path in the new units; the
+                // exhaustive one may reach another point of equal objective
+                // where the minimum is not unique.
+                for k in 0..3 {
+                    let gk = local.g[k] * cx / cy;
+                    assert!((gk - a.g[k]).abs() < 1e-8 * norm(&a.g), "seed {seed}");
+                }
+            }
+        }
+        assert!(kinks > 3, "{kinks} minima on a kink");
+    }
+
+    #[test]
+    fn repeated_probes_and_probes_of_no_direction_change_nothing_but_the_objective() {
+        // Each probe twice (on a kink, two parallel probes on the boundary),
+        // and two probes with x = 0 (the pole probes of an in-plane fit):
+        // the same g and status, the objective twice that of the probes
+        // plus the y² of the null ones.
+        let mut kinks = 0;
+        for (seed, x, y) in small::<3>().take(60) {
+            let (Ok(a), Ok(e)) = (hinge(&x, &y, 100, None), exhaustive(&x, &y)) else {
+                continue;
+            };
+            kinks += usize::from(e.status == HingeStatus::Boundary);
+            for c in [1.0, 1e4] {
+                let mut xd: Vec<[f64; 3]> = x.iter().map(|xi| xi.map(|v| v * c)).collect();
+                xd.extend_from_slice(&xd.clone());
+                xd.extend([[0.0; 3]; 2]);
+                let mut yd = [y.clone(), y.clone()].concat();
+                yd.extend([0.3, -0.2]);
+                let local = hinge(&xd, &yd, 100, None).unwrap();
+                for (fit, at) in [(&local, &a), (&exhaustive(&xd, &yd).unwrap(), &e)] {
+                    assert_eq!(fit.status, at.status, "seed {seed}");
+                    assert!(
+                        close(fit.objective, 2.0 * at.objective + 0.13, &yd),
+                        "seed {seed}: {} against {}",
+                        fit.objective,
+                        at.objective
+                    );
+                }
+                for k in 0..3 {
+                    assert!(
+                        (local.g[k] * c - a.g[k]).abs() < 1e-8 * norm(&a.g),
+                        "seed {seed}"
+                    );
+                }
+            }
+        }
+        assert!(kinks > 3, "{kinks} minima on a kink");
+    }
+
+    #[test]
+    fn each_zone_minimum_equals_a_brute_force_minimum_over_its_closure() {
+        // The exhaustive search takes the least of the zones' minima, so a
+        // zone's minimum found too high is hidden where a neighbouring zone
+        // reaches the same point; each is checked here on its own.
+        // Also in the units of real probes: x in Pa, y of order 1e-6, and
+        // the reverse, which the tolerances must not notice.
+        fn check<const N: usize>(cx: f64, cy: f64) -> usize {
+            let mut kinks = 0;
+            for (seed, x, y) in small::<N>().take(80) {
+                let x: Vec<[f64; N]> = x.iter().map(|xi| xi.map(|v| v * cx)).collect();
+                let y: Vec<f64> = y.iter().map(|v| v * cy).collect();
+                let p = Problem { x: &x, y: &y };
+                for (bits, g0) in zones(&x) {
+                    let zone: Vec<bool> = (0..x.len()).map(|i| bits[0] >> i & 1 == 1).collect();
+                    let Some(m) = zone_brute(&x, &y, &zone) else {
+                        continue;
+                    };
+                    // The origin is in every closure.
+                    let m = m.min(y.iter().map(|v| v * v).sum());
+                    let g = p.zone_minimum(&zone, g0).unwrap();
+                    assert!(
+                        close(p.objective(&g), m, &y),
+                        "N = {N}, seed {seed}: {} against {m}",
+                        p.objective(&g)
+                    );
+                    let gn = norm(&g);
+                    for (i, xi) in x.iter().enumerate() {
+                        let t = dot(&g, xi) * if zone[i] { 1.0 } else { -1.0 };
+                        assert!(t >= -1e-9 * gn * norm(xi), "N = {N}, seed {seed}: outside");
+                    }
+                    kinks += usize::from(!p.boundary(&g).is_empty());
+                }
+            }
+            kinks
+        }
+        // Most zones' minima lie on their boundary: the active set works.
+        for (cx, cy) in [(1.0, 1.0), (1e2, 1e-6), (1e-2, 1e6)] {
+            let kinks = [check::<2>(cx, cy), check::<3>(cx, cy)];
+            assert!(kinks.iter().all(|&k| k > 100), "{kinks:?}");
+        }
+    }
+
+    #[test]
+    fn the_neighbours_of_a_kink_flip_every_combination_of_its_boundary_probes() {
+        // g along q̂: the probes with x_q = 0 (in-plane stress increments)
+        // are on the boundary, the others are not.
+        let g = [0.0, 0.0, 1.0];
+        let probes = |on: usize| -> Vec<[f64; 3]> {
+            let mut x: Vec<[f64; 3]> = (0..on)
+                .map(|k| {
+                    let t = 0.4 * k as f64;
+                    [t.cos(), t.sin(), 0.0]
+                })
+                .collect();
+            x.extend([[0.3, 0.1, 1.0], [-0.2, 0.5, -1.0]]);
+            x
+        };
+        for on in [1, 3, ALL_COMBINATIONS, ALL_COMBINATIONS + 2] {
+            let x = probes(on);
+            let y = vec![1.0; x.len()];
+            let p = Problem { x: &x, y: &y };
+            assert_eq!(p.boundary(&g), (0..on).collect::<Vec<_>>());
+            let zone = p.mask(&g);
+            let flips: std::collections::BTreeSet<Vec<usize>> = p
+                .neighbours(&zone, &g)
+                .iter()
+                .map(|z| (0..x.len()).filter(|&i| z[i] != zone[i]).collect())
+                .collect();
+            let expected: std::collections::BTreeSet<Vec<usize>> = if on <= ALL_COMBINATIONS {
+                // Every non-empty subset of the boundary probes.
+                (1..1usize << on)
+                    .map(|bits| (0..on).filter(|k| bits >> k & 1 == 1).collect())
+                    .collect()
+            } else {
+                // Too many: each alone, and all together.
+                (0..on)
+                    .map(|i| vec![i])
+                    .chain([(0..on).collect()])
+                    .collect()
+            };
+            assert_eq!(flips, expected, "{on} probes on the boundary");
+        }
+    }
+
+    #[test]
+    fn a_run_is_kept_for_its_objective_then_for_its_status() {
+        let run = |objective: f64, status: HingeStatus| Run::<2> {
+            g: [1.0, 0.0],
+            objective,
+            condition: 1.0,
+            iterations: 1,
+            status,
+            mask: Vec::new(),
+            residuals: Vec::new(),
+        };
+        use HingeStatus::{Boundary, Converged, MaxIterations};
+        let order = [Converged, Boundary, MaxIterations];
+        for (i, &a) in order.iter().enumerate() {
+            for (j, &b) in order.iter().enumerate() {
+                // A lower objective wins whatever the statuses.
+                assert!(run(1.0, a).better_than(&run(2.0, b)));
+                assert!(!run(2.0, a).better_than(&run(1.0, b)));
+                // At the same objective the better status wins, and of two
+                // equal runs the first found is kept.
+                assert_eq!(run(1.0, a).better_than(&run(1.0, b)), i < j, "{a:?} {b:?}");
+            }
+        }
     }
 
     #[test]

@@ -271,6 +271,76 @@ fn building_blocks_refuse_bad_input() {
         fit_hinge(&x, &[-1.0; 10], false, 50, None),
         Err(FitError::NoLoadingProbes { needed: 3, .. })
     ));
+    // The hinge refuses what it cannot fit, naming it, by either search.
+    let y: Vec<f64> = (0..10).map(|i| f64::from(i) - 3.0).collect();
+    for exhaustive in [false, true] {
+        let fit = |x: &[Components], y: &[f64], it: usize| {
+            if exhaustive {
+                calib::fit_hinge_exhaustive(x, y, false)
+            } else {
+                fit_hinge(x, y, false, it, None)
+            }
+        };
+        assert_eq!(
+            fit(&x, &y[..9], 50).unwrap_err(),
+            FitError::LengthMismatch {
+                dsigma: 10,
+                deps: 9
+            }
+        );
+        let mut bad_y = y.clone();
+        bad_y[4] = f64::NAN;
+        assert_eq!(
+            fit(&x, &bad_y, 50).unwrap_err(),
+            FitError::NonFinite {
+                index: 4,
+                field: "y"
+            }
+        );
+        let mut bad_x = x.clone();
+        bad_x[7] = Components::new(0.0, f64::INFINITY, 0.0);
+        assert_eq!(
+            fit(&bad_x, &y, 50).unwrap_err(),
+            FitError::NonFinite {
+                index: 7,
+                field: "x"
+            }
+        );
+    }
+    assert!(matches!(
+        fit_hinge(&x, &y, false, 0, None),
+        Err(FitError::InvalidOption {
+            name: "max_iterations",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn the_hinge_reports_its_own_residuals() {
+    let mut g = generator();
+    g.noise = 0.1;
+    let set = g.generate("s", &rule()).unwrap();
+    let (x, y) = hinge_data(&set);
+    for fit in [
+        fit_hinge(&x, &y, false, 100, None).unwrap(),
+        calib::fit_hinge_exhaustive(&x, &y, false).unwrap(),
+    ] {
+        // r_i = y_i − max(0, g·x_i): the objective is their sum of squares,
+        // the rms their root mean square.
+        assert_eq!((fit.n, fit.residuals.len()), (y.len(), y.len()));
+        for ((r, xi), yi) in fit.residuals.iter().zip(&x).zip(&y) {
+            assert!((r - (yi - fit.g.dot(xi).max(0.0))).abs() < 1e-10);
+        }
+        let ss: f64 = fit.residuals.iter().map(|r| r * r).sum();
+        assert!((fit.objective - ss).abs() < 1e-12 * ss);
+        assert!((fit.rms_residual - (ss / y.len() as f64).sqrt()).abs() < 1e-12);
+        assert!(fit.rms_residual > 0.0, "noisy data leave residuals");
+        assert_eq!(
+            fit.n_loading,
+            x.iter().filter(|xi| fit.g.dot(xi) > 0.0).count()
+        );
+    }
 }
 
 #[test]
