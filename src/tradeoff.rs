@@ -326,6 +326,11 @@ fn std(v: &[f64]) -> f64 {
     stats::std(v).unwrap_or(0.0)
 }
 
+/// `x` relative to `|m|`; 0 where `m` is 0.
+fn rel(x: f64, m: f64) -> f64 {
+    if m.abs() > 0.0 { x / m.abs() } else { 0.0 }
+}
+
 fn mean_vec(v: &[[f64; 3]]) -> [f64; 3] {
     stats::mean_components(v).unwrap_or([0.0; 3])
 }
@@ -355,7 +360,6 @@ fn per_state(runs: &[&RunOutcome]) -> PerState {
 /// relative for `K1` and `K2/K1`, Euclidean for the unit vectors, mean over
 /// the states both have.
 fn paired_distance(run: &RunOutcome, r: &RunOutcome) -> [f64; 4] {
-    let rel = |x: f64, m: f64| if m.abs() > 0.0 { x / m.abs() } else { 0.0 };
     let mut d = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for f in &run.fits {
         if let Some(g) = r.fits.iter().find(|g| g.state == f.state) {
@@ -399,7 +403,6 @@ fn summarise(plan: &Plan, runs: &[RunOutcome]) -> Vec<TradeRow> {
                 let m1: Vec<[f64; 3]> = vals.iter().map(|v| v.3).collect();
                 let n1: Vec<[f64; 3]> = vals.iter().map(|v| v.4).collect();
                 let (mm, mn) = (mean_vec(&m1), mean_vec(&n1));
-                let rel = |x: f64, m: f64| if m.abs() > 0.0 { x / m.abs() } else { 0.0 };
                 sc[0].push(rel(std(&k1), mean(&k1)));
                 sc[1].push(rel(std(&k2), mean(&k2)));
                 sc[2].push(rel(std(&ra), mean(&ra)));
@@ -574,10 +577,17 @@ pub struct StateRow {
     pub series: Option<String>,
     /// State.
     pub state: String,
+    /// Discs.
+    pub n: usize,
     /// Seeds with a fit of this state.
     pub seeds: usize,
     /// Mean `K1·k̄`.
     pub k1_kbar: f64,
+    /// Scatter of `K1` across seeds, relative (std/mean; 0 for one seed).
+    pub k1_scatter: f64,
+    /// `√n` times `k1_scatter`: constant when the scatter between packings
+    /// falls as `1/√n`.
+    pub k1_scatter_sqrt_n: f64,
     /// Mean over seeds of `K1/K1_ref − 1`, paired by seed.
     pub k1_vs_ref: f64,
     /// Its standard deviation over seeds.
@@ -677,13 +687,17 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                 }
             }
             let opt = |v: &[f64]| (!v.is_empty()).then(|| mean(v));
+            let k1_scatter = rel(std(&k1), mean(&k1));
             out.push(StateRow {
                 setting: setting.name.clone(),
                 x: setting.x,
                 series: setting.series.clone(),
                 state: f0.state.clone(),
+                n: first.n,
                 seeds: k1.len(),
                 k1_kbar: mean(&k1),
+                k1_scatter,
+                k1_scatter_sqrt_n: k1_scatter * (first.n as f64).sqrt(),
                 k1_vs_ref: mean(&k1r),
                 k1_vs_ref_sd: std(&k1r),
                 k2_kbar: mean(&k2),
@@ -713,15 +727,17 @@ fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
     let pct = |v: f64| format!("{:+.1} %", 100.0 * v);
     let opt = |v: Option<f64>, d: usize| v.map_or("–".to_owned(), |v| format!("{v:.d$}"));
     let mut s = format!(
-        "\n## Per state\n\nMeans over seeds; `vs {}` columns paired by seed against the reference setting. Sliding: fraction of contacts at the Coulomb limit; ≥ 0.9: fraction with mobilised friction `|f_t|/(μ f_n)` of at least 0.9.\n\n| setting | state | K1·k̄ | K1 vs ref | K2·k̄ | K2 vs ref | M̂1 q̂ | Δ M̂1 q̂ | N̂1 d̂ | porosity | coordination | anisotropy | sliding | ≥ 0.9 | mean mobilisation |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "\n## Per state\n\nMeans over seeds; `vs {}` columns paired by seed against the reference setting. K1 scatter: standard deviation over seeds relative to the mean (0 for one seed), and √N times it, N the disc count (constant when the scatter falls as `1/√N`). Sliding: fraction of contacts at the Coulomb limit; ≥ 0.9: fraction with mobilised friction `|f_t|/(μ f_n)` of at least 0.9.\n\n| setting | state | K1·k̄ | K1 scatter | √N · K1 scatter | K1 vs ref | K2·k̄ | K2 vs ref | M̂1 q̂ | Δ M̂1 q̂ | N̂1 d̂ | porosity | coordination | anisotropy | sliding | ≥ 0.9 | mean mobilisation |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         plan.reference
     );
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {:.3} | {} ± {:.1} % | {:.3} | {} | {:.3} | {:+.3} | {:.3} | {:.4} | {:.3} | {:.3} | {} | {} | {} |\n",
+            "| {} | {} | {:.3} | {:.1} % | {:.2} | {} ± {:.1} % | {:.3} | {} | {:.3} | {:+.3} | {:.3} | {:.4} | {:.3} | {:.3} | {} | {} | {} |\n",
             r.setting,
             r.state,
             r.k1_kbar,
+            100.0 * r.k1_scatter,
+            r.k1_scatter_sqrt_n,
             pct(r.k1_vs_ref),
             100.0 * r.k1_vs_ref_sd,
             r.k2_kbar,

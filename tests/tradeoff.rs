@@ -1,6 +1,6 @@
 //! The trade sweep on a tiny plan: it runs, resumes, and measures.
 
-use noncoax::tradeoff::{Plan, TradeRow, tradeoff};
+use noncoax::tradeoff::{Plan, RunOutcome, TradeRow, state_rows, tradeoff};
 
 mod common;
 
@@ -102,6 +102,27 @@ seeds = [2]
             .collect::<Vec<_>>()
     };
     assert_eq!(strip(&rows), strip(&again));
+    // The per-state scatter is the one of the seeds' own fits.
+    let runs: Vec<RunOutcome> =
+        serde_json::from_slice(&std::fs::read(out.join("runs.json")).unwrap()).unwrap();
+    let per_state = state_rows(&plan, &runs);
+    let k1 = |seed: u64| {
+        let f = out
+            .join("strict")
+            .join(format!("s{seed}"))
+            .join("fits.json");
+        let fits: Vec<calib::FitRow> = serde_json::from_slice(&std::fs::read(f).unwrap()).unwrap();
+        fits.iter().find(|f| f.state == "eta030").unwrap().k1_kbar
+    };
+    let (a, b) = (k1(1), k1(2));
+    let expected = (a - b).abs() / 2f64.sqrt() / ((a + b) / 2.0);
+    let strict = per_state.iter().find(|r| r.setting == "strict").unwrap();
+    assert!((strict.k1_scatter - expected).abs() < 1e-12 * expected);
+    assert!((strict.k1_scatter_sqrt_n - expected * 250f64.sqrt()).abs() < 1e-9);
+    let one = per_state.iter().find(|r| r.setting == "one-seed").unwrap();
+    assert_eq!((one.seeds, one.k1_scatter), (1, 0.0));
+    let csv = std::fs::read_to_string(out.join("states.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("k1_scatter_sqrt_n"));
 }
 
 #[test]
