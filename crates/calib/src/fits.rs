@@ -246,3 +246,57 @@ pub fn fit_linear(dsigma: &[Sym2], deps: &[Sym2]) -> Result<LinearFit, FitError>
         n,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn r_squared_is_none_where_it_is_not_a_number() {
+        assert_eq!(r_squared(0.5, 2.0), Some(0.75));
+        assert_eq!(r_squared(0.0, 0.0), None);
+        assert_eq!(r_squared(1.0, 0.0), None);
+        // Something to explain, but so little that SSR/SST overflows.
+        assert_eq!(r_squared(1.0, 1e-310), None);
+    }
+
+    #[test]
+    fn an_unsigned_direction_is_the_principal_axis_as_found() {
+        // Projections that cancel exactly: the sense is the decomposition's.
+        let points = [[0.6, 0.8], [-0.6, -0.8]];
+        let strains: Vec<Components> = points
+            .iter()
+            .map(|p| Components::new(p[0], p[1], 0.0))
+            .collect();
+        let fit = fit_flow_direction(&strains).unwrap();
+        let axis = lstsq::principal_axis("n1", &points).unwrap().unwrap();
+        assert!(!fit.signed);
+        assert_eq!([fit.n1.d, fit.n1.s], axis.direction.map(|v| v + 0.0));
+    }
+
+    #[test]
+    fn a_zero_component_of_the_direction_is_plus_zero() {
+        // Along either axis, in either sense: no −0.0 in the output (the
+        // sense is set by negating the decomposition's direction).
+        for axis in [0, 1] {
+            for sign in [1.0, -1.0] {
+                let along = |t: f64| {
+                    let v = sign * t;
+                    if axis == 0 {
+                        Components::new(v, 0.0, 0.0)
+                    } else {
+                        Components::new(0.0, v, 0.0)
+                    }
+                };
+                let fit = fit_flow_direction(&[along(1.0), along(2.0)]).unwrap();
+                let [along_axis, other] = if axis == 0 {
+                    [fit.n1.d, fit.n1.s]
+                } else {
+                    [fit.n1.s, fit.n1.d]
+                };
+                assert_eq!(along_axis, sign);
+                assert_eq!(other.to_bits(), 0.0f64.to_bits(), "{axis} {sign}");
+            }
+        }
+    }
+}

@@ -256,8 +256,13 @@ fn building_blocks_refuse_bad_input() {
     ];
     let fit = fit_linear(&ds, &[Sym2::ZERO; 3]).unwrap();
     assert_eq!(
-        (fit.r2, fit.asymmetry, fit.relative_rms),
-        (None, None, None)
+        (
+            fit.r2,
+            fit.asymmetry,
+            fit.relative_rms,
+            fit.max_relative_deviation
+        ),
+        (None, None, None, None)
     );
     assert_eq!(fit.compliance.norm(), 0.0);
     // The hinge with all-negative y has no loading probe.
