@@ -483,14 +483,14 @@ impl<const N: usize> Problem<'_, N> {
         } else {
             g0
         };
-        let mut first = Some(free);
         let mut on: Vec<usize> = Vec::new();
         // An active-set method visits each working set at most once; the cap
         // only guards against rounding.
         for _ in 0..4 * (n + N) + 8 {
-            let target = match first.take() {
-                Some(free) => free,
-                None => self.constrained_lstsq(zone, &on)?,
+            let target = if on.is_empty() {
+                free
+            } else {
+                self.constrained_lstsq(zone, &on)?
             };
             let step: [f64; N] = std::array::from_fn(|j| target[j] - g[j]);
             if norm(&step) <= 1e-13 * norm(&target).max(norm(&g)) {
@@ -1251,6 +1251,37 @@ mod tests {
         );
     }
 
+    /// The local and exhaustive fits of transformed data `(x, y)` against
+    /// those `(a, e)` of the original: the same status, the original's
+    /// objective once mapped back by `objective`, and, for the local search
+    /// (which takes the same path), `g` times `g_factor` the original's. The
+    /// exhaustive search may reach another point of equal objective where
+    /// the minimum is not unique.
+    fn assert_same_fits(
+        seed: u64,
+        (a, e): (&Run<3>, &Run<3>),
+        x: &[[f64; 3]],
+        y: &[f64],
+        g_factor: f64,
+        objective: impl Fn(f64) -> f64,
+    ) {
+        let local = hinge(x, y, 100, None).unwrap();
+        let global = exhaustive(x, y).unwrap();
+        for (fit, at) in [(&local, a), (&global, e)] {
+            assert_eq!(fit.status, at.status, "seed {seed}");
+            let s = objective(fit.objective);
+            assert!(
+                (s - at.objective).abs() <= 1e-9 * objective(y.iter().map(|v| v * v).sum()).abs(),
+                "seed {seed}: {s} against {}",
+                at.objective
+            );
+        }
+        for k in 0..3 {
+            let gk = local.g[k] * g_factor;
+            assert!((gk - a.g[k]).abs() < 1e-8 * norm(&a.g), "seed {seed}");
+        }
+    }
+
     #[test]
     fn the_fits_do_not_depend_on_the_units_of_the_data() {
         // x and y in other units (stress increments in Pa or in units of p,
@@ -1266,21 +1297,7 @@ mod tests {
             for (cx, cy) in [(1e-4, 1e-6), (1e4, 1.0), (1.0, 1e6)] {
                 let xc: Vec<[f64; 3]> = x.iter().map(|xi| xi.map(|v| v * cx)).collect();
                 let yc: Vec<f64> = y.iter().map(|v| v * cy).collect();
-                let local = hinge(&xc, &yc, 100, None).unwrap();
-                for (fit, at) in [(&local, &a), (&exhaustive(&xc, &yc).unwrap(), &e)] {
-                    assert_eq!(fit.status, at.status, "seed {seed}, {cx} {cy}");
-                    assert!(
-                        close(fit.objective / (cy * cy), at.objective, &y),
-                        "seed {seed}"
-                    );
-                }
-                // The local search takes the same path in the new units; the
-                // exhaustive one may reach another point of equal objective
-                // where the minimum is not unique.
-                for k in 0..3 {
-                    let gk = local.g[k] * cx / cy;
-                    assert!((gk - a.g[k]).abs() < 1e-8 * norm(&a.g), "seed {seed}");
-                }
+                assert_same_fits(seed, (&a, &e), &xc, &yc, cx / cy, |s| s / (cy * cy));
             }
         }
         assert!(kinks > 3, "{kinks} minima on a kink");
@@ -1304,22 +1321,7 @@ mod tests {
                 xd.extend([[0.0; 3]; 2]);
                 let mut yd = [y.clone(), y.clone()].concat();
                 yd.extend([0.3, -0.2]);
-                let local = hinge(&xd, &yd, 100, None).unwrap();
-                for (fit, at) in [(&local, &a), (&exhaustive(&xd, &yd).unwrap(), &e)] {
-                    assert_eq!(fit.status, at.status, "seed {seed}");
-                    assert!(
-                        close(fit.objective, 2.0 * at.objective + 0.13, &yd),
-                        "seed {seed}: {} against {}",
-                        fit.objective,
-                        at.objective
-                    );
-                }
-                for k in 0..3 {
-                    assert!(
-                        (local.g[k] * c - a.g[k]).abs() < 1e-8 * norm(&a.g),
-                        "seed {seed}"
-                    );
-                }
+                assert_same_fits(seed, (&a, &e), &xd, &yd, c, |s| (s - 0.13) / 2.0);
             }
         }
         assert!(kinks > 3, "{kinks} minima on a kink");
