@@ -257,6 +257,14 @@ fn lever_arms_of_unequal_discs_are_r_minus_half_the_overlap() {
     for (spinning, arm) in [(0, ra - h), (1, rb - h)] {
         let s = spin_in_place(spinning, omega, steps);
         let ft = s.contacts.ft[0];
+        // A kinematic disc keeps its spin: it has turned by ω·t, the other
+        // (moment of inertia 1e30) by nothing measurable.
+        let turned = s.discs.angle[spinning];
+        assert!(
+            (turned - omega * dt * steps as f64).abs() < 1e-15,
+            "{turned}"
+        );
+        assert!(s.discs.angle[1 - spinning].abs() < 1e-30);
         // Turning counter-clockwise, a's surface moves along +t = +y at the
         // contact, b's along −t: either way b's surface slips along −t
         // relative to a's, and the force on b opposes it (f_t > 0).
@@ -576,4 +584,82 @@ fn the_law_opens_a_separated_pair_without_reading_velocities() {
     law.disc_disc(1.0, 1.0, Vec2::new(1.9, 0.0), 0.0, 0.1, motion)
         .unwrap();
     assert_eq!(read.get(), 1);
+}
+
+// The friction coefficient, the stiffest contact and the critical time step.
+
+#[test]
+fn a_friction_coefficient_maps_its_limits_and_refuses_negative_or_nan() {
+    assert_eq!(Friction::from_mu(0.0), Some(Friction::Frictionless));
+    assert_eq!(Friction::from_mu(-0.0), Some(Friction::Frictionless));
+    assert_eq!(Friction::from_mu(0.5), Some(Friction::Coulomb(0.5)));
+    assert_eq!(Friction::from_mu(1e-300), Some(Friction::Coulomb(1e-300)));
+    assert_eq!(Friction::from_mu(f64::INFINITY), Some(Friction::NoSliding));
+    for bad in [-1e-300, -0.5, f64::NEG_INFINITY, f64::NAN] {
+        assert_eq!(Friction::from_mu(bad), None, "μ = {bad}");
+    }
+    // `mu` gives the coefficient back, the limits included.
+    for mu in [0.0, 0.5, f64::INFINITY] {
+        assert_eq!(Friction::from_mu(mu).unwrap().mu(), mu);
+    }
+}
+
+#[test]
+fn the_stiffest_contact_bounds_every_pair_and_sets_the_critical_step() {
+    let (r_min, r_max) = (0.2, 0.7);
+    for (young, ratio) in [(3.0, 1.0), (3.0, 0.4), (0.5, 2.5)] {
+        let law = ContactLaw {
+            young,
+            stiffness_ratio: ratio,
+            friction: Friction::Coulomb(0.5),
+        };
+        let k_max = law.max_stiffness(r_max);
+        // Reached by two discs of the largest radius (k_n = E·r), in the
+        // stiffer of the normal and tangential springs.
+        let two_largest = law.normal_stiffness(r_max, r_max) * ratio.max(1.0);
+        assert!(
+            (k_max - two_largest).abs() < 1e-15 * k_max,
+            "E = {young}, k_t/k_n = {ratio}: {k_max} vs {two_largest}"
+        );
+        // Above every other pair of radii in [r_min, r_max], either spring.
+        for i in 0..=10 {
+            for j in 0..=10 {
+                let ra = r_min + (r_max - r_min) * i as f64 / 10.0;
+                let rb = r_min + (r_max - r_min) * j as f64 / 10.0;
+                let k_n = law.normal_stiffness(ra, rb);
+                assert!(k_n <= k_max * (1.0 + 1e-15) && k_n * ratio <= k_max * (1.0 + 1e-15));
+            }
+        }
+        // sqrt(m_min/k_max), the period of the lightest disc on the
+        // stiffest spring over 2π.
+        let m_min = PI * r_min * r_min;
+        let dt = dem_core::critical_time_step(&law, m_min, r_max);
+        assert!(
+            (dt * dt * k_max / m_min - 1.0).abs() < 1e-14,
+            "E = {young}, k_t/k_n = {ratio}: dt = {dt}"
+        );
+    }
+}
+
+#[test]
+fn a_contact_without_tangential_stiffness_stores_only_normal_energy() {
+    // k_t/k_n = 0: the tangential spring holds nothing, and the elastic
+    // energy is f_n²/(2·k_n), not 0/0.
+    let mut s = unequal_pair(
+        (Vec2::new(0.0, 0.0), 0.5),
+        (Vec2::new(1.45, 0.0), 1.0),
+        Friction::Coulomb(0.5),
+        0.0,
+        1e-3,
+        0.0,
+    );
+    s.discs.vel[1] = Vec2::new(0.0, 1e-3);
+    let m = Stepper::new(Execution::Serial)
+        .step(&mut s, &mut OpenSpace, Request::ALL)
+        .unwrap();
+    let (k_n, overlap) = (2.0 * 0.5 / 1.5, 0.05);
+    let want = 0.5 * k_n * overlap * overlap;
+    let got = m.elastic.unwrap();
+    assert!((got - want).abs() < 1e-12 * want, "{got} vs {want}");
+    assert_eq!(s.contacts.ft[0], 0.0);
 }

@@ -112,3 +112,169 @@ fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
         "{sharpest:e} vs {f_scale:e}"
     );
 }
+
+/// A three-block packing, shaken so that tangential springs load, moving.
+fn shaken() -> (State, dem_core::Lattice) {
+    let (mut state, space) = compressed(5000, 21, 0.84, Friction::Coulomb(0.3));
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    for i in 0..state.discs.len() {
+        state.discs.vel[i] =
+            Vec2::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01));
+        state.discs.spin[i] = rng.random_range(-0.01..0.01);
+    }
+    (state, space)
+}
+
+#[test]
+fn the_measures_of_a_step_match_plain_sums_over_pairs_and_discs() {
+    let (mut state, mut space) = shaken();
+    let mut stepper = Stepper::new(Execution::Parallel);
+    for _ in 0..50 {
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    }
+    let (pos, vel, spin) = (
+        state.discs.pos.clone(),
+        state.discs.vel.clone(),
+        state.discs.spin.clone(),
+    );
+    let m = stepper.step(&mut state, &mut space, Request::ALL).unwrap();
+    let c = &state.contacts;
+    let d = &state.discs;
+
+    // Over the pairs in contact, at the positions the step started from.
+    let (mut moment, mut fsum, mut elastic) = (Mat2::ZERO, 0.0, 0.0);
+    for k in c.active() {
+        let l = c.branch(k, &pos, &space.h);
+        let nrm = l * (1.0 / l.norm());
+        let f = nrm * c.normal_force[k] + nrm.perp() * c.ft[k];
+        moment.xx += f.x * l.x;
+        moment.xy += f.x * l.y;
+        moment.yx += f.y * l.x;
+        moment.yy += f.y * l.y;
+        fsum += f.norm();
+        let (ra, rb) = (d.radius[c.a[k] as usize], d.radius[c.b[k] as usize]);
+        let k_n = 2.0 * ra * rb / (ra + rb); // E = 1, k_t = k_n
+        elastic += 0.5 * (c.normal_force[k].powi(2) + c.ft[k].powi(2)) / k_n;
+    }
+    let n_contacts = c.n_active();
+    assert!(n_contacts > 5000, "{n_contacts} contacts");
+    assert_eq!(m.n_contacts, Some(n_contacts));
+    assert_eq!(m.n_discs, d.len());
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    let got = m.moment.unwrap();
+    let scale = moment.norm();
+    assert!(
+        (got - moment).norm() <= 1e-12 * scale,
+        "moment {got:?} vs {moment:?}"
+    );
+    // A sheared packing: every component is there to be checked.
+    assert!(moment.xy.abs().min(moment.yx.abs()) > 1e-6 * scale);
+    assert!(close(m.contact_force_sum.unwrap(), fsum), "{m:?} vs {fsum}");
+    assert!(close(m.elastic.unwrap(), elastic), "{m:?} vs {elastic}");
+
+    // Over the discs: the resultants before damping, and the kinetic energy
+    // at the middle of the leapfrog step (the mean of the two velocities).
+    let (force, _) = resultants(&state, &pos, &space.h);
+    let resultant: f64 = force.iter().map(|f| f.norm()).sum();
+    let kinetic: f64 = (0..d.len())
+        .map(|i| {
+            let v = (vel[i] + d.vel[i]) * 0.5;
+            let w = 0.5 * (spin[i] + d.spin[i]);
+            0.5 * d.mass[i] * v.norm2() + 0.5 * d.inertia[i] * w * w
+        })
+        .sum();
+    assert!(close(m.resultant_sum.unwrap(), resultant), "{m:?}");
+    assert!(close(m.kinetic.unwrap(), kinetic), "{m:?} vs {kinetic}");
+    assert!(kinetic > 0.0 && resultant > 0.0);
+    // The unbalanced-force ratio: mean resultant over mean contact force.
+    let ratio = (resultant / d.len() as f64) / (fsum / n_contacts as f64);
+    assert!(close(m.unbalanced().unwrap(), ratio), "{ratio}");
+    assert!(ratio > 0.0 && ratio < 1.0, "{ratio}");
+
+    // Only what was asked for is measured.
+    let none = stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    assert_eq!(
+        (none.moment, none.contact_force_sum, none.n_contacts),
+        (None, None, None)
+    );
+    assert_eq!(
+        (none.resultant_sum, none.kinetic, none.elastic),
+        (None, None, None)
+    );
+    assert_eq!(none.unbalanced(), None);
+}
+
+#[test]
+fn the_unbalanced_ratio_is_none_where_it_is_undefined() {
+    let full = dem_core::Measures {
+        resultant_sum: Some(2.0),
+        contact_force_sum: Some(8.0),
+        n_contacts: Some(4),
+        n_discs: 2,
+        ..Default::default()
+    };
+    // (2/2)/(8/4) = 0.5.
+    assert_eq!(full.unbalanced(), Some(0.5));
+    for m in [
+        dem_core::Measures {
+            n_contacts: Some(0),
+            contact_force_sum: Some(0.0),
+            ..full
+        },
+        dem_core::Measures {
+            contact_force_sum: Some(0.0),
+            ..full
+        },
+        dem_core::Measures { n_discs: 0, ..full },
+        dem_core::Measures {
+            resultant_sum: None,
+            ..full
+        },
+        dem_core::Measures {
+            contact_force_sum: None,
+            ..full
+        },
+        dem_core::Measures {
+            n_contacts: None,
+            ..full
+        },
+    ] {
+        assert_eq!(m.unbalanced(), None, "{m:?}");
+    }
+}
+
+#[test]
+fn a_stepper_refuses_a_pair_list_that_does_not_fit_the_discs() {
+    let (mut state, mut space) = shaken();
+    Stepper::new(Execution::Serial)
+        .step(&mut state, &mut space, Request::NONE)
+        .unwrap();
+    let n = state.discs.len() as u32;
+    let c = &state.contacts;
+    let k = c.len() / 2;
+    assert!(c.a[k - 1] > 0, "a key out of order can still have a < b");
+    type Corrupt = fn(&mut dem_core::Contacts, usize, u32);
+    let cases: [(&str, Corrupt); 5] = [
+        ("a = b", |c, k, _| c.b[k] = c.a[k]),
+        ("a > b", |c, k, _| std::mem::swap(&mut c.a[k], &mut c.b[k])),
+        ("b out of range", |c, k, n| c.b[k] = n),
+        ("out of key order", |c, k, _| c.a[k] = c.a[k - 1] - 1),
+        ("unequal lengths", |c, _, _| c.ft.push(0.0)),
+    ];
+    for (what, corrupt) in cases {
+        let mut bad = state.clone();
+        corrupt(&mut bad.contacts, k, n);
+        // A fresh stepper builds its layout from the list and checks it.
+        let err = Stepper::new(Execution::Serial)
+            .step(&mut bad, &mut space.clone(), Request::NONE)
+            .expect_err(what);
+        assert!(
+            matches!(err, dem_core::StepError::InvalidContacts(_)),
+            "{what}: {err}"
+        );
+    }
+    // The list itself passes.
+    Stepper::new(Execution::Serial)
+        .step(&mut state, &mut space, Request::NONE)
+        .unwrap();
+}

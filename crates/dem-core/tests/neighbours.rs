@@ -130,3 +130,145 @@ fn pairs_stay_complete_while_the_lattice_deforms() {
         "the list was rebuilt along the way"
     );
 }
+
+/// A periodic space that breaks the contract of [`dem_core::Space::advance`]:
+/// it reports no background flow but swells its lattice by `1 + jump`
+/// every step, so the discs do not follow it.
+struct Swelling {
+    h: Mat2,
+    jump: f64,
+}
+
+impl dem_core::Space for Swelling {
+    fn lattice(&self) -> Option<Mat2> {
+        Some(self.h)
+    }
+    fn velocity_gradient(&self) -> Mat2 {
+        Mat2::ZERO
+    }
+    fn advance(&mut self, _dt: f64) {
+        self.h = self.h * (1.0 + self.jump);
+    }
+}
+
+#[test]
+fn the_list_is_rebuilt_after_a_space_moves_otherwise_than_its_flow_says() {
+    // A loose packing at rest: no contact force, no drift of any disc.
+    let p = random_loose(200, 0.5, 1.0, 0.5, 14).unwrap();
+    let at_rest = || State::new(Discs::at_rest(&p.centres, &p.radii, 1.0), params(0.3));
+    let h = Mat2::diag(p.side, p.side);
+    let steps = 20;
+    // A lattice that follows its own flow (strain 3e-3 in all) keeps the
+    // list built at the first step: the strain moves no pair by the skin.
+    let mut state = at_rest();
+    let mut space = Lattice {
+        h,
+        l: Mat2::new(1e-2, 5e-3, 0.0, -1e-2),
+    };
+    let mut stepper = Stepper::new(Execution::Serial);
+    for _ in 0..steps {
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    }
+    assert_eq!(state.contacts.rebuilds, 1);
+    // One that swells by 1e-4 a step behind the discs' back (too little
+    // for the strain criterion) is caught at the end of each step, and the
+    // next step rebuilds: the list is exact again.
+    let mut state = at_rest();
+    let mut space = Swelling { h, jump: 1e-4 };
+    let mut stepper = Stepper::new(Execution::Serial);
+    for n in 1..=steps {
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+        assert_eq!(state.contacts.rebuilds, n, "step {n}");
+    }
+    let built_on = space.h * (1.0 / (1.0 + 1e-4));
+    assert_eq!(
+        tracked(&state),
+        brute_force(&state.discs, Some(built_on), 0.3)
+    );
+}
+
+#[test]
+fn the_list_is_rebuilt_when_a_disc_may_have_moved_half_the_skin() {
+    // One disc in free flight at 0.3 past another far away, in open space:
+    // it moves dt·v = 3e-3 a step, and half the skin (0.05) is passed on the
+    // 17th step after a rebuild (16.7 steps). No contact, so no force.
+    let discs = Discs::at_rest(
+        &[
+            dem_core::Vec2::new(0.0, 0.0),
+            dem_core::Vec2::new(0.0, 50.0),
+        ],
+        &[1.0, 1.0],
+        1.0,
+    );
+    let mut state = State::new(discs, params(0.1));
+    state.discs.vel[0] = dem_core::Vec2::new(0.3, 0.0);
+    let mut stepper = Stepper::new(Execution::Serial);
+    let mut built_at = Vec::new();
+    for n in 0..200 {
+        let before = state.contacts.rebuilds;
+        stepper
+            .step(&mut state, &mut OpenSpace, Request::NONE)
+            .unwrap();
+        if state.contacts.rebuilds > before {
+            built_at.push(n);
+        }
+    }
+    let gaps: Vec<usize> = built_at.windows(2).map(|w| w[1] - w[0]).collect();
+    assert_eq!(built_at[0], 0);
+    assert!(
+        gaps.len() >= 10 && gaps.iter().all(|&g| g == 17),
+        "{gaps:?}"
+    );
+    assert_eq!(state.discs.vel[0], dem_core::Vec2::new(0.3, 0.0));
+}
+
+#[test]
+fn the_drift_bound_holds_for_a_disc_drifting_along_a_stretching_flow() {
+    // A tiny disc moving at 0.3 along x in a lattice stretched along x at
+    // γ = 2 (dt·γ = 0.02): its displacement u from the affine motion of its
+    // position at the last rebuild grows as u ← (1 + γ·dt)·u + dt·v. While
+    // the list stands, the skin criterion with the true u must hold:
+    // 2·max|u| + |G − I|·(2·r_max + skin) ≤ skin, G the lattice map since
+    // the rebuild. A bound that lets u grow by less than the flow does
+    // (a factor 1 − dt·|L|) fails it by 5 % at the 12th step.
+    let discs = Discs::at_rest(
+        &[dem_core::Vec2::new(1.0, 1.0), dem_core::Vec2::new(6.0, 6.0)],
+        &[1e-3, 1e-3],
+        1.0,
+    );
+    let skin = 0.1;
+    let mut state = State::new(discs, params(skin));
+    state.discs.vel[0] = dem_core::Vec2::new(0.3, 0.0);
+    let gamma = 2.0;
+    let mut space = Lattice {
+        h: Mat2::diag(10.0, 10.0),
+        l: Mat2::diag(gamma, -gamma),
+    };
+    let reach = 2.0 * 1e-3 + skin;
+    let mut stepper = Stepper::new(Execution::Serial);
+    let (mut x_ref, mut h_ref) = (state.discs.pos.clone(), space.h);
+    let mut worst: f64 = 0.0;
+    for n in 0..100 {
+        let (pos, h) = (state.discs.pos.clone(), space.h);
+        let before = state.contacts.rebuilds;
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+        if state.contacts.rebuilds > before {
+            (x_ref, h_ref) = (pos, h);
+            continue;
+        }
+        // The list of the last rebuild was used at this step's start.
+        let g = h.mul_mat(&h_ref.inverse().unwrap());
+        let u = (0..2)
+            .map(|i| (pos[i] - g.apply(x_ref[i])).norm())
+            .fold(0.0, f64::max);
+        let used = 2.0 * u + (g - Mat2::IDENTITY).norm() * reach;
+        assert!(
+            used <= skin * (1.0 + 1e-12),
+            "step {n}: {used} of the skin {skin}"
+        );
+        worst = worst.max(used);
+    }
+    assert!(state.contacts.rebuilds > 5, "{}", state.contacts.rebuilds);
+    // The criterion is used to the full, not far from it.
+    assert!(worst > 0.9 * skin, "{worst}");
+}

@@ -261,6 +261,155 @@ fn broken_checkpoints_give_clear_errors() {
     assert!(missing.to_string().contains("nope.bin"), "{missing}");
 }
 
+/// The disc, quantity and step a step's error names.
+fn named(err: StepError) -> (usize, &'static str, u64) {
+    match err {
+        StepError::NonFinite {
+            disc,
+            quantity,
+            step,
+        } => (disc, quantity, step),
+        other => panic!("expected NonFinite, got {other}"),
+    }
+}
+
+#[test]
+fn each_non_finite_input_is_named_with_its_disc_and_quantity() {
+    let (state, space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
+    let step = state.step;
+    type Spoil = fn(&mut State);
+    let cases: [(Spoil, usize, &str); 7] = [
+        (
+            |s| s.discs.pos[12] = Vec2::new(0.0, f64::NAN),
+            12,
+            "position",
+        ),
+        (|s| s.discs.spin[30] = f64::INFINITY, 30, "spin"),
+        // An infinite radius makes every tracked pair of the disc overlap
+        // without end; a zero radius is named before a later NaN velocity.
+        (|s| s.discs.radius[40] = f64::INFINITY, 40, "radius"),
+        (
+            |s| {
+                s.discs.radius[2] = 0.0;
+                s.discs.vel[9] = Vec2::new(f64::NAN, 0.0);
+            },
+            2,
+            "radius",
+        ),
+        (|s| s.discs.radius[3] = f64::NAN, 3, "radius"),
+        // Coincident centres: the normal is NaN, the normal force finite and
+        // the tangential one NaN; the first disc of the pair is named.
+        (
+            |s| {
+                let c = &s.contacts;
+                let k = (0..c.len()).rev().find(|&k| c.normal_force[k] > 0.0);
+                let k = k.expect("a pair in contact");
+                let (ia, ib) = (s.contacts.a[k] as usize, s.contacts.b[k] as usize);
+                s.discs.pos[ib] = s.discs.pos[ia];
+                s.discs.vel[ib] = Vec2::new(0.0, 1e-3);
+            },
+            usize::MAX,
+            "contact force (coincident centres?)",
+        ),
+        (
+            |s| s.discs.vel[17] = Vec2::new(f64::NAN, 0.0),
+            17,
+            "velocity",
+        ),
+    ];
+    for (spoil, disc, quantity) in cases {
+        let mut bad = state.clone();
+        spoil(&mut bad);
+        let err = Stepper::new(Execution::Serial)
+            .step(&mut bad, &mut space.clone(), Request::NONE)
+            .unwrap_err();
+        let (d, q, at) = named(err);
+        assert_eq!((q, at), (quantity, step), "disc {disc}");
+        if disc != usize::MAX {
+            assert_eq!(d, disc, "{quantity}");
+        } else {
+            // The last pair in contact, moved onto its first disc.
+            let k = (0..state.contacts.len())
+                .rev()
+                .find(|&k| state.contacts.normal_force[k] > 0.0)
+                .unwrap();
+            assert_eq!(d, state.contacts.a[k] as usize, "{quantity}");
+            assert!(d > 0, "not the first pair's disc");
+        }
+    }
+}
+
+#[test]
+fn a_value_made_non_finite_by_the_step_is_named_with_its_disc() {
+    let (state, space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
+    let in_contact = |s: &State, i: usize| {
+        let c = &s.contacts;
+        c.active()
+            .any(|k| c.a[k] as usize == i || c.b[k] as usize == i)
+    };
+    let (i, j) = (5..200)
+        .filter(|&i| in_contact(&state, i))
+        .fold((0, 0), |(a, b), i| {
+            if a == 0 {
+                (i, 0)
+            } else if b == 0 {
+                (a, i)
+            } else {
+                (a, b)
+            }
+        });
+    assert!(i > 0 && j > i);
+    // A massless disc in contact accelerates without bound: its position
+    // (moved first) is the first value to go.
+    let mut bad = state.clone();
+    bad.discs.mass[i] = 0.0;
+    let err = Stepper::new(Execution::Serial)
+        .step(&mut bad, &mut space.clone(), Request::NONE)
+        .unwrap_err();
+    assert_eq!(named(err), (i, "position", state.step));
+    // Without moment of inertia it is the spin.
+    let mut bad = state.clone();
+    bad.discs.inertia[j] = 0.0;
+    let err = Stepper::new(Execution::Serial)
+        .step(&mut bad, &mut space.clone(), Request::NONE)
+        .unwrap_err();
+    assert_eq!(named(err), (j, "spin", state.step));
+
+    // The resultant of finite pair forces can overflow: a disc of radius 10
+    // pressed from the same side by two discs of radius 1 at a centre
+    // distance of 3.63, 20° above and below its axis (they do not touch each
+    // other), with normal forces of 1.14e308 each: the x components on the
+    // middle disc sum to 2.1e308. The pair forces and the force stage's
+    // chokepoint sums stay finite.
+    let (c, s, d) = (20f64.to_radians().cos(), 20f64.to_radians().sin(), 3.63);
+    let discs = dem_core::Discs::at_rest(
+        &[
+            Vec2::new(-d * c, d * s),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(-d * c, -d * s),
+        ],
+        &[1.0, 10.0, 1.0],
+        1.0,
+    );
+    let mut three = State::new(
+        discs,
+        dem_core::Params {
+            law: dem_core::ContactLaw {
+                young: 8.5e306,
+                stiffness_ratio: 1.0,
+                friction: Friction::Coulomb(0.5),
+            },
+            dt: 1e-3,
+            damping: 0.0,
+            skin: 0.1,
+        },
+    );
+    let err = Stepper::new(Execution::Serial)
+        .step(&mut three, &mut dem_core::OpenSpace, Request::NONE)
+        .unwrap_err();
+    assert_eq!(named(err), (1, "force", 0));
+}
+
 #[test]
 fn non_finite_values_are_caught_with_the_disc_index() {
     let (mut state, mut space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
@@ -273,4 +422,26 @@ fn non_finite_values_are_caught_with_the_disc_index() {
         StepError::NonFinite { disc, .. } => assert_eq!(disc, 17),
         other => panic!("expected NonFinite, got {other}"),
     }
+}
+
+#[test]
+fn a_step_advances_the_clock_the_counter_and_the_stage_timers() {
+    let (mut state, mut space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
+    let (t0, n0, dt) = (state.time, state.step, state.params.dt);
+    let mut stepper = Stepper::new(Execution::Serial);
+    let start = std::time::Instant::now();
+    let mut clock = t0;
+    for _ in 0..30 {
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+        clock += dt;
+    }
+    let elapsed = start.elapsed();
+    assert_eq!((state.step, state.time), (n0 + 30, clock));
+    assert!(state.time > t0);
+    // The timers count this stepper's steps, and their stages are a part
+    // of the time the steps took.
+    let times = stepper.times();
+    assert_eq!(times.steps, 30);
+    let staged = times.neighbours + times.forces + times.control + times.integrate;
+    assert!(times.forces > std::time::Duration::ZERO && staged <= elapsed);
 }
