@@ -1127,6 +1127,12 @@ mod tests {
                     );
                     assert!(fit.status.is_minimum());
                     boundary += usize::from(fit.status == HingeStatus::Boundary);
+                    // The zones examined before the bounds stopped the search.
+                    let examined = fit.iterations;
+                    assert!(
+                        examined >= 1 && examined <= zones(&x).len(),
+                        "N = {N}, seed {seed}: {examined} zones examined"
+                    );
                 }
                 // No zone can be fitted, or none does better than g = 0.
                 Err(FitError::NoLoadingProbes { .. }) => {
@@ -1187,6 +1193,103 @@ mod tests {
         // Two components: the 2n arcs of the circle.
         let (x, _) = problem::<2>(6, 3, 0.0);
         assert_eq!(zones(&x).len(), 12);
+    }
+
+    /// The zones of `x` against the zones of random directions `g`: each
+    /// zone once, every sampled zone enumerated, each zone's point in the
+    /// closure of its region. Returns the number of zones.
+    fn check_zones<const N: usize>(x: &[[f64; N]], samples: usize, seed: u64) -> usize {
+        let all = zones(x);
+        let found: std::collections::HashSet<Vec<u64>> = all.iter().map(|z| z.0.clone()).collect();
+        assert_eq!(found.len(), all.len(), "each zone once");
+        let y = vec![0.0; x.len()];
+        let p = Problem { x, y: &y };
+        let bits = |m: Vec<bool>| {
+            let mut w = vec![0u64; m.len().div_ceil(64)];
+            for (i, &b) in m.iter().enumerate() {
+                w[i / 64] |= u64::from(b) << (i % 64);
+            }
+            w
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for _ in 0..samples {
+            let g: [f64; N] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
+            assert!(found.contains(&bits(p.mask(&g))), "zone of {g:?} missing");
+        }
+        for (zone, g0) in &all {
+            for (i, xi) in x.iter().enumerate() {
+                let (t, tol) = (dot(g0, xi), 1e-12 * norm(g0) * norm(xi));
+                let inside = zone[i / 64] >> (i % 64) & 1 == 1;
+                assert!(if inside { t >= -tol } else { t <= tol }, "probe {i}");
+            }
+        }
+        all.len()
+    }
+
+    #[test]
+    fn every_zone_of_a_structured_probe_plan_is_enumerated() {
+        // Directions on a grid of the sphere, as probe plans lay them out:
+        // the poles and the axes, twelve meridians through the poles
+        // (each a great circle whose planes all meet in one vertex, some of
+        // them on an axis), antipodal pairs (one plane twice), a repeated
+        // direction, a zero one; 64 probes and more, so two words of bits.
+        let mut x: Vec<[f64; 3]> = vec![
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [0.0; 3],
+            // Exactly in the plane of the last two axes: a vertex exactly
+            // on the first axis.
+            [0.0, 1.0, 0.0],
+            [0.0, 0.6, 0.8],
+        ];
+        for lat in [-60.0f64, -30.0, 0.0, 30.0, 60.0] {
+            for lon in (0..12).map(|k| 30.0 * k as f64) {
+                let (la, lo) = (lat.to_radians(), lon.to_radians());
+                x.push([la.cos() * lo.cos(), la.cos() * lo.sin(), la.sin()]);
+            }
+        }
+        for lat in [-80.0f64, 80.0] {
+            for lon in (0..6).map(|k| 15.0 + 60.0 * k as f64) {
+                let (la, lo) = (lat.to_radians(), lon.to_radians());
+                x.push([la.cos() * lo.cos(), la.cos() * lo.sin(), la.sin()]);
+            }
+        }
+        x.push(x[5]);
+        assert!(x.len() > 64);
+        let n = check_zones(&x, 20_000, 1);
+        assert!(n > 100, "{n} zones");
+        // Lengths spread over twelve decades change no zone.
+        let scaled: Vec<[f64; 3]> = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.map(|c| c * if i % 2 == 0 { 1e6 } else { 1e-6 }))
+            .collect();
+        assert_eq!(check_zones(&scaled, 20_000, 1), n);
+        // The same in the plane of the first two components: six lines, so
+        // twelve arcs, whatever the repeats and the zero.
+        let mut x2: Vec<[f64; 2]> = (0..12)
+            .map(|k| {
+                let t = (30.0 * k as f64).to_radians();
+                [t.cos(), t.sin()]
+            })
+            .collect();
+        x2.extend([[0.0, 0.0], [1.0, 0.0], [0.0, 3.0]]);
+        assert_eq!(check_zones(&x2, 5_000, 2), 12);
+        // Three components, all probes in the plane of two axes (one
+        // component zero in each): the planes all meet on the third axis, the
+        // one vertex, around which the zones are again twelve arcs.
+        for zero in 0..3 {
+            let x3: Vec<[f64; 3]> = x2
+                .iter()
+                .map(|&[a, b]| {
+                    let mut v = [a, b, b - a];
+                    v[zero] = 0.0;
+                    v
+                })
+                .collect();
+            // A linear map of the plane's directions: still six lines.
+            assert_eq!(check_zones(&x3, 5_000, 3), 12, "component {zero} zero");
+        }
     }
 
     #[test]
@@ -1298,6 +1401,9 @@ mod tests {
                 let xc: Vec<[f64; 3]> = x.iter().map(|xi| xi.map(|v| v * cx)).collect();
                 let yc: Vec<f64> = y.iter().map(|v| v * cy).collect();
                 assert_same_fits(seed, (&a, &e), &xc, &yc, cx / cy, |s| s / (cy * cy));
+                // The bounds prune as many zones: their margin scales too.
+                let examined = exhaustive(&xc, &yc).unwrap().iterations;
+                assert_eq!(examined, e.iterations, "seed {seed}");
             }
         }
         assert!(kinks > 3, "{kinks} minima on a kink");
