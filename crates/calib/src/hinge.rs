@@ -1310,6 +1310,33 @@ mod tests {
         check::<3>();
     }
 
+    #[test]
+    fn a_search_stopped_by_its_cap_says_so_after_exactly_that_many_iterations() {
+        // Every run that took n > 1 iterations, run again with a cap of
+        // m < n: it stops at m, reporting the cap, in either phase.
+        let mut capped = [0usize; 2];
+        for (seed, x, y) in small::<3>() {
+            for g0 in starts(&x, &y, None).unwrap() {
+                let Ok(full) = iterate(&x, &y, g0, 100) else {
+                    continue;
+                };
+                assert!(full.iterations < 100, "seed {seed}");
+                for m in 1..full.iterations {
+                    let run = iterate(&x, &y, g0, m).unwrap();
+                    assert_eq!(
+                        (run.status, run.iterations),
+                        (HingeStatus::MaxIterations, m),
+                        "seed {seed}: cap {m} of {}",
+                        full.iterations
+                    );
+                    capped[usize::from(m + 1 == full.iterations)] += 1;
+                }
+            }
+        }
+        // Runs stopped one iteration short of their end, and earlier.
+        assert!(capped[0] > 10 && capped[1] > 10, "{capped:?}");
+    }
+
     /// The least squares `min_g Σ (y_i − g·x_i)²` over the rows `keep`, by
     /// the normal equations.
     fn lsq<const N: usize>(x: &[[f64; N]], y: &[f64], keep: impl Fn(usize) -> bool) -> [f64; N] {
@@ -1325,6 +1352,41 @@ mod tests {
         }
         let v = gauss(m, r).unwrap();
         std::array::from_fn(|j| v[j])
+    }
+
+    #[test]
+    fn a_zone_bound_is_the_least_squares_of_its_probes() {
+        // Σ_{i∉A} y_i² + min_g Σ_{i∈A} (y_i − g·x_i)², by the normal
+        // equations of the test; −∞ where the zone has too few directions.
+        let mut finite = 0;
+        for (seed, x, y) in small::<3>().take(60) {
+            let total: f64 = y.iter().map(|v| v * v).sum();
+            for (bits, _) in zones(&x) {
+                let inside = |i: usize| bits[i / 64] >> (i % 64) & 1 == 1;
+                let bound = zone_bound(&x, &y, &bits, total);
+                if (0..x.len()).filter(|&i| inside(i)).count() < 3 {
+                    assert_eq!(bound, f64::NEG_INFINITY, "seed {seed}");
+                    continue;
+                }
+                let g = lsq(&x, &y, inside);
+                let want: f64 = (0..x.len())
+                    .map(|i| {
+                        if inside(i) {
+                            y[i] - dot(&g, &x[i])
+                        } else {
+                            y[i]
+                        }
+                    })
+                    .map(|r| r * r)
+                    .sum();
+                assert!(
+                    (bound - want).abs() <= 1e-9 * total,
+                    "seed {seed}: {bound} against {want}"
+                );
+                finite += 1;
+            }
+        }
+        assert!(finite > 1000, "{finite} zones bounded");
     }
 
     #[test]
