@@ -1331,6 +1331,13 @@ mod tests {
                     );
                     capped[usize::from(m + 1 == full.iterations)] += 1;
                 }
+                // A cap of exactly the iterations it took does not stop it.
+                let run = iterate(&x, &y, g0, full.iterations).unwrap();
+                assert_eq!(
+                    (run.status, run.iterations, run.g),
+                    (full.status, full.iterations, full.g),
+                    "seed {seed}"
+                );
             }
         }
         // Runs stopped one iteration short of their end, and earlier.
