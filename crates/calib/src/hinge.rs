@@ -1156,39 +1156,9 @@ mod tests {
     fn every_zone_a_direction_makes_is_enumerated() {
         for seed in 0..20 {
             let (x, _) = problem::<3>(9, seed, 0.0);
-            let all = zones(&x);
-            let found: std::collections::HashSet<Vec<u64>> =
-                all.iter().map(|z| z.0.clone()).collect();
-            assert_eq!(found.len(), all.len(), "each zone once");
-            let p = Problem {
-                x: &x,
-                y: &[0.0; 9],
-            };
-            let bits = |m: Vec<bool>| {
-                vec![
-                    m.iter()
-                        .enumerate()
-                        .fold(0u64, |w, (i, &b)| w | u64::from(b) << i),
-                ]
-            };
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            for _ in 0..20_000 {
-                let g: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() * 2.0 - 1.0);
-                assert!(
-                    found.contains(&bits(p.mask(&g))),
-                    "seed {seed}: zone of {g:?} missing"
-                );
-            }
-            // Each zone's point is in the closure of its region.
-            for (zone, g0) in &all {
-                for (i, xi) in x.iter().enumerate() {
-                    let t = dot(g0, xi);
-                    let inside = zone[0] >> i & 1 == 1;
-                    assert!(if inside { t >= -1e-12 } else { t <= 1e-12 }, "seed {seed}");
-                }
-            }
+            let n = check_zones(&x, 20_000, seed);
             // At most n(n − 1) + 2 cells for n planes in general position.
-            assert!(found.len() <= 9 * 8 + 2, "{}", found.len());
+            assert!(n <= 9 * 8 + 2, "seed {seed}: {n}");
         }
         // Two components: the 2n arcs of the circle.
         let (x, _) = problem::<2>(6, 3, 0.0);

@@ -4,10 +4,8 @@
 
 mod common;
 
-use common::compressed;
+use common::{compressed, shake};
 use dem_core::{Execution, Friction, Mat2, Request, State, Stepper, Vec2};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 /// Discs per block of the force stage.
 const BLOCK: u32 = 2048;
@@ -35,17 +33,18 @@ fn resultants(state: &State, pos: &[Vec2], h: &Mat2) -> (Vec<Vec2>, Vec<f64>) {
     (force, torque)
 }
 
+/// A packing of three blocks, shaken so that tangential springs load and
+/// some slide.
+fn shaken() -> (State, dem_core::Lattice) {
+    let (mut state, space) = compressed(5000, 21, 0.84, Friction::Coulomb(0.3));
+    shake(&mut state, 0.01, 22);
+    (state, space)
+}
+
 #[test]
 fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
-    let (mut state, mut space) = compressed(5000, 21, 0.84, Friction::Coulomb(0.3));
+    let (mut state, mut space) = shaken();
     assert!(state.discs.len() > 2 * BLOCK as usize, "three blocks");
-    // Shake it so that tangential springs load and some slide.
-    let mut rng = ChaCha8Rng::seed_from_u64(22);
-    for i in 0..state.discs.len() {
-        state.discs.vel[i] =
-            Vec2::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01));
-        state.discs.spin[i] = rng.random_range(-0.01..0.01);
-    }
     let mut stepper = Stepper::new(Execution::Parallel);
     for _ in 0..50 {
         stepper.step(&mut state, &mut space, Request::NONE).unwrap();
@@ -113,18 +112,6 @@ fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
     );
 }
 
-/// A three-block packing, shaken so that tangential springs load, moving.
-fn shaken() -> (State, dem_core::Lattice) {
-    let (mut state, space) = compressed(5000, 21, 0.84, Friction::Coulomb(0.3));
-    let mut rng = ChaCha8Rng::seed_from_u64(22);
-    for i in 0..state.discs.len() {
-        state.discs.vel[i] =
-            Vec2::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01));
-        state.discs.spin[i] = rng.random_range(-0.01..0.01);
-    }
-    (state, space)
-}
-
 #[test]
 fn the_measures_of_a_step_match_plain_sums_over_pairs_and_discs() {
     let (mut state, mut space) = shaken();
@@ -167,7 +154,8 @@ fn the_measures_of_a_step_match_plain_sums_over_pairs_and_discs() {
         (got - moment).norm() <= 1e-12 * scale,
         "moment {got:?} vs {moment:?}"
     );
-    // A sheared packing: every component is there to be checked.
+    // The shaken packing's moment is not diagonal: every component is
+    // checked.
     assert!(moment.xy.abs().min(moment.yx.abs()) > 1e-6 * scale);
     assert!(close(m.contact_force_sum.unwrap(), fsum), "{m:?} vs {fsum}");
     assert!(close(m.elastic.unwrap(), elastic), "{m:?} vs {elastic}");

@@ -3,20 +3,11 @@
 
 mod common;
 
-use common::{bytes, compressed};
-use dem_core::{Execution, Friction, Mat2, Request, State, StepError, Stepper, Vec2, checkpoint};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use common::{bytes, compressed, shake};
+use dem_core::{
+    Execution, Friction, Lattice, Mat2, Request, State, StepError, Stepper, Vec2, checkpoint,
+};
 use std::collections::HashMap;
-
-/// Shake a packing: random velocities of about `v` so that contacts open and close.
-fn shake(state: &mut State, v: f64, seed: u64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    for i in 0..state.discs.len() {
-        state.discs.vel[i] = Vec2::new(rng.random_range(-v..v), rng.random_range(-v..v));
-        state.discs.spin[i] = rng.random_range(-v..v);
-    }
-}
 
 #[test]
 fn undamped_frictionless_packing_conserves_energy() {
@@ -273,16 +264,47 @@ fn named(err: StepError) -> (usize, &'static str, u64) {
     }
 }
 
+/// What a fresh stepper names when it steps a copy of `state` spoilt by
+/// `spoil`.
+fn named_after(
+    state: &State,
+    space: &Lattice,
+    spoil: impl FnOnce(&mut State),
+) -> (usize, &'static str, u64) {
+    let mut bad = state.clone();
+    spoil(&mut bad);
+    let err = Stepper::new(Execution::Serial)
+        .step(&mut bad, &mut space.clone(), Request::NONE)
+        .unwrap_err();
+    named(err)
+}
+
+/// The last pair in contact.
+fn last_contact(s: &State) -> usize {
+    let c = &s.contacts;
+    (0..c.len())
+        .rev()
+        .find(|&k| c.normal_force[k] > 0.0)
+        .expect("a pair in contact")
+}
+
 #[test]
 fn each_non_finite_input_is_named_with_its_disc_and_quantity() {
     let (state, space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
-    let step = state.step;
+    // Coincident centres are named by the first disc of their pair.
+    let coincident = state.contacts.a[last_contact(&state)] as usize;
+    assert!(coincident > 0, "not the first pair's disc");
     type Spoil = fn(&mut State);
     let cases: [(Spoil, usize, &str); 7] = [
         (
             |s| s.discs.pos[12] = Vec2::new(0.0, f64::NAN),
             12,
             "position",
+        ),
+        (
+            |s| s.discs.vel[17] = Vec2::new(f64::NAN, 0.0),
+            17,
+            "velocity",
         ),
         (|s| s.discs.spin[30] = f64::INFINITY, 30, "spin"),
         // An infinite radius makes every tracked pair of the disc overlap
@@ -298,82 +320,47 @@ fn each_non_finite_input_is_named_with_its_disc_and_quantity() {
         ),
         (|s| s.discs.radius[3] = f64::NAN, 3, "radius"),
         // Coincident centres: the normal is NaN, the normal force finite and
-        // the tangential one NaN; the first disc of the pair is named.
+        // the tangential one NaN.
         (
             |s| {
-                let c = &s.contacts;
-                let k = (0..c.len()).rev().find(|&k| c.normal_force[k] > 0.0);
-                let k = k.expect("a pair in contact");
+                let k = last_contact(s);
                 let (ia, ib) = (s.contacts.a[k] as usize, s.contacts.b[k] as usize);
                 s.discs.pos[ib] = s.discs.pos[ia];
                 s.discs.vel[ib] = Vec2::new(0.0, 1e-3);
             },
-            usize::MAX,
+            coincident,
             "contact force (coincident centres?)",
-        ),
-        (
-            |s| s.discs.vel[17] = Vec2::new(f64::NAN, 0.0),
-            17,
-            "velocity",
         ),
     ];
     for (spoil, disc, quantity) in cases {
-        let mut bad = state.clone();
-        spoil(&mut bad);
-        let err = Stepper::new(Execution::Serial)
-            .step(&mut bad, &mut space.clone(), Request::NONE)
-            .unwrap_err();
-        let (d, q, at) = named(err);
-        assert_eq!((q, at), (quantity, step), "disc {disc}");
-        if disc != usize::MAX {
-            assert_eq!(d, disc, "{quantity}");
-        } else {
-            // The last pair in contact, moved onto its first disc.
-            let k = (0..state.contacts.len())
-                .rev()
-                .find(|&k| state.contacts.normal_force[k] > 0.0)
-                .unwrap();
-            assert_eq!(d, state.contacts.a[k] as usize, "{quantity}");
-            assert!(d > 0, "not the first pair's disc");
-        }
+        assert_eq!(
+            named_after(&state, &space, spoil),
+            (disc, quantity, state.step)
+        );
     }
 }
 
 #[test]
 fn a_value_made_non_finite_by_the_step_is_named_with_its_disc() {
     let (state, space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
-    let in_contact = |s: &State, i: usize| {
-        let c = &s.contacts;
+    let c = &state.contacts;
+    let in_contact = |i: usize| {
         c.active()
             .any(|k| c.a[k] as usize == i || c.b[k] as usize == i)
     };
-    let (i, j) = (5..200)
-        .filter(|&i| in_contact(&state, i))
-        .fold((0, 0), |(a, b), i| {
-            if a == 0 {
-                (i, 0)
-            } else if b == 0 {
-                (a, i)
-            } else {
-                (a, b)
-            }
-        });
-    assert!(i > 0 && j > i);
+    let found: Vec<usize> = (5..200).filter(|&i| in_contact(i)).take(2).collect();
+    let (i, j) = (found[0], found[1]);
     // A massless disc in contact accelerates without bound: its position
     // (moved first) is the first value to go.
-    let mut bad = state.clone();
-    bad.discs.mass[i] = 0.0;
-    let err = Stepper::new(Execution::Serial)
-        .step(&mut bad, &mut space.clone(), Request::NONE)
-        .unwrap_err();
-    assert_eq!(named(err), (i, "position", state.step));
+    assert_eq!(
+        named_after(&state, &space, |s| s.discs.mass[i] = 0.0),
+        (i, "position", state.step)
+    );
     // Without moment of inertia it is the spin.
-    let mut bad = state.clone();
-    bad.discs.inertia[j] = 0.0;
-    let err = Stepper::new(Execution::Serial)
-        .step(&mut bad, &mut space.clone(), Request::NONE)
-        .unwrap_err();
-    assert_eq!(named(err), (j, "spin", state.step));
+    assert_eq!(
+        named_after(&state, &space, |s| s.discs.inertia[j] = 0.0),
+        (j, "spin", state.step)
+    );
 
     // The resultant of finite pair forces can overflow: a disc of radius 10
     // pressed from the same side by two discs of radius 1 at a centre
@@ -408,20 +395,6 @@ fn a_value_made_non_finite_by_the_step_is_named_with_its_disc() {
         .step(&mut three, &mut dem_core::OpenSpace, Request::NONE)
         .unwrap_err();
     assert_eq!(named(err), (1, "force", 0));
-}
-
-#[test]
-fn non_finite_values_are_caught_with_the_disc_index() {
-    let (mut state, mut space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
-    state.discs.vel[17] = Vec2::new(f64::NAN, 0.0);
-    let mut stepper = Stepper::new(Execution::Serial);
-    let err = stepper
-        .step(&mut state, &mut space, Request::NONE)
-        .unwrap_err();
-    match err {
-        StepError::NonFinite { disc, .. } => assert_eq!(disc, 17),
-        other => panic!("expected NonFinite, got {other}"),
-    }
 }
 
 #[test]

@@ -5,6 +5,8 @@ use dem_core::pack::random_loose;
 use dem_core::{
     ContactLaw, Discs, Execution, Friction, Lattice, Mat2, Params, Request, State, Stepper, Vec2,
 };
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// The contact law of the study with the given friction (E = 1).
 pub fn law(friction: Friction) -> ContactLaw {
@@ -97,5 +99,15 @@ pub fn make_kinematic(state: &mut State) {
     for i in 0..state.discs.len() {
         state.discs.mass[i] = 1e30;
         state.discs.inertia[i] = 1e30;
+    }
+}
+
+/// Shake a packing: random velocities and spins of up to `v`, so that
+/// contacts open and close and tangential springs load.
+pub fn shake(state: &mut State, v: f64, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for i in 0..state.discs.len() {
+        state.discs.vel[i] = Vec2::new(rng.random_range(-v..v), rng.random_range(-v..v));
+        state.discs.spin[i] = rng.random_range(-v..v);
     }
 }
