@@ -353,6 +353,10 @@ pub(crate) struct Problem<'a, const N: usize> {
 /// this fraction of `|g|·|x|`.
 const ON_BOUNDARY: f64 = 1e-9;
 
+/// The refits of the local search step towards each zone's least squares,
+/// halving the step up to this many times until the objective decreases.
+const BACKTRACK_HALVINGS: i32 = 30;
+
 /// Up to this many probes on the boundary, every combination of them is
 /// moved across it in the search of neighbouring zones.
 const ALL_COMBINATIONS: usize = 8;
@@ -370,6 +374,18 @@ impl<const N: usize> Problem<'_, N> {
             .zip(self.y)
             .map(|(xi, yi)| (yi - dot(g, xi).max(0.0)).powi(2))
             .sum()
+    }
+
+    /// The first of the points `g + t·(target − g)`, `t = 1, 1/2, …,
+    /// 2^−BACKTRACK_HALVINGS`, whose objective is below `s` (the objective
+    /// at `g`), with that objective; `None` where none of them lowers it.
+    fn backtrack(&self, g: &[f64; N], target: &[f64; N], s: f64) -> Option<([f64; N], f64)> {
+        (0..=BACKTRACK_HALVINGS).find_map(|h| {
+            let t = 0.5f64.powi(h);
+            let gt: [f64; N] = std::array::from_fn(|j| g[j] + t * (target[j] - g[j]));
+            let st = self.objective(&gt);
+            (st < s).then_some((gt, st))
+        })
     }
 
     /// The least squares of the zone's probes: `g_A` and the condition
@@ -893,19 +909,9 @@ pub(crate) fn iterate<const N: usize>(
             break;
         }
         // Backtracking towards g_A until the objective decreases.
-        let mut t = 1.0;
-        let next = loop {
-            let gt: [f64; N] = std::array::from_fn(|j| g[j] + t * (g_a[j] - g[j]));
-            let st = p.objective(&gt);
-            if st < s {
-                break Some((gt, st));
-            }
-            t *= 0.5;
-            if t < 2f64.powi(-30) {
-                break None;
-            }
+        let Some((gt, st)) = p.backtrack(&g, &g_a, s) else {
+            break;
         };
-        let Some((gt, st)) = next else { break };
         let zt = p.mask(&gt);
         let Ok(rt) = p.refit(&zt) else { break };
         (g, s, zone, refit) = (gt, st, zt, rt);
@@ -1260,6 +1266,48 @@ mod tests {
             // A linear map of the plane's directions: still six lines.
             assert_eq!(check_zones(&x3, 5_000, 3), 12, "component {zero} zero");
         }
+    }
+
+    /// One probe `x = 1`, `y = 1`: `S(g) = (1 − max(g, 0))²`.
+    const ONE_PROBE: Problem<'static, 1> = Problem {
+        x: &[[1.0]],
+        y: &[1.0],
+    };
+
+    #[test]
+    fn backtracking_takes_the_longest_step_that_lowers_the_objective() {
+        let p = ONE_PROBE;
+        let g = [0.9];
+        let s = p.objective(&g);
+        // From g = 0.9, a point lowers S exactly when it lies in (0.9, 1.1):
+        // towards a target 0.2·0.999·2^k beyond g, the step 2^−k is the
+        // first that does.
+        for k in 0..=BACKTRACK_HALVINGS + 1 {
+            let target = [g[0] + 0.2 * 0.999 * 2f64.powi(k)];
+            let found = p.backtrack(&g, &target, s);
+            if k > BACKTRACK_HALVINGS {
+                assert_eq!(found, None, "no step of at least 2^−{BACKTRACK_HALVINGS}");
+                continue;
+            }
+            let (gt, st) = found.unwrap_or_else(|| panic!("k = {k}: no step found"));
+            let t = 0.5f64.powi(k);
+            assert_eq!(gt, [g[0] + t * (target[0] - g[0])], "k = {k}");
+            assert_eq!(st, p.objective(&gt), "k = {k}");
+            assert!(st < s && (gt[0] - 1.0).abs() < 0.1, "k = {k}: {gt:?}");
+        }
+        // A target in the interval is taken whole.
+        assert_eq!(p.backtrack(&g, &[1.05], s).map(|r| r.0), Some([1.05]));
+    }
+
+    #[test]
+    fn backtracking_refuses_a_step_that_only_keeps_the_objective() {
+        let p = ONE_PROBE;
+        // Both points unload the probe: S = 1 along the whole segment.
+        assert_eq!(p.backtrack(&[-1.0], &[-2.0], 1.0), None);
+        // At the minimum, every step raises S or keeps it.
+        assert_eq!(p.backtrack(&[1.0], &[1.5], 0.0), None);
+        // The objective given is the one to beat: a point at 0 beats 1.
+        assert_eq!(p.backtrack(&[1.0], &[1.5], 1.0), Some(([1.5], 0.25)));
     }
 
     #[test]
