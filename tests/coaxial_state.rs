@@ -8,7 +8,7 @@
 
 use calib::FitRow;
 use dem_cell::Assembly;
-use dem_core::{Mat2, Vec2};
+use dem_core::{Mat2, TrackedPair, Vec2};
 use plasticity::{Components, StressBasis};
 use probe::probes::{self, Kind, ProbeRow, Task, Twin};
 use probe::run::read_csv;
@@ -296,19 +296,17 @@ fn mirrored(a: &Assembly) -> Assembly {
     m.cell.l = conj(m.cell.l);
     m.reference = conj(m.reference);
     let c = &mut m.state.contacts;
-    let mut pairs: Vec<_> = (0..c.len())
+    let pairs = (0..c.len())
         .map(|k| {
-            let [i, j] = c.image[k];
-            ((c.a[k], c.b[k], [-i, j]), -c.ft[k], c.normal_force[k])
+            let p = c.pair(k);
+            TrackedPair {
+                image: [-p.image[0], p.image[1]],
+                ft: -p.ft,
+                ..p
+            }
         })
         .collect();
-    pairs.sort_by_key(|p| p.0);
-    c.a = pairs.iter().map(|p| p.0.0).collect();
-    c.b = pairs.iter().map(|p| p.0.1).collect();
-    c.image = pairs.iter().map(|p| p.0.2).collect();
-    c.ft = pairs.iter().map(|p| p.1).collect();
-    c.normal_force = pairs.iter().map(|p| p.2).collect();
-    c.invalidate();
+    c.set_pairs(pairs);
     m.servo = dem_cell::Servo::new(m.servo.controls, m.servo.config);
     m
 }

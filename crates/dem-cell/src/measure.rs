@@ -40,8 +40,8 @@ pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
         let n = l * (1.0 / d2.sqrt());
         let t = n.perp();
         let kn = law.normal_stiffness(
-            state.discs.radius[c.a[i] as usize],
-            state.discs.radius[c.b[i] as usize],
+            state.discs.radius[c.a()[i] as usize],
+            state.discs.radius[c.b()[i] as usize],
         );
         let nv = nalgebra::Vector3::new(n.x * n.x, n.y * n.y, SQRT_2 * n.x * n.y);
         k += nv * nv.transpose() * (kn * d2);
@@ -101,13 +101,13 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
     }
     let pairs: Vec<(usize, usize)> = active
         .iter()
-        .map(|&k| (c.a[k] as usize, c.b[k] as usize))
+        .map(|&k| (c.a()[k] as usize, c.b()[k] as usize))
         .collect();
     let rattler: Vec<bool> = network_discs(n, &pairs).iter().map(|k| !k).collect();
     let kept = rattler.iter().filter(|r| !**r).count();
     let kept_contacts = active
         .iter()
-        .filter(|&&k| !rattler[c.a[k] as usize] && !rattler[c.b[k] as usize])
+        .filter(|&&k| !rattler[c.a()[k] as usize] && !rattler[c.b()[k] as usize])
         .count();
     let fabric = Sym2::new(phi[0], phi[1], phi[2]);
     let (f1, f2) = fabric.principal_values();

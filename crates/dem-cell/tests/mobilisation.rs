@@ -1,7 +1,7 @@
 //! The mobilised friction of a state's contacts.
 
 use dem_cell::mobilisation;
-use dem_core::{ContactLaw, Discs, Friction, Params, State, Vec2};
+use dem_core::{ContactLaw, Discs, Friction, Params, State, TrackedPair, Vec2};
 
 fn state(friction: Friction, forces: &[(f64, f64)]) -> State {
     let discs = Discs::at_rest(
@@ -22,13 +22,17 @@ fn state(friction: Friction, forces: &[(f64, f64)]) -> State {
             skin: 0.1,
         },
     );
-    for &(ft, fnorm) in forces {
-        s.contacts.a.push(0);
-        s.contacts.b.push(1);
-        s.contacts.image.push([0, 0]);
-        s.contacts.ft.push(ft);
-        s.contacts.normal_force.push(fnorm);
-    }
+    let pairs = forces
+        .iter()
+        .map(|&(ft, normal_force)| TrackedPair {
+            a: 0,
+            b: 1,
+            image: [0, 0],
+            ft,
+            normal_force,
+        })
+        .collect();
+    s.contacts.set_pairs(pairs);
     s
 }
 

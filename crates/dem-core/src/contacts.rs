@@ -10,21 +10,30 @@
 use crate::StepError;
 use crate::discs::Discs;
 use crate::geom::{Mat2, Vec2};
+use bincode::de::Decoder;
+use bincode::enc::Encoder;
+use bincode::error::{DecodeError, EncodeError};
 use bincode::{Decode, Encode};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Integer lattice offset of the image of the second disc of a pair: the
 /// branch vector is `x_b + H·image − x_a`.
 pub type Image = [i32; 2];
 
 /// The tracked pairs with their history, sorted by key.
+///
+/// The keys change only when the list is rebuilt, decoded or set with
+/// [`Contacts::set_pairs`]; each of these gives the list a new identity,
+/// by which a [`Stepper`](crate::Stepper) knows whether the layout it made
+/// for a list still fits the state it is handed.
 #[derive(Debug, Clone, PartialEq, Default, Encode, Decode)]
 pub struct Contacts {
     /// First disc of each pair (the smaller index).
-    pub a: Vec<u32>,
+    pub(crate) a: Vec<u32>,
     /// Second disc of each pair.
-    pub b: Vec<u32>,
+    pub(crate) b: Vec<u32>,
     /// Lattice offset of the image of `b`.
-    pub image: Vec<Image>,
+    pub(crate) image: Vec<Image>,
     /// Tangential spring force `f_t` along `t = e_z × n` (history); zero for
     /// a pair not in contact.
     pub ft: Vec<f64>,
@@ -43,7 +52,69 @@ pub struct Contacts {
     pub(crate) stale: bool,
     /// Number of rebuilds so far.
     pub rebuilds: u64,
+    /// Identity of the keys.
+    pub(crate) id: ListId,
 }
+
+/// A tracked pair and its history, as read with [`Contacts::pair`] and
+/// given to [`Contacts::set_pairs`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackedPair {
+    /// First disc (the smaller index).
+    pub a: u32,
+    /// Second disc.
+    pub b: u32,
+    /// Lattice offset of the image of `b`.
+    pub image: Image,
+    /// Tangential spring force `f_t` along `t = e_z × n`.
+    pub ft: f64,
+    /// Normal force `f_n` at the last force evaluation.
+    pub normal_force: f64,
+}
+
+/// Identity of a list's keys: a number drawn afresh whenever the keys are
+/// built, decoded or set, and kept by a clone (whose keys are the same). It
+/// is not part of the list's value: it is not encoded, and any two compare
+/// equal, so that two lists with the same pairs and history are equal.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ListId(u64);
+
+impl ListId {
+    fn fresh() -> ListId {
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        ListId(NEXT.fetch_add(1, Ordering::Relaxed))
+    }
+
+    /// The number, to tell two lists apart.
+    pub(crate) fn get(self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for ListId {
+    fn default() -> ListId {
+        ListId::fresh()
+    }
+}
+
+impl PartialEq for ListId {
+    fn eq(&self, _: &ListId) -> bool {
+        true
+    }
+}
+
+impl Encode for ListId {
+    fn encode<E: Encoder>(&self, _: &mut E) -> Result<(), EncodeError> {
+        Ok(())
+    }
+}
+
+impl<Context> Decode<Context> for ListId {
+    fn decode<D: Decoder<Context = Context>>(_: &mut D) -> Result<ListId, DecodeError> {
+        Ok(ListId::fresh())
+    }
+}
+bincode::impl_borrow_decode!(ListId);
 
 /// Key of a pair, its sort order.
 #[inline]
@@ -89,6 +160,48 @@ impl Contacts {
     /// True when no pair is tracked.
     pub fn is_empty(&self) -> bool {
         self.a.is_empty()
+    }
+
+    /// First disc of each pair (the smaller index).
+    pub fn a(&self) -> &[u32] {
+        &self.a
+    }
+
+    /// Second disc of each pair.
+    pub fn b(&self) -> &[u32] {
+        &self.b
+    }
+
+    /// Lattice offset of the image of `b`, for each pair.
+    pub fn image(&self) -> &[Image] {
+        &self.image
+    }
+
+    /// Pair `k` and its history.
+    pub fn pair(&self, k: usize) -> TrackedPair {
+        TrackedPair {
+            a: self.a[k],
+            b: self.b[k],
+            image: self.image[k],
+            ft: self.ft[k],
+            normal_force: self.normal_force[k],
+        }
+    }
+
+    /// Replace the pairs by `pairs` (sorted here by key), for a caller
+    /// that transforms a state by hand (a mirror image, a relabelling).
+    /// The list is rebuilt at the next step, which keeps the history of the
+    /// pairs given that are still within reach and checks nothing else of
+    /// them; a list that is never stepped is used as given.
+    pub fn set_pairs(&mut self, mut pairs: Vec<TrackedPair>) {
+        pairs.sort_by_key(|p| key(p.a, p.b, p.image));
+        self.a = pairs.iter().map(|p| p.a).collect();
+        self.b = pairs.iter().map(|p| p.b).collect();
+        self.image = pairs.iter().map(|p| p.image).collect();
+        self.ft = pairs.iter().map(|p| p.ft).collect();
+        self.normal_force = pairs.iter().map(|p| p.normal_force).collect();
+        self.stale = true;
+        self.id = ListId::fresh();
     }
 
     /// Indices of the pairs in contact (carrying force).
@@ -304,6 +417,7 @@ impl Contacts {
         self.ref_lattice = h;
         self.skin = skin;
         self.rebuilds += 1;
+        self.id = ListId::fresh();
         Ok(())
     }
 }

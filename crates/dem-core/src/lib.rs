@@ -35,7 +35,7 @@ pub mod space;
 pub mod step;
 
 pub use checkpoint::CheckpointError;
-pub use contacts::{Contacts, Image};
+pub use contacts::{Contacts, Image, TrackedPair};
 pub use discs::{DiscSpec, Discs};
 pub use geom::{Mat2, Vec2};
 pub use law::{ContactLaw, DiscContact, Friction, PairMotion, Params, critical_time_step};

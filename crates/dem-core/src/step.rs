@@ -136,8 +136,9 @@ pub struct Stepper {
     exec: Execution,
     grid: GridScratch,
     layout: Layout,
-    /// `(rebuilds, pairs, discs)` of the contacts the layout was made for.
-    layout_for: Option<(u64, usize, usize)>,
+    /// The identity of the pair list and the number of discs the layout
+    /// was made for.
+    layout_for: Option<(u64, usize)>,
     /// Forces of cross-block pairs on their `b` disc, by cross slot.
     cross: Vec<(Vec2, f64)>,
     times: StageTimes,
@@ -168,9 +169,9 @@ struct Layout {
 }
 
 impl Layout {
-    /// The layout of `c` for `n` discs. Checks that every pair names two
-    /// discs that exist, in key order; the force stage relies on it.
-    fn build(c: &Contacts, n: usize) -> Result<Layout, StepError> {
+    /// Checks that the pair arrays are of equal length: the keys are, and
+    /// the history arrays are public.
+    fn check_lengths(c: &Contacts) -> Result<(), StepError> {
         let lens = [c.b.len(), c.image.len(), c.ft.len(), c.normal_force.len()];
         if lens.iter().any(|&l| l != c.len()) {
             return Err(StepError::InvalidContacts(format!(
@@ -178,6 +179,13 @@ impl Layout {
                 c.len()
             )));
         }
+        Ok(())
+    }
+
+    /// The layout of `c` for `n` discs. Checks that every pair names two
+    /// discs that exist, in key order; the force stage relies on it.
+    fn build(c: &Contacts, n: usize) -> Result<Layout, StepError> {
+        Layout::check_lengths(c)?;
         for k in 0..c.len() {
             let (a, b) = (c.a[k] as usize, c.b[k] as usize);
             if a >= b || b >= n || (k > 0 && c.a[k - 1] > c.a[k]) {
@@ -286,12 +294,10 @@ impl Stepper {
                 .contacts
                 .rebuild(&state.discs, lattice, state.params.skin, &mut self.grid)?;
         }
-        let key = (
-            state.contacts.rebuilds,
-            state.contacts.len(),
-            state.discs.len(),
-        );
-        if self.layout_for != Some(key) {
+        let key = (state.contacts.id.get(), state.discs.len());
+        if self.layout_for == Some(key) {
+            Layout::check_lengths(&state.contacts)?;
+        } else {
             self.layout = Layout::build(&state.contacts, state.discs.len())?;
             self.cross.clear();
             self.cross.resize(self.layout.n_slots, (Vec2::ZERO, 0.0));
@@ -845,5 +851,98 @@ impl DiscCtx<'_> {
             sums.finite += (x1.x + x1.y) + w1;
         }
         sums
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pack::random_loose;
+    use crate::{ContactLaw, Friction, Lattice};
+
+    /// A loose periodic packing whose wide skin tracks many pairs, after
+    /// the step that built its list.
+    fn tracked() -> (State, Lattice) {
+        let p = random_loose(300, 0.5, 1.0, 0.4, 3).unwrap();
+        let discs = Discs::at_rest(&p.centres, &p.radii, 1.0);
+        let params = Params {
+            law: ContactLaw {
+                young: 1.0,
+                stiffness_ratio: 1.0,
+                friction: Friction::Coulomb(0.5),
+            },
+            dt: 0.01,
+            damping: 0.1,
+            skin: 0.5,
+        };
+        let mut state = State::new(discs, params);
+        let mut space = Lattice {
+            h: Mat2::diag(p.side, p.side),
+            l: Mat2::ZERO,
+        };
+        Stepper::new(Execution::Serial)
+            .step(&mut state, &mut space, Request::NONE)
+            .unwrap();
+        (state, space)
+    }
+
+    #[test]
+    fn a_stepper_refuses_a_pair_list_that_does_not_fit_the_discs() {
+        // Such a list can only come from a file: its keys are not public.
+        let (state, space) = tracked();
+        let n = state.discs.len() as u32;
+        let c = &state.contacts;
+        let k = c.len() / 2;
+        assert!(
+            c.len() > 100 && c.a[k - 1] > 0,
+            "a key out of order can still have a < b"
+        );
+        type Corrupt = fn(&mut Contacts, usize, u32);
+        let cases: [(&str, Corrupt); 5] = [
+            ("a = b", |c, k, _| c.b[k] = c.a[k]),
+            ("a > b", |c, k, _| std::mem::swap(&mut c.a[k], &mut c.b[k])),
+            ("b out of range", |c, k, n| c.b[k] = n),
+            ("out of key order", |c, k, _| c.a[k] = c.a[k - 1] - 1),
+            ("unequal lengths", |c, _, _| c.ft.push(0.0)),
+        ];
+        for (what, corrupt) in cases {
+            let mut bad = state.clone();
+            corrupt(&mut bad.contacts, k, n);
+            // A fresh stepper builds its layout from the list and checks it.
+            let err = Stepper::new(Execution::Serial)
+                .step(&mut bad, &mut space.clone(), Request::NONE)
+                .expect_err(what);
+            assert!(
+                matches!(err, StepError::InvalidContacts(_)),
+                "{what}: {err}"
+            );
+        }
+        // The list itself passes, and a history array made longer after the
+        // layout was built is refused all the same.
+        let (mut ok, mut space) = (state.clone(), space);
+        let mut stepper = Stepper::new(Execution::Serial);
+        stepper.step(&mut ok, &mut space, Request::NONE).unwrap();
+        ok.contacts.normal_force.push(0.0);
+        let err = stepper
+            .step(&mut ok, &mut space, Request::NONE)
+            .expect_err("longer history");
+        assert!(matches!(err, StepError::InvalidContacts(_)), "{err}");
+    }
+
+    #[test]
+    fn a_list_is_new_when_built_decoded_or_set_and_the_same_when_cloned() {
+        let (state, _) = tracked();
+        let c = &state.contacts;
+        let config = bincode::config::standard();
+        let bytes = bincode::encode_to_vec(c, config).unwrap();
+        let (decoded, _): (Contacts, usize) = bincode::decode_from_slice(&bytes, config).unwrap();
+        assert_eq!(&decoded, c, "the identity is not part of the value");
+        assert_ne!(decoded.id.get(), c.id.get());
+        assert_eq!(c.clone().id.get(), c.id.get());
+        let mut set = c.clone();
+        set.set_pairs((0..c.len()).map(|k| c.pair(k)).collect());
+        assert_ne!(set.id.get(), c.id.get());
+        assert_eq!((set.a(), set.b(), set.image()), (c.a(), c.b(), c.image()));
+        assert!(set.stale, "a list set by hand is rebuilt before it is used");
     }
 }

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::{compressed, shake};
-use dem_core::{Execution, Friction, Mat2, Request, State, Stepper, Vec2};
+use common::{bytes, compressed, shake};
+use dem_core::{Discs, Execution, Friction, Mat2, Request, State, Stepper, Vec2};
 
 /// Discs per block of the force stage.
 const BLOCK: u32 = 2048;
@@ -19,7 +19,7 @@ fn resultants(state: &State, pos: &[Vec2], h: &Mat2) -> (Vec<Vec2>, Vec<f64>) {
     let (mut force, mut torque) = (vec![Vec2::ZERO; n], vec![0.0; n]);
     let c = &state.contacts;
     for k in c.active() {
-        let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+        let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
         let l = c.branch(k, pos, h);
         let dist = l.norm();
         let nrm = l * (1.0 / dist);
@@ -58,11 +58,11 @@ fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
     let c = &state.contacts;
     let cross: Vec<usize> = c
         .active()
-        .filter(|&k| c.a[k] / BLOCK != c.b[k] / BLOCK)
+        .filter(|&k| c.a()[k] / BLOCK != c.b()[k] / BLOCK)
         .collect();
     assert!(cross.len() > 100, "{} cross-block contacts", cross.len());
     assert!(
-        cross.iter().any(|&k| c.image[k] != [0, 0]),
+        cross.iter().any(|&k| c.image()[k] != [0, 0]),
         "a cross-block contact through the boundary"
     );
     assert!(
@@ -71,7 +71,7 @@ fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
     );
     for &k in &cross {
         // The engine's normal force is the linear law's.
-        let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+        let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
         let (ra, rb) = (state.discs.radius[a], state.discs.radius[b]);
         let overlap = ra + rb - c.branch(k, &pos, &space.h).norm();
         let want = 2.0 * ra * rb / (ra + rb) * overlap;
@@ -101,7 +101,7 @@ fn resultants_of_a_three_block_packing_match_a_plain_pair_loop() {
     let sharpest = cross
         .iter()
         .map(|&k| {
-            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+            let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
             let (ra, rb) = (state.discs.radius[a], state.discs.radius[b]);
             (ra + rb - c.branch(k, &pos, &space.h).norm()) * c.ft[k].abs()
         })
@@ -139,7 +139,7 @@ fn the_measures_of_a_step_match_plain_sums_over_pairs_and_discs() {
         moment.yx += f.y * l.x;
         moment.yy += f.y * l.y;
         fsum += f.norm();
-        let (ra, rb) = (d.radius[c.a[k] as usize], d.radius[c.b[k] as usize]);
+        let (ra, rb) = (d.radius[c.a()[k] as usize], d.radius[c.b()[k] as usize]);
         let k_n = 2.0 * ra * rb / (ra + rb); // E = 1, k_t = k_n
         elastic += 0.5 * (c.normal_force[k].powi(2) + c.ft[k].powi(2)) / k_n;
     }
@@ -231,38 +231,51 @@ fn the_unbalanced_ratio_is_none_where_it_is_undefined() {
     }
 }
 
-#[test]
-fn a_stepper_refuses_a_pair_list_that_does_not_fit_the_discs() {
-    let (mut state, mut space) = shaken();
-    Stepper::new(Execution::Serial)
-        .step(&mut state, &mut space, Request::NONE)
-        .unwrap();
-    let n = state.discs.len() as u32;
-    let c = &state.contacts;
-    let k = c.len() / 2;
-    assert!(c.a[k - 1] > 0, "a key out of order can still have a < b");
-    type Corrupt = fn(&mut dem_core::Contacts, usize, u32);
-    let cases: [(&str, Corrupt); 5] = [
-        ("a = b", |c, k, _| c.b[k] = c.a[k]),
-        ("a > b", |c, k, _| std::mem::swap(&mut c.a[k], &mut c.b[k])),
-        ("b out of range", |c, k, n| c.b[k] = n),
-        ("out of key order", |c, k, _| c.a[k] = c.a[k - 1] - 1),
-        ("unequal lengths", |c, _, _| c.ft.push(0.0)),
-    ];
-    for (what, corrupt) in cases {
-        let mut bad = state.clone();
-        corrupt(&mut bad.contacts, k, n);
-        // A fresh stepper builds its layout from the list and checks it.
-        let err = Stepper::new(Execution::Serial)
-            .step(&mut bad, &mut space.clone(), Request::NONE)
-            .expect_err(what);
-        assert!(
-            matches!(err, dem_core::StepError::InvalidContacts(_)),
-            "{what}: {err}"
-        );
+/// The discs of `d` numbered backwards.
+fn reversed(d: &Discs) -> Discs {
+    let rev = |v: &[Vec2]| v.iter().rev().copied().collect::<Vec<_>>();
+    let rev_f = |v: &[f64]| v.iter().rev().copied().collect::<Vec<_>>();
+    Discs {
+        pos: rev(&d.pos),
+        vel: rev(&d.vel),
+        angle: rev_f(&d.angle),
+        spin: rev_f(&d.spin),
+        radius: rev_f(&d.radius),
+        mass: rev_f(&d.mass),
+        inertia: rev_f(&d.inertia),
+        force: rev(&d.force),
+        torque: rev_f(&d.torque),
     }
-    // The list itself passes.
-    Stepper::new(Execution::Serial)
-        .step(&mut state, &mut space, Request::NONE)
+}
+
+#[test]
+fn a_stepper_handed_another_list_of_as_many_pairs_steps_it_as_a_fresh_one_would() {
+    let (shaken, space) = shaken();
+    // The same packing twice, the second with its discs numbered backwards,
+    // each with a list built by its first step: as many discs, pairs and
+    // rebuilds, but other keys.
+    let fresh = |discs: Discs| State::new(discs, shaken.params);
+    let (mut state, mut other) = (fresh(shaken.discs.clone()), fresh(reversed(&shaken.discs)));
+    let mut used = Stepper::new(Execution::Parallel);
+    used.step(&mut state, &mut space.clone(), Request::NONE)
         .unwrap();
+    let mut alone = other.clone();
+    Stepper::new(Execution::Parallel)
+        .step(&mut alone, &mut space.clone(), Request::NONE)
+        .unwrap();
+    // The stepper that made the first list's layout is handed the second.
+    used.step(&mut other, &mut space.clone(), Request::NONE)
+        .unwrap();
+    let (c, d) = (&state.contacts, &other.contacts);
+    assert_eq!((c.len(), c.rebuilds), (d.len(), d.rebuilds));
+    assert_ne!(c.a(), d.a());
+    assert_eq!(bytes(&other), bytes(&alone));
+    // And handed the first state back, it steps it as a fresh stepper would.
+    let mut again = state.clone();
+    used.step(&mut state, &mut space.clone(), Request::NONE)
+        .unwrap();
+    Stepper::new(Execution::Parallel)
+        .step(&mut again, &mut space.clone(), Request::NONE)
+        .unwrap();
+    assert_eq!(bytes(&state), bytes(&again));
 }

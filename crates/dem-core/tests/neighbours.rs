@@ -45,7 +45,9 @@ fn brute_force(discs: &Discs, h: Option<Mat2>, skin: f64) -> Vec<(u32, u32, [i32
 
 fn tracked(state: &State) -> Vec<(u32, u32, [i32; 2])> {
     let c = &state.contacts;
-    (0..c.len()).map(|k| (c.a[k], c.b[k], c.image[k])).collect()
+    (0..c.len())
+        .map(|k| (c.a()[k], c.b()[k], c.image()[k]))
+        .collect()
 }
 
 #[test]

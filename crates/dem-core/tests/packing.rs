@@ -51,7 +51,7 @@ fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
     let (d, law, dt) = (&before.discs, before.params.law, before.params.dt);
     let kt =
         |a: usize, b: usize| law.normal_stiffness(d.radius[a], d.radius[b]) * law.stiffness_ratio;
-    let key = |c: &dem_core::Contacts, k: usize| (c.a[k], c.b[k], c.image[k]);
+    let key = |c: &dem_core::Contacts, k: usize| (c.a()[k], c.b()[k], c.image()[k]);
     let old: HashMap<_, f64> = {
         let c = &before.contacts;
         c.active().map(|k| (key(c, k), c.ft[k])).collect()
@@ -60,7 +60,7 @@ fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
     let mut still = std::collections::HashSet::new();
     let mut slid = 0.0;
     for k in c.active() {
-        let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+        let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
         still.insert(key(c, k));
         let l = c.branch(k, &d.pos, h);
         let dist = l.norm();
@@ -79,7 +79,7 @@ fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
     let dropped = c
         .active()
         .filter(|&k| !still.contains(&key(c, k)))
-        .map(|k| c.ft[k] * c.ft[k] / (2.0 * kt(c.a[k] as usize, c.b[k] as usize)))
+        .map(|k| c.ft[k] * c.ft[k] / (2.0 * kt(c.a()[k] as usize, c.b()[k] as usize)))
         .sum();
     (slid, dropped)
 }
@@ -292,7 +292,7 @@ fn last_contact(s: &State) -> usize {
 fn each_non_finite_input_is_named_with_its_disc_and_quantity() {
     let (state, space) = compressed(200, 10, 0.84, Friction::Coulomb(0.5));
     // Coincident centres are named by the first disc of their pair.
-    let coincident = state.contacts.a[last_contact(&state)] as usize;
+    let coincident = state.contacts.a()[last_contact(&state)] as usize;
     assert!(coincident > 0, "not the first pair's disc");
     type Spoil = fn(&mut State);
     let cases: [(Spoil, usize, &str); 7] = [
@@ -324,7 +324,7 @@ fn each_non_finite_input_is_named_with_its_disc_and_quantity() {
         (
             |s| {
                 let k = last_contact(s);
-                let (ia, ib) = (s.contacts.a[k] as usize, s.contacts.b[k] as usize);
+                let (ia, ib) = (s.contacts.a()[k] as usize, s.contacts.b()[k] as usize);
                 s.discs.pos[ib] = s.discs.pos[ia];
                 s.discs.vel[ib] = Vec2::new(0.0, 1e-3);
             },
@@ -346,7 +346,7 @@ fn a_value_made_non_finite_by_the_step_is_named_with_its_disc() {
     let c = &state.contacts;
     let in_contact = |i: usize| {
         c.active()
-            .any(|k| c.a[k] as usize == i || c.b[k] as usize == i)
+            .any(|k| c.a()[k] as usize == i || c.b()[k] as usize == i)
     };
     let found: Vec<usize> = (5..200).filter(|&i| in_contact(i)).take(2).collect();
     let (i, j) = (found[0], found[1]);

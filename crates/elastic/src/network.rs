@@ -100,7 +100,7 @@ impl Network {
         let mut pairs: Vec<Pair> = Vec::new();
         for k in c.active() {
             let l = c.branch(k, &discs.pos, h);
-            let (a, b) = (c.a[k] as usize, c.b[k] as usize);
+            let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
             let overlap = discs.radius[a] + discs.radius[b] - l.norm();
             if overlap > 0.0 {
                 pairs.push(Pair {

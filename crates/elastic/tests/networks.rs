@@ -164,7 +164,7 @@ fn rattlers_are_left_out_and_change_nothing() {
     let c = &with.state.contacts;
     let touching: Vec<usize> = c
         .active()
-        .filter(|&k| c.b[k] as usize == 10 || c.a[k] as usize == 10)
+        .filter(|&k| c.b()[k] as usize == 10 || c.a()[k] as usize == 10)
         .collect();
     assert_eq!(touching.len(), 1, "the second small disc has one contact");
     let d1 = elastic_tensor(&with.state, &with.cell.h, 1.0).unwrap();

@@ -62,7 +62,7 @@ pub fn disc_fields(a: &Assembly) -> DiscFields {
     let mut contacts = vec![0u32; n];
     let mut moment = vec![Mat2::ZERO; n];
     for k in c.active() {
-        let (ia, ib) = (c.a[k] as usize, c.b[k] as usize);
+        let (ia, ib) = (c.a()[k] as usize, c.b()[k] as usize);
         let l = c.branch(k, &d.pos, h);
         let dist = l.norm();
         let nrm = l * (1.0 / dist);
@@ -303,7 +303,7 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
     let mut force = Vec::with_capacity(m);
     for &k in &active {
         let l = c.branch(k, &d.pos, h);
-        let xa = fl.pos[c.a[k] as usize];
+        let xa = fl.pos[c.a()[k] as usize];
         pts.push(xa);
         pts.push(xa + l);
         branch.push(l);
@@ -316,14 +316,14 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
         "Int64",
         Some("disc_a"),
         1,
-        active.iter().map(|&k| c.a[k].to_string()),
+        active.iter().map(|&k| c.a()[k].to_string()),
     );
     array(
         &mut out,
         "Int64",
         Some("disc_b"),
         1,
-        active.iter().map(|&k| c.b[k].to_string()),
+        active.iter().map(|&k| c.b()[k].to_string()),
     );
     array(
         &mut out,
@@ -360,7 +360,7 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
         1,
         active
             .iter()
-            .map(|&k| u8::from(c.image[k] != [0, 0]).to_string()),
+            .map(|&k| u8::from(c.image()[k] != [0, 0]).to_string()),
     );
     if let Friction::Coulomb(mu) = a.state.params.law.friction {
         array(
