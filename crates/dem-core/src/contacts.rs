@@ -122,12 +122,14 @@ fn key(a: u32, b: u32, c: Image) -> (u32, u32, i32, i32) {
     (a, b, c[0], c[1])
 }
 
-/// Normalise a found pair `(i, j, c)` to its key orientation (`a < b`, or for
-/// a disc and its own image a positive offset), or `None` for the mirror
-/// orientation, which is found separately.
+/// Whether a found pair `(i, j, c)` is in its key orientation `i < j`; the
+/// mirror orientation is found separately. A disc is never paired with its
+/// own image: every lattice vector is at least as long as the lattice's
+/// smallest height, which the rebuild requires to exceed `2·r_max + skin`
+/// ([`StepError::LatticeTooSmall`]).
 #[inline]
-fn oriented(i: u32, j: u32, c: Image) -> bool {
-    i < j || (i == j && (c[0] > 0 || (c[0] == 0 && c[1] > 0)))
+fn oriented(i: u32, j: u32) -> bool {
+    i < j
 }
 
 /// The branch vector from `a` to the image `image` of `b`.
@@ -371,7 +373,7 @@ impl Contacts {
                     {
                         let wj = scratch.wrap[j as usize];
                         let c = [wx + wi[0] - wj[0], wy + wi[1] - wj[1]];
-                        if !oriented(i as u32, j, c) {
+                        if !oriented(i as u32, j) {
                             continue;
                         }
                         let d = branch(&discs.pos, &h, i as u32, j, c);
