@@ -24,6 +24,10 @@ fn resultants(state: &State, pos: &[Vec2], h: &Mat2) -> (Vec<Vec2>, Vec<f64>) {
         let dist = l.norm();
         let nrm = l * (1.0 / dist);
         let f = nrm * c.normal_force[k] + nrm.perp() * c.ft[k];
+        assert!(
+            (c.force_on_b(k, pos, h) - f).norm() <= 1e-12 * f.norm(),
+            "pair {k}: the list's force on b"
+        );
         let overlap = state.discs.radius[a] + state.discs.radius[b] - dist;
         force[a] -= f;
         force[b] += f;

@@ -4,7 +4,9 @@
 mod common;
 
 use dem_core::pack::random_loose;
-use dem_core::{Discs, Execution, Lattice, Mat2, OpenSpace, Params, Request, State, Stepper};
+use dem_core::{
+    Discs, Execution, Lattice, Mat2, OpenSpace, Params, Request, State, StepError, Stepper, Vec2,
+};
 
 fn params(skin: f64) -> Params {
     Params {
@@ -53,36 +55,49 @@ fn tracked(state: &State) -> Vec<(u32, u32, [i32; 2])> {
 #[test]
 fn periodic_grid_finds_exactly_the_brute_force_pairs_under_shear() {
     let p = random_loose(250, 0.5, 1.0, 0.5, 11).unwrap();
-    for shear in [0.0, 0.3, -0.45, 0.7] {
-        let mut discs = Discs::at_rest(&p.centres, &p.radii, 1.0);
+    // In other units too: the number of bins is a ratio of lengths.
+    for (shear, scale) in [
+        (0.0, 1.0),
+        (0.3, 1.0),
+        (-0.45, 1.0),
+        (0.7, 1.0),
+        (0.3, 100.0),
+        (0.3, 1e-3),
+    ] {
+        let centres: Vec<_> = p.centres.iter().map(|&x| x * scale).collect();
+        let radii: Vec<_> = p.radii.iter().map(|&r| r * scale).collect();
+        let skin = 0.3 * scale;
+        let mut discs = Discs::at_rest(&centres, &radii, 1.0);
         // Shear the lattice and the discs with it, and move some discs out
         // of the cell (positions are never wrapped).
         let f = Mat2::new(1.0, shear, 0.0, 1.0);
-        let h = f.mul_mat(&Mat2::diag(p.side, p.side));
+        let h = f.mul_mat(&Mat2::diag(p.side * scale, p.side * scale));
         for (i, x) in discs.pos.iter_mut().enumerate() {
             *x = f.apply(*x);
             if i % 7 == 0 {
                 *x += h.apply_image([1, -2]);
             }
         }
-        let mut state = State::new(discs, params(0.3));
+        // The step builds the list from the positions it starts from, then
+        // moves the discs (the shear made some overlap).
+        let mut state = State::new(discs.clone(), params(skin));
         let mut space = Lattice { h, l: Mat2::ZERO };
         Stepper::new(Execution::Serial)
             .step(&mut state, &mut space, Request::NONE)
             .unwrap();
-        let want = brute_force(&state.discs, Some(h), 0.3);
-        assert_eq!(tracked(&state), want, "shear {shear}");
+        let want = brute_force(&discs, Some(h), skin);
+        assert!(want.len() > 200, "{} pairs", want.len());
+        assert_eq!(tracked(&state), want, "shear {shear}, scale {scale}");
         // Every tracked pair uses the nearest image of b.
         for (a, b, c) in want {
             let d = |c: [i32; 2]| {
-                (state.discs.pos[b as usize] + h.apply_image(c) - state.discs.pos[a as usize])
-                    .norm()
+                (discs.pos[b as usize] + h.apply_image(c) - discs.pos[a as usize]).norm()
             };
             for dx in -2..=2 {
                 for dy in -2..=2 {
                     let other = [c[0] + dx, c[1] + dy];
                     assert!(
-                        d(c) <= d(other) + 1e-12,
+                        d(c) <= d(other) + 1e-12 * scale,
                         "pair {a} {b} image {c:?} not nearest"
                     );
                 }
@@ -151,6 +166,90 @@ impl dem_core::Space for Swelling {
     fn advance(&mut self, _dt: f64) {
         self.h = self.h * (1.0 + self.jump);
     }
+}
+
+#[test]
+fn a_lattice_is_refused_below_the_reach_along_either_axis_and_accepted_at_it() {
+    // Discs of radius 1 with a skin of 0.5: the reach 2·r_max + skin is 2.5,
+    // exactly, and so is the height of a 2.5 × 100 cell. A disc's own image
+    // is then at the reach, and is not tracked.
+    let centres = [Vec2::new(1.0, 10.0), Vec2::new(1.2, 50.0)];
+    for (h, accepted) in [
+        (Mat2::diag(2.5, 100.0), true),
+        (Mat2::diag(100.0, 2.5), true),
+        (Mat2::diag(2.4999, 100.0), false),
+        (Mat2::diag(100.0, 2.4999), false),
+        (Mat2::diag(2.0, 2.0), false),
+    ] {
+        let pos: Vec<_> = if h.xx < h.yy {
+            centres.to_vec()
+        } else {
+            centres.iter().map(|x| Vec2::new(x.y, x.x)).collect()
+        };
+        let mut state = State::new(Discs::at_rest(&pos, &[1.0, 1.0], 1.0), params(0.5));
+        let mut space = Lattice { h, l: Mat2::ZERO };
+        let r = Stepper::new(Execution::Serial).step(&mut state, &mut space, Request::NONE);
+        match r {
+            Ok(_) => {
+                assert!(accepted, "{h:?} accepted");
+                assert!(state.contacts.is_empty(), "{:?}", tracked(&state));
+            }
+            Err(e) => {
+                assert!(!accepted, "{h:?}: {e}");
+                assert!(matches!(e, StepError::LatticeTooSmall { .. }), "{e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_disc_a_hair_below_the_cells_origin_is_binned_at_the_far_edge() {
+    // Its reduced coordinates are −1e-20: wrapped, 1 − 1e-20 rounds to 1,
+    // which must still fall in the last bin of each axis.
+    let p = random_loose(200, 0.5, 1.0, 0.5, 16).unwrap();
+    let mut centres = p.centres.clone();
+    centres[0] = Vec2::new(-1e-20, -1e-20);
+    let discs = Discs::at_rest(&centres, &p.radii, 1.0);
+    let h = Mat2::diag(p.side, p.side);
+    let mut state = State::new(discs.clone(), params(0.3));
+    Stepper::new(Execution::Serial)
+        .step(&mut state, &mut Lattice { h, l: Mat2::ZERO }, Request::NONE)
+        .unwrap();
+    let want = brute_force(&discs, Some(h), 0.3);
+    assert!(want.iter().any(|k| k.0 == 0), "disc 0 has neighbours");
+    assert_eq!(tracked(&state), want);
+}
+
+#[test]
+fn a_new_skin_rebuilds_the_list_with_it() {
+    // A loose packing at rest: only the skin can make its list stale.
+    let p = random_loose(200, 0.5, 1.0, 0.5, 15).unwrap();
+    let mut state = State::new(Discs::at_rest(&p.centres, &p.radii, 1.0), params(0.1));
+    assert!(state.contacts.is_empty());
+    assert_eq!(state.contacts.max_radius(), None, "no list built yet");
+    let mut space = Lattice {
+        h: Mat2::diag(p.side, p.side),
+        l: Mat2::ZERO,
+    };
+    let mut stepper = Stepper::new(Execution::Serial);
+    for _ in 0..3 {
+        stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    }
+    let c = &state.contacts;
+    assert_eq!((c.rebuilds, c.skin()), (1, 0.1));
+    assert_eq!(c.max_radius(), Some(state.discs.max_radius()));
+    assert!(!c.is_empty());
+    state.params.skin = 0.4;
+    stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    assert_eq!((state.contacts.rebuilds, state.contacts.skin()), (2, 0.4));
+    assert_eq!(
+        tracked(&state),
+        brute_force(&state.discs, Some(space.h), 0.4)
+    );
+    // As does a list made stale by hand.
+    state.contacts.invalidate();
+    stepper.step(&mut state, &mut space, Request::NONE).unwrap();
+    assert_eq!(state.contacts.rebuilds, 3);
 }
 
 #[test]
