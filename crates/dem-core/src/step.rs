@@ -169,8 +169,9 @@ struct Layout {
 }
 
 impl Layout {
-    /// Checks that the pair arrays are of equal length: the keys are, and
-    /// the history arrays are public.
+    /// Checks that the history arrays are as long as the keys: unlike the
+    /// keys, they are public, so they may have changed since the layout
+    /// was built.
     fn check_lengths(c: &Contacts) -> Result<(), StepError> {
         let lens = [c.b.len(), c.image.len(), c.ft.len(), c.normal_force.len()];
         if lens.iter().any(|&l| l != c.len()) {
