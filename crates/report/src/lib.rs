@@ -226,6 +226,20 @@ fn figure(out: &mut String, on: bool, stem: &str, caption: &str) {
     );
 }
 
+/// How the scene section names the probes' elastic responses: after
+/// `probes.elastic` where the probes have them (`probes.elastic_twin`).
+fn elastic_response(p: &probe::scene::Probes) -> &'static str {
+    use probe::scene::ElasticMethod;
+    match (p.elastic_twin, p.elastic) {
+        // The section on probes says the scene has none.
+        (false, _) => "",
+        (true, ElasticMethod::Dynamic) => ", each with its elastic twin (sliding suppressed)",
+        (true, ElasticMethod::Static) => {
+            ", elastic responses from one static solve of each state's contact network (sliding suppressed), no twin runs"
+        }
+    }
+}
+
 fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     let s = &d.scene;
     let run = &d.run;
@@ -299,11 +313,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
                 ", half sphere dσ_q ≥ 0"
             },
             input(s.probes.size),
-            if s.probes.elastic_twin {
-                ", each with its elastic twin (sliding suppressed)"
-            } else {
-                ""
-            },
+            elastic_response(&s.probes),
             d.fit_options.bootstrap,
             input(100.0 * d.fit_options.confidence)
         );
@@ -504,6 +514,35 @@ fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
                 &format!("{prefix}-{}", st.name()),
                 caption,
             );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::elastic_response;
+    use probe::scene::{ElasticMethod, Probes};
+
+    fn probes(elastic_twin: bool, elastic: ElasticMethod) -> Probes {
+        Probes {
+            elastic_twin,
+            elastic,
+            ..Probes::default()
+        }
+    }
+
+    /// The scene line follows `probes.elastic`: a static study runs no
+    /// twins and must not say it does.
+    #[test]
+    fn the_elastic_wording_follows_the_method() {
+        let stat = elastic_response(&probes(true, ElasticMethod::Static));
+        assert!(stat.contains("static solve"), "{stat}");
+        assert!(!stat.contains("elastic twin"), "{stat}");
+        let dynamic = elastic_response(&probes(true, ElasticMethod::Dynamic));
+        assert!(dynamic.contains("each with its elastic twin"), "{dynamic}");
+        assert!(!dynamic.contains("static"), "{dynamic}");
+        for m in [ElasticMethod::Static, ElasticMethod::Dynamic] {
+            assert_eq!(elastic_response(&probes(false, m)), "");
         }
     }
 }
