@@ -185,3 +185,229 @@ fn the_run_folder_lists_are_the_table() {
         }
     }
 }
+
+/// The committed files, relative to the root (`git ls-files`); outside a
+/// git checkout, the text files of [`files`] and every `.md` beside them.
+fn committed() -> Vec<String> {
+    let out = Command::new("git")
+        .args(["ls-files", "-z"])
+        .current_dir(root())
+        .output();
+    if let Ok(out) = out
+        && out.status.success()
+    {
+        return String::from_utf8(out.stdout)
+            .unwrap()
+            .split('\0')
+            .filter(|f| !f.is_empty())
+            .map(str::to_owned)
+            .collect();
+    }
+    files()
+        .iter()
+        .map(|f| {
+            f.strip_prefix(root())
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect()
+}
+
+/// Links that the committed reports under `data/results/` make to files a
+/// run folder has but the repository does not keep. Each entry is a
+/// folder, the targets (relative to the report) accepted there although
+/// they are not committed, and why; every entry must still be needed.
+const NOT_COMMITTED: &[(&[&str], &[&str], &str)] = &[
+    // Reports embed each figure as PNG and link its SVG; only the SVGs of
+    // the paper study and the default ensemble are kept.
+    (
+        &["data/results/paper/"],
+        &["figures/*.png"],
+        "PNG copies of the SVG figures",
+    ),
+    // The packings for ParaView: tens of megabytes at 50,000 discs, made
+    // again by `noncoax report RUN` from the stored states.
+    (
+        &["data/results/paper/"],
+        &["vtk/*.vtu"],
+        "VTK files of the packings",
+    ),
+    // The five seeds' own run folders are not kept, only the ensemble's
+    // statistics.
+    (
+        &["data/results/ensemble-default/"],
+        &["seeds/*/report.md", "figures/*.png"],
+        "the seeds' run folders and PNG copies of the SVG figures",
+    ),
+    // Only the scatter tables of the 400- and 1,000-disc ensembles are
+    // kept (docs/tradeoff.md, "Sampling scatter").
+    (
+        &[
+            "data/results/ensemble-scatter/quick-400/",
+            "data/results/ensemble-scatter/quick-1000/",
+        ],
+        &[
+            "seeds/*/report.md",
+            "figures/*.png",
+            "figures/*.svg",
+            "tables/ensemble-values.csv",
+        ],
+        "the seeds' run folders, the figures and the values table",
+    ),
+    // A tradeoff report embeds pareto.png and convergence.png; the SVG of
+    // the plan's convergence figure, and of the embedded plan's Pareto
+    // plot, are kept beside it.
+    (
+        &[
+            "data/results/loading-path/",
+            "data/results/loading-rate/",
+            "data/results/loading-rate-16k/",
+            "data/results/probe-ramp-4k/",
+            "data/results/probe-ramp-16k/",
+            "data/results/probe-ramp-50k/",
+            "data/results/tradeoff-default/",
+        ],
+        &["pareto.png", "convergence.png"],
+        "PNG figures of the tradeoff reports",
+    ),
+];
+
+/// `name` matches `pattern`, where a `*` stands for one path component's
+/// worth of characters (no `/`).
+fn matches(pattern: &str, name: &str) -> bool {
+    match pattern.split_once('*') {
+        None => pattern == name,
+        Some((head, tail)) => {
+            name.len() >= head.len() + tail.len()
+                && name.starts_with(head)
+                && name.ends_with(tail)
+                && !name[head.len()..name.len() - tail.len()].contains('/')
+        }
+    }
+}
+
+/// The relative link targets of a Markdown page, with their lines:
+/// `[text](target)` and `![alt](target)` outside code blocks and code
+/// spans; URLs and in-page anchors left out, a target's own anchor cut.
+fn relative_links(text: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let mut block = false;
+    for (i, line) in text.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            block = !block;
+            continue;
+        }
+        if block {
+            continue;
+        }
+        // Drop code spans: every other piece between backticks.
+        let prose: String = line.split('`').step_by(2).collect::<Vec<_>>().join(" ");
+        for (at, _) in prose.match_indices("](") {
+            if !prose[..at].contains('[') {
+                continue;
+            }
+            let rest = &prose[at + 2..];
+            let end = rest
+                .find(|c: char| c == ')' || c.is_whitespace())
+                .unwrap_or(rest.len());
+            let target = &rest[..end];
+            if target.is_empty() || target.starts_with('#') || target.contains("://") {
+                continue;
+            }
+            if target.starts_with("mailto:") {
+                continue;
+            }
+            let target = target.split('#').next().unwrap();
+            out.push((i + 1, target.to_owned()));
+        }
+    }
+    out
+}
+
+/// `a/b/../c` → `a/c`; `./` dropped.
+fn normalise(path: &str) -> String {
+    let mut parts: Vec<&str> = Vec::new();
+    for p in path.split('/') {
+        match p {
+            "" | "." => {}
+            ".." => {
+                parts.pop();
+            }
+            p => parts.push(p),
+        }
+    }
+    parts.join("/")
+}
+
+#[test]
+fn every_relative_link_of_a_committed_page_is_committed() {
+    let committed = committed();
+    let is_committed = |path: &str| {
+        committed
+            .iter()
+            .any(|f| f == path || f.starts_with(&format!("{path}/")))
+    };
+    let mut used = vec![false; NOT_COMMITTED.len()];
+    let mut checked = 0;
+    let mut broken = Vec::new();
+    for page in committed.iter().filter(|f| f.ends_with(".md")) {
+        let Ok(text) = std::fs::read_to_string(root().join(page)) else {
+            continue;
+        };
+        let dir = page.rsplit_once('/').map_or("", |(d, _)| d);
+        for (line, target) in relative_links(&text) {
+            checked += 1;
+            let path = normalise(&format!("{dir}/{target}"));
+            if is_committed(&path) {
+                continue;
+            }
+            let excused = NOT_COMMITTED
+                .iter()
+                .enumerate()
+                .find(|(_, (folders, patterns, _))| {
+                    folders
+                        .iter()
+                        .any(|d| page.starts_with(d) && path.starts_with(d))
+                        && patterns.iter().any(|p| matches(p, &target))
+                });
+            match excused {
+                Some((k, _)) => used[k] = true,
+                None => broken.push(format!("{page}:{line}: {target}")),
+            }
+        }
+    }
+    assert!(
+        broken.is_empty(),
+        "links to files not committed:\n{}",
+        broken.join("\n")
+    );
+    for (k, (folders, patterns, why)) in NOT_COMMITTED.iter().enumerate() {
+        assert!(
+            used[k],
+            "the exception for {folders:?} {patterns:?} ({why}) is no longer needed"
+        );
+    }
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
+fn no_committed_file_holds_a_machine_path() {
+    // Spelled in parts so that this file does not match itself.
+    let paths: Vec<String> = ["work", "tmp", "home"]
+        .iter()
+        .map(|d| format!("/{d}/"))
+        .collect();
+    let mut found = Vec::new();
+    for f in committed() {
+        let Ok(text) = std::fs::read_to_string(root().join(&f)) else {
+            continue;
+        };
+        for (i, line) in text.lines().enumerate() {
+            if paths.iter().any(|p| line.contains(p.as_str())) {
+                found.push(format!("{f}:{}: {line}", i + 1));
+            }
+        }
+    }
+    assert!(found.is_empty(), "machine paths:\n{}", found.join("\n"));
+}

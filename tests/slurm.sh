@@ -33,7 +33,7 @@ if [[ $(id -u) -ne 0 ]]; then
 fi
 EXE=${NONCOAX:-$PWD/target/release/noncoax}
 [[ -x $EXE ]] || cargo build --release --quiet
-SCRATCH=$(mktemp -d /tmp/noncoax-slurm.XXXXXX)
+SCRATCH=$(mktemp -d -t noncoax-slurm.XXXXXX)
 chmod 755 "$SCRATCH"
 pids=()
 cleanup() {
