@@ -132,6 +132,22 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Compare two runs probed on the same states, probe by probe and fit
+    /// by fit (total, elastic and plastic strains; K1, K2, M̂1, N̂1; the
+    /// elastic compliance): DIR/comparison.md, comparison.json,
+    /// probes-<state>.csv, figures/.
+    Compare {
+        /// Run A (the reference).
+        a: PathBuf,
+        /// Run B.
+        b: PathBuf,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Names of A and B in the tables and figures, as `A,B`.
+        #[arg(long, default_value = "A,B")]
+        labels: String,
+    },
     /// Measure engine throughput on a dense packing (particle-steps per
     /// second), on `--threads` threads (default 1: the serial engine).
     Bench {
@@ -285,6 +301,26 @@ fn run(cli: Cli) -> Result<()> {
         Command::Report { run } => {
             let r = report::report(&RunDir::new(run))?;
             print_report(&r);
+            Ok(())
+        }
+        Command::Compare { a, b, out, labels } => {
+            let Some((la, lb)) = labels.split_once(',') else {
+                anyhow::bail!("--labels {labels}: give two names as A,B");
+            };
+            let c = report::compare::write(&RunDir::new(a), &RunDir::new(b), (la, lb), &out)?;
+            for s in &c.states {
+                println!(
+                    "{:>8}  {} probes  K1 {lb}/{la} {:.3}  K2 {:.3}  M1 Δ {:.3}  plastic strain rms {:.3}  elastic {:.3}",
+                    s.state,
+                    s.paired,
+                    s.k1_ratio,
+                    s.k2_ratio,
+                    s.m1_difference,
+                    s.plastic.relative_rms,
+                    s.elastic.relative_rms
+                );
+            }
+            println!("{}", out.join("comparison.md").display());
             Ok(())
         }
         Command::Export {

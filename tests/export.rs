@@ -349,3 +349,168 @@ fn the_export_command_writes_both_formats() {
     );
     assert!("xyz".parse::<Format>().is_err());
 }
+
+/// The YADE file of `a`, read back: every disc bit for bit, every pair in
+/// contact at these positions with its spring force, and the stress and
+/// unbalanced-force ratio recomputed from the file alone.
+fn check_yade(a: &Assembly, y: &export::yade::YadeState, dense: bool) {
+    let d = &a.state.discs;
+    let yd = &y.discs;
+    assert_eq!(yd.x.len(), d.len());
+    for i in 0..d.len() {
+        // Unwrapped positions: the contacts' images refer to them.
+        assert_eq!((yd.x[i], yd.y[i]), (d.pos[i].x, d.pos[i].y), "disc {i}");
+        assert_eq!(yd.radius[i], d.radius[i]);
+        let v = d.vel[i] + a.cell.l.apply(d.pos[i]);
+        assert_eq!((yd.vx[i], yd.vy[i]), (v.x, v.y), "velocity of disc {i}");
+        assert_eq!(yd.omega[i], d.spin[i]);
+        assert_eq!(yd.mass[i], d.mass[i]);
+        assert_eq!(yd.inertia[i], d.inertia[i]);
+    }
+    let h = Mat2::new(y.cell[0][0], y.cell[0][1], y.cell[1][0], y.cell[1][1]);
+    assert_eq!(h, a.cell.h);
+    let l = &y.velocity_gradient;
+    assert_eq!(Mat2::new(l[0][0], l[0][1], l[1][0], l[1][1]), a.cell.l);
+    assert_eq!(y.dt, a.state.params.dt);
+    assert_eq!(y.damping, a.state.params.damping);
+    assert_eq!(y.young, a.state.params.law.young);
+    // Every tracked pair that overlaps is in the file, and nothing else.
+    let c = &a.state.contacts;
+    let yc = &y.contacts;
+    let mut expected = BTreeMap::new();
+    for k in 0..c.len() {
+        let p = c.pair(k);
+        let l = c.branch(k, &d.pos, &a.cell.h);
+        if d.radius[p.a as usize] + d.radius[p.b as usize] > l.norm() {
+            expected.insert((p.a, p.b, p.image), p.ft);
+        }
+    }
+    assert_eq!(yc.a.len(), expected.len());
+    if dense {
+        assert!(
+            yc.a.len() > d.len(),
+            "a dense state has more contacts than discs"
+        );
+    }
+    let mut moment = Mat2::ZERO;
+    let mut resultant = vec![Vec2::ZERO; d.len()];
+    let mut fsum = 0.0;
+    for k in 0..yc.a.len() {
+        let (ia, ib) = (yc.a[k] as usize, yc.b[k] as usize);
+        assert!(ia < ib);
+        assert_eq!(
+            expected[&(yc.a[k], yc.b[k], yc.image[k])],
+            yc.tangential_force[k]
+        );
+        let xa = Vec2::new(yd.x[ia], yd.y[ia]);
+        let xb = Vec2::new(yd.x[ib], yd.y[ib]) + h.apply_image(yc.image[k]);
+        let br = xb - xa;
+        let (ra, rb) = (yd.radius[ia], yd.radius[ib]);
+        let overlap = ra + rb - br.norm();
+        assert!(overlap > 0.0);
+        assert!((yc.overlap[k] - overlap).abs() <= 1e-12 * (ra + rb));
+        let kn = y.young * 2.0 * ra * rb / (ra + rb);
+        assert!((yc.normal_force[k] - kn * yc.overlap[k]).abs() <= 1e-12 * yc.normal_force[k]);
+        let n = br * (1.0 / br.norm());
+        let f = n * yc.normal_force[k] + n.perp() * yc.tangential_force[k];
+        moment += f.outer(br);
+        resultant[ib] += f;
+        resultant[ia] -= f;
+        fsum += f.norm();
+    }
+    let area = h.det();
+    let s = [
+        -moment.xx / area,
+        -moment.yy / area,
+        -0.5 * (moment.xy + moment.yx) / area,
+    ];
+    let scale = s[0].abs().max(s[1].abs());
+    for (got, want) in y.stress.iter().zip(s) {
+        assert!((got - want).abs() <= 1e-12 * scale, "{got} against {want}");
+    }
+    let r: f64 = resultant.iter().map(|f| f.norm()).sum();
+    let unbalanced = (r / d.len() as f64) / (fsum / yc.a.len() as f64);
+    assert!((y.unbalanced - unbalanced).abs() <= 1e-9 * unbalanced);
+}
+
+#[test]
+fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
+    let run = run();
+    let a = stored(run);
+    let text = export::yade::export(run, "eta030", true).unwrap();
+    let y = export::yade::from_text(&text).unwrap();
+    assert_eq!(y.state, "eta030");
+    check_yade(&a, &y, true);
+    // A state at rest: its contact forces at the stored positions carry the
+    // servo's stress.
+    let servo = a.servo.stress().unwrap();
+    let p = servo.pressure();
+    for (got, want) in y.stress.iter().zip([servo.xx, servo.yy, servo.xy]) {
+        assert!((got - want).abs() < 1e-3 * p, "{got} against {want}");
+    }
+    assert!(
+        y.unbalanced < 1e-3,
+        "stored at equilibrium: {}",
+        y.unbalanced
+    );
+    // The plan: every direction with its elastic twin, then the doubled
+    // directions and the null probe, as the scene runs them.
+    let scene = pipeline::run_scene(run).unwrap().scene;
+    let dirs = probe::directions::selected(&scene.probes).len();
+    let twins = y
+        .probes
+        .iter()
+        .filter(|q| q.task.twin == probe::probes::Twin::Elastic)
+        .count();
+    assert_eq!(twins, dirs);
+    let added = if scene.runs_twins() { 0 } else { dirs };
+    assert_eq!(
+        y.probes.len(),
+        probe::probes::runs_per_state(&scene.probes) + added
+    );
+    assert!(
+        y.probes
+            .iter()
+            .all(|q| q.friction.is_some() == (q.task.twin == probe::probes::Twin::Total))
+    );
+    // The plan is what this engine's probe runs: same start, same target.
+    let q = &y.probes[2];
+    let r = probe::probes::run_task(&scene, run, &q.task).unwrap();
+    assert_eq!(r.sigma0, q.sigma0);
+    assert_eq!(r.target, q.target);
+    assert_eq!(q.ramp_steps, scene.probes.ramp_steps);
+    assert_eq!(q.file, q.task.file_name());
+    // Sizes: each direction's target has the probe radius dσ/p.
+    for q in y
+        .probes
+        .iter()
+        .filter(|q| q.task.kind == probe::probes::Kind::Direction)
+    {
+        let t = plasticity::Sym2::new(q.target[0], q.target[1], q.target[2]);
+        let s0 = plasticity::Sym2::new(q.sigma0[0], q.sigma0[1], q.sigma0[2]);
+        let rel = plasticity::Mandel::from(t).norm() / (scene.probes.size * s0.pressure());
+        assert!((rel - 1.0).abs() < 1e-12, "{}: {rel}", q.file);
+    }
+    // The same packing turned by 0.7 rad in a moving cell: every contact
+    // kept, with images on a cell whose vectors are no longer axes.
+    let mut m = a.clone();
+    let g = rotated_shear(0.7, 0.0);
+    for x in m.state.discs.pos.iter_mut() {
+        *x = g.apply(*x);
+    }
+    m.cell.h = g.mul_mat(&a.cell.h);
+    m.cell.l = Mat2::new(1e-4, 3e-4, -2e-4, -5e-5);
+    let record = pipeline_record(run);
+    let ym = export::yade::yade_state(&m, &scene, &record, "t", false).unwrap();
+    check_yade(&m, &ym, true);
+    assert_eq!(ym.contacts.a.len(), y.contacts.a.len());
+    // Not a YADE state file.
+    let bad = text.replacen("noncoax-yade", "other", 1);
+    let err = export::yade::from_text(&bad).unwrap_err().to_string();
+    assert!(err.contains("noncoax-yade"), "{err}");
+}
+
+fn pipeline_record(run: &RunDir) -> probe::StateRecord {
+    let records: Vec<probe::StateRecord> = run.read_json(probe::run::File::States, &[]).unwrap();
+    records.into_iter().find(|r| r.name == "eta030").unwrap()
+}

@@ -185,11 +185,25 @@ pub fn null_steps(scene: &Scene) -> u64 {
     4 * scene.probes.ramp_steps
 }
 
-/// Run one probe from the state checkpoint in `run` and return its result
-/// (not written).
-pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
-    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
-    let mut a = Assembly::load(&path)?;
+/// Everything one probe run does to a state, fixed before its first step:
+/// the stress increment it aims at, the stage it runs (friction, ramped
+/// stress controls, step cap, equilibrium test) and the servo's gains. The
+/// probe of [`run_task`] and the export of a probe plan to another DEM code
+/// both take it from here.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProbeSetup {
+    /// Stress at the start (the servo's last measurement).
+    pub sigma0: Sym2,
+    /// Target stress increment.
+    pub target: Sym2,
+    /// The stage: friction, controls, step cap, equilibrium test.
+    pub stage: Stage,
+    /// The servo's gains, caps and tolerances during the probe.
+    pub servo: dem_cell::ServoConfig,
+}
+
+/// The setup of `task` on the stored state `a` (loaded, not yet stepped).
+pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, ProbeError> {
     let p = &scene.probes;
     let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
     let pressure = sigma0.pressure();
@@ -238,20 +252,38 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
         ramp(sigma0.yy, target.yy),
         ramp(sigma0.xy, target.xy),
     ];
-    a.servo.config = servo_config(scene, scene.servo.max_inertial, p.stress_tol);
-    a.reset_reference();
     let (max_steps, min_steps, tol) = match task.kind {
         Kind::Null => (null_steps(scene), null_steps(scene), 0.0),
         _ => (p.max_steps, p.ramp_steps, p.unbalanced_tol),
     };
-    let stage = Stage {
-        friction,
-        controls,
-        max_steps,
-        check_interval: p.check_interval,
-        unbalanced_tol: tol,
-        min_steps,
-    };
+    Ok(ProbeSetup {
+        sigma0,
+        target,
+        stage: Stage {
+            friction,
+            controls,
+            max_steps,
+            check_interval: p.check_interval,
+            unbalanced_tol: tol,
+            min_steps,
+        },
+        servo: servo_config(scene, scene.servo.max_inertial, p.stress_tol),
+    })
+}
+
+/// Run one probe from the state checkpoint in `run` and return its result
+/// (not written).
+pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
+    let mut a = Assembly::load(&path)?;
+    let ProbeSetup {
+        sigma0,
+        target,
+        stage,
+        servo,
+    } = setup(scene, task, &a)?;
+    a.servo.config = servo;
+    a.reset_reference();
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let out = a.run_stage(&mut stepper, &stage, |_, _| true)?;
     let sigma1 = a.servo.stress().expect("probes are stress controlled");

@@ -37,6 +37,8 @@ use std::str::FromStr;
 
 use probe::run::File;
 
+pub mod yade;
+
 /// The export formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -45,6 +47,9 @@ pub enum Format {
     Csv,
     /// LAMMPS data file, `atom_style sphere`.
     Lammps,
+    /// The state with its contacts and probe plan, as JSON for the YADE
+    /// script `tools/yade/noncoax_probe.py` (see [`yade`]).
+    Yade,
 }
 
 impl FromStr for Format {
@@ -53,7 +58,8 @@ impl FromStr for Format {
         match s {
             "csv" => Ok(Format::Csv),
             "lammps" => Ok(Format::Lammps),
-            other => Err(format!("unknown format `{other}`: use csv or lammps")),
+            "yade" => Ok(Format::Yade),
+            other => Err(format!("unknown format `{other}`: use csv, lammps or yade")),
         }
     }
 }
@@ -64,6 +70,7 @@ impl Format {
         match self {
             Format::Csv => "csv",
             Format::Lammps => "data",
+            Format::Yade => "yade.json",
         }
     }
 }
@@ -75,6 +82,11 @@ pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
 
 /// Export state `state` of `run` in `format` to `out`.
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
+    if format == Format::Yade {
+        let text = yade::export(run, state, true)?;
+        probe::run::write_atomic(out, text.as_bytes())?;
+        return Ok(());
+    }
     let records: Vec<StateRecord> = run.read_json(File::States, &[])?;
     if !records.iter().any(|r| r.name == state) {
         let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
@@ -95,6 +107,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
     let text = match format {
         Format::Csv => csv(&a, &title, scene.packing.density),
         Format::Lammps => lammps(&a, &title, scene.packing.density)?,
+        Format::Yade => unreachable!("written above"),
     };
     probe::run::write_atomic(out, text.as_bytes())?;
     Ok(())

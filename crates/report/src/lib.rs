@@ -13,6 +13,7 @@
 //! double shearing built from the `A` of `baselines.json`. `docs/report.md`
 //! describes each file.
 
+pub mod compare;
 pub mod data;
 mod elastic;
 pub mod export;
