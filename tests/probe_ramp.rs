@@ -84,3 +84,63 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
     let ramp = checks[0].ramp_crossings.unwrap();
     assert!((ramp * crossing - scene.probes.ramp_steps as f64).abs() < 1e-6);
 }
+
+/// `probes.dt_safety` and `probes.damping` are settings of the probe stage
+/// alone: a run that changes them shares the stored states, its probes run
+/// at the time step and damping asked for (the defaults are the states'
+/// own, bit for bit), and they answer the same quasi-static probe.
+#[test]
+fn the_probes_own_time_step_and_damping_share_the_states() {
+    use probe::scene::Inherited;
+    let tmp = tempfile::tempdir().unwrap();
+    let mut scene = common::small_scene("numerics", 300, &[0.3]);
+    scene.probes.elastic = ElasticMethod::Static;
+    scene.probes.states = vec!["eta030".into()];
+    scene.probes.directions = vec![0, 3, 8];
+    let base = RunDir::new(tmp.path().join("base"));
+    probe::prepare(&scene, &base).unwrap();
+    let mut fast = scene.clone();
+    fast.probes.dt_safety = Inherited::Value(0.4);
+    fast.probes.damping = Inherited::Value(0.5);
+    let other = RunDir::new(tmp.path().join("fast"));
+    assert!(probe::share_prepared(&fast, &base, &other).unwrap());
+    // The setup: the state's own numbers by default, the asked-for ones
+    // otherwise.
+    let a = dem_cell::Assembly::load(&base.state("eta030")).unwrap();
+    let tasks = probe::probes::tasks(&scene, &[&pipeline::states(&base).unwrap()[1]]);
+    let own = probe::probes::setup(&scene, &tasks[0], &a).unwrap();
+    assert_eq!(own.dt.to_bits(), a.state.params.dt.to_bits());
+    assert_eq!(own.damping, a.state.params.damping);
+    let set = probe::probes::setup(&fast, &tasks[0], &a).unwrap();
+    let d = &a.state.discs;
+    let critical = dem_core::critical_time_step(&a.state.params.law, d.min_mass(), d.max_radius());
+    assert!((set.dt / critical - 0.4).abs() < 1e-12);
+    assert!((a.state.params.dt / critical - scene.integration.dt_safety).abs() < 1e-12);
+    assert_eq!(set.damping, 0.5);
+    pipeline::probe(&base).unwrap();
+    pipeline::probe(&other).unwrap();
+    let rows = |r: &RunDir| -> Vec<ProbeRow> { read_csv(&r.probe_csv("eta030")).unwrap() };
+    let (x, y) = (rows(&base), rows(&other));
+    assert_eq!(x.len(), 3);
+    for (x, y) in x.iter().zip(&y) {
+        assert!(x.converged && y.converged);
+        let e =
+            |r: &ProbeRow| (r.deps_xx.powi(2) + r.deps_yy.powi(2) + 2.0 * r.deps_xy.powi(2)).sqrt();
+        let de = ((x.deps_xx - y.deps_xx).powi(2)
+            + (x.deps_yy - y.deps_yy).powi(2)
+            + 2.0 * (x.deps_xy - y.deps_xy).powi(2))
+        .sqrt();
+        // Another run (not the same bits), the same answer within 5 %.
+        assert!(de > 0.0);
+        assert!(de < 0.05 * e(x), "direction {}: {de} of {}", x.index, e(x));
+    }
+    // Past the measured stability limit, refused with the key's name.
+    let text = fast.to_toml().replace(
+        "dt_safety = 0.4",
+        &format!("dt_safety = {}", 1.2 * probe::scene::PROBE_DT_SAFETY_MAX),
+    );
+    let err = probe::Scene::from_toml(&text, "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("probes.dt_safety"), "{err}");
+}

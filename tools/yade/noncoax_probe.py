@@ -105,7 +105,7 @@ def unbalanced():
     return (r / N) / (sum(fs) / len(fs))
 
 
-def build(mu):
+def build(mu, damping=None):
     """The state of the file in a fresh scene, its contacts' spring forces set."""
     O.reset()
     O.periodic = True
@@ -132,7 +132,7 @@ def build(mu):
         InteractionLoop([Ig2_Sphere_Sphere_ScGeom(avoidGranularRatcheting=False)],
                         [Ip2_FrictMat_FrictMat_FrictPhys()],
                         [Law2_ScGeom_FrictPhys_CundallStrack()]),
-        NewtonIntegrator(damping=S['damping'], gravity=(0, 0, 0)),
+        NewtonIntegrator(damping=S['damping'] if damping is None else damping, gravity=(0, 0, 0)),
     ]
     O.cell.velGrad = Matrix3(L[0][0], L[0][1], 0, L[1][0], L[1][1], 0, 0, 0, 0)
     # A step of zero length: the collider and the geometry make the contacts
@@ -277,7 +277,8 @@ class Servo:
 
 
 def probe(p):
-    build(p['friction'])
+    build(p['friction'], p.get('damping'))
+    O.dt = p.get('dt', S['dt'])
     h0 = np.array(O.cell.hSize)[:2, :2]
     servo = Servo(p)
     import builtins

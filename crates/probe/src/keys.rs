@@ -51,6 +51,9 @@ pub enum Range {
     Inside(f64, f64),
     /// A friction coefficient `≥ 0`, or `"no-sliding"` (sliding suppressed).
     Friction,
+    /// A number in the closed interval, or `"integration"` (the value of
+    /// `[integration]`).
+    OrIntegration(f64, f64),
     /// One of these words.
     Word(&'static [&'static str]),
     /// Described here, checked by [`Scene::validate`](crate::Scene::validate).
@@ -368,6 +371,18 @@ pub const KEYS: &[Key] = &[
         Word(&["linear", "cosine"]),
     ),
     key(
+        "probes.dt_safety",
+        "time step of the probe runs as a fraction of the critical step `sqrt(m_min/k_max)`; the stored states are the same whatever it is, so runs that differ in it can share them (`--states-from`)",
+        "",
+        OrIntegration(1e-4, crate::scene::PROBE_DT_SAFETY_MAX),
+    ),
+    key(
+        "probes.damping",
+        "Cundall local damping factor `λ` of the probe runs; like `probes.dt_safety` a setting of the probe stage alone",
+        "",
+        OrIntegration(0.0, 0.99),
+    ),
+    key(
         "probes.max_steps",
         "step cap of one probe run",
         "steps",
@@ -574,6 +589,11 @@ impl Range {
             Between(lo, hi) => format!("{} to {}", bound(lo), bound(hi)),
             Inside(lo, hi) => format!("strictly between {} and {}", bound(lo), bound(hi)),
             Friction => "≥ 0, or `\"no-sliding\"`".into(),
+            OrIntegration(lo, hi) => format!(
+                "{} to {}, or `\"integration\"` (the `[integration]` value)",
+                bound(lo),
+                bound(hi)
+            ),
             Word(words) => words
                 .iter()
                 .map(|w| format!("`\"{w}\"`"))
@@ -598,6 +618,10 @@ impl Range {
             Friction => {
                 number.is_some_and(|x| x.is_finite() && x >= 0.0)
                     || v.as_str() == Some("no-sliding")
+            }
+            OrIntegration(lo, hi) => {
+                number.is_some_and(|x| x.is_finite() && x >= lo && x <= hi)
+                    || v.as_str() == Some("integration")
             }
             Word(words) => v.as_str().is_some_and(|s| words.contains(&s)),
             Rule(_) => true,
@@ -1157,6 +1181,7 @@ mod tests {
             Between(_, hi) => format_float(hi * 1.01),
             Inside(_, hi) => format_float(hi),
             Friction => "-1e-308".into(),
+            OrIntegration(_, hi) => format_float(hi * 1.01),
             Word(_) => "\"no-such-word\"".into(),
         })
     }

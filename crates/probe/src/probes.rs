@@ -200,6 +200,11 @@ pub struct ProbeSetup {
     pub stage: Stage,
     /// The servo's gains, caps and tolerances during the probe.
     pub servo: dem_cell::ServoConfig,
+    /// Time step of the probe (`probes.dt_safety`; the state's own where it
+    /// follows `[integration]`).
+    pub dt: f64,
+    /// Cundall damping of the probe (`probes.damping`, or the state's own).
+    pub damping: f64,
 }
 
 /// The setup of `task` on the stored state `a` (loaded, not yet stepped).
@@ -256,7 +261,14 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Pro
         Kind::Null => (null_steps(scene), null_steps(scene), 0.0),
         _ => (p.max_steps, p.ramp_steps, p.unbalanced_tol),
     };
+    let params = &a.state.params;
+    let dt = p.dt_safety.own().map_or(params.dt, |safety| {
+        let d = &a.state.discs;
+        safety * dem_core::critical_time_step(&params.law, d.min_mass(), d.max_radius())
+    });
     Ok(ProbeSetup {
+        dt,
+        damping: p.damping.or(params.damping),
         sigma0,
         target,
         stage: Stage {
@@ -281,8 +293,12 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
         target,
         stage,
         servo,
+        dt,
+        damping,
     } = setup(scene, task, &a)?;
     a.servo.config = servo;
+    a.state.params.dt = dt;
+    a.state.params.damping = damping;
     a.reset_reference();
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let out = a.run_stage(&mut stepper, &stage, |_, _| true)?;

@@ -318,6 +318,53 @@ impl Mu {
     }
 }
 
+/// A number of the probe stage that may follow the scene's
+/// `[integration]` value: a value, or `"integration"`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Inherited {
+    /// A value of its own.
+    Value(f64),
+    /// `"integration"`: the value of `[integration]`.
+    Named(InheritedName),
+}
+
+/// The one named value of [`Inherited`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InheritedName {
+    /// The `[integration]` value.
+    Integration,
+}
+
+impl Inherited {
+    /// Follow `[integration]`.
+    pub const INTEGRATION: Inherited = Inherited::Named(InheritedName::Integration);
+
+    /// Its own value, `None` where it follows `[integration]`.
+    pub fn own(&self) -> Option<f64> {
+        match *self {
+            Inherited::Value(v) => Some(v),
+            Inherited::Named(_) => None,
+        }
+    }
+
+    /// The value in force, given the `[integration]` one.
+    pub fn or(&self, integration: f64) -> f64 {
+        self.own().unwrap_or(integration)
+    }
+}
+
+impl std::fmt::Display for Inherited {
+    /// As a scene file writes it: `0.25`, `"integration"`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Inherited::Value(v) => f.write_str(&crate::keys::format_float(v)),
+            Inherited::Named(_) => f.write_str("\"integration\""),
+        }
+    }
+}
+
 /// Friction of each stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -432,6 +479,12 @@ pub struct Probes {
     pub ramp_steps: u64,
     /// Shape of that ramp.
     pub ramp_shape: RampShape,
+    /// Time step of the probe runs as a fraction of the critical step, or
+    /// `"integration"` (that of the preparation, the default).
+    pub dt_safety: Inherited,
+    /// Cundall damping of the probe runs, or `"integration"` (that of the
+    /// preparation, the default).
+    pub damping: Inherited,
     /// Step cap of one probe.
     pub max_steps: u64,
     /// Steps between equilibrium checks.
@@ -463,6 +516,15 @@ pub struct Probes {
 /// K2 and M̂1 within 3 % of those of a ten times slower loading, measured
 /// at 4,000 discs over three packings (`data/tradeoff/loading-rate.toml`).
 pub const QUASI_STATIC_LOADING: f64 = 1e-5;
+
+/// The largest `probes.dt_safety` accepted. Measured on the `default`
+/// state at η = 0.40 (three directions, `docs/tradeoff.md`, "The probes'
+/// time step and damping"): at 0.5 and 0.6 every probe settles and its
+/// strain is within 1.2 % of that at 0.15; at 0.7 two of the three never
+/// settle (the unbalanced-force ratio stays at 5e-4 for 100,000 steps), at
+/// 0.8 they drift off by a hundred times their strain and at 1.2 the cell
+/// collapses. 0.5 keeps a margin of 1.4 to the first failure.
+pub const PROBE_DT_SAFETY_MAX: f64 = 0.5;
 
 /// The narrowest window of slow loading before each stored ratio, in
 /// stress ratio, after a loading ten times faster than the limit
@@ -655,6 +717,8 @@ impl Default for Probes {
             size: 1e-2,
             ramp_steps: 2000,
             ramp_shape: RampShape::Linear,
+            dt_safety: Inherited::INTEGRATION,
+            damping: Inherited::INTEGRATION,
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,

@@ -18,7 +18,8 @@
 //!   forces, which YADE must find on its first force evaluation;
 //! - the probe plan: for each probe run of the scene on this state, the
 //!   result file it answers, the target increment, the friction, the ramp,
-//!   the step cap, the equilibrium test and the servo's gains, all from
+//!   the step cap, the equilibrium test, the servo's gains, the probe's time
+//!   step and damping, all from
 //!   [`probe::probes::setup`], the function this engine's probes run.
 
 use anyhow::{Context, Result, bail};
@@ -158,6 +159,10 @@ pub struct YadeProbe {
     pub stress_tol: f64,
     /// Steps without 0.1 % progress after which the servo has stalled.
     pub stall_steps: u64,
+    /// Time step of the probe.
+    pub dt: f64,
+    /// Cundall damping of the probe.
+    pub damping: f64,
 }
 
 fn rows(m: &Mat2) -> [[f64; 2]; 2] {
@@ -257,6 +262,8 @@ fn plan(task: &Task, setup: &ProbeSetup) -> Result<YadeProbe> {
         stiffness_floor: setup.servo.stiffness_floor,
         stress_tol: setup.servo.stress_tol,
         stall_steps: setup.servo.stall_steps,
+        dt: setup.dt,
+        damping: setup.damping,
     })
 }
 
