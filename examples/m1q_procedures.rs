@@ -174,22 +174,11 @@ fn main() -> Result<()> {
         }
 
         // In-plane ring and the pole.
-        let ring: Vec<usize> = (0..sel.len())
-            .filter(|&k| rows[sel.indices[k]].elevation_deg == 0.0)
-            .collect();
-        let pole = (0..sel.len()).find(|&k| rows[sel.indices[k]].elevation_deg == 90.0);
-        let in_plane_pole = match pole {
-            Some(p) if ring.len() >= 3 => {
-                let xr: Vec<Components> = ring.iter().map(|&k| x[k]).collect();
-                let yr: Vec<f64> = ring.iter().map(|&k| y[k]).collect();
-                let h = fit_hinge_exhaustive(&xr, &yr, true)?;
-                Some(Fit {
-                    g: Components::new(h.g.d, h.g.s, y[p] / x[p].q),
-                    k2,
-                })
-            }
-            _ => None,
-        };
+        let in_ring: Vec<bool> = rows.iter().map(|r| r.elevation_deg == 0.0).collect();
+        let pole = rows.iter().position(|r| r.elevation_deg == 90.0);
+        let in_plane_pole = pole
+            .and_then(|p| calib::fit_in_plane_ring(&set, &in_ring, Some(p), false).ok())
+            .map(|g| Fit { g, k2 });
 
         // The profile of the hinge objective in g_q: g_q held at c by a
         // probe along q̂ weighted far above the others.

@@ -49,5 +49,5 @@ pub use probe::{ProbeSample, ProbeSet, Selection};
 pub use row::{FitFailure, FitRow, K2BinRow};
 pub use state::{
     Bootstrap, FitOptions, Intervals, K2Bin, MIN_PROBES, NEGLIGIBLE_STRAIN, RuleFit, RuleForm,
-    StateFit, Zone, fit_rule, fit_state,
+    StateFit, Zone, fit_in_plane_ring, fit_rule, fit_state,
 };

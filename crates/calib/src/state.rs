@@ -419,6 +419,53 @@ pub fn fit_state(set: &ProbeSet, opts: &FitOptions) -> Result<StateFit, FitError
     })
 }
 
+/// `K1·M̂1` as the in-plane probes alone give it: the hinge of `N̂1:dε_p`
+/// (with the `N̂1` of the default fit, from every used probe) over the used
+/// probes with `in_ring` set (those with `dσ_q = 0`) gives `K1·M̂1_d` and
+/// `K1·M̂1_s`; the probe `pole` (a pure `dσ_q`), where given and used, gives
+/// `K1·M̂1_q = N̂1:dε_p/|dσ_q|`, and without it `M̂1_q` is 0. `in_ring` has
+/// one flag per probe of `set`. This is the reading of the source's Fig. 6,
+/// where a straight line fits the in-plane probes; beside the default fit
+/// it shows how much of `K1` the out-of-plane probes carry.
+pub fn fit_in_plane_ring(
+    set: &ProbeSet,
+    in_ring: &[bool],
+    pole: Option<usize>,
+    use_unconverged: bool,
+) -> Result<Components, FitError> {
+    if in_ring.len() != set.samples.len() {
+        return Err(FitError::InvalidOption {
+            name: "in_ring",
+            reason: "must have one flag per probe of the set",
+        });
+    }
+    let sel = set.selection(use_unconverged)?;
+    let n1 = fit_flow_direction(&sel.deps_p)?.n1;
+    let ring: Vec<usize> = (0..sel.len())
+        .filter(|&k| in_ring[sel.indices[k]])
+        .collect();
+    if ring.len() < MIN_PROBES {
+        return Err(FitError::TooFewProbes {
+            fit: "in-plane ring",
+            needed: MIN_PROBES,
+            got: ring.len(),
+        });
+    }
+    let x: Vec<Components> = ring
+        .iter()
+        .map(|&k| {
+            let s = sel.dsigma[k];
+            Components::new(s.d, s.s, 0.0)
+        })
+        .collect();
+    let y: Vec<f64> = ring.iter().map(|&k| n1.dot(&sel.deps_p[k])).collect();
+    let h = fit_hinge_exhaustive(&x, &y, true)?;
+    let gq = pole
+        .and_then(|p| sel.indices.iter().position(|&i| i == p))
+        .map_or(0.0, |k| n1.dot(&sel.deps_p[k]) / sel.dsigma[k].q.abs());
+    Ok(Components::new(h.g.d, h.g.s, gq))
+}
+
 /// `K2` per bin of `λ = <M̂1:dσ̂>`: the unloading zone of the fit, then
 /// `count` equal bins of `(0, 1]`.
 fn bins(sel: &Selection, fit: &RuleFit, count: usize) -> Vec<K2Bin> {

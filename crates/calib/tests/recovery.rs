@@ -416,3 +416,37 @@ fn unconverged_and_null_probes_are_left_out() {
         }
     );
 }
+
+/// The in-plane ring alone gives the in-plane part of `K1·M̂1` and the pole
+/// its out-of-plane part: on noise-free probes of a known rule, the
+/// generating `K1·M̂1`; without the pole, `M̂1_q = 0`; with a flag list of
+/// the wrong length or a ring of two probes, an error.
+#[test]
+fn the_in_plane_ring_and_the_pole_give_k1_m1() {
+    let g = probes(0.0, 0);
+    let set = g.generate("s", &rule()).unwrap();
+    let basis = StressBasis::of(&sigma()).unwrap();
+    let q: Vec<f64> = set
+        .samples
+        .iter()
+        .map(|s| basis.components(&s.dsigma).q / g.radius)
+        .collect();
+    let in_ring: Vec<bool> = q.iter().map(|q| q.abs() < 1e-12).collect();
+    let pole = q.iter().position(|q| (q - 1.0).abs() < 1e-12);
+    assert_eq!(in_ring.iter().filter(|&&r| r).count(), 25);
+    assert!(pole.is_some());
+    let truth = rule().m1() * rule().k1();
+    let got = calib::fit_in_plane_ring(&set, &in_ring, pole, false).unwrap();
+    assert!(
+        (got - truth).norm() < 1e-8 * truth.norm(),
+        "{got:?} against {truth:?}"
+    );
+    let flat = calib::fit_in_plane_ring(&set, &in_ring, None, false).unwrap();
+    assert_eq!(flat.q, 0.0);
+    assert!((flat.d - truth.d).abs() < 1e-8 * truth.norm());
+    assert!(calib::fit_in_plane_ring(&set, &in_ring[1..], pole, false).is_err());
+    let mut two = vec![false; in_ring.len()];
+    two[0] = true;
+    two[1] = true;
+    assert!(calib::fit_in_plane_ring(&set, &two, pole, false).is_err());
+}

@@ -368,6 +368,29 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     o
 }
 
+/// `K1` and `M̂1` from the in-plane ring alone beside the published values.
+fn ring_table(o: &mut String, c: &reference::Comparison) {
+    if c.states.iter().all(|s| s.in_plane_ring.is_empty()) {
+        return;
+    }
+    let num = tables::num;
+    o.push_str("Fitted to the in-plane ring of probes alone (`M̂1·q̂` from the pole), as the source's Fig. 6 reads them; beside the fit over every probe above, this shows how much of K1 the out-of-plane probes carry (`in_plane_ring` in `comparison.json`):\n\n");
+    o.push_str("| state | K1·k̄ | ratio | M̂1 d̂ | ratio | M̂1 ŝ | ratio | M̂1 q̂ | ratio |\n|---|---|---|---|---|---|---|---|---|\n");
+    for s in c.states.iter().filter(|s| !s.in_plane_ring.is_empty()) {
+        let _ = write!(o, "| {} |", s.state);
+        for r in &s.in_plane_ring {
+            let _ = write!(
+                o,
+                " {} | {} |",
+                num(r.ours),
+                r.ratio.map_or_else(|| "–".to_owned(), num)
+            );
+        }
+        o.push('\n');
+    }
+    o.push('\n');
+}
+
 /// The section "Against the source": the published values beside ours.
 fn source_section(o: &mut String, d: &RunData, t: &Sections<'_>) {
     let c = t.comparison;
@@ -410,6 +433,7 @@ fn source_section(o: &mut String, d: &RunData, t: &Sections<'_>) {
         return;
     }
     table(o, &d.run, t.source);
+    ring_table(o, c);
     figure(
         o,
         d.scene.report.figures,

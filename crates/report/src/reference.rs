@@ -169,6 +169,12 @@ pub struct StateComparison {
     pub eta_published: f64,
     /// The parameters, in the order of [`PARAMETERS`].
     pub rows: Vec<Row>,
+    /// `K1` and `M̂1` fitted to the in-plane ring of probes alone (and
+    /// `M̂1_q` to the pole), as the source's Fig. 6 reads them
+    /// ([`calib::fit_in_plane_ring`]): rows `k1_kbar`, `m1_d`, `m1_s`,
+    /// `m1_q`; empty where the run has no in-plane ring to fit.
+    #[serde(default)]
+    pub in_plane_ring: Vec<Row>,
 }
 
 /// The parameters compared per state, with their labels in the report.
@@ -248,6 +254,30 @@ pub fn published_value(p: &PublishedState, parameter: &str) -> f64 {
     }
 }
 
+/// The rows of [`StateComparison::in_plane_ring`] (empty where the ring
+/// cannot be fitted).
+fn ring_rows(s: &StateData, p: &PublishedState, use_unconverged: bool) -> Vec<Row> {
+    let in_ring: Vec<bool> = s.rows.iter().map(|r| r.elevation_deg == 0.0).collect();
+    let pole = s
+        .rows
+        .iter()
+        .position(|r| (r.elevation_deg - 90.0).abs() < 1e-9);
+    let Ok(g) = calib::fit_in_plane_ring(&s.set, &in_ring, pole, use_unconverged) else {
+        return Vec::new();
+    };
+    let k1 = g.norm();
+    let m1 = g * (1.0 / k1);
+    [
+        ("k1_kbar", k1 * s.record.kbar),
+        ("m1_d", m1.d),
+        ("m1_s", m1.s),
+        ("m1_q", m1.q),
+    ]
+    .iter()
+    .map(|&(name, v)| Row::new(name, v, None, published_value(p, name)))
+    .collect()
+}
+
 fn state_rows(s: &StateData, p: &PublishedState) -> Vec<Row> {
     PARAMETERS
         .iter()
@@ -285,6 +315,7 @@ pub fn compare(d: &RunData, published: &Published) -> Comparison {
                     eta: s.record.eta,
                     eta_published: p.eta,
                     rows: state_rows(s, p),
+                    in_plane_ring: ring_rows(s, p, d.fit_options.use_unconverged),
                 });
             }
             None => unmatched_published.push(p.eta),
