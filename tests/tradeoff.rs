@@ -198,3 +198,29 @@ fn states_are_shared_only_between_equal_preparations() {
         "a run with a loading of its own is left alone"
     );
 }
+
+/// Every committed plan reads, and every setting of it makes a valid scene
+/// for each of its seeds (a plan that would fail after hours of the sweep
+/// fails here in a second).
+#[test]
+fn every_committed_plan_makes_valid_scenes() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/tradeoff");
+    let mut plans = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        if path.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let plan = Plan::from_toml(&text, &path.display().to_string())
+            .unwrap_or_else(|e| panic!("{}: {e:#}", path.display()));
+        for s in &plan.setting {
+            for &seed in plan.seeds_of(s) {
+                plan.scene(s, seed)
+                    .unwrap_or_else(|e| panic!("{}: {}: {e:#}", path.display(), s.name));
+            }
+        }
+        plans += 1;
+    }
+    assert!(plans >= 8, "{plans} plans");
+}
