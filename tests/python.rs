@@ -1,6 +1,7 @@
 //! The Python script of `docs/python.md`, run on a small study where
 //! Python with pandas and matplotlib is installed (skipped with a message
-//! otherwise).
+//! otherwise, except where `NONCOAX_REQUIRE_PYTHON` is set, as CI sets it:
+//! there a missing package fails the test).
 
 use noncoax::pipeline;
 use probe::RunDir;
@@ -36,6 +37,12 @@ fn python_with_pandas() -> bool {
 fn the_python_page_redraws_the_k2_figure_from_a_run() {
     let code = snippet();
     if !python_with_pandas() {
+        // CI installs them and sets this, so that the page is never skipped
+        // there.
+        assert!(
+            std::env::var_os("NONCOAX_REQUIRE_PYTHON").is_none(),
+            "NONCOAX_REQUIRE_PYTHON is set but python3 with tomllib, pandas and matplotlib is not installed"
+        );
         eprintln!(
             "skipped: python3 with tomllib, pandas and matplotlib is not installed, so the script of docs/python.md was not run"
         );
