@@ -227,6 +227,21 @@ fn figure(out: &mut String, on: bool, stem: &str, caption: &str) {
     );
 }
 
+/// The run as a report names it: its folder as given where that is a
+/// relative path, its last component where it is absolute, so that no
+/// report carries the path of the machine it was made on.
+fn run_label(run: &RunDir) -> String {
+    let root = run.root();
+    if root.is_absolute() {
+        root.file_name().map_or_else(
+            || root.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        )
+    } else {
+        root.display().to_string()
+    }
+}
+
 /// How the scene section names the probes' elastic responses: after
 /// `probes.elastic` where the probes have them (`probes.elastic_twin`).
 fn elastic_response(p: &probe::scene::Probes) -> &'static str {
@@ -249,7 +264,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     let _ = writeln!(
         o,
         "# Report of run `{}` (scene `{}`)\n",
-        run.root().display(),
+        run_label(run),
         s.name
     );
     let _ = writeln!(
@@ -362,8 +377,8 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     }
     let _ = writeln!(
         o,
-        "\n`noncoax export {} STATE --format csv|lammps --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file.",
-        run.root().display()
+        "\n`noncoax export {} STATE --format csv|lammps|yade --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file, or the state with its contacts and probe plan for YADE (`docs/validation.md`).",
+        run_label(run)
     );
     o
 }
@@ -545,7 +560,15 @@ fn probe_sections(o: &mut String, d: &RunData, t: &Sections<'_>) {
 
 #[cfg(test)]
 mod tests {
-    use super::elastic_response;
+    use super::{elastic_response, run_label};
+
+    #[test]
+    fn a_report_names_its_run_without_the_machine_path() {
+        let abs = probe::RunDir::new(std::env::temp_dir().join("some-run"));
+        assert_eq!(run_label(&abs), "some-run");
+        let relative = probe::RunDir::new("runs/default");
+        assert_eq!(run_label(&relative), "runs/default");
+    }
     use probe::scene::{ElasticMethod, Probes};
 
     fn probes(elastic_twin: bool, elastic: ElasticMethod) -> Probes {
