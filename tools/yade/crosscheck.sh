@@ -55,6 +55,18 @@ for s in "${states[@]}"; do
     while (($(jobs -rp | wc -l) >= jobs)); do wait -n; done
 done
 wait
+# Every planned run must have YADE's result: `noncoax probe` would run a
+# missing one in this engine, and the folder would no longer be YADE's.
+for s in "${states[@]}"; do
+    missing=$(python3 -c 'import json, os, sys
+plan = json.load(open(sys.argv[1]))
+print(sum(not os.path.exists(os.path.join(sys.argv[2], p["file"])) for p in plan["probes"]))' \
+        "$plans/$s.yade.json" "$yade_run/probes/$s")
+    if ((missing > 0)); then
+        echo "$s: $missing YADE probe runs have no result; see $yade_run/probes/$s.log and rerun" >&2
+        exit 1
+    fi
+done
 $noncoax probe "$yade_run"
 $noncoax fit "$yade_run"
 $noncoax report "$yade_run"
