@@ -522,7 +522,7 @@ pub const QUASI_STATIC_LOADING: f64 = 1e-5;
 /// time step and damping"): at 0.5 and 0.6 every probe settles and its
 /// strain is within 1.4 % of that at 0.15; at 0.7 two of the three never
 /// settle (the unbalanced-force ratio stays at 5e-4 for 100,000 steps), at
-/// 0.8 they drift off by a hundred times their strain and at 1.2 the cell
+/// 0.8 they drift off by 26 to 64 times their strain and at 1.2 the cell
 /// collapses. 0.5 keeps a margin of 1.4 to the first failure.
 pub const PROBE_DT_SAFETY_MAX: f64 = 0.5;
 
