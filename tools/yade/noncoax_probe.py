@@ -225,6 +225,7 @@ class Servo:
 
     def __init__(self, p):
         self.p = p
+        self.servo = p['servo']
         self.s0 = np.array(p['sigma0'])
         self.ds = np.array(p['target'])
         self.K = None
@@ -251,26 +252,26 @@ class Servo:
         self.n += 1
         sigma = stress2d()
         self.sigma = sigma
-        if self.K_at is None or k >= self.K_at + max(1, p['stiffness_interval']):
+        if self.K_at is None or k >= self.K_at + max(1, self.servo['stiffness_interval']):
             self.K = affine_stiffness()
             self.K_at = k
         tau = self.target(k)
         err = tau - sigma
         final = self.s0 + self.ds
         scale = max(abs(0.5 * (sigma[0] + sigma[1])), 0.5 * abs(final[0]), 0.5 * abs(final[1]), 1e-300)
-        K = self.K + np.eye(3) * p['stiffness_floor']
-        d = np.linalg.solve(K, mvec(err) * p['gain'] / O.dt)
+        K = self.K + np.eye(3) * self.servo['stiffness_floor']
+        d = np.linalg.solve(K, mvec(err) * self.servo['gain'] / O.dt)
         d = np.array([d[0], d[1], d[2] / SQ2])  # tensor components
-        d = np.clip(d, -p['max_rate'], p['max_rate'])
+        d = np.clip(d, -self.servo['max_rate'], self.servo['max_rate'])
         O.cell.velGrad = Matrix3(d[0], d[2], 0, d[2], d[1], 0, 0, 0, 0)
         rel = float(np.abs(err).max() / scale)
         self.error = rel
         if rel < self.best * (1.0 - 1e-3):
             self.best = rel
             self.best_at = k
-        if rel <= p['stress_tol']:
+        if rel <= self.servo['stress_tol']:
             self.status = 'reached'
-        elif k > self.best_at + p['stall_steps']:
+        elif k > self.best_at + self.servo['stall_steps']:
             self.status = 'stalled'
         else:
             self.status = 'converging'

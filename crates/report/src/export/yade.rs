@@ -146,19 +146,12 @@ pub struct YadeProbe {
     /// Equilibrium: unbalanced-force ratio below this, and every stress
     /// component within `stress_tol` of its target.
     pub unbalanced_tol: f64,
-    /// The servo: fraction of the error its affine response closes a step.
-    pub gain: f64,
-    /// The servo's cap on each strain-rate component.
-    pub max_rate: f64,
-    /// Steps between refreshes of the affine stiffness.
-    pub stiffness_interval: u64,
-    /// Added to the affine stiffness's diagonal.
-    pub stiffness_floor: f64,
-    /// A component is on target within this times the scale
-    /// `max(p, |target_xx|/2, |target_yy|/2)`.
-    pub stress_tol: f64,
-    /// Steps without 0.1 % progress after which the servo has stalled.
-    pub stall_steps: u64,
+    /// The servo's gains, caps and tolerances during the probe
+    /// (`dem_cell::ServoConfig`, with its own field names: `gain`,
+    /// `max_rate`, `stiffness_interval`, `stiffness_floor`, `stress_tol` —
+    /// relative to `max(p, |target_xx|/2, |target_yy|/2)` — and
+    /// `stall_steps`).
+    pub servo: dem_cell::ServoConfig,
     /// Time step of the probe.
     pub dt: f64,
     /// Cundall damping of the probe.
@@ -256,12 +249,7 @@ fn plan(task: &Task, setup: &ProbeSetup) -> Result<YadeProbe> {
         min_steps: st.min_steps,
         check_interval: st.check_interval,
         unbalanced_tol: st.unbalanced_tol,
-        gain: setup.servo.gain,
-        max_rate: setup.servo.max_rate,
-        stiffness_interval: setup.servo.stiffness_interval,
-        stiffness_floor: setup.servo.stiffness_floor,
-        stress_tol: setup.servo.stress_tol,
-        stall_steps: setup.servo.stall_steps,
+        servo: setup.servo,
         dt: setup.dt,
         damping: setup.damping,
     })
