@@ -219,13 +219,9 @@ fn committed() -> Vec<String> {
 /// folder, the targets (relative to the report) accepted there although
 /// they are not committed, and why; every entry must still be needed.
 const NOT_COMMITTED: &[(&[&str], &[&str], &str)] = &[
-    // Reports embed each figure as PNG and link its SVG; only the SVGs of
-    // the paper study and the default ensemble are kept.
-    (
-        &["data/results/paper/"],
-        &["figures/*.png"],
-        "PNG copies of the SVG figures",
-    ),
+    // Reports embed each figure as PNG; where only the SVG is committed
+    // (the paper study, the default ensemble) the committed report embeds
+    // the SVG instead.
     // The packings for ParaView: tens of megabytes at 50,000 discs, made
     // again by `noncoax report RUN` from the stored states.
     (
@@ -237,8 +233,8 @@ const NOT_COMMITTED: &[(&[&str], &[&str], &str)] = &[
     // statistics.
     (
         &["data/results/ensemble-default/"],
-        &["seeds/*/report.md", "figures/*.png"],
-        "the seeds' run folders and PNG copies of the SVG figures",
+        &["seeds/*/report.md"],
+        "the seeds' run folders",
     ),
     // Only the scatter tables of the 400- and 1,000-disc ensembles are
     // kept (docs/tradeoff.md, "Sampling scatter").
