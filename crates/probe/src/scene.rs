@@ -805,11 +805,13 @@ impl Scene {
 
     /// The fastest loading, as an inertial number, whose stored states are
     /// in the quasi-static limit at this disc count: [`QUASI_STATIC_LOADING`]
-    /// measured at 4,000 discs, scaled by `√(4000/n)` so that the strain
-    /// loaded during one stress-wave crossing of the cell (whose width grows
-    /// as `√n`) stays the same.
+    /// measured at 4,000 discs, scaled for larger cells by `√(4000/n)` so
+    /// that the strain loaded during one stress-wave crossing of the cell
+    /// (whose width grows as `√n`) stays the same. Smaller cells are not let
+    /// faster: at 400 discs 3e-5 leaves K1 4 to 13 % below 1e-5 on five
+    /// packings, so the limit is `1e-5·min(1, √(4000/n))`.
     pub fn quasi_static_loading(&self) -> f64 {
-        QUASI_STATIC_LOADING * (4000.0 / self.packing.n.max(1) as f64).sqrt()
+        QUASI_STATIC_LOADING * (4000.0 / self.packing.n.max(1) as f64).sqrt().min(1.0)
     }
 
     /// A warning when the loading is faster than [`Scene::quasi_static_loading`]:

@@ -24,11 +24,13 @@ fn loading_faster_than_the_limit_is_warned_about() {
     assert!(s.loading_rate_warning().is_some());
     s.loading.inertial_number = 0.5 * QUASI_STATIC_LOADING;
     assert_eq!(s.loading_rate_warning(), None);
-    // A tenth of the discs: the limit √10 times faster, so the quick
-    // scene's 3e-5 at 400 discs is inside it.
+    // A tenth of the discs: smaller cells are not let load faster, so 3e-5
+    // at 400 discs is warned about and 1e-5 is not.
     s.packing.n = 400;
+    assert_eq!(s.quasi_static_loading(), QUASI_STATIC_LOADING);
     s.loading.inertial_number = 3e-5;
-    assert!((s.quasi_static_loading() - 10f64.sqrt() * QUASI_STATIC_LOADING).abs() < 1e-18);
+    assert!(s.loading_rate_warning().is_some());
+    s.loading.inertial_number = QUASI_STATIC_LOADING;
     assert_eq!(s.loading_rate_warning(), None);
     // Fast far from the stored ratios: warned about with a slow window
     // narrower than the one measured to give the slow loading's states.
