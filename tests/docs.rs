@@ -407,3 +407,69 @@ fn no_committed_file_holds_a_machine_path() {
     }
     assert!(found.is_empty(), "machine paths:\n{}", found.join("\n"));
 }
+
+/// The messages `docs/troubleshooting.md` quotes are the program's own:
+/// every literal stretch of each quoted message (the text between its
+/// example values and quoted keys) is in the source of the workspace.
+#[test]
+fn the_troubleshooting_messages_are_the_programs() {
+    let page = std::fs::read_to_string(root().join("docs/troubleshooting.md")).unwrap();
+    let mut source = String::new();
+    for f in files() {
+        let rs = f.extension().is_some_and(|e| e == "rs");
+        if rs && !f.starts_with(root().join("tests")) {
+            source.push_str(&std::fs::read_to_string(&f).unwrap());
+        }
+    }
+    let mut checked = 0;
+    let mut block = false;
+    for (i, line) in page.lines().enumerate() {
+        if line.trim_start().starts_with("```") {
+            block = !block;
+            continue;
+        }
+        if !block {
+            continue;
+        }
+        // Split at example values: words with digits, paths, quoted keys.
+        let mut piece = String::new();
+        let mut pieces = Vec::new();
+        for word in line.split(' ') {
+            let example = word.chars().any(|c| c.is_ascii_digit())
+                || word.contains('/')
+                || word.contains('`')
+                || word.contains('…');
+            if example {
+                pieces.push(std::mem::take(&mut piece));
+            } else {
+                piece.push_str(word);
+                piece.push(' ');
+            }
+        }
+        pieces.push(piece);
+        // A stretch is the source's whole, or with one word (an example
+        // value written out, as `velocity` for `{quantity}`) taken out.
+        let found = |p: &str| {
+            let words: Vec<&str> = p.split(' ').collect();
+            let part = |w: &[&str]| {
+                let t = w.join(" ");
+                t.len() < 4 || source.contains(&t)
+            };
+            source.contains(p) || (0..words.len()).any(|k| part(&words[..k]) && part(&words[k + 1..]))
+        };
+        let stretches = pieces
+            .iter()
+            .flat_map(|p| p.split([',', ';', '(', ')']))
+            .map(str::trim)
+            .filter(|p| p.len() >= 12);
+        for p in stretches {
+            assert!(
+                found(p),
+                "docs/troubleshooting.md:{}: \"{p}\" is not in any message of the source",
+                i + 1
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "{checked}");
+}
