@@ -9,7 +9,7 @@
 use calib::FitRow;
 use dem_cell::Assembly;
 use dem_core::{Mat2, TrackedPair, Vec2};
-use plasticity::{Components, StressBasis};
+use plasticity::{Components, StressBasis, Sym2};
 use probe::probes::{self, Kind, ProbeRow, Task, Twin};
 use probe::run::read_csv;
 use probe::{RunDir, Scene};
@@ -375,4 +375,123 @@ fn the_mirror_image_of_a_state_answers_with_the_mirror_image() {
     .unwrap();
     let (x, y) = (probes::sym(&r.deps), probes::sym(&same.deps).mirrored());
     assert!((x - y).norm() > 1e-3 * x.norm(), "{x:?} vs {y:?}");
+}
+
+/// The assembly turned counter-clockwise as a rigid body by the rotation
+/// `q`: positions, velocities, forces and the cell `H → Q·H` (so that every
+/// image offset stays), its velocity gradient and reference `Q·L·Qᵀ` and
+/// `Q·H_ref`. In 2D the tangential force along `t = e_z × n` and the spins
+/// are unchanged by a rotation, and so is every pair with its image. The
+/// servo starts afresh.
+fn rotated(a: &Assembly, q: Mat2) -> Assembly {
+    let mut m = a.clone();
+    let d = &mut m.state.discs;
+    for i in 0..d.len() {
+        d.pos[i] = q.apply(d.pos[i]);
+        d.vel[i] = q.apply(d.vel[i]);
+        d.force[i] = q.apply(d.force[i]);
+    }
+    m.cell.h = q.mul_mat(&m.cell.h);
+    m.cell.l = q.mul_mat(&m.cell.l).mul_mat(&q.transpose());
+    m.reference = q.mul_mat(&m.reference);
+    m.servo = dem_cell::Servo::new(m.servo.controls, m.servo.config);
+    m
+}
+
+fn rotation(theta: f64) -> Mat2 {
+    let (s, c) = theta.sin_cos();
+    Mat2::new(c, -s, s, c)
+}
+
+#[test]
+fn the_rotated_state_answers_with_the_rotated_response() {
+    // Nothing in the contact law, the cell, the servo or the probe has a
+    // preferred direction. Cundall's local damping has one: it acts on each
+    // Cartesian component of a disc's acceleration apart (as in YADE), so
+    // the path to equilibrium depends on how the packing sits in the axes,
+    // and a probe ends anywhere within its equilibrium tolerance
+    // (`probes.unbalanced_tol = 1e-4`) of the end state. Measured here:
+    // - turned by exactly 90° (no rounding: x → −y, y → x), where the
+    //   damping is the same, the responses agree to 3e-6 (total) and 3e-8
+    //   (elastic twins): the summation order of the forces alone differs;
+    // - turned by 37°, the elastic twins agree to 5e-5 and the total
+    //   responses to 4e-4, against 3e-6 for the rounding of the turn (the
+    //   state turned by 37° and back).
+    // The bounds are three times those; a preferred direction in the cell,
+    // the servo or the probe would show at the per-cent level (the
+    // response not turned differs by more than 1e-2).
+    let f = fixture();
+    let original = Assembly::load(&f.run.state("eta030")).unwrap();
+    let copy = |name: &str, a: &Assembly| {
+        let root = f.run.root().with_file_name(name);
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(&root).unwrap();
+        for file in ["scene.toml", "states.json"] {
+            std::fs::copy(f.run.root().join(file), root.join(file)).unwrap();
+        }
+        let run = RunDir::new(root);
+        std::fs::create_dir_all(run.state("eta030").parent().unwrap()).unwrap();
+        a.save(&run.state("eta030")).unwrap();
+        run
+    };
+    let theta = 37f64.to_radians();
+    let quarter = Mat2::new(0.0, -1.0, 1.0, 0.0);
+    let mut plain = original.clone();
+    plain.servo = dem_cell::Servo::new(plain.servo.controls, plain.servo.config);
+    let turned = rotated(&original, rotation(theta));
+    let back = rotated(&turned, rotation(-theta));
+    // The stored stress turns with the state.
+    let (s0, s1) = (original.stress().0, turned.stress().0);
+    assert!((s0.rotated(theta) - s1).norm() < 1e-12 * s0.norm());
+    let runs = [
+        copy("plain-rot", &plain),
+        copy("turned", &turned),
+        copy("back", &back),
+        copy("quarter", &rotated(&original, quarter)),
+    ];
+    // The preparation's time step and damping and a 2,000-step ramp, at
+    // which the figures above were measured: at the probes' default 0.5 /
+    // 0.4 and 1,200 steps every probe ends within its tolerance of a less
+    // sharply defined end state, and the rounding of the turn alone moves
+    // it by up to 5e-5 (total) and 3e-6 (elastic), as much as the turns.
+    let mut scene = f.scene.clone();
+    scene.probes.dt_safety = probe::scene::Inherited::INTEGRATION;
+    scene.probes.damping = probe::scene::Inherited::INTEGRATION;
+    scene.probes.ramp_steps = 2000;
+    let run = |run: &RunDir, k: usize, twin: Twin| {
+        let r = probes::run_task(&scene, run, &task(Kind::Direction, k, twin)).unwrap();
+        assert!(r.converged);
+        [probes::sym(&r.deps), probes::sym(&r.dsigma)]
+    };
+    let mut report = Vec::new();
+    let mut ok = true;
+    for (phi, az) in [(90.0, 0.0), (-90.0, 0.0), (0.0, 90.0), (45.0, 180.0)] {
+        let k = f.row(phi, az).index;
+        for twin in [Twin::Total, Twin::Elastic] {
+            let [x, y, z, w] = [0, 1, 2, 3].map(|i| run(&runs[i], k, twin));
+            for i in 0..2 {
+                let e = |a: Sym2, b: Sym2| (a - b).norm() / x[i].norm();
+                let turning = e(x[i].rotated(theta), y[i]);
+                let rounding = e(x[i], z[i]);
+                let quarter = e(x[i].rotated(std::f64::consts::FRAC_PI_2), w[i]);
+                let total = twin == Twin::Total;
+                ok &= quarter < if total { 1e-5 } else { 1e-7 };
+                ok &= turning < if total { 1.2e-3 } else { 1.5e-4 };
+                ok &= rounding < 1e-5;
+                report.push(format!(
+                    "direction {k} {twin:?} {}: 90° {quarter:.1e}, 37° {turning:.1e}, rounding {rounding:.1e}",
+                    ["dε", "dσ"][i]
+                ));
+            }
+        }
+    }
+    assert!(ok, "{}", report.join("\n"));
+    eprintln!("{}", report.join("\n"));
+    // The check can fail: the response not turned is another.
+    let k = f.row(0.0, 90.0).index;
+    let (x, y) = (
+        run(&runs[0], k, Twin::Total)[0],
+        run(&runs[1], k, Twin::Total)[0],
+    );
+    assert!((x - y).norm() > 1e-2 * x.norm(), "{x:?} vs {y:?}");
 }

@@ -455,7 +455,8 @@ fn the_troubleshooting_messages_are_the_programs() {
                 let t = w.join(" ");
                 t.len() < 4 || source.contains(&t)
             };
-            source.contains(p) || (0..words.len()).any(|k| part(&words[..k]) && part(&words[k + 1..]))
+            source.contains(p)
+                || (0..words.len()).any(|k| part(&words[..k]) && part(&words[k + 1..]))
         };
         let stretches = pieces
             .iter()

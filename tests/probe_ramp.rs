@@ -87,13 +87,15 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
 
 /// `probes.dt_safety` and `probes.damping` are settings of the probe stage
 /// alone: a run that changes them shares the stored states, its probes run
-/// at the time step and damping asked for (the defaults are the states'
-/// own, bit for bit), and they answer the same quasi-static probe.
+/// at the time step and damping asked for (`"integration"` gives the
+/// states' own, bit for bit), and they answer the same quasi-static probe.
 #[test]
 fn the_probes_own_time_step_and_damping_share_the_states() {
     use probe::scene::Inherited;
     let tmp = tempfile::tempdir().unwrap();
     let mut scene = common::small_scene("numerics", 300, &[0.3]);
+    scene.probes.dt_safety = Inherited::INTEGRATION;
+    scene.probes.damping = Inherited::INTEGRATION;
     scene.probes.elastic = ElasticMethod::Static;
     scene.probes.states = vec!["eta030".into()];
     scene.probes.directions = vec![0, 3, 8];
@@ -134,6 +136,32 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
         assert!(de > 0.0);
         assert!(de < 0.05 * e(x), "direction {}: {de} of {}", x.index, e(x));
     }
+    // A hold after the ramp: no probe ends before ramp + hold steps, and a
+    // step cap that leaves no room for it is refused.
+    let mut held = scene.clone();
+    held.probes.hold_steps = 700;
+    let hold = RunDir::new(tmp.path().join("hold"));
+    assert!(probe::share_prepared(&held, &base, &hold).unwrap());
+    pipeline::probe(&hold).unwrap();
+    let z = rows(&hold);
+    assert_eq!(z.len(), 3);
+    let ramp = scene.probes.ramp_steps;
+    assert!(
+        x.iter().any(|r| r.steps < ramp + 700),
+        "the hold must matter here"
+    );
+    assert!(
+        z.iter().all(|r| r.steps >= ramp + 700 && r.converged),
+        "{z:?}"
+    );
+    let text = held.to_toml().replace(
+        &format!("\nmax_steps = {}\n", held.probes.max_steps),
+        &format!("\nmax_steps = {}\n", ramp + 700),
+    );
+    let err = probe::Scene::from_toml(&text, "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("probes.hold_steps"), "{err}");
     // Past the measured stability limit, refused with the key's name.
     let text = fast.to_toml().replace(
         "dt_safety = 0.4",

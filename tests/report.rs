@@ -185,6 +185,15 @@ fn each_svg_parses_with_its_title_and_marks() {
             path.display(),
             texts.len()
         );
+        // Every text names the embedded font of the PNGs first.
+        for n in doc.descendants().filter(|n| n.tag_name().name() == "text") {
+            let family = n.attribute("font-family").unwrap_or_default();
+            assert!(
+                family.starts_with("DejaVu Sans,"),
+                "{}: font-family {family:?}",
+                path.display()
+            );
+        }
         let marks = doc
             .descendants()
             .filter(|n| matches!(n.tag_name().name(), "circle" | "polyline" | "path" | "line"))

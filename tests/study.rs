@@ -734,3 +734,42 @@ fn states_from_links_the_prepared_states_of_an_equal_preparation() {
         "{err}"
     );
 }
+
+/// `loading.continue_dt_safety` changes the curve past the last stored
+/// state alone: the states are the same bit for bit, the curve up to them
+/// too, and the continuation to the same strain takes about as many times
+/// fewer steps as its time step is larger.
+#[test]
+fn the_continuation_time_step_leaves_the_states() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fast = tiny_scene();
+    let mut scene = fast.clone();
+    scene.loading.continue_dt_safety = probe::scene::Inherited::INTEGRATION;
+    let safety = fast.loading.continue_dt_safety.own().unwrap();
+    assert!(safety > 2.0 * scene.integration.dt_safety, "{safety}");
+    let (a, b) = (
+        RunDir::new(tmp.path().join("a")),
+        RunDir::new(tmp.path().join("b")),
+    );
+    probe::prepare(&scene, &a).unwrap();
+    probe::prepare(&fast, &b).unwrap();
+    for name in ["iso", "eta030"] {
+        let x = std::fs::read(a.state(name)).unwrap();
+        let y = std::fs::read(b.state(name)).unwrap();
+        assert!(x == y, "state {name} differs");
+    }
+    let rows = |r: &RunDir| -> Vec<probe::LoadingRow> { read_csv(&r.loading_csv()).unwrap() };
+    let (x, y) = (rows(&a), rows(&b));
+    let last = x.iter().rposition(|r| !r.stored.is_empty()).unwrap();
+    assert_eq!(last, y.iter().rposition(|r| !r.stored.is_empty()).unwrap());
+    for (p, q) in x[..=last].iter().zip(&y[..=last]) {
+        assert_eq!(p.step, q.step);
+        assert_eq!(p.eta.to_bits(), q.eta.to_bits());
+    }
+    let span = |v: &[probe::LoadingRow]| (v[v.len() - 1].step - v[last].step) as f64;
+    let ratio = span(&x) / span(&y) / (safety / scene.integration.dt_safety);
+    assert!((0.8..1.25).contains(&ratio), "{ratio}");
+    let end = |v: &[probe::LoadingRow]| v[v.len() - 1].axial_strain;
+    assert!(end(&x) >= scene.loading.continue_to_strain);
+    assert!(end(&y) >= scene.loading.continue_to_strain);
+}

@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn page() -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/tutorial.md"))
-        .unwrap()
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/tutorial.md")).unwrap()
 }
 
 /// The page's ```sh blocks, in order, with the line each starts on.
@@ -44,12 +43,20 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
     let text = page();
     let blocks = shell_blocks(&text);
     // The install command is the one block not run: it would install.
-    assert!(blocks[0].1.starts_with("cargo install --path ."), "{:?}", blocks[0]);
+    assert!(
+        blocks[0].1.starts_with("cargo install --path ."),
+        "{:?}",
+        blocks[0]
+    );
     let blocks = &blocks[1..];
     assert!(blocks.len() >= 3, "{blocks:?}");
     let dir = tempfile::tempdir().unwrap();
     let bin = Path::new(env!("CARGO_BIN_EXE_noncoax")).parent().unwrap();
-    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     for (line, body) in blocks {
         assert!(
             body.lines().all(|l| !l.starts_with("cargo ")),
@@ -78,7 +85,10 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
         .map(|f| num(&f["k1_kbar"]))
         .collect();
     assert_eq!(k1.len(), 3);
-    assert!(k1[0] < k1[1] && k1[1] < k1[2] && k1[2] > 5.0 * k1[0], "{k1:?}");
+    assert!(
+        k1[0] < k1[1] && k1[1] < k1[2] && k1[2] > 5.0 * k1[0],
+        "{k1:?}"
+    );
     for f in ["report.md", "figures/loading.png", "figures/k1-eta030.png"] {
         assert!(runs.join("quick").join(f).exists(), "{f}");
     }
@@ -90,8 +100,16 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
     assert_eq!(states.len(), 3);
     for s in states {
         let name = s["state"].as_str().unwrap();
-        assert!(num(&s["elastic"]["relative_rms"]) < 0.02, "{name}: {}", s["elastic"]);
-        assert!(num(&s["plastic"]["slope"]) > 1.02, "{name}: {}", s["plastic"]);
+        assert!(
+            num(&s["elastic"]["relative_rms"]) < 0.02,
+            "{name}: {}",
+            s["elastic"]
+        );
+        assert!(
+            num(&s["plastic"]["slope"]) > 1.02,
+            "{name}: {}",
+            s["plastic"]
+        );
         assert!(num(&s["k1_ratio"]) > 1.02, "{name}: {}", s["k1_ratio"]);
     }
     let k1_ratio: Vec<f64> = states.iter().map(|s| num(&s["k1_ratio"])).collect();
@@ -99,8 +117,14 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
         .iter()
         .map(|s| num(&s["total"]["relative_rms"]))
         .collect();
-    assert!(k1_ratio[2] > k1_ratio[0] && k1_ratio[2] > k1_ratio[1], "{k1_ratio:?}");
-    assert!(total_rms[2] > total_rms[0] && total_rms[2] > total_rms[1], "{total_rms:?}");
+    assert!(
+        k1_ratio[2] > k1_ratio[0] && k1_ratio[2] > k1_ratio[1],
+        "{k1_ratio:?}"
+    );
+    assert!(
+        total_rms[2] > total_rms[0] && total_rms[2] > total_rms[1],
+        "{total_rms:?}"
+    );
 
     // Section 4: the error falls as the ramp grows, paired.
     let mut table = csv::Reader::from_path(runs.join("ramp/tradeoff.csv")).unwrap();
@@ -109,12 +133,20 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
     let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
     let error: Vec<(String, f64)> = rows
         .iter()
-        .map(|r| (r[col("setting")].to_owned(), r[col("error")].parse().unwrap()))
+        .map(|r| {
+            (
+                r[col("setting")].to_owned(),
+                r[col("error")].parse().unwrap(),
+            )
+        })
         .collect();
     let names: Vec<&str> = error.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(names, ["ramp500", "ramp1000", "ramp2000"]);
     assert!(rows.iter().all(|r| &r[col("paired")] == "true"));
-    assert!(error[0].1 > error[1].1 && error[1].1 > error[2].1, "{error:?}");
+    assert!(
+        error[0].1 > error[1].1 && error[1].1 > error[2].1,
+        "{error:?}"
+    );
     assert_eq!(error[2].1, 0.0, "the reference against itself");
     assert!(runs.join("ramp/convergence.png").exists());
 }

@@ -315,6 +315,12 @@ pub const KEYS: &[Key] = &[
     )
     .and("below `servo.max_inertial`"),
     key(
+        "loading.continue_dt_safety",
+        "time step of that continuation as a fraction of the critical step `sqrt(m_min/k_max)`; the states are stored before it, so it changes the curve past them alone",
+        "",
+        OrIntegration(1e-4, crate::scene::PROBE_DT_SAFETY_MAX),
+    ),
+    key(
         "loading.fast_inertial_number",
         "a faster rate (inertial number) for the loading wherever the stress ratio is more than `loading.slow_window` below the next stored ratio; `loading.inertial_number` over that window (0: the whole loading at `loading.inertial_number`)",
         "",
@@ -371,6 +377,12 @@ pub const KEYS: &[Key] = &[
         Word(&["linear", "cosine"]),
     ),
     key(
+        "probes.hold_steps",
+        "steps the stress target is held after the ramp before the equilibrium test may end a probe run",
+        "steps",
+        AtLeast(0),
+    ),
+    key(
         "probes.dt_safety",
         "time step of the probe runs as a fraction of the critical step `sqrt(m_min/k_max)`; the stored states are the same whatever it is, so runs that differ in it can share them (`--states-from`)",
         "",
@@ -388,7 +400,7 @@ pub const KEYS: &[Key] = &[
         "steps",
         AtLeast(2),
     )
-    .and("above `probes.ramp_steps`"),
+    .and("above `probes.ramp_steps + probes.hold_steps`"),
     key(
         "probes.check_interval",
         "steps between equilibrium checks of a probe run",

@@ -259,7 +259,7 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Pro
     ];
     let (max_steps, min_steps, tol) = match task.kind {
         Kind::Null => (null_steps(scene), null_steps(scene), 0.0),
-        _ => (p.max_steps, p.ramp_steps, p.unbalanced_tol),
+        _ => (p.max_steps, p.ramp_steps + p.hold_steps, p.unbalanced_tol),
     };
     let params = &a.state.params;
     let dt = p.dt_safety.own().map_or(params.dt, |safety| {

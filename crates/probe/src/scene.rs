@@ -451,6 +451,10 @@ pub struct Loading {
     /// The rate of that continuation, as an inertial number: the curve
     /// alone is far less sensitive to the rate than the states' moduli.
     pub continue_inertial_number: f64,
+    /// The time step of that continuation as a fraction of the critical
+    /// step, or `"integration"` (that of the loading). The states are
+    /// stored before it, so it changes the curve past them alone.
+    pub continue_dt_safety: Inherited,
     /// A faster rate (inertial number) for the loading far from the stored
     /// ratios: it applies wherever `η` is more than `slow_window` below the
     /// next stored ratio, and `inertial_number` over that window (0: the
@@ -479,6 +483,9 @@ pub struct Probes {
     pub ramp_steps: u64,
     /// Shape of that ramp.
     pub ramp_shape: RampShape,
+    /// Steps the target is held after the ramp before the equilibrium test
+    /// may end a probe.
+    pub hold_steps: u64,
     /// Time step of the probe runs as a fraction of the critical step, or
     /// `"integration"` (that of the preparation, the default).
     pub dt_safety: Inherited,
@@ -523,7 +530,10 @@ pub const QUASI_STATIC_LOADING: f64 = 1e-5;
 /// strain is within 1.4 % of that at 0.15; at 0.7 two of the three never
 /// settle (the unbalanced-force ratio stays at 5e-4 for 100,000 steps), at
 /// 0.8 they drift off by 26 to 64 times their strain and at 1.2 the cell
-/// collapses. 0.5 keeps a margin of 1.4 to the first failure.
+/// collapses. 0.5 keeps a margin of 1.4 to the first failure. It is also
+/// the default of the probes and of the loading's continuation past the
+/// stored states: all 1,800 probe runs at 0.5 of
+/// `data/tradeoff/probe-numerics.toml` settled.
 pub const PROBE_DT_SAFETY_MAX: f64 = 0.5;
 
 /// The narrowest window of slow loading before each stored ratio, in
@@ -687,6 +697,9 @@ impl Default for Loading {
             curve_only: false,
             continue_to_strain: 0.0,
             continue_inertial_number: 3e-4,
+            // The continuation draws the curve alone: at 0.5 its steps are
+            // 30 % of the preparation's fewer and the peak moves by 0.2 %.
+            continue_dt_safety: Inherited::Value(PROBE_DT_SAFETY_MAX),
             fast_inertial_number: 0.0,
             slow_window: QUASI_STATIC_WINDOW,
         }
@@ -715,10 +728,15 @@ impl Default for Probes {
             pole: true,
             full_sphere: false,
             size: 1e-2,
-            ramp_steps: 2000,
+            // The cheapest probe numerics within 1.5 % of a 9,600-step ramp
+            // at 0.15 / 0.2 in K1 and K2 and 0.01 in M̂1, at 4,000 and
+            // 16,000 discs (data/tradeoff/probe-numerics.toml,
+            // probe-numerics-16k.toml; docs/tradeoff.md).
+            ramp_steps: 1200,
             ramp_shape: RampShape::Linear,
-            dt_safety: Inherited::INTEGRATION,
-            damping: Inherited::INTEGRATION,
+            hold_steps: 0,
+            dt_safety: Inherited::Value(PROBE_DT_SAFETY_MAX),
+            damping: Inherited::Value(0.4),
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,
@@ -995,13 +1013,13 @@ impl Scene {
             last = eta;
         }
         let pr = &self.probes;
-        if pr.max_steps <= pr.ramp_steps {
+        if pr.max_steps <= pr.ramp_steps + pr.hold_steps {
             return Err(bad_against(
                 "probes.max_steps",
                 "probes.ramp_steps",
                 format!(
-                    "must exceed probes.ramp_steps = {}, got {}",
-                    pr.ramp_steps,
+                    "must exceed probes.ramp_steps + probes.hold_steps = {}, got {}",
+                    pr.ramp_steps + pr.hold_steps,
                     shown(
                         "probes.max_steps",
                         &toml::Value::Integer(pr.max_steps as i64)
@@ -1130,15 +1148,18 @@ mod tests {
     }
 
     #[test]
-    fn the_default_and_paper_ramps_are_as_long_as_measured_enough() {
-        // The ramp's error follows its length in steps, not the cell's size:
-        // about 4,200 steps bring K1 within 1.5 % of an eight-crossing ramp
-        // at 4,000, 16,000 and 50,000 discs (docs/tradeoff.md, "Probe
-        // ramp"); 2,000 leave it 4 % high at η = 0.4.
-        for name in ["default", "paper"] {
+    fn the_embedded_ramps_last_as_long_as_measured_enough() {
+        // The ramp's error follows its duration, steps times the time step,
+        // not the cell's size: 1,200 steps at 0.5 (600 critical steps) are
+        // within 1.5 % in K1 and K2 of the reference at 4,000 and 16,000
+        // discs, 4,200 at 0.15 (630) within 1.5 % at 50,000; 1,200 at 0.15
+        // (180) leave K1 6 % high at η = 0.4 (docs/tradeoff.md).
+        for (name, _) in EMBEDDED {
             let scene = Scene::resolve(name).unwrap();
-            assert!(scene.probes.ramp_steps >= 4200, "{name}");
-            assert!(scene.probes.max_steps > scene.probes.ramp_steps, "{name}");
+            let p = &scene.probes;
+            let duration = p.ramp_steps as f64 * p.dt_safety.or(scene.integration.dt_safety);
+            assert!(duration >= 600.0 - 1e-9, "{name}: {duration}");
+            assert!(p.max_steps > p.ramp_steps + p.hold_steps, "{name}");
         }
     }
 }

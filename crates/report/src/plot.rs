@@ -16,7 +16,11 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 /// The font family every text uses.
-const FONT: &str = "sans-serif";
+const FONT: &str = "DejaVu Sans";
+
+/// The font list an SVG names: the embedded font first (the PNG's), then
+/// the one it derives from, with the same metrics, then a generic family.
+const SVG_FONTS: &str = "DejaVu Sans, Bitstream Vera Sans, Verdana, sans-serif";
 
 /// Register the embedded font with plotters (once per process).
 pub fn register_fonts() -> Result<()> {
@@ -451,12 +455,18 @@ impl Figure {
                 .map_err(|e| anyhow!("{e}"))
                 .with_context(|| format!("drawing {}", png.display()))?;
         }
+        let mut text = String::new();
         {
-            let root = SVGBackend::new(&svg, self.size).into_drawing_area();
+            let root = SVGBackend::with_string(&mut text, self.size).into_drawing_area();
             self.draw(&root, false)
                 .map_err(|e| anyhow!("{e}"))
                 .with_context(|| format!("drawing {}", svg.display()))?;
         }
+        let text = text.replace(
+            &format!("font-family=\"{FONT}\""),
+            &format!("font-family=\"{SVG_FONTS}\""),
+        );
+        std::fs::write(&svg, text).with_context(|| format!("writing {}", svg.display()))?;
         Ok([png, svg])
     }
 
@@ -662,8 +672,8 @@ fn draw_markers<DB: DrawingBackend>(
     Ok(())
 }
 
-fn draw_item<DB: DrawingBackend>(
-    chart: &mut Chart<'_, DB>,
+fn draw_item<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
     item: &Item,
     per_px: (f64, f64),
     bitmap: bool,
@@ -713,9 +723,19 @@ fn draw_item<DB: DrawingBackend>(
             if let Some(l) = label {
                 let c = *colour;
                 let w = *width;
-                s.label(text_for(l, bitmap)).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], style_of(c, false, w))
-                });
+                let s = s.label(text_for(l, bitmap));
+                // The legend's sample is drawn as the line is: dashed or not.
+                if *dashed {
+                    s.legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(0, 0), (9, 0)], style_of(c, false, w))
+                            + PathElement::new(vec![(15, 0), (18, 0)], style_of(c, false, w))
+                    });
+                } else {
+                    s.legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], style_of(c, false, w))
+                    });
+                }
             }
         }
         Item::Arrows {
