@@ -450,10 +450,11 @@ fn the_rotated_state_answers_with_the_rotated_response() {
         copy("quarter", &rotated(&original, quarter)),
     ];
     // The preparation's time step and damping and a 2,000-step ramp, at
-    // which the figures above were measured: at the probes' default 0.5 /
-    // 0.4 and 1,200 steps every probe ends within its tolerance of a less
-    // sharply defined end state, and the rounding of the turn alone moves
-    // it by up to 5e-5 (total) and 3e-6 (elastic), as much as the turns.
+    // which the figures above were measured: at 0.5 / 0.4 (the probes'
+    // defaults) and 1,200 steps every probe ends within its tolerance of a
+    // less sharply defined end state, and the rounding of the turn alone
+    // moved it by up to 5e-5 (total) and 3e-6 (elastic), as much as the
+    // turns.
     let mut scene = f.scene.clone();
     scene.probes.dt_safety = probe::scene::Inherited::INTEGRATION;
     scene.probes.damping = probe::scene::Inherited::INTEGRATION;

@@ -730,9 +730,9 @@ impl Default for Probes {
             size: 1e-2,
             // The cheapest probe numerics within 1.5 % of a 9,600-step ramp
             // at 0.15 / 0.2 in K1 and K2 and 0.01 in M̂1, at 4,000 and
-            // 16,000 discs (data/tradeoff/probe-numerics.toml,
+            // 16,000 discs (with `dt_safety` 0.5 and `damping` 0.4) (data/tradeoff/probe-numerics.toml,
             // probe-numerics-16k.toml; docs/tradeoff.md).
-            ramp_steps: 1200,
+            ramp_steps: 1500,
             ramp_shape: RampShape::Linear,
             hold_steps: 0,
             dt_safety: Inherited::Value(PROBE_DT_SAFETY_MAX),
@@ -1150,7 +1150,7 @@ mod tests {
     #[test]
     fn the_embedded_ramps_last_as_long_as_measured_enough() {
         // The ramp's error follows its duration, steps times the time step,
-        // not the cell's size: 1,200 steps at 0.5 (600 critical steps) are
+        // not the cell's size: 1,500 steps at 0.5 (750 critical steps) are
         // within 1.5 % in K1 and K2 of the reference at 4,000 and 16,000
         // discs, 4,200 at 0.15 (630) within 1.5 % at 50,000; 1,200 at 0.15
         // (180) leave K1 6 % high at η = 0.4 (docs/tradeoff.md).
