@@ -1,7 +1,11 @@
-//! The `noncoax` command line: runs the study's stages on a run folder.
+//! The `noncoax` command line: runs the study's stages on a run folder or
+//! an ensemble (the `study` crate), with the report drawn by the `report`
+//! crate.
 
-use noncoax::{ensemble, pipeline};
 use report::export;
+use study::ensemble;
+use study::set::{self, Done, RunSet};
+use study::{Loaded, slurm, sweep};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
@@ -232,74 +236,39 @@ fn run(cli: Cli) -> Result<()> {
             .context("setting up the thread pool")?;
     }
     match cli.command {
-        Command::Study(args) => {
-            share_states(&args)?;
-            study(args.scene(), args.out.clone(), args.seeds.as_deref())
-        }
+        Command::Study(args) => study(&args),
         Command::Prepare(args) => {
-            let loaded = pipeline::load_scene(args.scene())?;
-            if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
-                let ens = open_ensemble(&loaded, &seeds, args.out)?;
-                for (seed, p) in ensemble::prepare(&ens)? {
-                    println!("seed {seed}: {} states stored", p.states.len());
-                }
-                return Ok(());
-            }
-            share_states(&args)?;
-            let run = run_dir(&loaded.scene, args.out);
-            prepare(&loaded, &run)
-        }
-        Command::Probe { run, task: None } if ensemble::is_root(&run) => {
-            for (seed, checks) in ensemble::probe(&ensemble::Ensemble::open(&run)?)? {
-                println!("seed {seed}:");
-                print_checks(&checks);
-            }
-            Ok(())
-        }
-        Command::Fit { run } if ensemble::is_root(&run) => {
-            for (seed, fits) in ensemble::fit(&ensemble::Ensemble::open(&run)?)? {
-                println!("seed {seed}:");
-                print_fits(&fits);
-            }
-            Ok(())
-        }
-        Command::Rotate { run } if ensemble::is_root(&run) => {
-            for (seed, out) in ensemble::rotate(&ensemble::Ensemble::open(&run)?)? {
-                println!("seed {seed}:");
-                print_rotations(&out);
-            }
-            Ok(())
-        }
-        Command::Report { run } if ensemble::is_root(&run) => {
-            let ens = ensemble::Ensemble::open(&run)?;
-            let r = ensemble::report(&ens)?;
-            print_ensemble(&ensemble::aggregate_run(&ens)?);
-            print_report(&r);
+            let (loaded, set) = open_set(&args)?;
+            warn_loading_rate(&loaded);
+            let prepared = set::prepare(&set).context("prepare")?;
+            print_prepared(&set, &prepared);
             Ok(())
         }
         Command::Probe { run, task: None } => {
-            let checks = pipeline::probe(&RunDir::new(run))?;
-            print_checks(&checks);
+            let set = RunSet::open(&run)?;
+            for_each(&set, &set::probe(&set)?, |c| print_checks(c));
             Ok(())
         }
         Command::Probe { run, task: Some(i) } => {
-            let ran = noncoax::slurm::run_batch(&RunDir::new(run), i)?;
+            let ran = slurm::run_batch(&RunSet::open(&run)?, i)?;
             println!("task {i}: ran {ran} probe runs");
             Ok(())
         }
         Command::Slurm { command } => slurm(command),
         Command::Fit { run } => {
-            let (fits, _) = pipeline::fit(&RunDir::new(run))?;
-            print_fits(&fits);
+            let set = RunSet::open(&run)?;
+            for_each(&set, &set::fit(&set)?, |f| print_fits(f));
             Ok(())
         }
         Command::Rotate { run } => {
-            let out = pipeline::rotate(&RunDir::new(run))?;
-            print_rotations(&out);
+            let set = RunSet::open(&run)?;
+            for_each(&set, &set::rotate(&set)?, |r| print_rotations(r));
             Ok(())
         }
         Command::Report { run } => {
-            let r = report::report(&RunDir::new(run))?;
+            let set = RunSet::open(&run)?;
+            let r = set::report(&set, &report::Renderer)?;
+            print_ensemble(&set)?;
             print_report(&r);
             Ok(())
         }
@@ -360,14 +329,11 @@ fn run(cli: Cli) -> Result<()> {
                 Some(p) => {
                     let text = std::fs::read_to_string(&p)
                         .with_context(|| format!("reading {}", p.display()))?;
-                    noncoax::tradeoff::Plan::from_toml(&text, &p.display().to_string())?
+                    sweep::Plan::from_toml(&text, &p.display().to_string())?
                 }
-                None => noncoax::tradeoff::Plan::from_toml(
-                    noncoax::tradeoff::DEFAULT_PLAN,
-                    "(embedded)",
-                )?,
+                None => sweep::Plan::from_toml(sweep::DEFAULT_PLAN, "(embedded)")?,
             };
-            let rows = noncoax::tradeoff::tradeoff(&plan, &out)?;
+            let rows = sweep::tradeoff(&plan, &out, &report::Renderer)?;
             println!(
                 "{} settings; table in {}",
                 rows.len(),
@@ -381,11 +347,11 @@ fn run(cli: Cli) -> Result<()> {
             markdown,
         } => {
             if let Some(name) = print {
-                print!("{}", pipeline::scene_listing(&name)?);
+                print!("{}", study::loaded::scene_listing(&name)?);
             } else if list {
-                print!("{}", pipeline::scene_list()?);
+                print!("{}", study::loaded::scene_list()?);
             } else if markdown {
-                print!("{}", pipeline::scene_reference()?);
+                print!("{}", study::loaded::scene_reference()?);
             }
             Ok(())
         }
@@ -468,10 +434,9 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             core_rate,
             steps_per_run,
         } => {
-            let run = RunDir::new(run);
-            // The cost of one run's array (an ensemble's seeds each have theirs).
-            if run.scene().exists() {
-                let p = noncoax::slurm::predict(&run, batch, core_rate, steps_per_run)?;
+            let set = RunSet::open(&run)?;
+            {
+                let p = slurm::predict(&set, batch, core_rate, steps_per_run)?;
                 println!(
                     "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
                     p.runs,
@@ -485,9 +450,9 @@ fn slurm(command: SlurmCommand) -> Result<()> {
                     p.task_hours
                 );
             }
-            let script = noncoax::slurm::plan(
-                &run,
-                &noncoax::slurm::ScriptOptions {
+            let script = slurm::plan(
+                &set,
+                &slurm::ScriptOptions {
                     batch,
                     partition,
                     time,
@@ -510,7 +475,7 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             Ok(())
         }
         SlurmCommand::Status { run, json } => {
-            let s = noncoax::slurm::status(&RunDir::new(run))?;
+            let s = slurm::status(&RunSet::open(&run)?)?;
             if json {
                 println!("{}", serde_json::to_string(&s)?);
                 return Ok(());
@@ -528,22 +493,39 @@ fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
     RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
 }
 
-fn warn_loading_rate(loaded: &pipeline::Loaded) {
+fn warn_loading_rate(loaded: &Loaded) {
     if let Some(w) = loaded.scene.loading_rate_warning() {
         eprintln!("warning: {w}");
     }
 }
 
+/// The run set of `study` and `prepare`: the ensemble of the seeds of
+/// `--seeds` or the scene's `seeds` (in `--out`, default
+/// `runs/<name>-ensemble`), else the single run (in `--out`, default
+/// `runs/<name>`), with the states of `--states-from` linked in.
+fn open_set(args: &SceneArgs) -> Result<(Loaded, RunSet)> {
+    let loaded = study::load_scene(args.scene())?;
+    if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
+        let root = args.out.clone().unwrap_or_else(|| {
+            PathBuf::from("runs").join(format!("{}-ensemble", loaded.scene.name))
+        });
+        let ens = ensemble::Ensemble::create(&loaded, &seeds, &root)?;
+        return Ok((loaded, RunSet::of_ensemble(&ens)));
+    }
+    let run = run_dir(&loaded.scene, args.out.clone());
+    let set = RunSet::single(&loaded, &run)?;
+    share_states(&loaded, args, &run)?;
+    Ok((loaded, set))
+}
+
 /// `--states-from`: link the prepared states of another run into the run
-/// folder of `args`, where its scene allows.
-fn share_states(args: &SceneArgs) -> Result<()> {
+/// folder, where its scene allows.
+fn share_states(loaded: &Loaded, args: &SceneArgs, run: &RunDir) -> Result<()> {
     let Some(from) = &args.states_from else {
         return Ok(());
     };
-    let loaded = pipeline::load_scene(args.scene())?;
-    let run = run_dir(&loaded.scene, args.out.clone());
     let source = RunDir::new(from);
-    if probe::share_prepared(&loaded.scene, &source, &run)
+    if probe::share_prepared(&loaded.scene, &source, run)
         .with_context(|| format!("--states-from {}", from.display()))?
     {
         println!(
@@ -555,48 +537,44 @@ fn share_states(args: &SceneArgs) -> Result<()> {
     Ok(())
 }
 
-/// A single run's stage refuses an ensemble's folder.
-fn not_an_ensemble(run: &RunDir) -> Result<()> {
-    if ensemble::is_root(run.root()) {
-        anyhow::bail!(
-            "{} holds an ensemble ({}): give --seeds to resume it, or choose another --out",
-            run.root().display(),
-            ensemble::ENSEMBLE_TOML
-        );
+/// Print each member's outcome of a stage, under its seed for an ensemble.
+fn for_each<T>(set: &RunSet, out: &[(u64, T)], print: impl Fn(&T)) {
+    for (seed, t) in out {
+        if set.is_ensemble() {
+            println!("seed {seed}:");
+        }
+        print(t);
     }
-    Ok(())
 }
 
-fn prepare(loaded: &pipeline::Loaded, run: &RunDir) -> Result<()> {
-    not_an_ensemble(run)?;
-    warn_loading_rate(loaded);
-    let prepared = pipeline::prepare(loaded, run).context("prepare")?;
-    print_prepared(loaded, run, &prepared);
-    Ok(())
-}
-
-fn print_prepared(loaded: &pipeline::Loaded, run: &RunDir, prepared: &probe::Prepared) {
-    let p0 = loaded.scene.p0();
-    if prepared.resumed_complete {
-        println!("{}: states already prepared", run.root().display());
-    }
-    for s in &prepared.states {
-        println!(
-            "{:>8}  η {:.4}  p/p0 {:.5}  porosity {:.4}  z {:.3} ({:.3} w/o rattlers)  a {:.3}  steps {}  {}",
-            s.name,
-            s.eta,
-            s.p / p0,
-            s.porosity,
-            s.coordination,
-            s.coordination_no_rattlers,
-            s.anisotropy,
-            s.steps,
-            if s.converged {
-                "converged"
-            } else {
-                "NOT CONVERGED"
-            }
-        );
+fn print_prepared(set: &RunSet, prepared: &[(u64, probe::Prepared)]) {
+    let p0 = set.loaded.scene.p0();
+    for (seed, prepared) in prepared {
+        if set.is_ensemble() {
+            println!("seed {seed}: {} states stored", prepared.states.len());
+            continue;
+        }
+        if prepared.resumed_complete {
+            println!("{}: states already prepared", set.root.root().display());
+        }
+        for s in &prepared.states {
+            println!(
+                "{:>8}  η {:.4}  p/p0 {:.5}  porosity {:.4}  z {:.3} ({:.3} w/o rattlers)  a {:.3}  steps {}  {}",
+                s.name,
+                s.eta,
+                s.p / p0,
+                s.porosity,
+                s.coordination,
+                s.coordination_no_rattlers,
+                s.anisotropy,
+                s.steps,
+                if s.converged {
+                    "converged"
+                } else {
+                    "NOT CONVERGED"
+                }
+            );
+        }
     }
 }
 
@@ -756,26 +734,19 @@ fn bench(
     Ok(())
 }
 
-/// The ensemble of `loaded` over `seeds` in `out` (default
-/// `runs/<name>-ensemble`).
-fn open_ensemble(
-    loaded: &pipeline::Loaded,
-    seeds: &[u64],
-    out: Option<PathBuf>,
-) -> Result<ensemble::Ensemble> {
-    let root = out
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-ensemble", loaded.scene.name)));
-    ensemble::Ensemble::create(loaded, seeds, &root)
-}
-
-fn print_ensemble(r: &ensemble::EnsembleResult) {
-    let f = |s: Option<&ensemble::Stat>| match s {
-        Some(ensemble::Stat {
+/// An ensemble's combined statistics (nothing for a single run).
+fn print_ensemble(set: &RunSet) -> Result<()> {
+    if !set.is_ensemble() {
+        return Ok(());
+    }
+    let r: ensemble::EnsembleResult = set.root.read_json(probe::run::File::EnsembleResult, &[])?;
+    let f = |s: Option<&study::stats::Stat>| match s {
+        Some(study::stats::Stat {
             mean: Some(m),
             std: Some(sd),
             ..
         }) => format!("{m:.4} ± {sd:.4}"),
-        Some(ensemble::Stat { mean: Some(m), .. }) => format!("{m:.4}"),
+        Some(study::stats::Stat { mean: Some(m), .. }) => format!("{m:.4}"),
         _ => "-".into(),
     };
     for s in r.states.iter().filter(|s| !s.fitted.is_empty()) {
@@ -793,53 +764,46 @@ fn print_ensemble(r: &ensemble::EnsembleResult) {
     for x in &r.failures {
         println!("seed {} state {} not fitted: {}", x.seed, x.state, x.error);
     }
+    Ok(())
 }
 
-fn study(scene: &str, out: Option<PathBuf>, seeds: Option<&str>) -> Result<()> {
-    let loaded = pipeline::load_scene(scene)?;
-    if let Some(seeds) = ensemble::seeds_of(&loaded.scene, seeds)? {
-        let ens = open_ensemble(&loaded, &seeds, out)?;
+fn study(args: &SceneArgs) -> Result<()> {
+    let (loaded, set) = open_set(args)?;
+    if set.is_ensemble() {
         println!(
             "ensemble of scene `{}` over seeds {:?} in {}",
             loaded.scene.name,
-            seeds,
-            ens.root.root().display()
+            loaded.scene.seeds,
+            set.root.root().display()
         );
-        if let Some(w) = loaded.scene.loading_rate_warning() {
-            eprintln!("warning: {w}");
-        }
-        let r = ensemble::study(&ens)?;
-        print_ensemble(&r);
-        println!("report: {}", ens.root.root().join("report.md").display());
-        return Ok(());
+    } else {
+        println!(
+            "study of scene `{}` in {}",
+            loaded.scene.name,
+            set.root.root().display()
+        );
     }
-    let run = run_dir(&loaded.scene, out);
-    println!(
-        "study of scene `{}` in {}",
-        loaded.scene.name,
-        run.root().display()
-    );
-    not_an_ensemble(&run)?;
     warn_loading_rate(&loaded);
-    let show = |d: &pipeline::Done<'_>| match d {
-        pipeline::Done::Prepared(p) => print_prepared(&loaded, &run, p),
-        pipeline::Done::Probed(c) => print_checks(c),
-        pipeline::Done::Fitted(f) => print_fits(f),
-        pipeline::Done::Rotated(r) => print_rotations(r),
-        pipeline::Done::Reported(_) => {}
-        pipeline::Done::Skipped(why) => println!("{why}"),
+    let show = |d: &Done<'_>| match d {
+        Done::Prepared(p) => print_prepared(&set, p),
+        Done::Probed(c) => for_each(&set, c, |c| print_checks(c)),
+        Done::Fitted(f) => for_each(&set, f, |f| print_fits(f)),
+        Done::Rotated(r) => for_each(&set, r, |r| print_rotations(r)),
+        Done::Reported(_) => {}
+        Done::Skipped(why) => println!("{why}"),
     };
-    let options = pipeline::StudyOptions {
-        report: true,
+    let options = set::StudyOptions {
+        report: Some(&report::Renderer),
         on_stage: Some(&show),
     };
-    let outcome = pipeline::study(&loaded, &run, &options)?;
+    let outcome = set::study(&set, &options)?;
     let times: Vec<String> = outcome
         .times
         .iter()
         .map(|(stage, s)| format!("{stage} {s:.1} s"))
         .collect();
     println!("wall time: {}", times.join(", "));
+    print_ensemble(&set)?;
     if let Some(r) = &outcome.report {
         print_report(r);
     }

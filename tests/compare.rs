@@ -4,7 +4,6 @@
 //! solve, the question the command answers for YADE's probes) the figures
 //! are those of the two runs' own files.
 
-use noncoax::pipeline;
 use probe::RunDir;
 use probe::scene::ElasticMethod;
 use report::compare::Comparison;
@@ -29,8 +28,8 @@ fn two_runs_compare_probe_by_probe_and_fit_by_fit() {
     let stat = RunDir::new(tmp.path().join("static"));
     assert!(probe::share_prepared(&statics, &twins, &stat).unwrap());
     for run in [&twins, &stat] {
-        pipeline::probe(run).unwrap();
-        pipeline::fit(run).unwrap();
+        common::probe(run).unwrap();
+        study::stages::fit(run).unwrap();
     }
     let copy = tmp.path().join("copy");
     common::copy_dir(twins.root(), &copy);

@@ -3,10 +3,11 @@
 //! the job array covers every seed's probes, and a seed whose fit fails is
 //! reported without stopping the others.
 
-use noncoax::ensemble::{self, EnsembleResult, SeedTask};
 use probe::Scene;
 use probe::run::read_json;
 use std::path::{Path, PathBuf};
+use study::ensemble::{self, EnsembleResult};
+use study::set::SetTask;
 
 mod common;
 
@@ -258,16 +259,16 @@ fn one_job_array_runs_every_seeds_probes() {
     ok(&noncoax(&["slurm", "plan", s(&array), "--batch", "7"]));
     #[derive(serde::Deserialize)]
     struct Plan {
-        batches: Vec<Vec<SeedTask>>,
+        batches: Vec<Vec<SetTask>>,
     }
     let plan: Plan = read_json(&array.join("slurm").join("tasks.json")).unwrap();
-    let tasks: Vec<SeedTask> = plan.batches.concat();
-    let ens = ensemble::Ensemble::open(&array).unwrap();
-    assert_eq!(tasks, ensemble::tasks(&ens).unwrap());
+    let tasks: Vec<SetTask> = plan.batches.concat();
+    let ens = study::RunSet::open(&array).unwrap();
+    assert_eq!(tasks, study::set::tasks(&ens).unwrap());
     // 9 directions × 2 twins, a doubled one and a null probe, per seed.
     assert_eq!(tasks.len(), 40);
-    assert_eq!(tasks.iter().filter(|t| t.seed == 3).count(), 20);
-    assert_eq!(tasks.iter().filter(|t| t.seed == 1).count(), 20);
+    assert_eq!(tasks.iter().filter(|t| t.seed == Some(3)).count(), 20);
+    assert_eq!(tasks.iter().filter(|t| t.seed == Some(1)).count(), 20);
     assert_eq!(plan.batches.len(), 6);
     let script = std::fs::read_to_string(array.join("slurm").join("probe.sbatch")).unwrap();
     assert!(script.contains("#SBATCH --array=0-5"), "{script}");
@@ -284,7 +285,7 @@ fn one_job_array_runs_every_seeds_probes() {
         "2",
     ]));
     assert_eq!(out.trim(), "task 2: ran 7 probe runs");
-    let seeds: Vec<u64> = plan.batches[2].iter().map(|t| t.seed).collect();
+    let seeds: Vec<u64> = plan.batches[2].iter().filter_map(|t| t.seed).collect();
     assert!(seeds.contains(&3) && seeds.contains(&1), "{seeds:?}");
     assert_eq!(status(&array), "1/6 array tasks done, 7/40 probe runs");
     for i in 0..6 {

@@ -5,7 +5,6 @@
 
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use noncoax::pipeline;
 use probe::{RunDir, Scene};
 use report::export::{self, Format, LammpsBox};
 use std::collections::BTreeMap;
@@ -26,15 +25,15 @@ fn run() -> &'static RunDir {
         let file = root.with_extension("toml");
         std::fs::create_dir_all(&root).unwrap();
         std::fs::write(&file, s.to_toml()).unwrap();
-        let loaded = pipeline::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
         let run = RunDir::new(&root);
-        pipeline::prepare(&loaded, &run).unwrap();
+        study::stages::prepare(&loaded, &run).unwrap();
         run
     })
 }
 
 fn density(run: &RunDir) -> f64 {
-    pipeline::run_scene(run).unwrap().scene.packing.density
+    study::run_scene(run).unwrap().scene.packing.density
 }
 
 /// The packing of `a` mapped by `g` (positions, cell), with fluctuation
@@ -455,7 +454,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     );
     // The plan: every direction with its elastic twin, then the doubled
     // directions and the null probe, as the scene runs them.
-    let scene = pipeline::run_scene(run).unwrap().scene;
+    let scene = study::run_scene(run).unwrap().scene;
     let dirs = probe::directions::selected(&scene.probes).len();
     let twins = y
         .probes

@@ -2,12 +2,12 @@
 //! clear error, never NaN passed on and never a hang (every stage has a
 //! step cap).
 
-use noncoax::pipeline::{self, Loaded};
 use plasticity::Sym2;
 use probe::probes::Checks;
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
 use probe::{ProbeError, RunDir, Scene};
+use study::Loaded;
 
 mod common;
 
@@ -28,8 +28,8 @@ fn loaded(scene: Scene) -> Loaded {
 /// prepare and probe; the probe tables and checks.
 fn probed(dir: &std::path::Path, scene: Scene) -> (RunDir, Vec<Checks>) {
     let run = RunDir::new(dir.join(&scene.name));
-    pipeline::prepare(&loaded(scene), &run).unwrap();
-    let checks = pipeline::probe(&run).unwrap();
+    study::stages::prepare(&loaded(scene), &run).unwrap();
+    let checks = common::probe(&run).unwrap();
     (run, checks)
 }
 
@@ -68,7 +68,7 @@ fn near_the_peak_the_compliance_is_large_but_finite() {
     for st in ["eta030", "eta048"] {
         assert!(all_finite(&rows(&run, st)), "{st}");
     }
-    let (fits, _) = pipeline::fit(&run).unwrap();
+    let (fits, _) = study::stages::fit(&run).unwrap();
     let k1 = |st: &str| fits.iter().find(|f| f.state == st).unwrap().k1_kbar;
     assert!(
         k1("eta048") > 10.0 * k1("eta030"),
@@ -132,7 +132,7 @@ fn the_isotropic_state_is_probed_in_the_reference_frame() {
         c(270.0)
     );
     // The fit refuses the isotropic state (ŝ undefined) as data and fits the other.
-    let (fits, _) = pipeline::fit(&run).unwrap();
+    let (fits, _) = study::stages::fit(&run).unwrap();
     assert_eq!(fits.len(), 1);
     let failures: Vec<calib::FitFailure> =
         probe::run::read_json(&run.root().join("fit-errors.json")).unwrap();
@@ -215,7 +215,7 @@ fn friction_from_zero_to_no_sliding() {
     s.friction.shearing = probe::scene::Mu::Value(0.0);
     let (run, _) = probed(tmp.path(), s);
     assert!(all_finite(&rows(&run, "eta010")));
-    let (fits, _) = pipeline::fit(&run).unwrap();
+    let (fits, _) = study::stages::fit(&run).unwrap();
     assert!(fits[0].k1_kbar.is_finite() && fits[0].k1_kbar > 0.0);
 
     // The study's friction: plastic strain comes from sliding, so at
@@ -276,7 +276,7 @@ fn friction_from_zero_to_no_sliding() {
         assert_eq!(row.plastic_strain(), Some([0.0; 3]));
     }
     // No plastic mechanism to fit: a clear error, not NaN.
-    let err = pipeline::fit(&run).unwrap_err().to_string();
+    let err = study::stages::fit(&run).unwrap_err().to_string();
     assert!(err.contains("loading"), "{err}");
 }
 

@@ -1,6 +1,5 @@
 //! The probe ramp: its shape and its length in wave crossings of the cell.
 
-use noncoax::pipeline;
 use probe::RunDir;
 use probe::probes::ProbeRow;
 use probe::run::{read_csv, read_json};
@@ -18,7 +17,7 @@ fn the_wave_crossing_grows_as_the_width_of_the_cell() {
         let scene = common::small_scene(&format!("w{n}"), n, &[0.2]);
         let run = RunDir::new(tmp.path().join(format!("w{n}")));
         probe::prepare(&scene, &run).unwrap();
-        let records = pipeline::states(&run).unwrap();
+        let records = study::stages::states(&run).unwrap();
         let t = probe::statics::elastic_tensors(&run, &records).unwrap();
         t[0].wave_crossing_steps
             .expect("the isotropic state has a tensor")
@@ -48,8 +47,8 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
     cosine_scene.probes.ramp_shape = RampShape::Cosine;
     let cosine = RunDir::new(tmp.path().join("cosine"));
     assert!(probe::share_prepared(&cosine_scene, &linear, &cosine).unwrap());
-    pipeline::probe(&linear).unwrap();
-    pipeline::probe(&cosine).unwrap();
+    common::probe(&linear).unwrap();
+    common::probe(&cosine).unwrap();
     let rows = |r: &RunDir| -> Vec<ProbeRow> { read_csv(&r.probe_csv("eta030")).unwrap() };
     let (a, b) = (rows(&linear), rows(&cosine));
     assert_eq!(a.len(), b.len());
@@ -107,7 +106,7 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     // The setup: the state's own numbers by default, the asked-for ones
     // otherwise.
     let a = dem_cell::Assembly::load(&base.state("eta030")).unwrap();
-    let tasks = probe::probes::tasks(&scene, &[&pipeline::states(&base).unwrap()[1]]);
+    let tasks = probe::probes::tasks(&scene, &[&study::stages::states(&base).unwrap()[1]]);
     let own = probe::probes::setup(&scene, &tasks[0], &a).unwrap();
     assert_eq!(own.dt.to_bits(), a.state.params.dt.to_bits());
     assert_eq!(own.damping, a.state.params.damping);
@@ -117,8 +116,8 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     assert!((set.dt / critical - 0.4).abs() < 1e-12);
     assert!((a.state.params.dt / critical - scene.integration.dt_safety).abs() < 1e-12);
     assert_eq!(set.damping, 0.5);
-    pipeline::probe(&base).unwrap();
-    pipeline::probe(&other).unwrap();
+    common::probe(&base).unwrap();
+    common::probe(&other).unwrap();
     let rows = |r: &RunDir| -> Vec<ProbeRow> { read_csv(&r.probe_csv("eta030")).unwrap() };
     let (x, y) = (rows(&base), rows(&other));
     assert_eq!(x.len(), 3);

@@ -2,7 +2,6 @@
 //! of the state's stress beside the tensor components, and tables written
 //! before those columns existed still read.
 
-use noncoax::pipeline;
 use plasticity::{StressBasis, Sym2};
 use probe::RunDir;
 use probe::probes::ProbeRow;
@@ -16,8 +15,8 @@ fn frame_columns_are_the_tensor_columns_on_the_states_frame() {
     let scene = common::small_scene("frame", 300, &[0.3]);
     let run = RunDir::new(tmp.path().join("run"));
     probe::prepare(&scene, &run).unwrap();
-    pipeline::probe(&run).unwrap();
-    let state = pipeline::states(&run)
+    common::probe(&run).unwrap();
+    let state = study::stages::states(&run)
         .unwrap()
         .into_iter()
         .find(|s| s.name == "eta030")

@@ -3,7 +3,6 @@
 //! otherwise, except where `NONCOAX_REQUIRE_PYTHON` is set, as CI sets it:
 //! there a missing package fails the test).
 
-use noncoax::pipeline;
 use probe::RunDir;
 use std::io::Write;
 use std::path::Path;
@@ -52,8 +51,8 @@ fn the_python_page_redraws_the_k2_figure_from_a_run() {
     let scene = common::small_scene("python", 300, &[0.3]);
     let run = RunDir::new(tmp.path().join("run"));
     probe::prepare(&scene, &run).unwrap();
-    pipeline::probe(&run).unwrap();
-    let (fits, _) = pipeline::fit(&run).unwrap();
+    common::probe(&run).unwrap();
+    let (fits, _) = study::stages::fit(&run).unwrap();
     let mut child = Command::new("python3")
         .args(["-", run.root().to_str().unwrap(), "eta030"])
         .stdin(Stdio::piped())

@@ -6,7 +6,6 @@
 use baselines::{BaselineRow, Model};
 use calib::FitRow;
 use dem_cell::Assembly;
-use noncoax::pipeline;
 use probe::{RunDir, Scene, StateRecord};
 use report::RunData;
 use std::collections::BTreeSet;
@@ -36,10 +35,10 @@ fn fixture() -> &'static Fixture {
         std::fs::create_dir_all(&root).unwrap();
         let file = root.with_extension("toml");
         std::fs::write(&file, scene.to_toml()).unwrap();
-        let loaded = pipeline::load_scene(file.to_str().unwrap()).unwrap();
-        pipeline::prepare(&loaded, &run).unwrap();
-        pipeline::probe(&run).unwrap();
-        pipeline::fit(&run).unwrap();
+        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        study::stages::prepare(&loaded, &run).unwrap();
+        common::probe(&run).unwrap();
+        study::stages::fit(&run).unwrap();
         let report = report::report(&run).unwrap();
         Fixture { run, report }
     })
@@ -128,7 +127,7 @@ fn every_listed_file_is_written() {
         );
     }
     // Its wall time is recorded with the other stages'.
-    let t: pipeline::Timings = read_json(&root.join("timings.json"));
+    let t: probe::run::Timings = read_json(&root.join("timings.json"));
     for stage in ["prepare", "probe", "fit", "report"] {
         assert!(t.contains_key(stage), "{stage} missing from timings.json");
     }

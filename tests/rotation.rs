@@ -4,7 +4,6 @@
 //! bit, the rows do not depend on the thread count, and the command and the
 //! scene section behave.
 
-use noncoax::pipeline;
 use probe::rotation::{self, RotationRow};
 use probe::run::read_csv;
 use probe::{RunDir, Scene};
@@ -132,7 +131,7 @@ fn the_rotate_command_runs_the_scene_section_and_the_scene_checks_it() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&again.stdout).contains("already done"));
-    let timings: pipeline::Timings = probe::run::read_json(&run.join("timings.json")).unwrap();
+    let timings: probe::run::Timings = probe::run::read_json(&run.join("timings.json")).unwrap();
     assert!(timings.contains_key("rotate"));
 
     // A scene that names a state it does not store, or rotates faster than

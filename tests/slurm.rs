@@ -65,7 +65,7 @@ fn a_planned_array_run_task_by_task_gives_the_local_tables() {
         "2",
     ]));
     let run = RunDir::new(&array);
-    let records = noncoax::pipeline::states(&run).unwrap();
+    let records = study::stages::states(&run).unwrap();
     let tasks = probes::tasks(&scene, &probes::probed_states(&scene, &records));
     assert_eq!(
         tasks.len(),
@@ -122,19 +122,27 @@ fn a_planned_array_run_task_by_task_gives_the_local_tables() {
         "--out",
         fresh.to_str().unwrap(),
     ]));
-    let p = noncoax::slurm::predict(&RunDir::new(&fresh), 6, 1e7, None).unwrap();
+    let p = study::slurm::predict(&study::RunSet::open(&fresh).unwrap(), 6, 1e7, None).unwrap();
     assert_eq!((p.runs, p.tasks, p.steps_from.as_str()), (20, 4, "ramp"));
     let expect = 300.0 * (19.0 * ramp + nulls);
     assert!((p.particle_steps - expect).abs() < 1e-6 * expect, "{p:?}");
     assert!((p.core_hours - expect / 1e7 / 3600.0).abs() < 1e-12);
-    let given = noncoax::slurm::predict(&RunDir::new(&fresh), 6, 1e7, Some(3.0 * ramp)).unwrap();
+    let given = study::slurm::predict(
+        &study::RunSet::open(&fresh).unwrap(),
+        6,
+        1e7,
+        Some(3.0 * ramp),
+    )
+    .unwrap();
     assert_eq!(given.steps_from, "given");
     assert!(given.particle_steps > p.particle_steps);
-    let m = noncoax::slurm::predict(&run, 6, 1e7, None).unwrap();
+    let m = study::slurm::predict(&study::RunSet::open(run.root()).unwrap(), 6, 1e7, None).unwrap();
     assert_eq!(m.steps_from, "measured");
     assert!(m.steps_per_run > ramp, "{m:?}");
     assert!(m.task_hours <= m.core_hours && m.task_hours > 0.0);
-    assert!(noncoax::slurm::predict(&run, 6, 0.0, None).is_err());
+    assert!(
+        study::slurm::predict(&study::RunSet::open(run.root()).unwrap(), 6, 0.0, None).is_err()
+    );
     // A resubmitted task finds its work done.
     let out = ok(&noncoax(&["probe", a, "--task", "1"]));
     assert_eq!(out.trim(), "task 1: ran 0 probe runs");

@@ -1,7 +1,6 @@
 //! The static elastic tensor of real DEM states against the dynamic
 //! elastic twins it replaces.
 
-use noncoax::pipeline;
 use probe::RunDir;
 use probe::probes::ProbeRow;
 use probe::run::{read_csv, read_json};
@@ -25,7 +24,7 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
     // A copy of the same stored states, probed with the static tensor.
     let stat = RunDir::new(tmp.path().join("static"));
     copy_dir(dynamic.root(), stat.root());
-    let checks = pipeline::probe(&dynamic).unwrap();
+    let checks = common::probe(&dynamic).unwrap();
 
     // Every state has a tensor, the isotropic one included, and on the
     // probed states it is the twins' compliance to well within a per cent
@@ -82,7 +81,7 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
         probe::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
     s.probes.elastic = ElasticMethod::Static;
     std::fs::write(stat.scene(), s.to_toml()).unwrap();
-    pipeline::probe(&stat).unwrap();
+    common::probe(&stat).unwrap();
     let twin_files = std::fs::read_dir(stat.probe_dir("eta030"))
         .unwrap()
         .filter(|e| {
@@ -102,8 +101,8 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
         assert!((got[0] - want.xx).abs() <= 1e-12 * want.norm());
         assert!(r.dsig_e_xx.is_none() && r.steps_elastic.is_none());
     }
-    let (fd, _) = pipeline::fit(&dynamic).unwrap();
-    let (fs, _) = pipeline::fit(&stat).unwrap();
+    let (fd, _) = study::stages::fit(&dynamic).unwrap();
+    let (fs, _) = study::stages::fit(&stat).unwrap();
     for (a, b) in fd.iter().zip(&fs) {
         let [lo, hi] = a.k1_kbar_ci.expect("bootstrap interval");
         let slack = 0.5 * (hi - lo);

@@ -1,7 +1,6 @@
 //! End to end on a tiny scene: prepare → probe → fit, checking physics and
 //! the promises of the run folder (determinism across threads, resuming).
 
-use noncoax::pipeline;
 use plasticity::{StressBasis, Sym2};
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
@@ -69,8 +68,8 @@ fn tiny_study_end_to_end() {
     // Probes on one and two threads, in two copies of the prepared run.
     let b = RunDir::new(tmp.path().join("b"));
     copy_dir(a.root(), b.root());
-    let checks = common::on_pool(1, || pipeline::probe(&a).unwrap());
-    common::on_pool(2, || pipeline::probe(&b).unwrap());
+    let checks = common::on_pool(1, || common::probe(&a).unwrap());
+    common::on_pool(2, || common::probe(&b).unwrap());
     let csv = |r: &RunDir| std::fs::read(r.probe_csv("eta030")).unwrap();
     assert!(
         csv(&a) == csv(&b),
@@ -130,7 +129,7 @@ fn tiny_study_end_to_end() {
     assert!(ch.null_drift_ratio.unwrap() < 0.05);
 
     // Fits and baselines.
-    let (fits, table) = pipeline::fit(&a).unwrap();
+    let (fits, table) = study::stages::fit(&a).unwrap();
     assert_eq!(fits.len(), 1);
     let f = &fits[0];
     assert!(f.k1_kbar > 0.0 && f.k1_kbar.is_finite());
@@ -259,7 +258,7 @@ fn bad_scene_files_name_the_field() {
     for (text, needle) in cases {
         let path = tmp.path().join("bad.toml");
         std::fs::write(&path, text).unwrap();
-        let err = match pipeline::load_scene(path.to_str().unwrap()) {
+        let err = match study::load_scene(path.to_str().unwrap()) {
             Ok(_) => panic!("accepted: {text}"),
             Err(e) => format!("{e:#}"),
         };
@@ -276,12 +275,12 @@ fn bad_scene_files_name_the_field() {
     .unwrap();
     let err = format!(
         "{:#}",
-        pipeline::load_scene(tmp.path().join("typo.toml").to_str().unwrap())
+        study::load_scene(tmp.path().join("typo.toml").to_str().unwrap())
             .err()
             .unwrap()
     );
     assert!(err.contains("line 5") && err.contains("densty"), "{err}");
-    let missing = format!("{:#}", pipeline::load_scene("no-such-scene").err().unwrap());
+    let missing = format!("{:#}", study::load_scene("no-such-scene").err().unwrap());
     assert!(missing.contains("no-such-scene"), "{missing}");
 }
 
@@ -435,7 +434,7 @@ fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
         "{}",
         last.axial_strain
     );
-    let states = pipeline::states(&run).unwrap();
+    let states = study::stages::states(&run).unwrap();
     assert_eq!(states.len(), 1, "{states:?}");
     for absent in ["probes", "fits.json", "checks.json", "baselines.json"] {
         assert!(!out.join(absent).exists(), "{absent} written");
@@ -544,24 +543,25 @@ fn the_study_runs_the_stages_its_scene_asks_for() {
         ),
     ];
     for (scene, stages, events) in cases {
-        let loaded = pipeline::load_scene_text(&scene.to_toml(), &scene.name).unwrap();
+        let loaded = study::load_scene_text(&scene.to_toml(), &scene.name).unwrap();
         let run = RunDir::new(tmp.path().join(&scene.name));
         let seen = std::cell::RefCell::new(Vec::new());
-        let record = |d: &pipeline::Done<'_>| {
+        let record = |d: &study::Done<'_>| {
             seen.borrow_mut().push(match d {
-                pipeline::Done::Prepared(_) => "prepared",
-                pipeline::Done::Probed(_) => "probed",
-                pipeline::Done::Fitted(_) => "fitted",
-                pipeline::Done::Rotated(_) => "rotated",
-                pipeline::Done::Reported(_) => "reported",
-                pipeline::Done::Skipped(_) => "skipped",
+                study::Done::Prepared(_) => "prepared",
+                study::Done::Probed(_) => "probed",
+                study::Done::Fitted(_) => "fitted",
+                study::Done::Rotated(_) => "rotated",
+                study::Done::Reported(_) => "reported",
+                study::Done::Skipped(_) => "skipped",
             })
         };
-        let options = pipeline::StudyOptions {
-            report: false,
+        let options = study::StudyOptions {
+            report: None,
             on_stage: Some(&record),
         };
-        let out = pipeline::study(&loaded, &run, &options).unwrap();
+        let set = study::RunSet::single(&loaded, &run).unwrap();
+        let out = study::study(&set, &options).unwrap();
         let ran: Vec<&str> = out.times.iter().map(|(s, _)| *s).collect();
         assert_eq!(ran, stages, "{}", scene.name);
         assert_eq!(*seen.borrow(), events, "{}", scene.name);
@@ -569,7 +569,7 @@ fn the_study_runs_the_stages_its_scene_asks_for() {
         assert_eq!(out.checks.is_empty(), !scene.has_probes(), "{}", scene.name);
         assert_eq!(out.fits.is_empty(), !scene.has_fits(), "{}", scene.name);
         assert_eq!(run.fits_json().exists(), scene.has_fits());
-        assert!(!out.prepared.states.is_empty());
+        assert!(!out.prepared[0].1.states.is_empty());
     }
 }
 

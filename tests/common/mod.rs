@@ -77,3 +77,10 @@ pub fn failed(out: &Output) -> String {
     );
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// Run (or resume) every probe of the run folder `run` and gather its
+/// tables and self-checks: the probe stage on the run's set.
+pub fn probe(run: &probe::RunDir) -> anyhow::Result<Vec<probe::probes::Checks>> {
+    let set = study::RunSet::open(run.root())?;
+    Ok(study::set::probe(&set)?.remove(0).1)
+}

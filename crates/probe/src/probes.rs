@@ -339,24 +339,44 @@ pub fn probe_basis(sigma: &Sym2, scene: &Scene) -> Result<StressBasis, plasticit
     }
 }
 
-/// Run the tasks not yet done, in parallel on the current rayon pool, each
-/// result written as soon as it is known. Returns how many were run.
-pub fn run_tasks(scene: &Scene, run: &RunDir, tasks: &[Task]) -> Result<usize, ProbeError> {
-    let todo: Vec<&Task> = tasks
-        .iter()
-        .filter(|t| !t.result_path(run).exists())
-        .collect();
+/// One probe run to make: the scene and run folder it belongs to, and the
+/// task. The probes of any set of runs (one run, or every member of an
+/// ensemble) are a list of jobs for [`run_jobs`].
+#[derive(Debug, Clone, Copy)]
+pub struct Job<'a> {
+    /// The scene of the run the task belongs to.
+    pub scene: &'a Scene,
+    /// That run's folder.
+    pub run: &'a RunDir,
+    /// The probe run.
+    pub task: &'a Task,
+}
+
+impl Job<'_> {
+    /// The job's result file.
+    pub fn result_path(&self) -> std::path::PathBuf {
+        self.task.result_path(self.run)
+    }
+}
+
+/// Run the given jobs not yet done, all on the current rayon pool at once
+/// (so the pool stays busy to the last probe), each result written as soon
+/// as it is known; the memory of the runs in flight is checked first
+/// against `scene` (the jobs' scenes differ at most in their seed).
+/// Returns how many ran.
+pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, ProbeError> {
+    let todo: Vec<&Job<'_>> = jobs.iter().filter(|j| !j.result_path().exists()).collect();
     if todo.is_empty() {
         return Ok(0);
     }
     let in_flight = rayon::current_num_threads().min(todo.len());
     crate::memory::check(scene, in_flight, "to probe", crate::memory::total())?;
-    let bar = progress::probe_bar("probes", tasks.len() as u64);
-    bar.set_position((tasks.len() - todo.len()) as u64);
+    let bar = progress::probe_bar("probes", jobs.len() as u64);
+    bar.set_position((jobs.len() - todo.len()) as u64);
     todo.par_iter()
-        .map(|t| {
-            let r = run_task(scene, run, t)?;
-            write_json(&t.result_path(run), &r)?;
+        .map(|j| {
+            let r = run_task(j.scene, j.run, j.task)?;
+            write_json(&j.result_path(), &r)?;
             bar.inc(1);
             Ok(())
         })

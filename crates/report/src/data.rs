@@ -162,7 +162,7 @@ pub struct RunData {
 impl RunData {
     /// Read the run folder.
     pub fn load(run: &RunDir) -> Result<RunData> {
-        let loaded = crate::run::run_scene(run)?;
+        let loaded = study::run_scene(run)?;
         let states: Vec<StateRecord> = run.read_json(File::States, &[])?;
         let loading: Vec<LoadingRow> = run.read_csv(File::LoadingCsv, &[])?;
         // A scene that asks for just the loading curve has no probe stages;
@@ -255,7 +255,7 @@ fn state_data(
     baselines: &[BaselineRow],
     checks: &[Checks],
 ) -> Result<StateData> {
-    let set = crate::run::probe_set(&record, &rows)?;
+    let set = study::probe_set(&record, &rows)?;
     let sel = set
         .selection(opts.use_unconverged)
         .with_context(|| format!("probes of state {}", record.name))?;

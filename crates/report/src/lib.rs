@@ -12,16 +12,21 @@
 //! [`calib::fit_linear`] (a closed-form least-squares fit, not a rerun), and
 //! double shearing built from the `A` of `baselines.json`. `docs/report.md`
 //! describes each file.
+//!
+//! The report of a seed ensemble ([`ensemble`]) and the tables and figures
+//! of a sweep ([`sweep`]) are drawn here too; [`Renderer`] is the report
+//! stage that the study's one order of stages runs (`study::Reporter`).
 
 pub mod compare;
 pub mod data;
 mod elastic;
+pub mod ensemble;
 pub mod export;
 pub mod figures;
 pub mod plot;
 pub mod reference;
 pub mod rotation;
-pub mod run;
+pub mod sweep;
 pub mod tables;
 pub mod vtk;
 
@@ -36,14 +41,36 @@ use std::time::Instant;
 pub use data::RunData;
 
 /// What [`report`] wrote.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Report {
-    /// `RUN/report.md`.
-    pub markdown: PathBuf,
-    /// Every file written, `report.md` last.
-    pub files: Vec<PathBuf>,
-    /// Wall time (s).
-    pub seconds: f64,
+pub use study::Report;
+
+/// The report stage of a study: a run's report ([`report`]), an
+/// ensemble's ([`ensemble::report`]) and a sweep's tables and figures
+/// ([`sweep::write`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Renderer;
+
+impl study::Reporter for Renderer {
+    fn run(&self, run: &RunDir) -> Result<Report> {
+        report(run)
+    }
+
+    fn ensemble(
+        &self,
+        set: &study::RunSet,
+        result: &study::ensemble::EnsembleResult,
+    ) -> Result<Report> {
+        ensemble::report(set, result)
+    }
+
+    fn sweep(
+        &self,
+        plan: &study::sweep::Plan,
+        rows: &[study::sweep::TradeRow],
+        states: &[study::sweep::StateRow],
+        dir: &Path,
+    ) -> Result<()> {
+        sweep::write(plan, rows, states, dir)
+    }
 }
 
 /// Create a folder and its parents.

@@ -356,7 +356,7 @@ pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
     };
     let path = run.require(probe::run::File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = crate::run::run_scene(run)?.scene;
+    let scene = study::run_scene(run)?.scene;
     let title = format!("noncoax state {state} of scene {}", scene.name);
     to_text(&yade_state(&a, &scene, record, &title, twins)?)
 }

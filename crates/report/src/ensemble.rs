@@ -13,14 +13,16 @@
 //! RUN/figures/ensemble-states.png, .svg the state measures against η
 //! ```
 
-use crate::ensemble::{Ensemble, EnsembleResult, EnsembleState, Stat, member_dir};
+use crate::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
+use crate::tables::{Pair, Table, full, num, opt};
+use crate::{Report, csv_link, make_dir, table};
 use anyhow::Result;
 use probe::run::{read_json, write_atomic};
-use report::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
-use report::tables::{Pair, Table, full, num, opt};
-use report::{Report, csv_link, make_dir, table};
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use study::RunSet;
+use study::ensemble::{EnsembleResult, EnsembleState, member_dir};
+use study::stats::Stat;
 
 /// `mean ± std (se)`, or what of it is defined.
 fn cell(s: Option<&Stat>) -> String {
@@ -112,7 +114,7 @@ pub fn z_score(stat: &Stat, discs: usize, published_discs: usize, published: f64
 /// and parameter, ours (mean ± std, standard error), the published value,
 /// the ratio and the z-score of [`z_score`]. `None` where no state matches.
 fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
-    let published = report::reference::Published::embedded()?;
+    let published = crate::reference::Published::embedded()?;
     let mut md = Table::new(&["state", "parameter", "ours", "published", "ratio", "z"]);
     let mut csv = Table::new(&[
         "state",
@@ -131,14 +133,14 @@ fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
         let Some(p) = published
             .state
             .iter()
-            .find(|p| (p.eta - eta).abs() <= report::reference::ETA_TOLERANCE)
+            .find(|p| (p.eta - eta).abs() <= crate::reference::ETA_TOLERANCE)
         else {
             continue;
         };
         for name in COMPARED {
             let Some(stat) = st.get(name) else { continue };
             let Some(mean) = stat.mean else { continue };
-            let value = report::reference::published_value(p, name);
+            let value = crate::reference::published_value(p, name);
             let z = z_score(stat, r.discs, published.source.discs as usize, value);
             let ratio = (value != 0.0).then(|| mean / value);
             md.push(vec![
@@ -502,7 +504,7 @@ fn figures(r: &EnsembleResult) -> Vec<Figure> {
 
 /// Write the ensemble's tables, figures and `RUN/report.md` from
 /// `result` (as written to `RUN/ensemble.json`).
-pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
+pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
     let start = std::time::Instant::now();
     let run = &ens.root;
     let scene = &ens.loaded.scene;
@@ -598,7 +600,7 @@ pub fn report(ens: &Ensemble, r: &EnsembleResult) -> Result<Report> {
     o.push_str("## Each seed\n\n");
     table(&mut o, run, &values);
     o.push_str("## Wall time\n\n");
-    let timings: crate::pipeline::Timings =
+    let timings: probe::run::Timings =
         read_json(&run.root().join("timings.json")).unwrap_or_default();
     let mut t = Table::new(&["stage", "wall time (s)"]);
     for stage in ["prepare", "probe", "fit", "rotate"] {
@@ -626,7 +628,7 @@ mod tests {
         let seeds = values
             .iter()
             .enumerate()
-            .map(|(i, &value)| crate::ensemble::SeedValue {
+            .map(|(i, &value)| study::stats::SeedValue {
                 seed: i as u64 + 1,
                 value,
             })

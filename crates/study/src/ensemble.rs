@@ -13,28 +13,22 @@
 //! RUN/slurm/               the job array over every seed's probes
 //! ```
 //!
-//! The stages run over all seeds at once: the seeds' loading programmes in
-//! parallel, then every probe run of every seed on one rayon pool (the union
-//! of the tasks, so the pool stays busy to the last probe), then each seed's
-//! tables, fits and report. Each member is the run folder a study of that
-//! seed alone would make, with the same bytes, so an ensemble resumes (and
-//! grows by seeds) like a study.
+//! The stages run over the seeds as over the members of any run set
+//! ([`crate::set`]). Each member is the run folder a study of that seed
+//! alone would make, with the same bytes, so an ensemble resumes (and grows
+//! by seeds) like a study.
 
-pub mod stats;
-pub mod summary;
-
-use crate::pipeline::{self, Loaded};
+use crate::loaded::{Loaded, load_scene_text};
+use crate::set::{Member, RunSet};
+use crate::stages;
+use crate::stats::{self, DirectionStat, SeedValue, SeedVector, Stat};
 use anyhow::{Context, Result, bail};
 use calib::FitFailure;
 use calib::FitRow;
-use probe::probes::Checks;
-use probe::probes::{self, Task};
-use probe::run::{read_json, write_atomic, write_json};
+use probe::run::{read_json, write_atomic};
 use probe::{RunDir, Scene, StateRecord};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// The file that makes a folder an ensemble root.
 pub const ENSEMBLE_TOML: &str = "ensemble.toml";
@@ -87,16 +81,6 @@ pub fn seed_scene(scene: &Scene, seed: u64) -> Scene {
     s.seed = seed;
     s.seeds.clear();
     s
-}
-
-/// One seed's run.
-pub struct Member {
-    /// Its seed.
-    pub seed: u64,
-    /// Its run folder, `RUN/seeds/<seed>`.
-    pub run: RunDir,
-    /// Its scene and fit options.
-    pub loaded: Loaded,
 }
 
 /// An ensemble: the scene, its seeds and its root folder.
@@ -167,7 +151,7 @@ impl Ensemble {
                 path.display()
             )
         })?;
-        let loaded = pipeline::load_scene_text(&text, &path.display().to_string())?;
+        let loaded = load_scene_text(&text, &path.display().to_string())?;
         if loaded.scene.seeds.is_empty() {
             bail!("{}: `seeds` is empty", path.display());
         }
@@ -196,215 +180,6 @@ impl Ensemble {
             })
             .collect()
     }
-
-    fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
-        Ok(probe::run::record_time(
-            &self.root,
-            stage,
-            start.elapsed().as_secs_f64(),
-        )?)
-    }
-}
-
-/// Run `f` on every member in parallel, in the order of the seeds, each
-/// error naming its seed.
-fn each<T: Send>(
-    members: &[Member],
-    f: impl Fn(&Member) -> Result<T> + Sync + Send,
-) -> Result<Vec<(u64, T)>> {
-    members
-        .par_iter()
-        .map(|m| {
-            f(m).map(|t| (m.seed, t))
-                .with_context(|| format!("seed {} ({})", m.seed, m.run.root().display()))
-        })
-        .collect()
-}
-
-/// Prepare every seed (resuming), the seeds' loading programmes in
-/// parallel.
-pub fn prepare(ens: &Ensemble) -> Result<Vec<(u64, probe::Prepared)>> {
-    let members = ens.members();
-    let t = Instant::now();
-    let out = each(&members, |m| pipeline::prepare(&m.loaded, &m.run))?;
-    if out.iter().any(|(_, p)| !p.resumed_complete) {
-        ens.record_time("prepare", t)?;
-    }
-    Ok(out)
-}
-
-/// A probe run of one seed: a task of the ensemble's job array.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SeedTask {
-    /// The seed.
-    pub seed: u64,
-    /// The probe run in that seed's run folder.
-    #[serde(flatten)]
-    pub task: Task,
-}
-
-/// Every probe run of every seed, seed by seed in the order of the seeds,
-/// each seed's in the order `noncoax probe` runs them.
-pub fn tasks(ens: &Ensemble) -> Result<Vec<SeedTask>> {
-    let mut out = Vec::new();
-    for m in ens.members() {
-        let records = pipeline::states(&m.run).with_context(|| {
-            format!(
-                "seed {}: no stored states in {}: run `noncoax prepare … --seeds …` first",
-                m.seed,
-                m.run.root().display()
-            )
-        })?;
-        let probed = probes::probed_states(&m.loaded.scene, &records);
-        if probed.is_empty() {
-            bail!(
-                "seed {}: {} has no stored state to probe",
-                m.seed,
-                m.run.root().display()
-            );
-        }
-        out.extend(
-            probes::tasks(&m.loaded.scene, &probed)
-                .into_iter()
-                .map(|task| SeedTask { seed: m.seed, task }),
-        );
-    }
-    Ok(out)
-}
-
-/// The result file of a seed's task.
-pub fn result_path(ens: &Ensemble, t: &SeedTask) -> PathBuf {
-    t.task
-        .result_path(&RunDir::new(member_dir(ens.root.root(), t.seed)))
-}
-
-/// Run the given tasks not yet done, all on the current rayon pool at once,
-/// each result written as soon as it is known. Returns how many ran.
-pub fn run_tasks(ens: &Ensemble, tasks: &[SeedTask]) -> Result<usize> {
-    let members = ens.members();
-    let todo: Vec<&SeedTask> = tasks
-        .iter()
-        .filter(|t| !result_path(ens, t).exists())
-        .collect();
-    if todo.is_empty() {
-        return Ok(0);
-    }
-    let in_flight = rayon::current_num_threads().min(todo.len());
-    probe::memory::check(
-        &ens.loaded.scene,
-        in_flight,
-        "to probe",
-        probe::memory::total(),
-    )?;
-    let bar = probe::progress::probe_bar("probes", tasks.len() as u64);
-    bar.set_position((tasks.len() - todo.len()) as u64);
-    todo.par_iter()
-        .map(|t| {
-            let m = members
-                .iter()
-                .find(|m| m.seed == t.seed)
-                .with_context(|| format!("seed {} is not in the ensemble", t.seed))?;
-            let r = probes::run_task(&m.loaded.scene, &m.run, &t.task)
-                .with_context(|| format!("seed {}", t.seed))?;
-            write_json(&t.task.result_path(&m.run), &r)?;
-            bar.inc(1);
-            Ok(())
-        })
-        .collect::<Result<Vec<()>>>()?;
-    bar.finish_and_clear();
-    Ok(todo.len())
-}
-
-/// Run (or resume) every probe of every seed on one pool, then gather each
-/// seed's tables and self-checks.
-pub fn probe(ens: &Ensemble) -> Result<Vec<(u64, Vec<Checks>)>> {
-    let all = tasks(ens)?;
-    let t = Instant::now();
-    let ran = run_tasks(ens, &all)?;
-    if ran > 0 {
-        ens.record_time("probe", t)?;
-        eprintln!(
-            "ran {ran} probe runs of {} seeds in {:.1} s ({} already done)",
-            ens.seeds().len(),
-            t.elapsed().as_secs_f64(),
-            all.len() - ran
-        );
-    }
-    each(&ens.members(), |m| pipeline::probe(&m.run))
-}
-
-/// True when a member was fitted and none of its states could be.
-fn all_failed(run: &RunDir) -> bool {
-    let failures: Vec<FitFailure> = read_json(&run.fit_errors_json()).unwrap_or_default();
-    let fits: Vec<FitRow> = read_json(&run.fits_json()).unwrap_or_default();
-    fits.is_empty() && !failures.is_empty()
-}
-
-/// Fit every seed. A seed none of whose states could be fitted is not an
-/// error of the ensemble: its `fit-errors.json` says why, and the ensemble
-/// reports it.
-pub fn fit(ens: &Ensemble) -> Result<Vec<(u64, Vec<FitRow>)>> {
-    let t = Instant::now();
-    let out = each(&ens.members(), |m| match pipeline::fit(&m.run) {
-        Ok((fits, _)) => Ok(fits),
-        Err(e) if all_failed(&m.run) => {
-            eprintln!("seed {}: {e:#}", m.seed);
-            Ok(Vec::new())
-        }
-        Err(e) => Err(e),
-    })?;
-    ens.record_time("fit", t)?;
-    Ok(out)
-}
-
-/// Rotate the principal stress axes in every seed (the scene's
-/// `[rotation]`).
-pub fn rotate(ens: &Ensemble) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)>> {
-    let t = Instant::now();
-    let out = each(&ens.members(), |m| pipeline::rotate(&m.run))?;
-    if out.iter().any(|(_, o)| o.iter().any(|o| o.ran > 0)) {
-        ens.record_time("rotate", t)?;
-    }
-    Ok(out)
-}
-
-/// Each seed's report, `RUN/ensemble.json` and the ensemble's report.
-pub fn report(ens: &Ensemble) -> Result<report::Report> {
-    let t = Instant::now();
-    each(&ens.members(), |m| match report::report(&m.run) {
-        Ok(r) => Ok(Some(r)),
-        // A seed none of whose states was fitted has no report of its own;
-        // the ensemble's report says why.
-        Err(e) if all_failed(&m.run) => {
-            eprintln!("seed {}: no report: {e:#}", m.seed);
-            Ok(None)
-        }
-        Err(e) => Err(e),
-    })?;
-    let result = aggregate_run(ens)?;
-    write_json(&ens.root.ensemble_json(), &result)?;
-    let mut r = summary::report(ens, &result)?;
-    r.seconds = t.elapsed().as_secs_f64();
-    ens.record_time("report", t)?;
-    Ok(r)
-}
-
-/// The whole ensemble study: prepare, probe, fit, rotate (where the scene
-/// asks) and report, resuming.
-pub fn study(ens: &Ensemble) -> Result<EnsembleResult> {
-    let scene = &ens.loaded.scene;
-    prepare(ens)?;
-    if scene.has_probes() {
-        probe(ens)?;
-    }
-    if scene.has_fits() {
-        fit(ens)?;
-    }
-    if scene.rotation.enabled {
-        rotate(ens)?;
-    }
-    report(ens)?;
-    Ok(ens.root.read_json(probe::run::File::EnsembleResult, &[])?)
 }
 
 /// What the ensemble reads of one seed's run folder.
@@ -429,7 +204,7 @@ impl SeedData {
         };
         Ok(SeedData {
             seed,
-            states: pipeline::states(run).with_context(|| format!("seed {seed}"))?,
+            states: stages::states(run).with_context(|| format!("seed {seed}"))?,
             fits: match opt("fits.json")? {
                 Some(p) => read_json(&p)?,
                 None => Vec::new(),
@@ -440,85 +215,6 @@ impl SeedData {
             },
         })
     }
-}
-
-/// One seed's value of a quantity.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SeedValue {
-    /// The seed.
-    pub seed: u64,
-    /// Its value.
-    pub value: f64,
-}
-
-/// A quantity over the seeds that have it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Stat {
-    /// The quantity (`k1_kbar`, `porosity`, …).
-    pub name: String,
-    /// Seeds with a value.
-    pub n: usize,
-    /// Mean over them (circular for an angle).
-    pub mean: Option<f64>,
-    /// Sample standard deviation (divisor n − 1); none for one seed.
-    pub std: Option<f64>,
-    /// Standard error of the mean, `std/√n`.
-    pub stderr: Option<f64>,
-    /// `std/|mean|`, the relative scatter between packings.
-    pub relative_std: Option<f64>,
-    /// True for an angle in degrees, averaged on the circle.
-    pub circular: bool,
-    /// Each seed's value.
-    pub values: Vec<SeedValue>,
-}
-
-impl Stat {
-    /// The statistics of `values`.
-    pub fn of(name: &str, values: Vec<SeedValue>, circular: bool) -> Stat {
-        let v: Vec<f64> = values.iter().map(|s| s.value).collect();
-        let (mean, std) = if circular {
-            (stats::circular_mean_deg(&v), stats::circular_std_deg(&v))
-        } else {
-            (stats::mean(&v), stats::std(&v))
-        };
-        let stderr = std.map(|s| s / (v.len() as f64).sqrt());
-        Stat {
-            name: name.to_owned(),
-            n: v.len(),
-            mean,
-            std,
-            stderr,
-            relative_std: match (std, mean) {
-                (Some(s), Some(m)) if m != 0.0 && !circular => Some(s / m.abs()),
-                _ => None,
-            },
-            circular,
-            values,
-        }
-    }
-}
-
-/// One seed's unit vector.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SeedVector {
-    /// The seed.
-    pub seed: u64,
-    /// Its components `[d, s, q]`.
-    pub value: [f64; 3],
-}
-
-/// A fitted direction over the seeds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct DirectionStat {
-    /// `m1` or `n1`.
-    pub name: String,
-    /// Seeds with a value.
-    pub n: usize,
-    /// The mean direction (normalised resultant), its resultant length and
-    /// the spread of the seeds' directions about it.
-    pub mean: Option<stats::MeanDirection>,
-    /// Each seed's direction.
-    pub values: Vec<SeedVector>,
 }
 
 /// One stored state over the seeds.
@@ -779,36 +475,18 @@ fn state_stats(name: &str, seeds: &[SeedData]) -> EnsembleState {
     }
 }
 
-/// Read every member and combine them.
-pub fn aggregate_run(ens: &Ensemble) -> Result<EnsembleResult> {
-    let data = ens
-        .members()
+/// Read every member of a set and combine them.
+pub fn aggregate_set(set: &RunSet) -> Result<EnsembleResult> {
+    let data = set
+        .members
         .iter()
         .map(|m| SeedData::load(m.seed, &m.run))
         .collect::<Result<Vec<_>>>()?;
     Ok(aggregate(
-        &ens.loaded.scene.name,
-        ens.loaded.scene.packing.n,
+        &set.loaded.scene.name,
+        set.loaded.scene.packing.n,
         &data,
     ))
-}
-
-/// The job array of an ensemble: one plan over every seed's probes.
-pub fn slurm_plan(ens: &Ensemble, opts: &crate::slurm::ScriptOptions) -> Result<PathBuf> {
-    let all = tasks(ens)?;
-    crate::slurm::write_plan(&ens.root, &all, &ens.loaded.scene.name, opts)
-}
-
-/// Run batch `index` of the ensemble's job array.
-pub fn run_batch(ens: &Ensemble, index: usize) -> Result<usize> {
-    let plan: crate::slurm::Plan<SeedTask> = crate::slurm::read_plan(&ens.root)?;
-    run_tasks(ens, crate::slurm::batch(&plan, index)?)
-}
-
-/// How far the ensemble's job array has got.
-pub fn slurm_status(ens: &Ensemble) -> Result<crate::slurm::Status> {
-    let plan: crate::slurm::Plan<SeedTask> = crate::slurm::read_plan(&ens.root)?;
-    Ok(crate::slurm::count(&plan, |t| result_path(ens, t).exists()))
 }
 
 #[cfg(test)]

@@ -11,19 +11,19 @@
 //! same bytes as a local run's: every probe run is computed the same way
 //! from the same checkpoint, wherever it runs.
 
-use crate::pipeline::{run_scene, states};
+use crate::set::{self, RunSet, SetTask};
 use anyhow::{Context, Result, bail};
 use probe::RunDir;
-use probe::probes::{self, Task};
+use probe::probes;
 use probe::run::File;
 use probe::run::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The plan of a job array (of a run's probe tasks, or of an ensemble's
-/// [`SeedTask`](crate::ensemble::SeedTask)s).
+/// The plan of a job array over the probe tasks of a run set (an
+/// ensemble's name their seeds).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plan<T = Task> {
+pub struct Plan<T = SetTask> {
     /// Probe runs per array task.
     pub batch: usize,
     /// The batches; array task `i` runs `batches[i]`.
@@ -43,25 +43,11 @@ pub struct ScriptOptions {
     pub max_parallel: Option<usize>,
 }
 
-/// The probe tasks of a run, as `noncoax probe RUN` would run them.
-fn run_tasks(run: &RunDir) -> Result<Vec<Task>> {
-    let scene = run_scene(run)?.scene;
-    let records = states(run)?;
-    let probed = probes::probed_states(&scene, &records);
-    if probed.is_empty() {
-        bail!("{} has no stored state to probe", run.root().display());
-    }
-    Ok(probes::tasks(&scene, &probed))
-}
-
-/// Write the plan and the array script; returns the script's path. An
-/// ensemble root gets one array over every seed's probes.
-pub fn plan(run: &RunDir, opts: &ScriptOptions) -> Result<PathBuf> {
-    if crate::ensemble::is_root(run.root()) {
-        return crate::ensemble::slurm_plan(&crate::ensemble::Ensemble::open(run.root())?, opts);
-    }
-    let tasks = run_tasks(run)?;
-    write_plan(run, &tasks, &run_scene(run)?.scene.name, opts)
+/// Write the plan and the array script of a set; returns the script's
+/// path. An ensemble gets one array over every seed's probes.
+pub fn plan(set: &RunSet, opts: &ScriptOptions) -> Result<PathBuf> {
+    let tasks = set::tasks(set)?;
+    write_plan(&set.root, &tasks, &set.loaded.scene.name, opts)
 }
 
 /// Write the plan of `tasks` in `RUN/slurm/tasks.json` and the array script
@@ -118,7 +104,7 @@ pub fn write_plan<T: Serialize + Clone>(
     Ok(script)
 }
 
-/// What a job array of a run will cost, from measured per-probe costs.
+/// What a job array of a set will cost, from measured per-probe costs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Prediction {
     /// Probe runs in all.
@@ -144,12 +130,12 @@ pub struct Prediction {
     pub task_hours: f64,
 }
 
-/// Predict the cost of the run's array with `batch` runs per task at
+/// Predict the cost of the set's array with `batch` runs per task at
 /// `core_rate` particle-steps per second per core. The steps of a probe run
-/// are the mean of those the run already holds, else `steps_per_run`, else
+/// are the mean of those the set already holds, else `steps_per_run`, else
 /// the ramp alone.
 pub fn predict(
-    run: &RunDir,
+    set: &RunSet,
     batch: usize,
     core_rate: f64,
     steps_per_run: Option<f64>,
@@ -160,13 +146,15 @@ pub fn predict(
     if !(core_rate.is_finite() && core_rate > 0.0) {
         bail!("--core-rate must be a positive number, got {core_rate}");
     }
-    let scene = run_scene(run)?.scene;
-    let tasks = run_tasks(run)?;
-    let done: Vec<f64> = tasks
-        .iter()
-        .filter(|t| t.kind != probes::Kind::Null && t.result_path(run).exists())
-        .map(|t| probes::read_result(run, t).map(|r| r.steps as f64))
-        .collect::<Result<_, _>>()?;
+    let scene = &set.loaded.scene;
+    let tasks = set::tasks(set)?;
+    let mut done: Vec<f64> = Vec::new();
+    for t in tasks.iter().filter(|t| t.task.kind != probes::Kind::Null) {
+        let run = &set.member(t.seed)?.run;
+        if t.task.result_path(run).exists() {
+            done.push(probes::read_result(run, &t.task)?.steps as f64);
+        }
+    }
     let (steps, from) = if !done.is_empty() {
         (done.iter().sum::<f64>() / done.len() as f64, "measured")
     } else if let Some(s) = steps_per_run {
@@ -174,8 +162,8 @@ pub fn predict(
     } else {
         (scene.probes.ramp_steps as f64, "ramp")
     };
-    let cost = |t: &Task| match t.kind {
-        probes::Kind::Null => probes::null_steps(&scene) as f64,
+    let cost = |t: &SetTask| match t.task.kind {
+        probes::Kind::Null => probes::null_steps(scene) as f64,
         _ => steps,
     };
     let n = scene.packing.n as f64;
@@ -219,15 +207,10 @@ pub fn batch<T>(plan: &Plan<T>, index: usize) -> Result<&[T]> {
     Ok(batch)
 }
 
-/// Run batch `index` of the run's plan (the body of one array task).
-pub fn run_batch(run: &RunDir, index: usize) -> Result<usize> {
-    if crate::ensemble::is_root(run.root()) {
-        return crate::ensemble::run_batch(&crate::ensemble::Ensemble::open(run.root())?, index);
-    }
-    let plan: Plan = read_plan(run)?;
-    let batch = batch(&plan, index)?;
-    let scene = run_scene(run)?.scene;
-    Ok(probes::run_tasks(&scene, run, batch)?)
+/// Run batch `index` of the set's plan (the body of one array task).
+pub fn run_batch(set: &RunSet, index: usize) -> Result<usize> {
+    let plan: Plan = read_plan(&set.root)?;
+    set::run_tasks(set, batch(&plan, index)?)
 }
 
 /// How far an array has got.
@@ -244,12 +227,11 @@ pub struct Status {
 }
 
 /// Count finished array tasks and probe runs.
-pub fn status(run: &RunDir) -> Result<Status> {
-    if crate::ensemble::is_root(run.root()) {
-        return crate::ensemble::slurm_status(&crate::ensemble::Ensemble::open(run.root())?);
-    }
-    let plan: Plan = read_plan(run)?;
-    Ok(count(&plan, |t| t.result_path(run).exists()))
+pub fn status(set: &RunSet) -> Result<Status> {
+    let plan: Plan = read_plan(&set.root)?;
+    Ok(count(&plan, |t| {
+        set::result_path(set, t).is_ok_and(|p| p.exists())
+    }))
 }
 
 /// The array tasks and probe runs of `plan` that are `done`.

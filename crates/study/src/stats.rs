@@ -1,5 +1,7 @@
-//! Statistics over packings (seeds): mean, sample standard deviation,
-//! standard error, and the mean of unit vectors and of angles.
+//! Statistics over packings (seeds), for ensembles and sweeps alike: mean,
+//! sample standard deviation, standard error, the mean of unit vectors and
+//! of angles, and a quantity's statistics beside each seed's value
+//! ([`Stat`], [`DirectionStat`]).
 //!
 //! Undefined values are `None`, never NaN: the mean of nothing, the
 //! standard deviation (and so the standard error) of fewer than two values,
@@ -134,6 +136,85 @@ pub fn circular_std_deg(v: &[f64]) -> Option<f64> {
     let m = circular_mean_deg(v)?;
     let d: Vec<f64> = v.iter().map(|a| wrap_deg(a - m)).collect();
     std(&d)
+}
+
+/// One seed's value of a quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedValue {
+    /// The seed.
+    pub seed: u64,
+    /// Its value.
+    pub value: f64,
+}
+
+/// A quantity over the seeds that have it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    /// The quantity (`k1_kbar`, `porosity`, …).
+    pub name: String,
+    /// Seeds with a value.
+    pub n: usize,
+    /// Mean over them (circular for an angle).
+    pub mean: Option<f64>,
+    /// Sample standard deviation (divisor n − 1); none for one seed.
+    pub std: Option<f64>,
+    /// Standard error of the mean, `std/√n`.
+    pub stderr: Option<f64>,
+    /// `std/|mean|`, the relative scatter between packings.
+    pub relative_std: Option<f64>,
+    /// True for an angle in degrees, averaged on the circle.
+    pub circular: bool,
+    /// Each seed's value.
+    pub values: Vec<SeedValue>,
+}
+
+impl Stat {
+    /// The statistics of `values`.
+    pub fn of(name: &str, values: Vec<SeedValue>, circular: bool) -> Stat {
+        let v: Vec<f64> = values.iter().map(|s| s.value).collect();
+        let (mean, std) = if circular {
+            (circular_mean_deg(&v), circular_std_deg(&v))
+        } else {
+            (mean(&v), std(&v))
+        };
+        let stderr = std.map(|s| s / (v.len() as f64).sqrt());
+        Stat {
+            name: name.to_owned(),
+            n: v.len(),
+            mean,
+            std,
+            stderr,
+            relative_std: match (std, mean) {
+                (Some(s), Some(m)) if m != 0.0 && !circular => Some(s / m.abs()),
+                _ => None,
+            },
+            circular,
+            values,
+        }
+    }
+}
+
+/// One seed's unit vector.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedVector {
+    /// The seed.
+    pub seed: u64,
+    /// Its components `[d, s, q]`.
+    pub value: [f64; 3],
+}
+
+/// A fitted direction over the seeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DirectionStat {
+    /// `m1` or `n1`.
+    pub name: String,
+    /// Seeds with a value.
+    pub n: usize,
+    /// The mean direction (normalised resultant), its resultant length and
+    /// the spread of the seeds' directions about it.
+    pub mean: Option<MeanDirection>,
+    /// Each seed's direction.
+    pub values: Vec<SeedVector>,
 }
 
 #[cfg(test)]

@@ -1,0 +1,502 @@
+//! The run set every stage takes: one run folder, or an ensemble root with
+//! one member run folder per seed. [`study`] runs the stages on a set in
+//! their one order.
+//!
+//! A single run is a set of one member, the run itself; an ensemble's
+//! members are `RUN/seeds/<seed>/`, each the run folder a study of that
+//! seed alone would make, with the same bytes. Every stage runs on every
+//! member: the loading programmes in parallel, every probe run of every
+//! member on one rayon pool (the union of the tasks, so the pool stays busy
+//! to the last probe), then each member's tables, fits and report. A sweep
+//! ([`crate::sweep`]) is a plan of sets.
+
+use crate::ensemble::{self, Ensemble};
+use crate::loaded::{Loaded, run_scene};
+use crate::stages;
+use anyhow::{Context, Result, bail};
+use calib::{FitFailure, FitRow};
+use probe::probes::{self, Checks, Task};
+use probe::run::{read_json, write_json};
+use probe::{RunDir, Scene};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One run folder of a set.
+#[derive(Clone)]
+pub struct Member {
+    /// Its seed (the scene's `seed`).
+    pub seed: u64,
+    /// Its run folder: the set's root for a single run, `RUN/seeds/<seed>`
+    /// for an ensemble.
+    pub run: RunDir,
+    /// Its scene and fit options.
+    pub loaded: Loaded,
+}
+
+/// A single run or an ensemble, with its members.
+pub struct RunSet {
+    /// The root folder: the run folder itself, or the ensemble's root.
+    pub root: RunDir,
+    /// The scene; for an ensemble, `seeds` holds the ensemble's seeds.
+    pub loaded: Loaded,
+    /// The members, in the order of the seeds.
+    pub members: Vec<Member>,
+    ensemble: bool,
+}
+
+impl RunSet {
+    /// The single run of `loaded` in `run`. A folder that holds an ensemble
+    /// is refused.
+    pub fn single(loaded: &Loaded, run: &RunDir) -> Result<RunSet> {
+        if ensemble::is_root(run.root()) {
+            bail!(
+                "{} holds an ensemble ({}): give --seeds to resume it, or choose another --out",
+                run.root().display(),
+                ensemble::ENSEMBLE_TOML
+            );
+        }
+        Ok(RunSet {
+            root: run.clone(),
+            loaded: loaded.clone(),
+            members: vec![Member {
+                seed: loaded.scene.seed,
+                run: run.clone(),
+                loaded: loaded.clone(),
+            }],
+            ensemble: false,
+        })
+    }
+
+    /// The set of an ensemble.
+    pub fn of_ensemble(ens: &Ensemble) -> RunSet {
+        RunSet {
+            root: ens.root.clone(),
+            loaded: ens.loaded.clone(),
+            members: ens.members(),
+            ensemble: true,
+        }
+    }
+
+    /// The set in `root`: an ensemble where it holds `RUN/ensemble.toml`,
+    /// else the single run of its `scene.toml`.
+    pub fn open(root: &Path) -> Result<RunSet> {
+        if ensemble::is_root(root) {
+            return Ok(RunSet::of_ensemble(&Ensemble::open(root)?));
+        }
+        let run = RunDir::new(root);
+        RunSet::single(&run_scene(&run)?, &run)
+    }
+
+    /// True for an ensemble.
+    pub fn is_ensemble(&self) -> bool {
+        self.ensemble
+    }
+
+    /// The member with `seed`; `None` is the single run's one member.
+    pub fn member(&self, seed: Option<u64>) -> Result<&Member> {
+        match seed {
+            None if !self.ensemble => Ok(&self.members[0]),
+            None => bail!("a task of an ensemble names no seed"),
+            Some(s) => self
+                .members
+                .iter()
+                .find(|m| m.seed == s)
+                .with_context(|| format!("seed {s} is not in the ensemble")),
+        }
+    }
+
+    /// Run `f` on every member in parallel, in the order of the seeds;
+    /// an ensemble's errors name their seed.
+    fn each<T: Send>(
+        &self,
+        f: impl Fn(&Member) -> Result<T> + Sync + Send,
+    ) -> Result<Vec<(u64, T)>> {
+        self.members
+            .par_iter()
+            .map(|m| {
+                let out = f(m).map(|t| (m.seed, t));
+                if self.ensemble {
+                    out.with_context(|| format!("seed {} ({})", m.seed, m.run.root().display()))
+                } else {
+                    out
+                }
+            })
+            .collect()
+    }
+
+    /// Record the set's own time of `stage`: an ensemble's root keeps the
+    /// times of its stages on all seeds at once; a single run's stages
+    /// record their own.
+    fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
+        if self.ensemble {
+            probe::run::record_time(&self.root, stage, start.elapsed().as_secs_f64())?;
+        }
+        Ok(())
+    }
+}
+
+/// Run the loading programme of every member (resuming), in parallel.
+pub fn prepare(set: &RunSet) -> Result<Vec<(u64, probe::Prepared)>> {
+    let t = Instant::now();
+    let out = set.each(|m| stages::prepare(&m.loaded, &m.run))?;
+    if out.iter().any(|(_, p)| !p.resumed_complete) {
+        set.record_time("prepare", t)?;
+    }
+    Ok(out)
+}
+
+/// A probe run of a set: a task of its members' union, and of its job
+/// array. The seed is that of the member (none for a single run, whose
+/// job-array plan lists bare tasks).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SetTask {
+    /// The member's seed, for an ensemble.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// The probe run in that member's run folder.
+    #[serde(flatten)]
+    pub task: Task,
+}
+
+/// Every probe run of every member, member by member in the order of the
+/// seeds, each member's in the order `noncoax probe` runs them.
+pub fn tasks(set: &RunSet) -> Result<Vec<SetTask>> {
+    let mut out = Vec::new();
+    for m in &set.members {
+        let seed = set.ensemble.then_some(m.seed);
+        let tasks = stages::tasks(&m.loaded, &m.run);
+        let tasks = if set.ensemble {
+            tasks.with_context(|| {
+                format!("seed {}: run `noncoax prepare … --seeds …` first", m.seed)
+            })?
+        } else {
+            tasks?
+        };
+        out.extend(tasks.into_iter().map(|task| SetTask { seed, task }));
+    }
+    Ok(out)
+}
+
+/// The result file of a task of the set.
+pub fn result_path(set: &RunSet, t: &SetTask) -> Result<PathBuf> {
+    Ok(t.task.result_path(&set.member(t.seed)?.run))
+}
+
+/// Run the given tasks not yet done, all on the current rayon pool at once,
+/// each result written as soon as it is known. Returns how many ran.
+pub fn run_tasks(set: &RunSet, tasks: &[SetTask]) -> Result<usize> {
+    let jobs = tasks
+        .iter()
+        .map(|t| {
+            let m = set.member(t.seed)?;
+            Ok(probes::Job {
+                scene: &m.loaded.scene,
+                run: &m.run,
+                task: &t.task,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(probes::run_jobs(&set.loaded.scene, &jobs)?)
+}
+
+/// Run (or resume) every probe of every member on one pool, then gather
+/// each member's tables and self-checks.
+pub fn probe(set: &RunSet) -> Result<Vec<(u64, Vec<Checks>)>> {
+    let all = tasks(set)?;
+    let t = Instant::now();
+    let ran = run_tasks(set, &all)?;
+    if ran > 0 {
+        let seconds = t.elapsed().as_secs_f64();
+        probe::run::record_time(&set.root, "probe", seconds)?;
+        eprintln!(
+            "ran {ran} probe runs of {} run folders in {seconds:.1} s ({} already done)",
+            set.members.len(),
+            all.len() - ran
+        );
+    }
+    set.each(|m| stages::gather(&m.run))
+}
+
+/// True when a member was fitted and none of its states could be.
+fn all_failed(run: &RunDir) -> bool {
+    let failures: Vec<FitFailure> = read_json(&run.fit_errors_json()).unwrap_or_default();
+    let fits: Vec<FitRow> = read_json(&run.fits_json()).unwrap_or_default();
+    fits.is_empty() && !failures.is_empty()
+}
+
+/// Fit every member. A member of an ensemble none of whose states could be
+/// fitted is not an error of the ensemble: its `fit-errors.json` says why,
+/// and the ensemble reports it; for a single run it is the run's error.
+pub fn fit(set: &RunSet) -> Result<Vec<(u64, Vec<FitRow>)>> {
+    let t = Instant::now();
+    let out = set.each(|m| match stages::fit(&m.run) {
+        Ok((fits, _)) => Ok(fits),
+        Err(e) if set.ensemble && all_failed(&m.run) => {
+            eprintln!("seed {}: {e:#}", m.seed);
+            Ok(Vec::new())
+        }
+        Err(e) => Err(e),
+    })?;
+    set.record_time("fit", t)?;
+    Ok(out)
+}
+
+/// Rotate the principal stress axes in every member (the scene's
+/// `[rotation]`).
+pub fn rotate(set: &RunSet) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)>> {
+    let t = Instant::now();
+    let out = set.each(|m| stages::rotate(&m.run))?;
+    if out.iter().any(|(_, o)| o.iter().any(|o| o.ran > 0)) {
+        set.record_time("rotate", t)?;
+    }
+    Ok(out)
+}
+
+/// A report as written: its `report.md`, every file and the time taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// `RUN/report.md`.
+    pub markdown: PathBuf,
+    /// Every file written, `report.md` last.
+    pub files: Vec<PathBuf>,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// The report stage, drawn by the crate that draws (`report`, above this
+/// one): the study runs it in its place in the order of the stages without
+/// depending on it.
+pub trait Reporter: Sync {
+    /// The report of one run folder, from its files.
+    fn run(&self, run: &RunDir) -> Result<Report>;
+    /// The report of an ensemble from its combined result (as written to
+    /// `RUN/ensemble.json`).
+    fn ensemble(&self, set: &RunSet, result: &ensemble::EnsembleResult) -> Result<Report>;
+    /// The tables and figures of a sweep beside its CSV files in `dir`.
+    fn sweep(
+        &self,
+        plan: &crate::sweep::Plan,
+        rows: &[crate::sweep::TradeRow],
+        states: &[crate::sweep::StateRow],
+        dir: &Path,
+    ) -> Result<()>;
+}
+
+/// The report of the set: each member's; for an ensemble also
+/// `RUN/ensemble.json` and the ensemble's report, which is the one returned.
+pub fn report(set: &RunSet, reporter: &dyn Reporter) -> Result<Report> {
+    if !set.ensemble {
+        return reporter.run(&set.root);
+    }
+    let t = Instant::now();
+    set.each(|m| match reporter.run(&m.run) {
+        Ok(r) => Ok(Some(r)),
+        // A seed none of whose states was fitted has no report of its own;
+        // the ensemble's report says why.
+        Err(e) if all_failed(&m.run) => {
+            eprintln!("seed {}: no report: {e:#}", m.seed);
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    })?;
+    let result = ensemble::aggregate_set(set)?;
+    write_json(&set.root.ensemble_json(), &result)?;
+    let mut r = reporter.ensemble(set, &result)?;
+    r.seconds = t.elapsed().as_secs_f64();
+    set.record_time("report", t)?;
+    Ok(r)
+}
+
+/// A stage of a study, in their one order ([`ORDER`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// The loading programme: packing, compaction, loading, stored states.
+    Prepare,
+    /// The stress probes, their tables and the engine self-checks.
+    Probe,
+    /// The calibration and the baselines.
+    Fit,
+    /// The rotation of the principal stress axes.
+    Rotate,
+    /// The report.
+    Report,
+}
+
+/// The order of the stages of a study, written once: [`study`] runs them
+/// in it, and a run is complete when the last one it asks for is done
+/// ([`complete`]).
+pub const ORDER: [Stage; 5] = [
+    Stage::Prepare,
+    Stage::Probe,
+    Stage::Fit,
+    Stage::Rotate,
+    Stage::Report,
+];
+
+impl Stage {
+    /// Its name, as in `RUN/timings.json` and the study's wall times.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Stage::Prepare => "prepare",
+            Stage::Probe => "probe",
+            Stage::Fit => "fit",
+            Stage::Rotate => "rotate",
+            Stage::Report => "report",
+        }
+    }
+
+    /// Whether a study of `scene` runs it (`report`: whether a report is
+    /// asked for): no probes for `loading.curve_only`, no fit without
+    /// elastic twins, the rotation with `rotation.enabled`.
+    pub fn asked(self, scene: &Scene, report: bool) -> bool {
+        match self {
+            Stage::Prepare => true,
+            Stage::Probe => scene.has_probes(),
+            Stage::Fit => scene.has_fits(),
+            Stage::Rotate => scene.rotation.enabled,
+            Stage::Report => report,
+        }
+    }
+
+    /// Why a study of `scene` skips it, where the caller is told.
+    fn skipped(self, scene: &Scene) -> Option<&'static str> {
+        match self {
+            Stage::Probe => Some(
+                "loading.curve_only = true: no probes or fits; the report holds the loading curve",
+            ),
+            Stage::Fit if scene.has_probes() => Some(
+                "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
+            ),
+            _ => None,
+        }
+    }
+
+    /// The file of a member that says the stage is done (for the rotation,
+    /// the last state's table).
+    fn done_file(self, scene: &Scene, run: &RunDir) -> PathBuf {
+        match self {
+            Stage::Prepare => run.states_json(),
+            Stage::Probe => run.checks_json(),
+            Stage::Fit => run.fits_json(),
+            Stage::Rotate => scene
+                .rotation
+                .states
+                .last()
+                .map_or_else(|| run.states_json(), |s| run.rotation_csv(s)),
+            Stage::Report => run.report_md(),
+        }
+    }
+}
+
+/// True when every member holds the file of the last stage a study of the
+/// set asks for (`report`: whether it asks for the report).
+pub fn complete(set: &RunSet, report: bool) -> bool {
+    let scene = &set.loaded.scene;
+    let last = ORDER
+        .iter()
+        .rev()
+        .find(|s| s.asked(scene, report))
+        .copied()
+        .unwrap_or(Stage::Prepare);
+    set.members
+        .iter()
+        .all(|m| last.done_file(&m.loaded.scene, &m.run).exists())
+}
+
+/// A stage of [`study`] as it finishes, for callers that show progress:
+/// each member's outcome, by seed.
+#[derive(Debug)]
+pub enum Done<'a> {
+    /// The loading programme: the stored states.
+    Prepared(&'a [(u64, probe::Prepared)]),
+    /// The probes: each state's self-checks.
+    Probed(&'a [(u64, Vec<Checks>)]),
+    /// The fit: each state's parameters.
+    Fitted(&'a [(u64, Vec<FitRow>)]),
+    /// The rotation of the principal stress axes.
+    Rotated(&'a [(u64, Vec<probe::rotation::Outcome>)]),
+    /// The report (an ensemble's own).
+    Reported(&'a Report),
+    /// A stage the scene does not ask for, and why.
+    Skipped(&'static str),
+}
+
+/// How [`study`] runs.
+#[derive(Clone, Copy, Default)]
+pub struct StudyOptions<'a> {
+    /// The report stage; none: no report.
+    pub report: Option<&'a dyn Reporter>,
+    /// Called as each stage finishes.
+    pub on_stage: Option<&'a dyn Fn(&Done<'_>)>,
+}
+
+/// What [`study`] ran and gave, member by member.
+#[derive(Debug, Default)]
+pub struct StudyOutcome {
+    /// The loading programme's states.
+    pub prepared: Vec<(u64, probe::Prepared)>,
+    /// Self-checks per probed state (empty for a curve-only scene).
+    pub checks: Vec<(u64, Vec<Checks>)>,
+    /// Fits per state (empty without probes or elastic twins).
+    pub fits: Vec<(u64, Vec<FitRow>)>,
+    /// Rotations (empty unless `rotation.enabled`).
+    pub rotations: Vec<(u64, Vec<probe::rotation::Outcome>)>,
+    /// The report, where asked for (an ensemble's own).
+    pub report: Option<Report>,
+    /// Wall time of each stage run, in order (s).
+    pub times: Vec<(&'static str, f64)>,
+}
+
+/// The study of `set`, its stages in their one order ([`ORDER`]): prepare →
+/// probe (if the scene has probes) → fit (if they have elastic twins) →
+/// rotate (if `rotation.enabled`) → report (if `options.report`). Every
+/// stage resumes, so calling it again on a finished set recomputes nothing
+/// but the fit and the report.
+pub fn study(set: &RunSet, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
+    let scene = &set.loaded.scene;
+    let tell = |d: Done<'_>| {
+        if let Some(f) = options.on_stage {
+            f(&d);
+        }
+    };
+    let mut out = StudyOutcome::default();
+    for stage in ORDER {
+        if !stage.asked(scene, options.report.is_some()) {
+            if let Some(why) = stage.skipped(scene) {
+                tell(Done::Skipped(why));
+            }
+            continue;
+        }
+        let t = Instant::now();
+        match stage {
+            Stage::Prepare => {
+                out.prepared = prepare(set).context("prepare")?;
+                tell(Done::Prepared(&out.prepared));
+            }
+            Stage::Probe => {
+                out.checks = probe(set)?;
+                tell(Done::Probed(&out.checks));
+            }
+            Stage::Fit => {
+                out.fits = fit(set)?;
+                tell(Done::Fitted(&out.fits));
+            }
+            Stage::Rotate => {
+                out.rotations = rotate(set)?;
+                tell(Done::Rotated(&out.rotations));
+            }
+            Stage::Report => {
+                let reporter = options.report.expect("asked for");
+                let r = report(set, reporter)?;
+                out.times.push((stage.name(), r.seconds));
+                tell(Done::Reported(&r));
+                out.report = Some(r);
+                continue;
+            }
+        }
+        out.times.push((stage.name(), t.elapsed().as_secs_f64()));
+    }
+    Ok(out)
+}

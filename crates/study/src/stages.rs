@@ -1,0 +1,232 @@
+//! The study's stages on one run folder — prepare, probe (the tables and
+//! the engine self-checks once the probe runs are done), fit, rotate. Each
+//! reads what the previous one wrote, so any can be rerun alone; the sets
+//! of runs ([`crate::set`]) call them member by member, and
+//! [`crate::set::study`] runs them in their one order.
+
+use anyhow::{Result, bail};
+use calib::FitFailure;
+use calib::FitRow;
+use plasticity::Sym2;
+use plasticity::flow::Compliance;
+use probe::probes::Checks;
+use probe::probes::{self, ProbeRow};
+use probe::run::{File, StageTimer, read_json, record_time, write_json};
+use probe::{RunDir, StateRecord};
+use std::time::Instant;
+
+use crate::loaded::{Loaded, probe_set, run_scene};
+
+/// The states recorded in `RUN/states.json`.
+pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
+    Ok(read_json(&run.states_json())?)
+}
+
+/// The probe tasks of a run, in the order `noncoax probe` runs them; an
+/// error where the run stores no state to probe.
+pub fn tasks(loaded: &Loaded, run: &RunDir) -> Result<Vec<probes::Task>> {
+    let scene = &loaded.scene;
+    let records = states(run)?;
+    let probed = probes::probed_states(scene, &records);
+    if probed.is_empty() {
+        bail!(
+            "{} has no stored state to probe (the scene stores {}; loading.curve_only = {})",
+            run.root().display(),
+            scene.state_names().join(", "),
+            scene.loading.curve_only
+        );
+    }
+    Ok(probes::tasks(scene, &probed))
+}
+
+/// Once every probe run of the run is done: the static elastic tensors,
+/// the probe tables and the engine self-checks (`RUN/checks.json`).
+pub fn gather(run: &RunDir) -> Result<Vec<Checks>> {
+    let Loaded { scene, .. } = run_scene(run)?;
+    let records = states(run)?;
+    let probed = probes::probed_states(&scene, &records);
+    let t1 = Instant::now();
+    let tensors = probe::statics::elastic_tensors(run, &records)?;
+    if t1.elapsed().as_secs_f64() > 0.05 {
+        record_time(run, "elastic", t1.elapsed().as_secs_f64())?;
+    }
+    let stat =
+        scene.probes.elastic_twin && scene.probes.elastic == probe::scene::ElasticMethod::Static;
+    let mut all = Vec::new();
+    for rec in probed {
+        let compliance = if stat {
+            Some(probe::statics::compliance_of(&tensors, &rec.name)?)
+        } else {
+            None
+        };
+        let rows = probes::gather_state(&scene, run, &rec.name, compliance)?;
+        let basic = probes::basic_checks(&scene, run, &rec.name, &rows)?;
+        let own = tensors.iter().find(|t| t.state == rec.name);
+        let static_c = own.and_then(|t| t.tensor.as_ref()).map(|t| t.compliance);
+        let ramp_crossings = own
+            .and_then(|t| t.wave_crossing_steps)
+            .map(|c| scene.probes.ramp_steps as f64 / c);
+        let mut static_vs_twins = None;
+        let (elastic_r2, elastic_asymmetry) = if scene.runs_twins() {
+            let set = probe_set(rec, &rows)?;
+            let (ds, de): (Vec<Sym2>, Vec<Sym2>) = set
+                .samples
+                .iter()
+                .filter(|s| s.converged)
+                .map(|s| (s.dsigma, s.deps_e))
+                .unzip();
+            match calib::fit_linear(&ds, &de) {
+                Ok(f) => {
+                    static_vs_twins = static_c.and_then(|c| twin_distance(&c, &rows));
+                    (f.r2, f.asymmetry)
+                }
+                Err(e) => {
+                    eprintln!("{}: elastic linearity not measured: {e}", rec.name);
+                    (None, None)
+                }
+            }
+        } else {
+            (None, None)
+        };
+        all.push(Checks {
+            state: rec.name.clone(),
+            eta: rec.eta,
+            elastic_r2,
+            elastic_asymmetry,
+            static_vs_twins,
+            homogeneity_ratio: basic.homogeneity_ratio,
+            null_drift_ratio: basic.null_drift_ratio,
+            n_probes: basic.n_probes,
+            n_converged: basic.n_converged,
+            null_steps: basic.null_steps,
+            median_steps: basic.median_steps,
+            ramp_crossings,
+        });
+    }
+    write_json(&run.checks_json(), &all)?;
+    Ok(all)
+}
+
+/// `‖C − C_twins‖/‖C_twins‖` for the constant compliance `C_twins` fitted
+/// to the twins' own achieved stress increments and elastic strains.
+fn twin_distance(c: &Compliance, rows: &[probe::probes::ProbeRow]) -> Option<f64> {
+    let (ds, de): (Vec<Sym2>, Vec<Sym2>) = rows
+        .iter()
+        .filter(|r| r.converged_all())
+        .filter_map(|r| {
+            let e = r.elastic_strain()?;
+            Some((
+                Sym2::new(r.dsig_e_xx?, r.dsig_e_yy?, r.dsig_e_xy?),
+                Sym2::new(e[0], e[1], e[2]),
+            ))
+        })
+        .unzip();
+    let f = calib::fit_linear(&ds, &de).ok()?;
+    Some((*c - f.compliance).norm() / f.compliance.norm())
+}
+
+/// Rotate the principal stress axes of the stored states the scene names
+/// (`[rotation]`), resuming, timing it when anything ran.
+pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
+    let Loaded { scene, .. } = run_scene(run)?;
+    if scene.loading.curve_only {
+        bail!(
+            "{} stores no state to rotate: its scene asks for the loading curve only (loading.curve_only = true)",
+            run.root().display()
+        );
+    }
+    let records = states(run)?;
+    let t0 = Instant::now();
+    let out = probe::rotation::rotate(&scene, run, &records)?;
+    if out.iter().any(|o| o.ran > 0) {
+        record_time(run, "rotate", t0.elapsed().as_secs_f64())?;
+    }
+    Ok(out)
+}
+
+/// Run the loading programme (resuming), timing it.
+pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
+    let start = Instant::now();
+    let prepared = probe::prepare(&loaded.scene, run)?;
+    if !prepared.resumed_complete {
+        record_time(run, "prepare", start.elapsed().as_secs_f64())?;
+    }
+    Ok(prepared)
+}
+
+/// Fit every probed state and compare the baselines: `RUN/fits.json`,
+/// `RUN/baselines.json`, and `RUN/fit-errors.json` for the states whose
+/// probes do not support a fit (an error is data here: the other states
+/// are still fitted; only a run where no state can be fitted is an error).
+pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
+    let Loaded { scene, fit } = run_scene(run)?;
+    if !scene.has_probes() {
+        bail!(
+            "{} has no probes to fit: its scene asks for the loading curve only (loading.curve_only = true)",
+            run.root().display()
+        );
+    }
+    if !scene.probes.elastic_twin {
+        bail!(
+            "{} was probed without elastic twins (probes.elastic_twin = false): plastic strains, and so the fit, need them; the probe tables hold the total response",
+            run.root().display()
+        );
+    }
+    let _time = StageTimer::new(run, "fit");
+    let records = states(run)?;
+    let mut fits = Vec::new();
+    let mut table = Vec::new();
+    let mut failures = Vec::new();
+    for rec in probes::probed_states(&scene, &records) {
+        let rows: Vec<ProbeRow> = run.read_csv(File::ProbeTable, &[&rec.name])?;
+        let set = probe_set(rec, &rows)?;
+        if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
+            let error = format!(
+                "isotropic state (η = {:.1e}, within the stress tolerance): ŝ is undefined, so the flow rule has no frame; its probes are tabulated in the reference frame ŝ = [1, −1, 0]/√2",
+                rec.eta
+            );
+            eprintln!("state {} not fitted: {error}", rec.name);
+            failures.push(FitFailure {
+                state: rec.name.clone(),
+                eta: rec.eta,
+                error,
+            });
+            continue;
+        }
+        let outcome = calib::fit_state(&set, &fit)
+            .map_err(anyhow::Error::from)
+            .and_then(|f| FitRow::new(&f, rec.kbar).map_err(anyhow::Error::from))
+            .and_then(|row| {
+                let b = baselines::compare(&set, rec.kbar, &fit)?;
+                Ok((row, b))
+            });
+        match outcome {
+            Ok((row, b)) => {
+                fits.push(row);
+                table.extend(b);
+            }
+            Err(e) => {
+                eprintln!("state {} not fitted: {e:#}", rec.name);
+                failures.push(FitFailure {
+                    state: rec.name.clone(),
+                    eta: rec.eta,
+                    error: format!("{e:#}"),
+                });
+            }
+        }
+    }
+    write_json(&run.fits_json(), &fits)?;
+    write_json(&run.baselines_json(), &table)?;
+    write_json(&run.fit_errors_json(), &failures)?;
+    if fits.is_empty() {
+        let why: Vec<String> = failures
+            .iter()
+            .map(|f| format!("{}: {}", f.state, f.error))
+            .collect();
+        if why.is_empty() {
+            bail!("{} has no probed state to fit", run.root().display());
+        }
+        bail!("no state could be fitted: {}", why.join("; "));
+    }
+    Ok((fits, table))
+}
