@@ -25,6 +25,7 @@ const WORKSPACE: &[&str] = &[
     "calib",
     "baselines",
     "elastic",
+    "study",
     "report",
 ];
 
@@ -54,12 +55,19 @@ fn each_crate_depends_only_on_the_layers_below_it() {
     );
     assert_eq!(internal("calib"), set(&["plasticity"]));
     assert_eq!(internal("baselines"), set(&["plasticity", "calib"]));
-    // The report reads the stages' files (probe, calib, baselines), the
-    // constitutive side (plasticity) and the stored states for its VTK
-    // files and exports (dem-core, dem-cell); no stage depends on it.
+    // The study joins the stages; it never draws.
+    assert_eq!(
+        internal("study"),
+        set(&["probe", "calib", "baselines", "plasticity"])
+    );
+    // The report reads runs through the study, the stages' files (probe,
+    // calib, baselines), the constitutive side (plasticity) and the stored
+    // states for its VTK files and exports (dem-core, dem-cell); no stage
+    // depends on it.
     assert_eq!(
         internal("report"),
         set(&[
+            "study",
             "dem-core",
             "dem-cell",
             "probe",
@@ -79,6 +87,7 @@ fn each_crate_depends_only_on_the_layers_below_it() {
         root,
         set(&[
             "report",
+            "study",
             "probe",
             "calib",
             "baselines",
@@ -87,6 +96,107 @@ fn each_crate_depends_only_on_the_layers_below_it() {
             "dem-core"
         ])
     );
+}
+
+/// The exact dependency list of docs/ARCHITECTURE.md (the block of
+/// `name ──▶ a, b, …` lines) is the one of the Cargo.toml files.
+#[test]
+fn the_documented_dependency_list_is_the_manifests() {
+    let doc = architecture();
+    let mut documented = std::collections::BTreeMap::new();
+    for line in doc.lines() {
+        if let Some((name, deps)) = line.split_once("──▶") {
+            let name = name.trim();
+            if name.contains(' ') || name.is_empty() {
+                continue;
+            }
+            documented.insert(
+                name.to_owned(),
+                deps.split(',')
+                    .map(|d| d.trim().to_owned())
+                    .collect::<BTreeSet<String>>(),
+            );
+        }
+    }
+    for k in WORKSPACE {
+        if internal(k).is_empty() {
+            assert!(
+                !documented.contains_key(*k),
+                "{k} is documented with dependencies"
+            );
+            continue;
+        }
+        assert_eq!(
+            documented.get(*k),
+            Some(&internal(k)),
+            "{k} in docs/ARCHITECTURE.md"
+        );
+    }
+    let root: BTreeSet<String> = root_deps()
+        .into_iter()
+        .filter(|d| WORKSPACE.contains(&d.as_str()))
+        .collect();
+    assert_eq!(
+        documented.get("noncoax"),
+        Some(&root),
+        "noncoax in docs/ARCHITECTURE.md"
+    );
+    assert!(
+        doc.contains("dem-core, plasticity: no crate of the workspace"),
+        "the crates without workspace dependencies"
+    );
+}
+
+fn architecture() -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/ARCHITECTURE.md"))
+        .unwrap()
+}
+
+/// The page gives the stages in the order the study runs them, names where
+/// that order is written, and no other module of the study matches on the
+/// stages.
+#[test]
+fn the_stage_order_is_written_once() {
+    let doc = architecture();
+    let order: Vec<&str> = study::set::ORDER.iter().map(|s| s.name()).collect();
+    let arrow = order.join(" → ");
+    assert!(doc.contains(&arrow), "docs/ARCHITECTURE.md lacks `{arrow}`");
+    assert!(doc.contains("`study::set::ORDER`"));
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/study/src");
+    for rel in rust_sources(&dir) {
+        if rel == Path::new("set.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(dir.join(&rel)).unwrap();
+        assert!(
+            !text.contains("Stage::"),
+            "crates/study/src/{}: the stages are dispatched in set.rs alone",
+            rel.display()
+        );
+    }
+}
+
+/// Every run-folder path the page names (`RUN/…`) is one of the run folder's
+/// table, `probe::run::FILES`, or inside one of its folders.
+#[test]
+fn the_documented_run_paths_are_the_table() {
+    let doc = architecture();
+    let mut found = 0;
+    for (i, _) in doc.match_indices("RUN/") {
+        let rest = &doc[i + 4..];
+        let end = rest
+            .find(|c: char| c.is_whitespace() || matches!(c, '`' | ')' | ',' | ';'))
+            .unwrap_or(rest.len());
+        let path = &rest[..end];
+        found += 1;
+        assert!(
+            probe::run::FILES
+                .iter()
+                .any(|f| f.path == path || (f.path.ends_with('/') && path.starts_with(f.path))),
+            "docs/ARCHITECTURE.md names RUN/{path}, which is not in probe::run::FILES"
+        );
+    }
+    assert!(found > 5, "{found} run paths");
 }
 
 /// The binary's own dependencies: the command line over the crates.
@@ -185,12 +295,16 @@ fn plasticity_pulls_in_almost_nothing() {
     assert!(!d.contains("rayon"));
 }
 
-/// anyhow is for the application level: the binary and the report, which
-/// sits above every stage; no library crate below them uses it.
+/// anyhow is for the application level: the binary, the study and the
+/// report, which sit above every stage; no library crate below them uses it.
 #[test]
-fn anyhow_stays_in_the_binary_and_the_report() {
+fn anyhow_stays_in_the_binary_the_study_and_the_report() {
     for k in WORKSPACE {
-        assert_eq!(deps(k).contains("anyhow"), *k == "report", "{k} and anyhow");
+        assert_eq!(
+            deps(k).contains("anyhow"),
+            *k == "report" || *k == "study",
+            "{k} and anyhow"
+        );
     }
 }
 

@@ -23,8 +23,8 @@
 //! It depends on `plasticity` (tensors, the [`FlowRule`] trait the rules
 //! implement) and `calib` (probe sets and the least-squares fits: the
 //! constrained forms of the rule and the slope through the origin), with
-//! serde and thiserror. It never depends on faer (only `calib` does), nor on
-//! any DEM, cell or probe crate.
+//! serde and thiserror. It never depends on faer (only `calib` and
+//! `elastic` do, each in one file), nor on any DEM, cell or probe crate.
 
 mod coaxial;
 mod double_shearing;

@@ -13,7 +13,9 @@ use serde::{Serialize, de::DeserializeOwned};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// A command of `noncoax` that writes or reads files of a run folder.
+/// A stage of a run folder: the command of `noncoax` that writes or reads
+/// its files. (Sweeps and ensembles read run folders as any reader does;
+/// they are no stage of one.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Stage {
     /// `noncoax prepare`: packing, compaction, loading, stored states.
@@ -29,10 +31,9 @@ pub enum Stage {
     Report,
     /// `noncoax export`: a stored state for another DEM code.
     Export,
-    /// `noncoax slurm`: the probes as a job array.
-    Slurm,
-    /// `noncoax tradeoff`: reads the runs of its sweeps.
-    Tradeoff,
+    /// `noncoax slurm`: the probe stage planned as a job array, each array
+    /// task running a batch of the probe runs.
+    JobArray,
 }
 
 impl Stage {
@@ -45,8 +46,7 @@ impl Stage {
             Stage::Fit => "fit",
             Stage::Report => "report",
             Stage::Export => "export",
-            Stage::Slurm => "slurm",
-            Stage::Tradeoff => "tradeoff",
+            Stage::JobArray => "slurm",
         }
     }
 
@@ -56,8 +56,7 @@ impl Stage {
         match self {
             Stage::Prepare => format!("noncoax prepare --scene {r}/scene.toml --out {r}"),
             Stage::Export => format!("noncoax export {r} STATE"),
-            Stage::Slurm => format!("noncoax slurm plan {r}"),
-            Stage::Tradeoff => "noncoax tradeoff".to_owned(),
+            Stage::JobArray => format!("noncoax slurm plan {r}"),
             s => format!("noncoax {} {r}", s.command()),
         }
     }
@@ -115,7 +114,7 @@ pub struct RunFile {
     pub meaning: &'static str,
 }
 
-use Stage::{Export, Fit, Prepare, Probe, Report, Rotate, Slurm, Tradeoff};
+use Stage::{Export, Fit, JobArray, Prepare, Probe, Report, Rotate};
 
 /// Every file of a run folder, in the order of the stages that make them.
 pub const FILES: &[RunFile] = &[
@@ -123,7 +122,7 @@ pub const FILES: &[RunFile] = &[
         file: File::Scene,
         path: "scene.toml",
         written_by: &[Prepare],
-        read_by: &[Prepare, Probe, Rotate, Fit, Report, Export, Slurm],
+        read_by: &[Prepare, Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "the scene as run, defaults filled in",
     },
     RunFile {
@@ -144,7 +143,7 @@ pub const FILES: &[RunFile] = &[
         file: File::States,
         path: "states.json",
         written_by: &[Prepare],
-        read_by: &[Probe, Rotate, Fit, Report, Export, Slurm],
+        read_by: &[Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "compacted and stored states: η, p, q, porosity, coordination, anisotropy, mobilised friction of the contacts, convergence",
     },
     RunFile {
@@ -200,7 +199,7 @@ pub const FILES: &[RunFile] = &[
         file: File::Fits,
         path: "fits.json",
         written_by: &[Fit],
-        read_by: &[Report, Tradeoff],
+        read_by: &[Report],
         meaning: "K1, K2, K2/K1, M̂1, N̂1 with bootstrap intervals, per state",
     },
     RunFile {
@@ -270,7 +269,7 @@ pub const FILES: &[RunFile] = &[
         file: File::Timings,
         path: "timings.json",
         written_by: &[Prepare, Probe, Rotate, Fit, Report],
-        read_by: &[Report, Tradeoff],
+        read_by: &[Report],
         meaning: "wall time of each stage, recorded by the stage itself",
     },
     RunFile {
@@ -283,21 +282,21 @@ pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::SlurmTasks,
         path: "slurm/tasks.json",
-        written_by: &[Slurm],
-        read_by: &[Slurm],
+        written_by: &[JobArray],
+        read_by: &[JobArray],
         meaning: "the probe runs in batches, one per array task",
     },
     RunFile {
         file: File::SlurmScript,
         path: "slurm/probe.sbatch",
-        written_by: &[Slurm],
+        written_by: &[JobArray],
         read_by: &[],
         meaning: "the job-array script that `sbatch` runs",
     },
     RunFile {
         file: File::SlurmLogs,
         path: "slurm/logs/",
-        written_by: &[Slurm],
+        written_by: &[JobArray],
         read_by: &[],
         meaning: "the array tasks' output",
     },
@@ -305,14 +304,14 @@ pub const FILES: &[RunFile] = &[
         file: File::EnsembleScene,
         path: "ensemble.toml",
         written_by: &[Prepare],
-        read_by: &[Prepare, Probe, Rotate, Fit, Report, Slurm],
+        read_by: &[Prepare, Probe, Rotate, Fit, Report, JobArray],
         meaning: "an ensemble's root (`--seeds`): the scene and its seeds",
     },
     RunFile {
         file: File::SeedRun,
         path: "seeds/<seed>/",
         written_by: &[Prepare, Probe, Rotate, Fit, Report],
-        read_by: &[Probe, Rotate, Fit, Report, Slurm],
+        read_by: &[Probe, Rotate, Fit, Report, JobArray],
         meaning: "an ensemble's member: an ordinary run folder of the scene with that seed",
     },
     RunFile {

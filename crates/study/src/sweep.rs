@@ -22,6 +22,7 @@
 //! Every run is an ordinary run folder `DIR/<setting>/s<seed>`, so the sweep
 //! resumes where it stopped.
 
+use crate::ensemble::{self, SeedData};
 use crate::loaded::{Loaded, run_scene};
 use crate::set::{self, Reporter, RunSet};
 use crate::stages;
@@ -534,8 +535,10 @@ pub struct StateRow {
     pub mobilisation: Option<f64>,
 }
 
-/// Per setting and stored state: the fitted parameters and state measures,
-/// and their distance from the reference setting paired by seed.
+/// Per setting and stored state: the fitted parameters and state measures
+/// over the setting's seeds (the ensemble's statistics of those seeds, the
+/// state measures over the seeds that fitted the state), the probes'
+/// self-checks, and the distance from the reference setting paired by seed.
 pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
     let find =
         |setting: &str, seed: u64| runs.iter().find(|r| r.setting == setting && r.seed == seed);
@@ -543,19 +546,34 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
     for setting in &plan.setting {
         let mine: Vec<&RunOutcome> = runs.iter().filter(|r| r.setting == setting.name).collect();
         let Some(first) = mine.first() else { continue };
+        let seeds: Vec<SeedData> = mine
+            .iter()
+            .map(|r| SeedData {
+                seed: r.seed,
+                states: r.states.clone(),
+                fits: r.fits.clone(),
+                failures: Vec::new(),
+            })
+            .collect();
+        let combined = ensemble::aggregate(&first.setting, first.n, &seeds);
         for f0 in &first.fits {
-            let mut k1 = Vec::new();
-            let (mut k1r, mut k2, mut k2r, mut mq, mut mqr, mut nd) = (
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-                Vec::new(),
-            );
-            let (mut por, mut coord, mut aniso) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut slide, mut near, mut mob) = (Vec::new(), Vec::new(), Vec::new());
-            let (mut ratio, mut n1r) = (Vec::new(), Vec::new());
+            let Some(st) = combined.states.iter().find(|s| s.state == f0.state) else {
+                continue;
+            };
+            // A quantity's values over the seeds that fitted the state.
+            let values = |q: &str| -> Vec<f64> {
+                st.get(q).map_or_else(Vec::new, |s| {
+                    s.values
+                        .iter()
+                        .filter(|v| st.fitted.contains(&v.seed))
+                        .map(|v| v.value)
+                        .collect()
+                })
+            };
+            let (k1, k2, ratio) = (values("k1_kbar"), values("k2_kbar"), values("k2_over_k1"));
+            let (mq, nd) = (values("m1_q"), values("n1_d"));
+            let (mut k1r, mut k2r, mut mqr, mut n1r) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             let (mut homog, mut drift, mut cross, mut steps) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for r in &mine {
@@ -567,21 +585,6 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                     drift.extend(c.null_drift_ratio);
                     cross.extend(c.ramp_crossings);
                     steps.push(c.median_steps as f64);
-                }
-                ratio.push(f.k2_over_k1);
-                k1.push(f.k1_kbar);
-                k2.push(f.k2_kbar);
-                mq.push(f.m1[2]);
-                nd.push(f.n1[0]);
-                if let Some(st) = r.states.iter().find(|s| s.name == f0.state) {
-                    por.push(st.porosity);
-                    coord.push(st.coordination);
-                    aniso.push(st.anisotropy);
-                    if let Some(m) = &st.mobilisation {
-                        slide.push(m.sliding_fraction);
-                        near.push(m.near_limit_fraction);
-                        mob.push(m.mean);
-                    }
                 }
                 let reference = find(&plan.reference, r.seed)
                     .and_then(|x| x.fits.iter().find(|g| g.state == f0.state));
@@ -617,12 +620,12 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                 null_drift_ratio: opt(&drift),
                 ramp_crossings: opt(&cross),
                 median_steps: mean(&steps),
-                porosity: mean(&por),
-                coordination: mean(&coord),
-                anisotropy: mean(&aniso),
-                sliding_fraction: opt(&slide),
-                near_limit_fraction: opt(&near),
-                mobilisation: opt(&mob),
+                porosity: mean(&values("porosity")),
+                coordination: mean(&values("coordination")),
+                anisotropy: mean(&values("anisotropy")),
+                sliding_fraction: opt(&values("sliding_fraction")),
+                near_limit_fraction: opt(&values("near_limit_fraction")),
+                mobilisation: opt(&values("mobilisation")),
             });
         }
     }
