@@ -35,14 +35,12 @@ pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
     let frictional = law.friction.mu() > 0.0;
     let mut k = nalgebra::Matrix3::zeros();
     for i in c.active() {
-        let l = c.branch(i, &state.discs.pos, h);
-        let d2 = l.norm2();
-        let n = l * (1.0 / d2.sqrt());
-        let t = n.perp();
-        let kn = law.normal_stiffness(
+        let frame = law.pair_frame(
             state.discs.radius[c.a()[i] as usize],
             state.discs.radius[c.b()[i] as usize],
+            c.branch(i, &state.discs.pos, h),
         );
+        let (d2, n, t, kn) = (frame.d2, frame.normal, frame.tangent, frame.k_n);
         let nv = nalgebra::Vector3::new(n.x * n.x, n.y * n.y, SQRT_2 * n.x * n.y);
         k += nv * nv.transpose() * (kn * d2);
         if frictional {
@@ -51,7 +49,7 @@ pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
                 t.y * n.y,
                 SQRT_2 * 0.5 * (t.x * n.y + t.y * n.x),
             );
-            k += tv * tv.transpose() * (kn * law.stiffness_ratio * d2);
+            k += tv * tv.transpose() * (frame.k_t * d2);
         }
     }
     k / h.det()

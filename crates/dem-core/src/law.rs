@@ -75,6 +75,28 @@ impl ContactLaw {
         self.young * r_max * self.stiffness_ratio.max(1.0)
     }
 
+    /// The linearised kinematics of a pair in contact, for the solves and
+    /// measures that linearise the law about a state (the static elastic
+    /// network, the affine stiffness of the servo): discs of radii `ra` and
+    /// `rb`, branch vector `branch` from `a` to (the image of) `b`. The
+    /// normal is `l/|l|` with `|l| = √(l·l)`; the step kernel
+    /// ([`ContactLaw::disc_disc`]) forms the same normal as `l·(√d²/d²)`, its
+    /// faster equivalent, which may differ in the last bit.
+    pub fn pair_frame(&self, ra: f64, rb: f64, branch: Vec2) -> PairFrame {
+        let d2 = branch.norm2();
+        let distance = d2.sqrt();
+        let normal = branch * (1.0 / distance);
+        let k_n = self.normal_stiffness(ra, rb);
+        PairFrame {
+            d2,
+            distance,
+            normal,
+            tangent: normal.perp(),
+            k_n,
+            k_t: k_n * self.stiffness_ratio,
+        }
+    }
+
     /// The law of one disc–disc pair over one time step: discs of radii `ra`
     /// and `rb`, branch vector `branch` from the centre of `a` to (the image
     /// of) `b`, tangential force `ft` carried from the last step, time step
@@ -152,6 +174,23 @@ impl ContactLaw {
             arm_b,
         })
     }
+}
+
+/// The linearised kinematics of a pair ([`ContactLaw::pair_frame`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairFrame {
+    /// `|l|²`.
+    pub d2: f64,
+    /// `|l|`, the centre distance.
+    pub distance: f64,
+    /// Unit normal `n = l/|l|`, from `a` to `b`.
+    pub normal: Vec2,
+    /// Tangent `t = e_z × n`.
+    pub tangent: Vec2,
+    /// Normal stiffness.
+    pub k_n: f64,
+    /// Tangential stiffness `k_t = k_n·(k_t/k_n)`.
+    pub k_t: f64,
 }
 
 /// The motion of a pair that the tangential update reads: the relative

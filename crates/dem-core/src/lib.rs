@@ -38,7 +38,9 @@ pub use checkpoint::CheckpointError;
 pub use contacts::{Contacts, Image, TrackedPair};
 pub use discs::{DiscSpec, Discs};
 pub use geom::{Mat2, Vec2};
-pub use law::{ContactLaw, DiscContact, Friction, PairMotion, Params, critical_time_step};
+pub use law::{
+    ContactLaw, DiscContact, Friction, PairFrame, PairMotion, Params, critical_time_step,
+};
 pub use space::{Lattice, OpenSpace, Space};
 pub use step::{Execution, Measures, Request, StageTimes, Stepper};
 

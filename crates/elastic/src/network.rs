@@ -160,11 +160,9 @@ impl Network {
         let mut moment = [0.0; 3];
         for p in &pairs {
             let (ra, rb) = (discs.radius[p.a], discs.radius[p.b]);
-            let kn = law.normal_stiffness(ra, rb);
-            let kt = kn * law.stiffness_ratio;
-            let d = p.l.norm();
-            let nrm = p.l * (1.0 / d);
-            let tng = nrm.perp();
+            let frame = law.pair_frame(ra, rb, p.l);
+            let (kn, kt, nrm, tng) = (frame.k_n, frame.k_t, frame.normal, frame.tangent);
+            let d = frame.distance;
             let f_n = kn * p.overlap;
             let f_t = p.ft;
             let (la, lb) = (ra - 0.5 * p.overlap, rb - 0.5 * p.overlap);
