@@ -7,6 +7,7 @@
 //! run folder ([`run::RunDir`]); it knows nothing of fitting or reports.
 
 pub mod bench;
+pub mod checkpointed;
 pub mod directions;
 pub mod keys;
 pub mod memory;

@@ -1,6 +1,7 @@
 //! The loading programme (`docs/physics.md`): packing, frictionless
 //! isotropic compaction, isobaric deviatoric loading and stored states.
 
+use crate::checkpointed::{Checkpoint, Measured};
 use crate::keys::format_float as fmt;
 use crate::run::{RunDir, write_csv, write_json};
 use crate::scene::{Scene, state_name};
@@ -13,10 +14,6 @@ use dem_core::{
 };
 use plasticity::Sym2;
 use serde::{Deserialize, Serialize};
-
-/// Checkpoint kind of the loading progress.
-const PROGRESS_KIND: &str = "noncoax/loading";
-const PROGRESS_VERSION: u32 = 1;
 
 /// Name of the compacted (isotropic) state.
 pub const ISOTROPIC: &str = "iso";
@@ -118,6 +115,24 @@ struct Progress {
     started: bool,
     /// True when the programme is complete.
     done: bool,
+}
+
+impl crate::checkpointed::Progress for Progress {
+    const KIND: &'static str = "noncoax/loading";
+    const VERSION: u32 = 1;
+}
+
+/// The loading's checkpoint in `run`, saved with the loading curve and the
+/// list of states every `loading.checkpoint_interval` steps.
+fn checkpoint<'a>(scene: &Scene, run: &'a RunDir) -> Checkpoint<'a, Progress> {
+    Checkpoint::new(
+        run.loading_checkpoint(),
+        Box::new(move |p: &Progress| {
+            write_csv(&run.loading_csv(), &p.rows)?;
+            write_json(&run.states_json(), &p.records)
+        }),
+        scene.loading.checkpoint_interval,
+    )
 }
 
 /// The engine execution a scene of this size should use: one thread per
@@ -265,28 +280,27 @@ fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
 }
 
 fn row(a: &Assembly, unbalanced: f64, p0: f64, stored: &str) -> LoadingRow {
-    let sigma = a.servo.stress().unwrap_or_else(|| a.stress().0);
-    let eps = a.strain();
-    let s = a.summary();
+    let m = Measured::of(a, p0);
+    let (eps, s) = (m.eps, m.summary);
     LoadingRow {
-        step: a.state.step,
+        step: m.step,
         axial_strain: -eps.yy,
         volumetric_strain: -(eps.xx + eps.yy),
         eps_xx: eps.xx,
         eps_yy: eps.yy,
         eps_xy: eps.xy,
-        sigma_xx: sigma.xx,
-        sigma_yy: sigma.yy,
-        sigma_xy: sigma.xy,
-        p: sigma.pressure(),
-        q: sigma.q(),
-        eta: sigma.eta().unwrap_or(0.0),
+        sigma_xx: m.sigma.xx,
+        sigma_yy: m.sigma.yy,
+        sigma_xy: m.sigma.xy,
+        p: m.p,
+        q: m.q,
+        eta: m.eta,
         porosity: s.porosity,
         coordination: s.coordination,
         coordination_no_rattlers: s.coordination_no_rattlers,
         anisotropy: s.anisotropy,
         unbalanced,
-        kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.area()),
+        kinetic_ratio: m.kinetic_ratio,
         stored: stored.to_owned(),
     }
 }
@@ -302,18 +316,6 @@ pub struct Prepared {
     pub rows: usize,
 }
 
-fn save_progress(run: &RunDir, p: &Progress) -> Result<(), ProbeError> {
-    write_csv(&run.loading_csv(), &p.rows)?;
-    write_json(&run.states_json(), &p.records)?;
-    dem_core::checkpoint::save(
-        &run.loading_checkpoint(),
-        PROGRESS_KIND,
-        PROGRESS_VERSION,
-        p,
-    )
-    .map_err(ProbeError::from)
-}
-
 /// Run the loading programme of `scene` into `run`, resuming from its last
 /// checkpoint if the folder holds one. Writes `scene.toml`, `loading.csv`,
 /// `states.json` and `states/<name>.bin`.
@@ -327,26 +329,28 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
     crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let p0 = scene.p0();
-    let mut prog: Progress = if run.loading_checkpoint().exists() {
-        dem_core::checkpoint::load(&run.loading_checkpoint(), PROGRESS_KIND, PROGRESS_VERSION)?.0
-    } else {
+    let mut ck = checkpoint(scene, run);
+    let mut started = false;
+    let mut prog = ck.load_or_start(|| {
         // Packing and compaction.
         let (mut a, out) = compacted(scene, &mut stepper)?;
         a.save(&run.state(ISOTROPIC))?;
         let rec = record(&a, ISOTROPIC, &out);
         a.reset_reference();
         let rows = vec![row(&a, out.unbalanced.unwrap_or(0.0), p0, ISOTROPIC)];
-        let p = Progress {
+        started = true;
+        Ok(Progress {
             assembly: a,
             next: 0,
             rows,
             records: vec![rec],
             started: false,
             done: false,
-        };
-        save_progress(run, &p)?;
-        p
-    };
+        })
+    })?;
+    if started {
+        ck.save(&prog)?;
+    }
     if prog.done {
         return Ok(Prepared {
             rows: prog.rows.len(),
@@ -354,9 +358,9 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
             resumed_complete: true,
         });
     }
-    load_and_store(scene, run, &mut stepper, &mut prog)?;
+    load_and_store(scene, run, &mut stepper, &mut prog, &mut ck)?;
     prog.done = true;
-    save_progress(run, &prog)?;
+    ck.save(&prog)?;
     Ok(Prepared {
         rows: prog.rows.len(),
         states: prog.records,
@@ -397,6 +401,7 @@ fn load_and_store(
     run: &RunDir,
     stepper: &mut Stepper,
     prog: &mut Progress,
+    ck: &mut Checkpoint<'_, Progress>,
 ) -> Result<(), ProbeError> {
     let l = &scene.loading;
     let p0 = scene.p0();
@@ -413,7 +418,6 @@ fn load_and_store(
     }
     let target_eta = ratios.last().copied().unwrap_or(0.0);
     let bar = progress::stage_bar("loading", 1000);
-    let mut since_checkpoint = 0u64;
     let storing = !l.curve_only;
     let slow = loading_at(scene, l.inertial_number);
     let continued = loading_at(scene, l.continue_inertial_number);
@@ -441,7 +445,7 @@ fn load_and_store(
             ..Request::NONE
         };
         let m = a.step(stepper, req)?;
-        since_checkpoint += 1;
+        ck.tick();
         let sigma = a.servo.stress().expect("loading is stress controlled");
         let eta = sigma.eta().unwrap_or(0.0);
         let axial = -a.strain().yy;
@@ -490,8 +494,7 @@ fn load_and_store(
             let stored = prog.records.last().expect("just stored").eta;
             a.servo
                 .set_controls(loading_controls(scene, stored, storing_next(l, prog.next)));
-            save_progress(run, prog)?;
-            since_checkpoint = 0;
+            ck.save(prog)?;
             continue;
         }
         if axial > l.max_axial_strain {
@@ -505,10 +508,7 @@ fn load_and_store(
                 strain: axial,
             });
         }
-        if since_checkpoint >= l.checkpoint_interval {
-            save_progress(run, prog)?;
-            since_checkpoint = 0;
-        }
+        ck.save_if_due(prog)?;
     }
     bar.finish_and_clear();
     Ok(())
@@ -569,14 +569,7 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
             source.root().display()
         )));
     }
-    let done = source.loading_checkpoint().exists()
-        && dem_core::checkpoint::load::<Progress>(
-            &source.loading_checkpoint(),
-            PROGRESS_KIND,
-            PROGRESS_VERSION,
-        )?
-        .0
-        .done;
+    let done = Checkpoint::<Progress>::read(&source.loading_checkpoint())?.is_some_and(|p| p.done);
     if !done {
         return Err(ProbeError::Scene(format!(
             "{} has not finished preparing: run `noncoax prepare` there first",

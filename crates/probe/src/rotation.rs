@@ -22,6 +22,7 @@
 //! change the stress. The axes then turn at `θ̇ = k̄·ε̇(I)/(2√2·q)`, since the
 //! deviator `√2·q` turns by `2θ` in Mandel space.
 
+use crate::checkpointed::{Checkpoint, Measured};
 use crate::programme::{StateRecord, execution_for, servo_config};
 use crate::run::{RunDir, write_csv};
 use crate::scene::Scene;
@@ -32,10 +33,6 @@ use dem_core::{Request, Stepper};
 use plasticity::Sym2;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Checkpoint kind of a rotation in progress.
-const PROGRESS_KIND: &str = "noncoax/rotation";
-const PROGRESS_VERSION: u32 = 1;
 
 /// One row of `RUN/rotation/<state>.csv`, at the end of a ramp of the
 /// targets. Stresses and strains as tensor components (xy unscaled), in the
@@ -181,6 +178,11 @@ struct Progress {
     rows: Vec<RotationRow>,
 }
 
+impl crate::checkpointed::Progress for Progress {
+    const KIND: &'static str = "noncoax/rotation";
+    const VERSION: u32 = 1;
+}
+
 /// What a rotation of one state did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
@@ -228,9 +230,8 @@ fn row(
     p0: f64,
     unbalanced: f64,
 ) -> RotationRow {
-    let sigma = a.servo.stress().unwrap_or_else(|| a.stress().0);
-    let eps = a.strain();
-    let s = a.summary();
+    let m = Measured::of(a, p0);
+    let (sigma, eps, s) = (m.sigma, m.eps, m.summary);
     let error = [
         sigma.xx - target.xx,
         sigma.yy - target.yy,
@@ -241,7 +242,7 @@ fn row(
         / target.pressure();
     RotationRow {
         row: index,
-        step: a.state.step - start,
+        step: m.step - start,
         theta_deg,
         target_xx: target.xx,
         target_yy: target.yy,
@@ -249,9 +250,9 @@ fn row(
         sigma_xx: sigma.xx,
         sigma_yy: sigma.yy,
         sigma_xy: sigma.xy,
-        p: sigma.pressure(),
-        q: sigma.q(),
-        eta: sigma.eta().unwrap_or(0.0),
+        p: m.p,
+        q: m.q,
+        eta: m.eta,
         sigma_axis_deg: axis_near(sigma.principal_angle(), theta_deg),
         stress_error: error,
         eps_xx: eps.xx,
@@ -263,19 +264,8 @@ fn row(
         anisotropy: s.anisotropy,
         fabric_axis_deg: axis_near(s.fabric_angle - std::f64::consts::FRAC_PI_2, theta_deg),
         unbalanced,
-        kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.area()),
+        kinetic_ratio: m.kinetic_ratio,
     }
-}
-
-fn save(run: &RunDir, state: &str, p: &Progress) -> Result<(), ProbeError> {
-    write_csv(&run.rotation_csv(state), &p.rows)?;
-    dem_core::checkpoint::save(
-        &run.rotation_checkpoint(state),
-        PROGRESS_KIND,
-        PROGRESS_VERSION,
-        p,
-    )
-    .map_err(ProbeError::from)
 }
 
 /// Rotate the principal axes of the stored state `record` of `run` (or
@@ -306,10 +296,14 @@ fn rotate_state_counted(
     bar: &indicatif::ProgressBar,
 ) -> Result<Outcome, ProbeError> {
     let name = &record.name;
-    let checkpoint = run.rotation_checkpoint(name);
-    let mut prog: Progress = if checkpoint.exists() {
-        dem_core::checkpoint::load(&checkpoint, PROGRESS_KIND, PROGRESS_VERSION)?.0
-    } else {
+    // Saved with the rotation's table every `rotation.checkpoint_rows` rows
+    // and at the last.
+    let mut ck = Checkpoint::new(
+        run.rotation_checkpoint(name),
+        Box::new(|p: &Progress| write_csv(&run.rotation_csv(name), &p.rows)),
+        scene.rotation.checkpoint_rows as u64,
+    );
+    let mut prog: Progress = ck.load_or_start(|| {
         let path = run.require(crate::run::File::StateCheckpoint, &[name])?;
         let mut a = Assembly::load(&path)?;
         let friction = scene.friction.shearing.friction().expect("scene validated");
@@ -327,17 +321,17 @@ fn rotate_state_counted(
             scene.p0(),
             record.unbalanced,
         );
-        Progress {
+        Ok(Progress {
             plan,
             assembly: a,
             start_step: start,
             rows: vec![first],
-        }
-    };
+        })
+    })?;
     let plan = Plan::new(scene, record, prog.assembly.state.params.dt);
     if plan != prog.plan {
         return Err(ProbeError::Format {
-            path: checkpoint,
+            path: ck.path().to_owned(),
             detail: format!(
                 "the rotation in progress follows another plan (final angle, step, rate or state) than the scene's [rotation]: {:?} there, {:?} here; remove the file to start again",
                 prog.plan, plan
@@ -347,7 +341,6 @@ fn rotate_state_counted(
     bar.inc((prog.rows.len() - 1) as u64);
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let mut ran = 0;
-    let mut since = 0;
     while prog.rows.len() < plan.angles_deg.len() && max_ramps.is_none_or(|m| ran < m) {
         let k = prog.rows.len();
         let a = &mut prog.assembly;
@@ -396,16 +389,13 @@ fn rotate_state_counted(
         );
         prog.rows.push(r);
         ran += 1;
-        since += 1;
+        ck.tick();
         bar.inc(1);
-        if since >= scene.rotation.checkpoint_rows || prog.rows.len() == plan.angles_deg.len() {
-            save(run, name, &prog)?;
-            since = 0;
+        if ck.due() || prog.rows.len() == plan.angles_deg.len() {
+            ck.save(&prog)?;
         }
     }
-    if since > 0 {
-        save(run, name, &prog)?;
-    }
+    ck.finish(&prog)?;
     Ok(Outcome {
         state: name.clone(),
         plan,
