@@ -773,7 +773,7 @@ fn study(args: &SceneArgs) -> Result<()> {
         println!(
             "ensemble of scene `{}` over seeds {:?} in {}",
             loaded.scene.name,
-            loaded.scene.seeds,
+            set.loaded.scene.seeds,
             set.root.root().display()
         );
     } else {
