@@ -285,6 +285,11 @@ fn radius_ratio_one_and_large_and_few_discs() {
     let tmp = tempfile::tempdir().unwrap();
     let mut mono = small("mono", 0.1);
     mono.packing.r_max = mono.packing.r_min;
+    // On a monodisperse packing every contact is as stiff and light as the
+    // critical step assumes, and at quick's probe time step 0.5 no probe
+    // settles (0 of 9, measured): it probes at the preparation's.
+    mono.probes.dt_safety = probe::scene::Inherited::INTEGRATION;
+    mono.probes.damping = probe::scene::Inherited::INTEGRATION;
     let mut wide = small("wide", 0.1);
     wide.packing.r_min = 0.2;
     let mut few = small("few", 0.1);
@@ -293,7 +298,8 @@ fn radius_ratio_one_and_large_and_few_discs() {
         let name = s.name.clone();
         let (run, checks) = probed(tmp.path(), s);
         assert!(all_finite(&rows(&run, "eta010")), "{name}");
-        assert!(checks[0].elastic_r2.unwrap() > 0.99, "{name}: {checks:?}");
+        let r2 = checks[0].elastic_r2;
+        assert!(r2.is_some_and(|r| r > 0.99), "{name}: {checks:?}");
     }
 }
 

@@ -141,7 +141,7 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     held.probes.hold_steps = 700;
     let hold = RunDir::new(tmp.path().join("hold"));
     assert!(probe::share_prepared(&held, &base, &hold).unwrap());
-    pipeline::probe(&hold).unwrap();
+    common::probe(&hold).unwrap();
     let z = rows(&hold);
     assert_eq!(z.len(), 3);
     let ramp = scene.probes.ramp_steps;

@@ -20,8 +20,8 @@ base = "{}"
 seeds = [1, 2]
 reference = "strict"
 [[setting]]
-name = "loose"
-set = {{ "probes.unbalanced_tol" = 5e-3, "probes.stress_tol" = 5e-3 }}
+name = "short"
+set = {{ "probes.ramp_steps" = 300 }}
 [[setting]]
 name = "strict"
 [[setting]]
@@ -42,18 +42,18 @@ seeds = [2]
     assert!(!out.join("one-seed").join("s1").exists());
     assert!(one.k1_distance > 0.0, "a larger probe changes K1");
     let strict = rows.iter().find(|r| r.setting == "strict").unwrap();
-    let loose = rows.iter().find(|r| r.setting == "loose").unwrap();
+    let short = rows.iter().find(|r| r.setting == "short").unwrap();
     assert_eq!(strict.seeds, 2);
     assert_eq!(
         strict.error, 0.0,
         "the reference is at distance 0 from itself"
     );
-    assert!(loose.error > 0.0, "a looser tolerance changes the fits");
+    assert!(short.error > 0.0, "a shorter ramp changes the fits");
     assert!(strict.k1_scatter > 0.0, "two packings differ");
     assert!(strict.particle_steps > 0.0);
     assert!(
-        loose.particle_steps < strict.particle_steps,
-        "looser tolerances stop probes earlier"
+        short.particle_steps < strict.particle_steps,
+        "a shorter ramp takes fewer steps"
     );
     for f in [
         "tradeoff.csv",
@@ -65,16 +65,16 @@ seeds = [2]
         assert!(out.join(f).exists(), "{f}");
     }
     // "strict" changes only probe settings: it probed the very states of
-    // "loose", which it did not prepare again.
+    // "short", which it did not prepare again.
     for seed in [1, 2] {
         let run = |s: &str| out.join(s).join(format!("s{seed}"));
         let read = |p: std::path::PathBuf| std::fs::read(&p).unwrap();
         assert_eq!(
-            read(run("loose").join("states.json")),
+            read(run("short").join("states.json")),
             read(run("strict").join("states.json"))
         );
         assert_eq!(
-            read(run("loose").join("states").join("eta030.bin")),
+            read(run("short").join("states").join("eta030.bin")),
             read(run("strict").join("states").join("eta030.bin"))
         );
         let t: std::collections::BTreeMap<String, f64> =
@@ -85,7 +85,7 @@ seeds = [2]
     // rewritten) and gives the same table.
     let fitted = |out: &std::path::Path| {
         let mut stamps = Vec::new();
-        for setting in ["loose", "strict"] {
+        for setting in ["short", "strict"] {
             for seed in [1, 2] {
                 let f = out.join(setting).join(format!("s{seed}")).join("fits.json");
                 stamps.push(std::fs::metadata(&f).and_then(|m| m.modified()).unwrap());

@@ -141,7 +141,7 @@ fn the_tutorial_runs_as_written_and_says_what_it_gives() {
         })
         .collect();
     let names: Vec<&str> = error.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["ramp500", "ramp1000", "ramp2000"]);
+    assert_eq!(names, ["ramp100", "ramp400", "ramp1500"]);
     assert!(rows.iter().all(|r| &r[col("paired")] == "true"));
     assert!(
         error[0].1 > error[1].1 && error[1].1 > error[2].1,

@@ -530,10 +530,13 @@ pub const QUASI_STATIC_LOADING: f64 = 1e-5;
 /// strain is within 1.4 % of that at 0.15; at 0.7 two of the three never
 /// settle (the unbalanced-force ratio stays at 5e-4 for 100,000 steps), at
 /// 0.8 they drift off by 26 to 64 times their strain and at 1.2 the cell
-/// collapses. 0.5 keeps a margin of 1.4 to the first failure. It is also
-/// the default of the probes and of the loading's continuation past the
-/// stored states: all 1,800 probe runs at 0.5 of
-/// `data/tradeoff/probe-numerics.toml` settled.
+/// collapses. 0.5 keeps a margin of 1.4 to the first failure on that
+/// packing (radii uniform in [0.5, 1]), where all 1,800 probe runs at 0.5
+/// of `data/tradeoff/probe-numerics.toml` settled, and the `quick` and
+/// `default` scenes probe at it. It is not a bound for every packing: on a
+/// monodisperse one, whose every contact is as stiff and light as the
+/// critical step assumes, no probe settles at 0.5 (`tests/extremes.rs`),
+/// so the defaults of the keys stay the preparation's.
 pub const PROBE_DT_SAFETY_MAX: f64 = 0.5;
 
 /// The narrowest window of slow loading before each stored ratio, in
@@ -697,9 +700,7 @@ impl Default for Loading {
             curve_only: false,
             continue_to_strain: 0.0,
             continue_inertial_number: 3e-4,
-            // The continuation draws the curve alone: at 0.5 its steps are
-            // 30 % of the preparation's fewer and the peak moves by 0.2 %.
-            continue_dt_safety: Inherited::Value(PROBE_DT_SAFETY_MAX),
+            continue_dt_safety: Inherited::INTEGRATION,
             fast_inertial_number: 0.0,
             slow_window: QUASI_STATIC_WINDOW,
         }
@@ -728,15 +729,11 @@ impl Default for Probes {
             pole: true,
             full_sphere: false,
             size: 1e-2,
-            // The cheapest probe numerics within 1.5 % of a 9,600-step ramp
-            // at 0.15 / 0.2 in K1 and K2 and 0.01 in M̂1, at 4,000 and
-            // 16,000 discs (with `dt_safety` 0.5 and `damping` 0.4) (data/tradeoff/probe-numerics.toml,
-            // probe-numerics-16k.toml; docs/tradeoff.md).
-            ramp_steps: 1500,
+            ramp_steps: 2000,
             ramp_shape: RampShape::Linear,
             hold_steps: 0,
-            dt_safety: Inherited::Value(PROBE_DT_SAFETY_MAX),
-            damping: Inherited::Value(0.4),
+            dt_safety: Inherited::INTEGRATION,
+            damping: Inherited::INTEGRATION,
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,

@@ -3,7 +3,7 @@
 //! the plan's settings have `x` values, the convergence figure, drawn from
 //! the rows the study computed.
 
-use crate::plot::{Figure, Item, Legend, Marker, Panel, palette};
+use crate::plot::{Figure, GREY, INK, Item, Legend, Marker, Panel, palette};
 use anyhow::Result;
 use probe::run::write_atomic;
 use std::path::Path;
@@ -14,7 +14,7 @@ use study::sweep::{Plan, StateRow, TradeRow};
 pub fn write(plan: &Plan, rows: &[TradeRow], states: &[StateRow], dir: &Path) -> Result<()> {
     let md = markdown(plan, rows) + &state_markdown(plan, states);
     write_atomic(&dir.join("tradeoff.md"), md.as_bytes())?;
-    pareto(rows).write(dir)?;
+    pareto(plan, rows).write(dir)?;
     if let Some(f) = convergence(plan, states) {
         f.write(dir)?;
     }
@@ -53,51 +53,127 @@ fn markdown(plan: &Plan, rows: &[TradeRow]) -> String {
             r.error
         ));
     }
-    s.push_str("\nScatter: across seeds (relative for K1, K2/K1; rms distance of unit vectors for M̂1, N̂1), mean over states — the sampling error of one packing. Distance: *paired* for a setting that probes the reference's very packings (each seed against the reference run of the same seed: the scatter cancels and what is left is the setting's numerical error); *means* for a setting that changes the packings (disc count, time step, damping: seed means against the reference's, so sampling scatter is part of the distance). Error: root sum of squares of the four distances. Wall time: prepare + probe + fit on this machine.\n\n![Pareto plot](pareto.png)\n");
+    s.push_str("\nScatter: across seeds (relative for K1, K2/K1; rms distance of unit vectors for M̂1, N̂1), mean over states — the sampling error of one packing. Distance: *paired* for a setting that probes the reference's very packings (each seed against the reference run of the same seed: the scatter cancels and what is left is the setting's numerical error); *means* for a setting that changes the packings (disc count, time step, damping: seed means against the reference's, so sampling scatter is part of the distance). Error: root sum of squares of the four distances. Particle-steps: discs times the steps of the loading and of every probe run, the same on every machine; wall time: prepare + probe + fit on this machine, in whatever else it was running.\n\n![Pareto plot](pareto.svg)\n");
     s
 }
 
-fn pareto(rows: &[TradeRow]) -> Figure {
-    let panel = |title: &str, y_label: &str, pick: &dyn Fn(&TradeRow) -> Option<f64>| {
-        let mut p = Panel::new(title, "log10 wall time of a study (s)", y_label)
-            .legend_at(Legend::UpperRight);
-        for (i, r) in rows.iter().enumerate() {
-            let Some(y) = pick(r) else { continue };
-            let pt = (r.wall_s.max(1e-3).log10(), y);
-            p = p
-                .with(Item::Points {
-                    pts: vec![pt],
-                    colour: palette(i),
-                    marker: Marker::Dot,
-                    size: 6,
-                    label: None,
-                })
-                .with(Item::Text {
-                    at: pt,
-                    text: format!(" {}", r.setting),
-                    colour: palette(i),
-                });
+/// The settings on the plane of cost (log10 particle-steps of a study: the
+/// same on every machine, unlike its wall time) and error, one colour per
+/// series of the plan, with the Pareto front (no other setting both
+/// cheaper and more accurate) drawn and named. Names that would overlap an
+/// earlier one are left out: the table has every setting.
+fn pareto(plan: &Plan, rows: &[TradeRow]) -> Figure {
+    let series_of = |r: &TradeRow| {
+        plan.setting
+            .iter()
+            .find(|s| s.name == r.setting)
+            .and_then(|s| s.series.clone())
+            .unwrap_or_else(|| "settings".to_owned())
+    };
+    let mut series: Vec<String> = rows.iter().map(series_of).collect();
+    series.dedup();
+    let mut unique: Vec<String> = Vec::new();
+    for s in series {
+        if !unique.contains(&s) {
+            unique.push(s);
         }
-        p.fit_ranges(true)
+    }
+    let panel = |title: &str, y_label: &str, pick: &dyn Fn(&TradeRow) -> Option<f64>| {
+        let pts: Vec<(usize, f64, f64)> = rows
+            .iter()
+            .enumerate()
+            .filter_map(|(i, r)| Some((i, r.particle_steps.max(1.0).log10(), pick(r)?)))
+            .collect();
+        let mut p = Panel::new(title, "log10 particle-steps of a study", y_label)
+            .legend_at(Legend::UpperRight);
+        for (k, name) in unique.iter().enumerate() {
+            let mine: Vec<(f64, f64)> = pts
+                .iter()
+                .filter(|(i, _, _)| series_of(&rows[*i]) == *name)
+                .map(|&(_, x, y)| (x, y))
+                .collect();
+            if !mine.is_empty() {
+                let dots = Item::Points {
+                    pts: mine,
+                    colour: palette(k),
+                    marker: Marker::Dot,
+                    size: 5,
+                    label: None,
+                };
+                p = p.with(if unique.len() > 1 {
+                    dots.labelled(name.clone())
+                } else {
+                    dots
+                });
+            }
+        }
+        let mut front: Vec<(usize, f64, f64)> = pts
+            .iter()
+            .copied()
+            .filter(|&(_, x, y)| {
+                !pts.iter()
+                    .any(|&(_, x2, y2)| x2 <= x && y2 <= y && (x2 < x || y2 < y))
+            })
+            .collect();
+        front.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if front.len() > 1 {
+            p = p.with(
+                Item::line(front.iter().map(|&(_, x, y)| (x, y)).collect(), GREY, 1)
+                    .labelled("Pareto front"),
+            );
+        }
+        // Names of the front, each kept clear of the ones already placed
+        // (in fractions of the data's span: a name is about 0.25 wide).
+        let span = |f: &dyn Fn(&(usize, f64, f64)) -> f64| {
+            let (lo, hi) = pts
+                .iter()
+                .map(f)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            (hi - lo).max(1e-12)
+        };
+        let (sx, sy) = (span(&|q| q.1), span(&|q| q.2));
+        let mut placed: Vec<(f64, f64)> = Vec::new();
+        for &(i, x, y) in &front {
+            let clear = placed
+                .iter()
+                .all(|&(px, py)| (x - px).abs() / sx > 0.25 || (y - py).abs() / sy > 0.06);
+            if clear {
+                placed.push((x, y));
+                p = p.with(Item::Text {
+                    at: (x, y),
+                    text: format!(" {}", rows[i].setting),
+                    colour: INK,
+                });
+            }
+        }
+        p.fit_ranges(false)
     };
     let numerical = panel(
         "numerical error of probe settings (same packings as the reference)",
         "error: distance from the reference, paired by seed",
         &|r| r.paired.then_some(r.error),
     );
-    let sampling = panel(
-        "sampling error (scatter across packings)",
-        "relative scatter of K1 across seeds",
-        &|r| Some(r.k1_scatter),
-    );
+    let panels = if rows.iter().any(|r| r.seeds > 1) {
+        let sampling = panel(
+            "sampling error (scatter across packings)",
+            "relative scatter of K1 across seeds",
+            &|r| (r.seeds > 1).then_some(r.k1_scatter),
+        );
+        vec![numerical, sampling]
+    } else {
+        vec![numerical]
+    };
+    let cols = panels.len();
     Figure::grid(
         "pareto",
         "Speed–accuracy trade",
-        (1, 2),
+        (1, cols),
         (800, 640),
-        vec![numerical, sampling],
+        panels,
     )
-    .with_note("Lower left is better: cheaper and more accurate.")
+    .with_note("Lower left is better: cheaper and more accurate. Named: the Pareto front (names that would overlap are left out; the table has every setting).")
 }
 
 fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
@@ -148,7 +224,7 @@ fn state_markdown(plan: &Plan, rows: &[StateRow]) -> String {
         ));
     }
     if plan.x_label.is_some() {
-        s.push_str("\n![Convergence per state](convergence.png)\n");
+        s.push_str("\n![Convergence per state](convergence.svg)\n");
     }
     s
 }
