@@ -832,6 +832,57 @@ pub fn source(d: &RunData) -> Figure {
             ..panel.legend_at(Legend::UpperLeft)
         });
     }
+    // The moduli as ratios to the published values, where a state of this
+    // run matches a published one in η: a gap of 15 % that a 0–6 scale
+    // hides is plain against the line at 1.
+    let mut ratios = Panel::new(
+        "ours / published",
+        "stress ratio η",
+        "ratio to the published value",
+    );
+    let mut all = vec![1.0];
+    let mut etas = Vec::new();
+    for (k, (name, label)) in reference::PARAMETERS[..3].iter().enumerate() {
+        let pts: Vec<(f64, f64, f64, f64)> = d
+            .probed
+            .iter()
+            .filter_map(|s| {
+                let p = published
+                    .state
+                    .iter()
+                    .filter(|p| (p.eta - s.record.eta).abs() <= reference::ETA_TOLERANCE)
+                    .min_by(|a, b| {
+                        (a.eta - s.record.eta)
+                            .abs()
+                            .total_cmp(&(b.eta - s.record.eta).abs())
+                    })?;
+                let theirs = reference::published_value(p, name);
+                let (v, ci) = reference::ours(s, name);
+                let [lo, hi] = ci.unwrap_or([v, v]);
+                // Side by side, 0.006 apart in η.
+                let x = s.record.eta + 0.006 * (k as f64 - 1.0);
+                Some((x, v / theirs, lo / theirs, hi / theirs))
+            })
+            .collect();
+        all.extend(pts.iter().flat_map(|p| [p.1, p.2, p.3]));
+        etas.extend(pts.iter().map(|p| p.0));
+        ratios = ratios.with(Item::ErrorBars {
+            pts,
+            colour: palette(k),
+            label: Some((*label).to_owned()),
+        });
+    }
+    if !etas.is_empty() {
+        let x = padded(etas.iter().copied(), false);
+        ratios = Panel {
+            x,
+            y: padded(all.into_iter(), false),
+            ..ratios
+                .with(Item::line(vec![(x.0, 1.0), (x.1, 1.0)], GREY, 1).dashed())
+                .legend_at(Legend::LowerRight)
+        };
+        panels.push(ratios);
+    }
     let level = 100.0 * d.fit_options.confidence;
     Figure::grid(
         "source",
@@ -839,12 +890,12 @@ pub fn source(d: &RunData) -> Figure {
             "Against the source: this run ({} discs) and {} ({} discs)",
             d.scene.packing.n, published.source.citation, published.source.discs
         ),
-        (3, 3),
+        (panels.len().div_ceil(3), 3),
         (520, 460),
         panels,
     )
     .with_note(format!(
-        "Bars: {level:.0} % bootstrap intervals over the probes of this one packing (not the scatter between packings); triangles: the published values ({}).",
+        "Bars: {level:.0} % bootstrap intervals over the probes of this one packing (not the scatter between packings); triangles: the published values ({}). Last panel: the moduli over the published values, with the same intervals, at the states matched in η.",
         reference::PUBLISHED_FILE
     ))
 }
