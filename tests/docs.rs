@@ -229,44 +229,6 @@ const NOT_COMMITTED: &[(&[&str], &[&str], &str)] = &[
         &["vtk/*.vtu"],
         "VTK files of the packings",
     ),
-    // The five seeds' own run folders are not kept, only the ensemble's
-    // statistics.
-    (
-        &["data/results/ensemble-default/"],
-        &["seeds/*/report.md"],
-        "the seeds' run folders",
-    ),
-    // Only the scatter tables of the 400- and 1,000-disc ensembles are
-    // kept (docs/tradeoff.md, "Sampling scatter").
-    (
-        &[
-            "data/results/ensemble-scatter/quick-400/",
-            "data/results/ensemble-scatter/quick-1000/",
-        ],
-        &[
-            "seeds/*/report.md",
-            "figures/*.png",
-            "figures/*.svg",
-            "tables/ensemble-values.csv",
-        ],
-        "the seeds' run folders, the figures and the values table",
-    ),
-    // A tradeoff report embeds pareto.png and convergence.png; the SVG of
-    // the plan's convergence figure, and of the embedded plan's Pareto
-    // plot, are kept beside it.
-    (
-        &[
-            "data/results/loading-path/",
-            "data/results/loading-rate/",
-            "data/results/loading-rate-16k/",
-            "data/results/probe-ramp-4k/",
-            "data/results/probe-ramp-16k/",
-            "data/results/probe-ramp-50k/",
-            "data/results/tradeoff-default/",
-        ],
-        &["pareto.png", "convergence.png"],
-        "PNG figures of the tradeoff reports",
-    ),
 ];
 
 /// `name` matches `pattern`, where a `*` stands for one path component's
