@@ -64,6 +64,16 @@ pub struct State {
 }
 
 impl State {
+    /// The critical time step `sqrt(m_min/k_max)` of these discs under this
+    /// contact law, of which every stage's time step is a fraction.
+    pub fn critical_time_step(&self) -> f64 {
+        critical_time_step(
+            &self.params.law,
+            self.discs.min_mass(),
+            self.discs.max_radius(),
+        )
+    }
+
     /// A state at time 0 with no pairs tracked yet.
     pub fn new(discs: Discs, params: Params) -> State {
         State {

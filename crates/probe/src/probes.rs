@@ -262,10 +262,10 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Pro
         _ => (p.max_steps, p.ramp_steps + p.hold_steps, p.unbalanced_tol),
     };
     let params = &a.state.params;
-    let dt = p.dt_safety.own().map_or(params.dt, |safety| {
-        let d = &a.state.discs;
-        safety * dem_core::critical_time_step(&params.law, d.min_mass(), d.max_radius())
-    });
+    let dt = p
+        .dt_safety
+        .own()
+        .map_or(params.dt, |safety| safety * a.state.critical_time_step());
     Ok(ProbeSetup {
         dt,
         damping: p.damping.or(params.damping),

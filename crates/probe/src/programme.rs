@@ -437,13 +437,7 @@ fn load_and_store(
             if a.servo.controls != continued {
                 a.servo.set_controls(continued);
                 if let Some(safety) = l.continue_dt_safety.own() {
-                    let d = &a.state.discs;
-                    a.state.params.dt = safety
-                        * dem_core::critical_time_step(
-                            &a.state.params.law,
-                            d.min_mass(),
-                            d.max_radius(),
-                        );
+                    a.state.params.dt = safety * a.state.critical_time_step();
                 }
             }
         }
