@@ -39,15 +39,20 @@ fn undamped_frictionless_packing_conserves_energy() {
     );
 }
 
-/// The energy sinks of one undamped step, from the state `before` it and
-/// `after` it:
+/// The energy sinks of the contacts in one step, from the state `before` it
+/// (on the lattice `h`, deforming at the velocity gradient `l`) and `after`
+/// it:
 /// - sliding, `Σ μ·f_n·|slip|` over the pairs whose trial tangential force
 ///   `f_t − k_t·v_t·dt` (the spring carried on by the relative tangential
-///   velocity `v_t` of the contact points at the start of the step) was cut
-///   back to `±μ·f_n`; the slip is the cut over `k_t`;
+///   velocity `v_t` of the contact points at the start of the step, the
+///   background flow `l·branch` included) was cut back to `±μ·f_n`; the
+///   slip is the cut over `k_t`;
 /// - contacts that opened, whose tangential springs are dropped with the
-///   energy `f_t²/(2k_t)` they held.
-fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
+///   energy `f_t²/(2k_t)` they held;
+/// - and how much the split of a sliding step's work between the spring and
+///   the slip is undefined at this order: `|μf_n − f_t,old|·slip/2` (the
+///   spring's work over the step taken at its old or its new force).
+fn step_losses(before: &State, after: &State, h: &Mat2, l: &Mat2) -> Losses {
     let (d, law, dt) = (&before.discs, before.params.law, before.params.dt);
     let kt =
         |a: usize, b: usize| law.normal_stiffness(d.radius[a], d.radius[b]) * law.stiffness_ratio;
@@ -58,21 +63,22 @@ fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
     };
     let c = &after.contacts;
     let mut still = std::collections::HashSet::new();
-    let mut slid = 0.0;
+    let (mut slid, mut split) = (0.0, 0.0);
     for k in c.active() {
         let (a, b) = (c.a()[k] as usize, c.b()[k] as usize);
         still.insert(key(c, k));
-        let l = c.branch(k, &d.pos, h);
-        let dist = l.norm();
-        let t = (l * (1.0 / dist)).perp();
+        let branch = c.branch(k, &d.pos, h);
+        let dist = branch.norm();
+        let t = (branch * (1.0 / dist)).perp();
         let half = 0.5 * (d.radius[a] + d.radius[b] - dist);
-        let vt = (d.vel[b] - d.vel[a]).dot(t)
+        let vt = (d.vel[b] - d.vel[a] + l.apply(branch)).dot(t)
             - (d.spin[a] * (d.radius[a] - half) + d.spin[b] * (d.radius[b] - half));
         let ft_old = old.get(&key(c, k)).copied().unwrap_or(0.0);
         let trial = ft_old - kt(a, b) * vt * dt;
         let cap = law.friction.mu() * c.normal_force[k];
         if trial.abs() > cap {
             slid += cap * (trial.abs() - cap) / kt(a, b);
+            split += (cap - ft_old * trial.signum()).abs() * (trial.abs() - cap) / (2.0 * kt(a, b));
         }
     }
     let c = &before.contacts;
@@ -81,7 +87,18 @@ fn step_losses(before: &State, after: &State, h: &Mat2) -> (f64, f64) {
         .filter(|&k| !still.contains(&key(c, k)))
         .map(|k| c.ft[k] * c.ft[k] / (2.0 * kt(c.a()[k] as usize, c.b()[k] as usize)))
         .sum();
-    (slid, dropped)
+    Losses {
+        slid,
+        dropped,
+        split,
+    }
+}
+
+/// What [`step_losses`] finds in a step.
+struct Losses {
+    slid: f64,
+    dropped: f64,
+    split: f64,
 }
 
 /// Energy budget of an undamped shaken packing run for `steps` steps.
@@ -108,9 +125,9 @@ fn energy_budget(friction: Friction, seed: u64, steps: usize) -> Budget {
         let before = state.clone();
         let m = stepper.step(&mut state, &mut space, Request::ALL).unwrap();
         e = m.kinetic.unwrap() + m.elastic.unwrap();
-        let (s, d) = step_losses(&before, &state, &space.h);
-        slid += s;
-        dropped += d;
+        let losses = step_losses(&before, &state, &space.h, &Mat2::ZERO);
+        slid += losses.slid;
+        dropped += losses.dropped;
     }
     Budget {
         e0,
@@ -164,6 +181,212 @@ fn without_sliding_energy_leaves_only_with_the_springs_of_opening_contacts() {
         b.lost,
         b.dropped,
         b.e0
+    );
+}
+
+/// Cundall's local damping of one acceleration component as the engine
+/// states it (`a ← a·(1 − λ·sgn(a·(v + a·dt/2)))`), written out here from
+/// its definition, not taken from the engine.
+fn cundall(a: f64, v: f64, lambda: f64, dt: f64) -> f64 {
+    let s = a * (v + 0.5 * dt * a);
+    let sgn = if s > 0.0 {
+        1.0
+    } else if s < 0.0 {
+        -1.0
+    } else {
+        0.0
+    };
+    a * (1.0 - lambda * sgn)
+}
+
+/// The energy the damping took in one step, `Σ −F_damp·v̄·dt` over discs
+/// and components, from the resultants the step left in `after` and the
+/// velocities `before` it: the damped accelerations are recomputed from the
+/// law above, and `v̄` is the mean of the velocities before and after the
+/// kick, at which the step measures its kinetic energy.
+fn damping_loss(before: &State, after: &State) -> f64 {
+    let (d, lambda, dt) = (&before.discs, before.params.damping, before.params.dt);
+    let mut lost = 0.0;
+    for i in 0..d.len() {
+        let (f, tq) = (after.discs.force[i], after.discs.torque[i]);
+        let (m, inertia) = (d.mass[i], d.inertia[i]);
+        let comps = [
+            (f.x, m, d.vel[i].x),
+            (f.y, m, d.vel[i].y),
+            (tq, inertia, d.spin[i]),
+        ];
+        for (force, mass, v0) in comps {
+            let a = force / mass;
+            let damped = cundall(a, v0, lambda, dt);
+            let v_mean = v0 + 0.5 * damped * dt;
+            lost -= mass * (damped - a) * v_mean * dt;
+        }
+    }
+    lost
+}
+
+/// The largest leapfrog "shadow" term of a step, `dt²/8·Σ(|F|²/m + τ²/I)`:
+/// the kinetic energy measured at the mean of the half-step velocities
+/// differs from that of the integrator's conserved (shadow) energy by a term
+/// of this size, which does not accumulate.
+fn shadow_term(state: &State) -> f64 {
+    let (d, dt) = (&state.discs, state.params.dt);
+    let sum: f64 = (0..d.len())
+        .map(|i| d.force[i].norm2() / d.mass[i] + d.torque[i].powi(2) / d.inertia[i])
+        .sum();
+    dt * dt / 8.0 * sum
+}
+
+/// Energy budget of a damped, frictional periodic cell over a run of steps
+/// at a fixed velocity gradient.
+#[derive(Debug)]
+struct DampedBudget {
+    /// Kinetic plus elastic energy measured by the first and the last step.
+    e0: f64,
+    e1: f64,
+    /// Work of the boundary, `Σ −M:L·dt` (`M` the contact moment, so that
+    /// `−M/A` is the stress): the affine motion of every branch.
+    boundary: f64,
+    slid: f64,
+    dropped: f64,
+    damped: f64,
+    /// `Σ` of [`Losses::split`].
+    split: f64,
+    /// The largest shadow term of any step.
+    shadow: f64,
+}
+
+impl DampedBudget {
+    /// What the balance leaves: `ΔE − (W − sliding − dropped − damping)`.
+    fn imbalance(&self) -> f64 {
+        (self.e1 - self.e0) - (self.boundary - self.slid - self.dropped - self.damped)
+    }
+
+    /// The balance's tolerance at the integrator's order: the split of each
+    /// sliding step, the shadow term at both ends, and the little work of a
+    /// dropped spring's last fraction of a step (2 % of it, as measured in
+    /// the undamped test above).
+    fn tolerance(&self) -> f64 {
+        self.split + 2.0 * self.shadow + 2e-2 * self.dropped
+    }
+}
+
+/// Runs the cell of `state` on `space` for `steps` steps at the velocity
+/// gradient `l`, booking every term of its energy.
+///
+/// A step measures the energy of its start: the elastic energy of the
+/// positions it starts from (with the tangential springs carried to them)
+/// and the kinetic energy at the mean of the half-step velocities about
+/// that time. Step `k` moves the discs from `x_k` to `x_{k+1}`, affinely by
+/// `L·x_k·dt` under the moment `M_k` of its start; the sliding and the
+/// springs dropped that this motion causes are found by step `k + 1`, which
+/// carries the springs on. Each term is booked against the energy
+/// difference it shows in; the ends differ by one step's damping at most.
+fn damped_budget(state: &mut State, space: &mut Lattice, l: Mat2, steps: usize) -> DampedBudget {
+    space.l = l;
+    let dt = state.params.dt;
+    let mut stepper = Stepper::new(Execution::Serial);
+    let energy = |m: &dem_core::Measures| m.kinetic.unwrap() + m.elastic.unwrap();
+    let ddot = |a: &Mat2, b: &Mat2| a.xx * b.xx + a.xy * b.xy + a.yx * b.yx + a.yy * b.yy;
+    let mut m = stepper.step(state, space, Request::ALL).unwrap();
+    let mut b = DampedBudget {
+        e0: energy(&m),
+        e1: 0.0,
+        boundary: 0.0,
+        slid: 0.0,
+        dropped: 0.0,
+        damped: 0.0,
+        split: 0.0,
+        shadow: shadow_term(state),
+    };
+    for _ in 0..steps {
+        b.boundary -= ddot(&m.moment.unwrap(), &space.l) * dt;
+        let before = state.clone();
+        let h = space.h;
+        m = stepper.step(state, space, Request::ALL).unwrap();
+        let losses = step_losses(&before, state, &h, &space.l);
+        b.slid += losses.slid;
+        b.dropped += losses.dropped;
+        b.split += losses.split;
+        b.damped += damping_loss(&before, state);
+        b.shadow = b.shadow.max(shadow_term(state));
+    }
+    b.e1 = energy(&m);
+    b
+}
+
+/// A damped (λ = 0.2), frictional (μ = 0.5) cell of 400 discs at
+/// `dt_scale` times the fixture's time step: a loading, a shear of 1 % at
+/// a velocity gradient with rotation and volume change, then a probe, 0.1 %
+/// more in another direction, as a servo would drive it, at the same rate
+/// of strain.
+fn loading_and_probe(dt_scale: f64) -> (DampedBudget, DampedBudget) {
+    let (mut state, mut space) = compressed(400, 3, 0.84, Friction::Coulomb(0.5));
+    state.params.damping = 0.2;
+    state.params.dt *= dt_scale;
+    let steps = (4000.0 / dt_scale) as usize;
+    let rate = 0.01 / (steps as f64 * state.params.dt);
+    let loading = Mat2 {
+        xx: 1.0,
+        xy: 0.6,
+        yx: 0.0,
+        yy: -1.2,
+    };
+    let probe = Mat2 {
+        xx: -0.5,
+        xy: -0.3,
+        yx: 0.4,
+        yy: 0.9,
+    };
+    let a = damped_budget(&mut state, &mut space, loading * rate, steps);
+    let b = damped_budget(&mut state, &mut space, probe * rate, steps / 10);
+    (a, b)
+}
+
+#[test]
+fn a_damped_sheared_cell_spends_the_boundary_work_on_its_energy_sliding_and_damping() {
+    // Boundary work = Δ(kinetic + elastic) + sliding + dropped springs +
+    // damping, over a loading and over a probe, within the tolerance of the
+    // integrator's order (`DampedBudget::tolerance`).
+    let (loading, probe) = loading_and_probe(1.0);
+    for (what, b) in [("loading", &loading), ("probe", &probe)] {
+        let scale = b.boundary.abs() + b.slid + b.damped;
+        assert!(
+            b.imbalance().abs() <= b.tolerance(),
+            "{what}: imbalance {:e} beyond the tolerance {:e}: {b:?}",
+            b.imbalance(),
+            b.tolerance()
+        );
+        // Each term is real and the tolerance is far below every one of
+        // them: leaving out the damping (or the boundary work, or the
+        // sliding) breaks the balance many times over.
+        assert!(
+            b.tolerance() < 2e-3 * scale,
+            "{what}: a tolerance of {:e} against terms of {scale:e}",
+            b.tolerance()
+        );
+        for (term, v) in [
+            ("boundary work", b.boundary.abs()),
+            ("sliding", b.slid),
+            ("damping", b.damped),
+        ] {
+            assert!(
+                v > 20.0 * b.tolerance(),
+                "{what}: {term} {v:e} is not resolved by the tolerance {:e}",
+                b.tolerance()
+            );
+        }
+    }
+    // The balance closes at the integrator's order: half the time step,
+    // half the imbalance (first order, from the split of the sliding steps),
+    // where a missing physical sink would not shrink.
+    let (fine_loading, _) = loading_and_probe(0.5);
+    let ratio = fine_loading.imbalance() / loading.imbalance();
+    assert!(
+        (0.35..0.65).contains(&ratio),
+        "halving the step scales the imbalance by {ratio} ({:e} to {:e})",
+        loading.imbalance(),
+        fine_loading.imbalance()
     );
 }
 
