@@ -244,9 +244,12 @@ fn main() -> Result<()> {
             100.0 * (s_tied / s_ind - 1.0),
             out_s(k2)
         );
+        let bootstrap = match row.m1_ci.map(|c| c[2]) {
+            Some([a, b]) => format!("[{a:.4}, {b:.4}]"),
+            None => "none".to_string(),
+        };
         println!(
-            "M̂1_q: bootstrap interval {:?} (fits.json), profile interval [{lo:.4}, {hi:.4}] (hinge objective within 3.84·S/(n − 3) of its minimum, g_q on a grid of 0.1·g_q).",
-            row.m1_ci.map(|c| c[2])
+            "M̂1_q: bootstrap interval {bootstrap} (fits.json), profile interval [{lo:.4}, {hi:.4}] (hinge objective within 3.84·S/(n − 3) of its minimum, g_q on a grid of 0.1·g_q)."
         );
     }
     Ok(())
