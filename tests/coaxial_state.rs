@@ -16,7 +16,7 @@ use probe::{RunDir, Scene};
 use std::path::Path;
 use std::sync::OnceLock;
 
-mod common;
+use crate::common;
 
 struct Fixture {
     scene: Scene,

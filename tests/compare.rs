@@ -8,7 +8,7 @@ use probe::RunDir;
 use probe::scene::ElasticMethod;
 use report::compare::Comparison;
 
-mod common;
+use crate::common;
 
 #[test]
 fn two_runs_compare_probe_by_probe_and_fit_by_fit() {

@@ -152,7 +152,7 @@ fn run_folder_block(page: &str, new: &str) -> (String, String) {
 }
 
 /// The file lists of `README.md` and `docs/report.md` are generated from the
-/// run folder's table; `NONCOAX_BLESS=1 cargo test --release --test docs`
+/// run folder's table; `NONCOAX_BLESS=1 cargo test --release --test noncoax docs::`
 /// rewrites them after a change of the table.
 #[test]
 fn the_run_folder_lists_are_the_table() {
@@ -173,7 +173,7 @@ fn the_run_folder_lists_are_the_table() {
         }
         assert!(
             block == generated,
-            "{page}: the run folder's file list is out of date; regenerate it with `NONCOAX_BLESS=1 cargo test --release --test docs`"
+            "{page}: the run folder's file list is out of date; regenerate it with `NONCOAX_BLESS=1 cargo test --release --test noncoax docs::`"
         );
         // Every file of the table is named on the page.
         for f in probe::run::FILES {

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use study::ensemble::{self, EnsembleResult};
 use study::set::SetTask;
 
-mod common;
+use crate::common;
 
 use common::{failed, noncoax, ok};
 

@@ -9,7 +9,7 @@ use probe::run::read_csv;
 use probe::{ProbeError, RunDir, Scene};
 use study::Loaded;
 
-mod common;
+use crate::common;
 
 /// A small scene: 300 discs, nine directions, one state at `eta`, a short
 /// bootstrap.

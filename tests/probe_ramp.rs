@@ -6,7 +6,7 @@ use probe::run::{read_csv, read_json};
 use probe::scene::{ElasticMethod, RampShape};
 use probe::statics::StateElastic;
 
-mod common;
+use crate::common;
 
 /// A stress wave crosses a cell `√N` times wider in `√N` times as long: the
 /// crossing from each state's own elastic tensor, at 250 and 1,000 discs.

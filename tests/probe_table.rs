@@ -7,7 +7,7 @@ use probe::RunDir;
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
 
-mod common;
+use crate::common;
 
 #[test]
 fn frame_columns_are_the_tensor_columns_on_the_states_frame() {

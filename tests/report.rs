@@ -12,7 +12,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-mod common;
+use crate::common;
 
 /// Three hundred discs, two stored states, nine directions.
 fn tiny_scene() -> Scene {

@@ -9,7 +9,7 @@ use probe::run::read_csv;
 use probe::{RunDir, Scene};
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use common::{copy_dir, write_scene};
 

@@ -10,7 +10,7 @@ use probe::{RunDir, Scene};
 use std::path::Path;
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 /// The plan as `slurm plan` writes it.
 #[derive(serde::Deserialize)]

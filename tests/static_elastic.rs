@@ -7,7 +7,7 @@ use probe::run::{read_csv, read_json};
 use probe::scene::ElasticMethod;
 use probe::statics::StateElastic;
 
-mod common;
+use crate::common;
 
 use common::copy_dir;
 
@@ -98,9 +98,39 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
     for r in &rows {
         let want = c.apply(&plasticity::Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy));
         let got = r.elastic_strain().unwrap();
-        assert!((got[0] - want.xx).abs() <= 1e-12 * want.norm());
+        for (g, w) in got.iter().zip([want.xx, want.yy, want.xy]) {
+            assert!(
+                (g - w).abs() <= 1e-12 * want.norm(),
+                "{got:?} against {want:?}"
+            );
+        }
         assert!(r.dsig_e_xx.is_none() && r.steps_elastic.is_none());
     }
+    // Probe by probe, every component of the static elastic strain is the
+    // twin's, to the twins' own finite-size effect (contacts opening and
+    // closing under the probe, well below 1 % at this size).
+    let twins: Vec<ProbeRow> = read_csv(&dynamic.probe_csv("eta030")).unwrap();
+    let mut compared = 0;
+    for r in &rows {
+        let Some(t) = twins.iter().find(|t| t.index == r.index) else {
+            continue;
+        };
+        let (Some(s), Some(e)) = (r.elastic_strain(), t.elastic_strain()) else {
+            continue;
+        };
+        let norm = e.iter().map(|x| x * x).sum::<f64>().sqrt();
+        for k in 0..3 {
+            assert!(
+                (s[k] - e[k]).abs() <= 1e-2 * norm,
+                "direction {}: component {k} static {} against the twin's {} (norm {norm})",
+                r.index,
+                s[k],
+                e[k]
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, rows.len(), "every probe has its twin");
     let (fd, _) = study::stages::fit(&dynamic).unwrap();
     let (fs, _) = study::stages::fit(&stat).unwrap();
     for (a, b) in fd.iter().zip(&fs) {

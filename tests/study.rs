@@ -8,7 +8,7 @@ use probe::{RunDir, Scene};
 use std::path::Path;
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use common::{copy_dir, write_scene};
 

@@ -2,7 +2,7 @@
 
 use study::sweep::{Plan, RunOutcome, TradeRow, state_rows, tradeoff};
 
-mod common;
+use crate::common;
 
 fn tiny_base(dir: &std::path::Path) -> std::path::PathBuf {
     let mut s = common::small_scene("tiny", 250, &[0.3]);

@@ -5,7 +5,7 @@ use dem_core::pack::random_loose;
 use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
 use plasticity::Sym2;
 
-mod common;
+use crate::common;
 
 use common::{P0, compacted, config, isotropic};
 

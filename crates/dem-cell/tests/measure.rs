@@ -2,7 +2,7 @@
 //! stiffness of the contact network, the affine stress response of a
 //! packing, fabric, coordination and rattlers.
 
-mod common;
+use crate::common;
 
 use dem_cell::{Assembly, Cell, Control, Servo, affine_stiffness, love_weber};
 use dem_core::{

@@ -2,7 +2,7 @@
 //! relative to the pressure, and a stage that reports equilibrium has its
 //! stress targets met within that tolerance.
 
-mod common;
+use crate::common;
 
 use common::{P0, compacted, config};
 use dem_cell::{Control, Servo, ServoStatus, Stage, StopReason, Target};

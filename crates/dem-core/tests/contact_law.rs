@@ -1,6 +1,6 @@
 //! The contact law (`docs/physics.md`) against analytic two-disc cases.
 
-mod common;
+use crate::common;
 
 use common::{make_kinematic, pair, unequal_pair};
 use dem_core::{ContactLaw, Execution, Friction, OpenSpace, PairMotion, Request, Stepper, Vec2};

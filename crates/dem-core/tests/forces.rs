@@ -2,7 +2,7 @@
 //! packing of several blocks of discs (the stage splits discs into blocks
 //! of 2,048 and defers the forces of pairs that reach into a later block).
 
-mod common;
+use crate::common;
 
 use common::{bytes, compressed, shake};
 use dem_core::{Discs, Execution, Friction, Mat2, Request, State, Stepper, Vec2};

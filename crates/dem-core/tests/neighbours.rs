@@ -1,7 +1,7 @@
 //! The grid broad phase against brute force, in open and periodic (sheared)
 //! space.
 
-mod common;
+use crate::common;
 
 use dem_core::pack::random_loose;
 use dem_core::{

@@ -1,7 +1,7 @@
 //! Many-disc properties: energy conservation, determinism across thread
 //! counts, checkpoint round trips, non-finite chokepoint.
 
-mod common;
+use crate::common;
 
 use common::{bytes, compressed, shake};
 use dem_core::{

@@ -2,7 +2,7 @@
 //! in-plane and out-of-plane parts (noncoax `docs/conventions.md`), the frame `(d̂, ŝ, q̂)`, the
 //! Mandel form and the direction angles.
 
-mod strategies;
+use crate::strategies;
 
 use std::f64::consts::{FRAC_PI_2, PI, SQRT_2};
 

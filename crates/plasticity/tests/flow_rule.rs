@@ -4,7 +4,7 @@
 //! the numerical extremes (zero, nearly out-of-plane and huge or tiny
 //! increments, isotropic states).
 
-mod strategies;
+use crate::strategies;
 
 use plasticity::{
     BasisError, Compliance, Components, FlowError, FlowRule, MultiMechanism, NonCoaxialRule,

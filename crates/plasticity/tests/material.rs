@@ -4,7 +4,7 @@
 //! differences, uniqueness where the loading factors are positive, and the
 //! errors where no zone, or more than one, is consistent.
 
-mod strategies;
+use crate::strategies;
 
 use plasticity::{Compliance, ElastoPlastic, FlowRule, MaterialError, StressBasis, Sym2, Zone};
 use proptest::prelude::*;

@@ -4,7 +4,7 @@
 //! form of the volumetric plastic strain, a rotation and its reversal), the
 //! table of parameters interpolated in `η`, and the errors.
 
-mod strategies;
+use crate::strategies;
 
 use std::f64::consts::PI;
 

@@ -1,0 +1,10 @@
+//! The flow rule's integration tests, one module per subject.
+//! (One test binary: `cargo test -p plasticity --test plasticity MODULE::`.)
+
+mod decomposition;
+mod flow_rule;
+mod footprint;
+mod material;
+mod path;
+mod serde;
+mod strategies;

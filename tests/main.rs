@@ -1,0 +1,24 @@
+//! The integration tests of the binary and of the crates together: every
+//! run folder, command, document and figure, one module per subject.
+//! (One test binary: `cargo test -p noncoax --test noncoax MODULE::`.)
+
+mod architecture;
+mod coaxial_state;
+mod common;
+mod compare;
+mod docs;
+mod ensemble;
+mod export;
+mod extremes;
+mod main_result;
+mod probe_ramp;
+mod probe_table;
+mod python;
+mod report;
+mod rotation;
+mod scene;
+mod slurm;
+mod static_elastic;
+mod study;
+mod tradeoff;
+mod tutorial;
