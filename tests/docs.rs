@@ -221,14 +221,8 @@ fn committed() -> Vec<String> {
 const NOT_COMMITTED: &[(&[&str], &[&str], &str)] = &[
     // Reports embed each figure as PNG; where only the SVG is committed
     // (the paper study, the default ensemble) the committed report embeds
-    // the SVG instead.
-    // The packings for ParaView: tens of megabytes at 50,000 discs, made
-    // again by `noncoax report RUN` from the stored states.
-    (
-        &["data/results/paper/"],
-        &["vtk/*.vtu"],
-        "VTK files of the packings",
-    ),
+    // the SVG instead. The paper study's VTK packings (tens of megabytes)
+    // are named in words, not linked.
 ];
 
 /// `name` matches `pattern`, where a `*` stands for one path component's
@@ -346,7 +340,7 @@ fn every_relative_link_of_a_committed_page_is_committed() {
             "the exception for {folders:?} {patterns:?} ({why}) is no longer needed"
         );
     }
-    assert!(checked > 100, "{checked}");
+    assert!(checked > 80, "{checked}");
 }
 
 #[test]
