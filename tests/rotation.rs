@@ -241,7 +241,7 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     // predicts (nearly) no plastic strain on this path.
     let rows: Vec<std::collections::HashMap<String, String>> =
         read_csv(&run.root().join("tables/rotation.csv")).unwrap();
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), report::rotation::PathModel::ALL.len());
     for r in &rows {
         assert!(!r["error_5deg"].is_empty() && !r["error_15deg"].is_empty());
         assert!(r["error_45deg"].is_empty() && r["error_90deg"].is_empty());
@@ -251,6 +251,230 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     let coaxial = rows.iter().find(|r| r["model"] == "coaxial").unwrap();
     let e: f64 = coaxial["plastic_error_15deg"].parse().unwrap();
     assert!(e > 0.9 && e < 1.1, "coaxial plastic error {e}");
+
+    // Double shearing along the path: each step's plastic strain has the
+    // DEM's deviatoric components in the frame of the step's midpoint
+    // stress and the volumetric one of its relation, A times the ŝ part;
+    // so the angle of its plastic rate is the DEM's.
+    let a = d.probed[0]
+        .double_shearing
+        .expect("double shearing calibrated")
+        .a();
+    let ds = st
+        .predictions
+        .iter()
+        .find(|p| p.model == report::rotation::PathModel::DoubleShearing)
+        .expect("double shearing on the path");
+    for i in 1..st.rows.len() {
+        let (s0, s1) = (st.rows[i - 1].sigma(), st.rows[i].sigma());
+        let basis = plasticity::StressBasis::of(&((s0 + s1) * 0.5)).unwrap();
+        let dem = st.rows[i].eps() - st.rows[i - 1].eps() - st.elastic.at(&basis).apply(&(s1 - s0));
+        let (m, p) = (
+            basis.components(&dem),
+            basis.components(&ds.points[i].deps.plastic),
+        );
+        let scale = m.norm();
+        assert!((p.s - m.s).abs() <= 1e-9 * scale && (p.q - m.q).abs() <= 1e-9 * scale);
+        assert!(
+            (p.d - a * m.s).abs() <= 1e-9 * scale,
+            "step {i}: {p:?} against {m:?}"
+        );
+    }
+    let metrics = report::rotation::metrics(st);
+    let dsm = metrics
+        .models
+        .iter()
+        .find(|m| m.model == report::rotation::PathModel::DoubleShearing)
+        .unwrap();
+    for e in dsm.psi_error_deg.iter().flatten() {
+        assert!(e.abs() < 1e-6, "double shearing's angle error {e}°");
+    }
+}
+
+#[test]
+fn the_rule_s_two_mechanisms_on_an_exact_rotation_are_its_hand_values() {
+    // On an exact rotation at constant p and q each step's dσ, read in the
+    // frame of its midpoint stress, lies along q̂: mechanism 1 loads with
+    // M̂1·q̂·‖dσ‖ along N̂1 and mechanism 2 gives K2·‖dσ‖ along q̂. Per unit
+    // of stress path, times k̄, the spans of the table are then
+    // (K1·k̄·m1_q·N̂1_d, K1·k̄·m1_q·N̂1_s, K2·k̄) whatever the span.
+    let (k1, k2, kbar) = (40.0, 6.0, 0.5);
+    let n1 = plasticity::Components::new(0.2, 0.98, 0.0);
+    let m1 = plasticity::Components::new(0.3, 0.9, 0.31);
+    let rule = plasticity::NonCoaxialRule::new(k1, k2, n1, m1).unwrap();
+    let c = plasticity::Compliance::new([[1.2, -0.2, 0.0], [-0.2, 1.1, 0.0], [0.0, 0.0, 1.4]]);
+    let elastic = plasticity::ElasticCompliance::InStressFrame(c.rows());
+    let model = plasticity::ElastoPlastic::new(elastic, rule).unwrap();
+    let (p, q) = (4e-3, 1.2e-3);
+    let path = plasticity::path::rotation_path(p, q, 0.0, 90f64.to_radians(), 90);
+    let points = plasticity::path::integrate(&model, &path).unwrap();
+    // A DEM path that is the model's own.
+    let rows: Vec<RotationRow> = path
+        .iter()
+        .zip(&points)
+        .enumerate()
+        .map(|(i, (sig, pt))| {
+            let e = pt.eps();
+            RotationRow {
+                row: i,
+                step: i as u64,
+                theta_deg: i as f64,
+                target_xx: sig.xx,
+                target_yy: sig.yy,
+                target_xy: sig.xy,
+                sigma_xx: sig.xx,
+                sigma_yy: sig.yy,
+                sigma_xy: sig.xy,
+                p,
+                q,
+                eta: q / p,
+                sigma_axis_deg: i as f64,
+                stress_error: 0.0,
+                eps_xx: e.xx,
+                eps_yy: e.yy,
+                eps_xy: e.xy,
+                porosity: 0.15,
+                coordination: 4.0,
+                coordination_no_rattlers: 4.1,
+                anisotropy: 0.1,
+                fabric_axis_deg: i as f64,
+                unbalanced: 0.0,
+                kinetic_ratio: 0.0,
+            }
+        })
+        .collect();
+    let state = report::rotation::RotatedState {
+        name: "eta030".into(),
+        eta: q / p,
+        rows,
+        predictions: vec![report::rotation::Prediction {
+            model: report::rotation::PathModel::State,
+            points,
+        }],
+        elastic,
+        kbar,
+    };
+    let m = report::rotation::metrics(&state);
+    assert_eq!(m.spans.len(), 4);
+    // The rule holds unit vectors.
+    let (n1, m1) = (n1 * (1.0 / n1.norm()), m1 * (1.0 / m1.norm()));
+    let want =
+        plasticity::Components::new(k1 * kbar * m1.q * n1.d, k1 * kbar * m1.q * n1.s, k2 * kbar);
+    for sp in &m.spans {
+        let rule = sp.rule.unwrap();
+        for (got, want) in [(rule, want), (sp.dem, want)] {
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm(),
+                "span {}–{}°: {got:?} against {want:?}",
+                sp.from,
+                sp.to
+            );
+        }
+    }
+    // The rule's own path has no error, in strain or in the angle of its
+    // plastic rate: ψ = ½·atan2(K2, K1·m1_q·N̂1_s) ahead of the stress.
+    let own = &m.models[0];
+    for e in own.plastic.iter().chain(&own.total).flatten() {
+        assert!(e.abs() < 1e-9, "{e}");
+    }
+    for e in own.psi_error_deg.iter().flatten() {
+        assert!(e.abs() < 1e-9, "{e}");
+    }
+    let psi = 0.5 * (k2).atan2(k1 * m1.q * n1.s).to_degrees();
+    for d in m.dem.iter().flatten() {
+        let got = d.psi_plastic_deg.unwrap();
+        assert!((got - psi).abs() < 1e-6, "ψ(dε_p) {got}° against {psi}°");
+    }
+}
+
+#[test]
+fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut s = common::small_scene("tiny-rotation-reprobe", 300, &[0.3]);
+    s.rotation.final_angle_deg = 20.0;
+    s.rotation.step_deg = 5.0;
+    let plain = RunDir::new(tmp.path().join("plain"));
+    let prepared = probe::prepare(&s, &plain).unwrap();
+    let probed = RunDir::new(tmp.path().join("reprobed"));
+    copy_dir(plain.root(), probed.root());
+    rotation::rotate(&s, &plain, &prepared.states).unwrap();
+
+    // The whole study on the other copy: probes, fit, the rotation with
+    // its re-probes, the report.
+    s.rotation.enabled = true;
+    s.rotation.reprobe_deg = vec![10.0, 20.0];
+    s.rotation.reprobe_rings = 3;
+    s.rotation.reprobe_per_ring = 8;
+    std::fs::write(probed.scene(), s.to_toml()).unwrap();
+    let file = write_scene(tmp.path(), &s);
+    let out = Command::new(env!("CARGO_BIN_EXE_noncoax"))
+        .args(["study", "--scene", file.to_str().unwrap(), "--out"])
+        .arg(probed.root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Storing relaxes a copy: the rotation's rows are the same bit for bit.
+    let csv = |r: &RunDir| std::fs::read(r.rotation_csv("eta030")).unwrap();
+    assert!(csv(&plain) == csv(&probed), "storing changed the rotation");
+
+    let rows: Vec<RotationRow> = read_csv(&probed.rotation_csv("eta030")).unwrap();
+    for angle in [0.0, 10.0, 20.0] {
+        let sub = probed.rotated_run(angle);
+        let records: Vec<probe::StateRecord> = probe::run::read_json(&sub.states_json()).unwrap();
+        assert_eq!(records.len(), 1);
+        let rec = &records[0];
+        assert!(rec.converged, "{angle}°: {rec:?}");
+        // The stored state holds the stress of its angle: η of the state,
+        // the least compressive axis at θ.
+        let sig = plasticity::Sym2::new(rec.sigma[0], rec.sigma[1], rec.sigma[2]);
+        let axis = sig.principal_angle().to_degrees();
+        let off = (axis - angle + 90.0).rem_euclid(180.0) - 90.0;
+        assert!(off.abs() < 0.5, "{angle}°: stress axis at {axis}°");
+        assert!((rec.eta - 0.3).abs() < 2e-3, "{angle}°: η {}", rec.eta);
+        // Probed in the 25 directions of 3 rings of 8 and the pole, and
+        // fitted.
+        let table: Vec<probe::probes::ProbeRow> = read_csv(&sub.probe_csv("eta030")).unwrap();
+        assert_eq!(table.len(), 25);
+        let fits: Vec<calib::FitRow> = probe::run::read_json(&sub.fits_json()).unwrap();
+        assert_eq!(fits.len(), 1, "{angle}°");
+        assert!(fits[0].k1_kbar > 0.0);
+        if angle > 0.0 {
+            let row = rows.iter().find(|r| r.theta_deg == angle).unwrap();
+            assert!((rec.p / row.p - 1.0).abs() < 2e-3);
+        }
+    }
+    // At 0° the stored state itself.
+    assert_eq!(
+        std::fs::read(probed.rotated_run(0.0).state("eta030")).unwrap(),
+        std::fs::read(probed.state("eta030")).unwrap()
+    );
+    // Done is done: nothing runs again.
+    let before = std::fs::read(probed.rotated_run(20.0).fits_json()).unwrap();
+    study::stages::rotate(&probed).unwrap();
+    assert_eq!(
+        std::fs::read(probed.rotated_run(20.0).fits_json()).unwrap(),
+        before
+    );
+
+    // The report's table: one row per angle, ratios of 1 at 0°.
+    let t: Vec<std::collections::HashMap<String, String>> =
+        read_csv(&probed.root().join("tables/rotation-reprobe.csv")).unwrap();
+    let angles: Vec<&str> = t.iter().map(|r| r["theta_deg"].as_str()).collect();
+    assert_eq!(angles, ["0", "10", "20"]);
+    assert_eq!(t[0]["k1_ratio"], "1");
+
+    // Angles that are no row end, or beyond the path, are refused with the
+    // field.
+    for bad in [7.0, 25.0, 0.0] {
+        let mut b = s.clone();
+        b.rotation.reprobe_deg = vec![bad];
+        let err = b.validate("test").unwrap_err().to_string();
+        assert!(err.contains("rotation.reprobe_deg"), "{bad}: {err}");
+    }
 }
 
 fn rotation_models() -> Vec<&'static str> {

@@ -514,6 +514,24 @@ pub const KEYS: &[Key] = &[
         "",
         AtLeast(1),
     ),
+    key(
+        "rotation.reprobe_deg",
+        "angles of the outward path at which a copy of the rotating packing is relaxed at its stress, stored and probed again, beside the stored state itself (0°), in `RUN/rotation/at<angle>/`; empty for none",
+        "°",
+        Rule("row ends: multiples of the row step, up to `rotation.final_angle_deg`"),
+    ),
+    key(
+        "rotation.reprobe_rings",
+        "rings of the direction set of those probes (as `probes.rings`)",
+        "",
+        AtLeast(1),
+    ),
+    key(
+        "rotation.reprobe_per_ring",
+        "directions per ring of those probes (as `probes.per_ring`)",
+        "",
+        AtLeast(1),
+    ),
     // [fit], read by the fitting stage
     key(
         "fit.bootstrap",

@@ -256,7 +256,9 @@ pub fn target_stress(p0: f64, eta: f64) -> Sym2 {
     Sym2::new(-p0 * (1.0 - eta), -p0 * (1.0 + eta), 0.0)
 }
 
-fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
+/// The record of the state `a`, stored as `name` after the stage `out`
+/// that brought it to equilibrium.
+pub(crate) fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
     let (sigma, _) = a.stress();
     let s = a.summary();
     StateRecord {

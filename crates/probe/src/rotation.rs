@@ -23,12 +23,12 @@
 //! deviator `√2·q` turns by `2θ` in Mandel space.
 
 use crate::checkpointed::{Checkpoint, Measured};
-use crate::programme::{StateRecord, execution_for, servo_config};
-use crate::run::{RunDir, write_csv};
+use crate::programme::{StateRecord, execution_for, servo_config, stress_controls};
+use crate::run::{RunDir, read_json, write_csv, write_json};
 use crate::scene::Scene;
 use crate::{ProbeError, progress};
 use bincode::{Decode, Encode};
-use dem_cell::{Assembly, Control, Target};
+use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::{Request, Stepper};
 use plasticity::Sym2;
 use rayon::prelude::*;
@@ -159,8 +159,8 @@ impl Plan {
 /// final angle (and back), with `Δ` the largest angle of at most
 /// `step_deg` that divides the final angle evenly; and `Δ`.
 fn angles(r: &crate::scene::Rotation) -> (Vec<f64>, f64) {
-    let n = (r.final_angle_deg / r.step_deg - 1e-9).ceil().max(1.0) as usize;
-    let d = r.final_angle_deg / n as f64;
+    let d = r.row_step_deg();
+    let n = (r.final_angle_deg / d).round() as usize;
     let mut angles: Vec<f64> = (0..=n).map(|k| k as f64 * d).collect();
     if r.back {
         angles.extend((0..n).rev().map(|k| k as f64 * d));
@@ -339,6 +339,7 @@ fn rotate_state_counted(
         });
     }
     bar.inc((prog.rows.len() - 1) as u64);
+    let stores = reprobe_rows(scene);
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let mut ran = 0;
     while prog.rows.len() < plan.angles_deg.len() && max_ramps.is_none_or(|m| ran < m) {
@@ -388,6 +389,9 @@ fn rotate_state_counted(
             unbalanced,
         );
         prog.rows.push(r);
+        if let Some(&(_, angle)) = stores.iter().find(|(row, _)| *row == k) {
+            store_rotated(scene, run, name, &prog.assembly, &to, angle)?;
+        }
         ran += 1;
         ck.tick();
         bar.inc(1);
@@ -402,6 +406,85 @@ fn rotate_state_counted(
         rows: prog.rows,
         ran,
     })
+}
+
+/// The rows of the outward path at which the rotating assembly is stored
+/// to be probed again (`rotation.reprobe_deg`), with their angles.
+fn reprobe_rows(scene: &Scene) -> Vec<(usize, f64)> {
+    let d = scene.rotation.row_step_deg();
+    scene
+        .rotation
+        .reprobe_deg
+        .iter()
+        .map(|&a| ((a / d).round() as usize, a))
+        .collect()
+}
+
+/// Serialises the updates of the re-probed runs' `states.json`, which the
+/// states rotating in parallel share.
+static STATES_JSON: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Store a copy of the rotating assembly `a` of state `name`, relaxed at
+/// the target stress `target` of angle `angle` as `prepare` relaxes a
+/// stored state (`loading.unbalanced_tol`, `loading.max_steps`), as state
+/// `name` of the run folder `RUN/rotation/at<angle>/` with its record in
+/// that folder's `states.json`. The rotation itself goes on from `a`
+/// untouched, so its rows do not depend on what is stored. A state already
+/// stored there (a resumed rotation replaying its last rows) is kept.
+fn store_rotated(
+    scene: &Scene,
+    run: &RunDir,
+    name: &str,
+    a: &Assembly,
+    target: &Sym2,
+    angle: f64,
+) -> Result<(), ProbeError> {
+    let dir = run.rotated_run(angle);
+    let records_path = dir.states_json();
+    let stored = || -> Result<bool, ProbeError> {
+        Ok(dir.state(name).exists()
+            && records_path.exists()
+            && read_json::<Vec<StateRecord>>(&records_path)?
+                .iter()
+                .any(|r| r.name == name))
+    };
+    if stored()? {
+        return Ok(());
+    }
+    let l = &scene.loading;
+    let mut c = a.clone();
+    let stage = Stage {
+        friction: scene.friction.shearing.friction().expect("scene validated"),
+        controls: stress_controls(target),
+        max_steps: l.max_steps,
+        check_interval: scene.compaction.check_interval,
+        unbalanced_tol: l.unbalanced_tol,
+        min_steps: 0,
+    };
+    let mut stepper = Stepper::new(execution_for(scene.packing.n));
+    let out = c.run_stage(&mut stepper, &stage, |_, _| true)?;
+    if !out.converged {
+        return Err(ProbeError::NotConverged {
+            stage: format!("state {name} rotated to {angle}°"),
+            detail: format!(
+                "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
+                l.unbalanced_tol, l.stress_tol, l.max_steps
+            ),
+        });
+    }
+    c.save(&dir.state(name))?;
+    let record = crate::programme::record(&c, name, &out);
+    let _guard = STATES_JSON.lock().unwrap_or_else(|e| e.into_inner());
+    let mut records: Vec<StateRecord> = if records_path.exists() {
+        read_json(&records_path)?
+    } else {
+        Vec::new()
+    };
+    records.retain(|r| r.name != name);
+    records.push(record);
+    let order = scene.state_names();
+    records.sort_by_key(|r| order.iter().position(|n| *n == r.name));
+    write_json(&records_path, &records)
 }
 
 /// Rotate every state the scene rotates ([`rotated_states`]), in parallel
@@ -430,5 +513,81 @@ pub fn rotate(
         .map(|r| rotate_state_counted(scene, run, r, None, &bar))
         .collect::<Result<Vec<_>, _>>()?;
     bar.finish_and_clear();
+    Ok(out)
+}
+
+/// The scene of the re-probed run folders `RUN/rotation/at<angle>/`: the
+/// run's own, probing the direction set of `rotation.reprobe_rings` ×
+/// `rotation.reprobe_per_ring` (with the pole where the run's set has it)
+/// at the probe settings of the run, without the doubled and null probes,
+/// and neither rotating nor drawing.
+pub fn reprobe_scene(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    let r = &scene.rotation;
+    s.probes.rings = r.reprobe_rings;
+    s.probes.per_ring = r.reprobe_per_ring;
+    s.probes.directions.clear();
+    s.probes.states.clear();
+    s.probes.homogeneity_directions = 0;
+    s.probes.null_probe = false;
+    s.rotation.enabled = false;
+    s.rotation.reprobe_deg.clear();
+    s.report.figures = false;
+    s.report.vtk = false;
+    s
+}
+
+/// The re-probed run folders of `run` in the order of their angles, 0°
+/// first: `RUN/rotation/at0/` holds the rotated stored states themselves
+/// (linked, or copied where links are impossible), the others what
+/// [`rotate`] stored at `rotation.reprobe_deg`; each gets the
+/// [`reprobe_scene`]. Call it once the rotations are complete.
+pub fn reprobe_runs(
+    scene: &Scene,
+    run: &RunDir,
+    records: &[StateRecord],
+) -> Result<Vec<(f64, RunDir)>, ProbeError> {
+    let r = &scene.rotation;
+    if r.reprobe_deg.is_empty() {
+        return Ok(Vec::new());
+    }
+    let sub = reprobe_scene(scene);
+    let at0 = run.rotated_run(0.0);
+    let rotated: Vec<StateRecord> = rotated_states(scene, records)
+        .into_iter()
+        .cloned()
+        .collect();
+    for rec in &rotated {
+        let (from, to) = (run.state(&rec.name), at0.state(&rec.name));
+        if !to.exists() {
+            let dir = to.parent().expect("a state file lies in a folder");
+            std::fs::create_dir_all(dir).map_err(|error| ProbeError::Io {
+                path: dir.to_owned(),
+                error,
+            })?;
+            if std::fs::hard_link(&from, &to).is_err() {
+                std::fs::copy(&from, &to).map_err(|error| ProbeError::Io { path: to, error })?;
+            }
+        }
+    }
+    write_json(&at0.states_json(), &rotated)?;
+    let mut out = vec![(0.0, at0)];
+    out.extend(r.reprobe_deg.iter().map(|&a| (a, run.rotated_run(a))));
+    for (angle, dir) in &out {
+        let have: Vec<StateRecord> = read_json(&dir.states_json())?;
+        if let Some(m) = rotated
+            .iter()
+            .find(|rec| !have.iter().any(|h| h.name == rec.name))
+        {
+            return Err(ProbeError::MissingState(format!(
+                "{} holds no state {} rotated to {angle}°: run `noncoax rotate {}` to the end first",
+                dir.root().display(),
+                m.name,
+                run.root().display()
+            )));
+        }
+        crate::check_scene_matches(&sub, dir)?;
+        crate::run::write_atomic(&dir.scene(), sub.to_toml().as_bytes())?;
+    }
     Ok(out)
 }

@@ -77,6 +77,7 @@ pub enum File {
     Checks,
     RotationTable,
     RotationCheckpoint,
+    RotatedRun,
     Fits,
     Baselines,
     FitErrors,
@@ -194,6 +195,13 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Rotate],
         read_by: &[Rotate],
         meaning: "rolling checkpoint of the rotation, its resume point",
+    },
+    RunFile {
+        file: File::RotatedRun,
+        path: "rotation/at<angle>/",
+        written_by: &[Rotate],
+        read_by: &[Report],
+        meaning: "with `rotation.reprobe_deg`: the rotated states relaxed at that angle (at0: the stored states), probed in `rotation.reprobe_rings`×`reprobe_per_ring` directions and fitted, as an ordinary run folder",
     },
     RunFile {
         file: File::Fits,
@@ -322,6 +330,17 @@ pub const FILES: &[RunFile] = &[
         meaning: "an ensemble's statistics per state: mean, standard deviation and standard error over the seeds of every fitted parameter and state measure, beside each seed's value",
     },
 ];
+
+/// The angle of a re-probed rotation as it appears in its folder's name:
+/// `45` for 45°, `22.5` for 22.5°.
+pub fn rotated_name(angle_deg: f64) -> String {
+    let r = angle_deg.round();
+    if (angle_deg - r).abs() < 1e-9 {
+        format!("{}", r as i64)
+    } else {
+        format!("{angle_deg}")
+    }
+}
 
 /// The entry of `file` in [`FILES`].
 pub fn entry(file: File) -> &'static RunFile {
@@ -529,6 +548,12 @@ impl RunDir {
     /// `RUN/rotation/<state>.bin`.
     pub fn rotation_checkpoint(&self, state: &str) -> PathBuf {
         self.path(File::RotationCheckpoint, &[state])
+    }
+
+    /// `RUN/rotation/at<angle>/`: the run folder of the states re-probed at
+    /// `angle_deg` of the rotation ([`rotated_name`]).
+    pub fn rotated_run(&self, angle_deg: f64) -> RunDir {
+        RunDir::new(self.path(File::RotatedRun, &[&rotated_name(angle_deg)]))
     }
     /// `RUN/fits.json`.
     pub fn fits_json(&self) -> PathBuf {

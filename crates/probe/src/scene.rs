@@ -594,6 +594,16 @@ pub struct Rotation {
     pub step_deg: f64,
     /// Rows between checkpoints (resume points).
     pub checkpoint_rows: usize,
+    /// Angles of the outward path (degrees, row ends) at which a copy of
+    /// the rotating assembly is relaxed at its stress and stored, to be
+    /// probed again with the stored state itself (0°) in
+    /// `RUN/rotation/at<angle>/`: whether the material the rule describes
+    /// changes as the axes turn. Empty: none.
+    pub reprobe_deg: Vec<f64>,
+    /// Rings of the direction set of those probes (as `probes.rings`).
+    pub reprobe_rings: usize,
+    /// Directions per ring of those probes (as `probes.per_ring`).
+    pub reprobe_per_ring: usize,
 }
 
 /// What the report writes.
@@ -707,6 +717,17 @@ impl Default for Loading {
     }
 }
 
+impl Rotation {
+    /// The angle between rows (degrees): the largest angle of at most
+    /// `step_deg` that divides `final_angle_deg` evenly.
+    pub fn row_step_deg(&self) -> f64 {
+        let n = (self.final_angle_deg / self.step_deg - 1e-9)
+            .ceil()
+            .max(1.0);
+        self.final_angle_deg / n
+    }
+}
+
 impl Default for Rotation {
     fn default() -> Self {
         Rotation {
@@ -717,6 +738,9 @@ impl Default for Rotation {
             back: false,
             step_deg: 1.0,
             checkpoint_rows: 10,
+            reprobe_deg: Vec::new(),
+            reprobe_rings: 3,
+            reprobe_per_ring: 8,
         }
     }
 }
@@ -1098,6 +1122,26 @@ impl Scene {
                     ),
                 ));
             }
+        }
+        for &a in &r.reprobe_deg {
+            let d = r.row_step_deg();
+            let k = a / d;
+            if !(a > 0.0 && a <= r.final_angle_deg * (1.0 + 1e-12) && (k - k.round()).abs() < 1e-6)
+            {
+                return Err(bad(
+                    "rotation.reprobe_deg",
+                    format!(
+                        "{a}° is not an angle of the outward path: the rows end at multiples of {d}° from {d}° to rotation.final_angle_deg = {}°",
+                        r.final_angle_deg
+                    ),
+                ));
+            }
+        }
+        if !r.reprobe_deg.is_empty() && !pr.elastic_twin {
+            return Err(bad(
+                "rotation.reprobe_deg",
+                "the rotated states are probed to be fitted, which needs the elastic part (probes.elastic_twin = true)".into(),
+            ));
         }
         if r.enabled && l.curve_only {
             return Err(bad(

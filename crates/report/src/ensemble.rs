@@ -17,6 +17,7 @@ use crate::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
 use crate::tables::{Pair, Table, full, num, opt};
 use crate::{Report, csv_link, make_dir, table};
 use anyhow::Result;
+use probe::RunDir;
 use probe::run::{read_json, write_atomic};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -502,6 +503,39 @@ fn figures(r: &EnsembleResult) -> Vec<Figure> {
     vec![fits, states]
 }
 
+/// The rotation section of an ensemble's report: every table of the seeds'
+/// rotation sections as mean ± standard deviation over the seeds.
+fn rotation_section(
+    o: &mut String,
+    run: &RunDir,
+    scene: &probe::Scene,
+    rot: &crate::rotation::EnsembleRotation,
+) {
+    let r = &scene.rotation;
+    o.push_str("## Rotation of the principal stress axes\n\n");
+    let _ = writeln!(
+        o,
+        "Each seed's stored states rotated at constant p and q to {}° at I = {} (the seeds' reports give the path, the models and the figures of each packing); here every quantity of their rotation sections as mean ± standard deviation over the seeds {} (the scatter between packings). Error: `|ε_p,model − ε_p,DEM|/|ε_p,DEM|` of the accumulated plastic strain; `Δψ = ψ_model − ψ_DEM` of the plastic strain rate over the last {}° before the angle.\n",
+        crate::input(r.final_angle_deg),
+        crate::input(r.inertial_number),
+        join(&rot.seeds),
+        crate::input(crate::rotation::RATE_WINDOW_DEG)
+    );
+    table(o, run, &rot.errors);
+    o.push_str("**The DEM along the path**\n\n");
+    table(o, run, &rot.dem);
+    o.push_str("**The DEM against the rule's two mechanisms** (plastic strain per unit of stress path × k̄; on this path the rule's `ŝ` part is mechanism 1 and its `q̂` part mechanism 2)\n\n");
+    table(o, run, &rot.mechanisms);
+    if let Some(rp) = &rot.reprobe {
+        let _ = writeln!(
+            o,
+            "**The states probed again along the rotation** ({}×{} directions; each against the same packing's stored state probed in the same directions: an unchanged material gives ratios of 1 and angles of 0)\n",
+            r.reprobe_rings, r.reprobe_per_ring
+        );
+        table(o, run, rp);
+    }
+}
+
 /// Write the ensemble's tables, figures and `RUN/report.md` from
 /// `result` (as written to `RUN/ensemble.json`).
 pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
@@ -596,6 +630,23 @@ pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
     o.push('\n');
     if on {
         o.push_str("![The state measures against η over the seeds](figures/ensemble-states.png)\n\n*The state measures against η* ([SVG](figures/ensemble-states.svg))\n\n");
+    }
+    if scene.rotation.enabled {
+        let members: Vec<(u64, crate::data::RunData)> = ens
+            .members
+            .iter()
+            .filter(|m| m.run.fits_json().exists())
+            .map(|m| Ok((m.seed, crate::data::RunData::load(&m.run)?)))
+            .collect::<Result<_>>()?;
+        if let Some(rot) = crate::rotation::ensemble(&members)? {
+            rotation_section(&mut o, run, scene, &rot);
+            for t in [&rot.errors, &rot.dem, &rot.mechanisms]
+                .into_iter()
+                .chain(rot.reprobe.as_ref())
+            {
+                files.push(t.write(&tab_dir)?);
+            }
+        }
     }
     o.push_str("## Each seed\n\n");
     table(&mut o, run, &values);

@@ -151,9 +151,18 @@ pub fn report(run: &RunDir) -> Result<Report> {
         probe::run::write_json(&path, &comparison)?;
         files.push(path);
     }
-    let rotation_tables = rotation::errors(&rotated);
+    let rotation_metrics: Vec<rotation::StateMetrics> =
+        rotated.iter().map(rotation::metrics).collect();
+    let rotation_tables = rotation::errors(&rotated, &rotation_metrics);
+    let rotation_dem = rotation::dem_table(&rotation_metrics);
+    let rotation_mechanisms = rotation::mechanisms_table(&rotation_metrics);
+    let reprobed = rotation::reprobed(&d)?;
+    let rotation_reprobe = rotation::reprobe_table(&reprobed);
     if !rotated.is_empty() {
-        written.push(&rotation_tables.total);
+        written.extend([&rotation_tables.total, &rotation_dem, &rotation_mechanisms]);
+    }
+    if !reprobed.is_empty() {
+        written.push(&rotation_reprobe);
     }
     for t in written {
         files.push(t.write(&tab_dir)?);
@@ -178,7 +187,17 @@ pub fn report(run: &RunDir) -> Result<Report> {
             elastic: elastic_t.as_ref(),
             mobilisation: mobilisation.as_ref(),
             unloading: unloading.as_ref(),
-            rotation: &rotation::markdown(&d, &rotated, &rotation_tables, d.scene.report.figures),
+            rotation: &rotation::markdown(
+                &d,
+                &rotated,
+                &rotation::Sections {
+                    errors: &rotation_tables,
+                    dem: &rotation_dem,
+                    mechanisms: &rotation_mechanisms,
+                    reprobe: (!reprobed.is_empty()).then_some(&rotation_reprobe),
+                },
+                d.scene.report.figures,
+            ),
         },
     );
     let markdown = run.report_md();

@@ -141,7 +141,55 @@ pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
     if out.iter().any(|o| o.ran > 0) {
         record_time(run, "rotate", t0.elapsed().as_secs_f64())?;
     }
+    if out.iter().all(|o| o.complete()) {
+        reprobe(run, &scene, &records)?;
+    }
     Ok(out)
+}
+
+/// With `rotation.reprobe_deg`: probe and fit the states stored along the
+/// rotation, and the stored states themselves, in their run folders
+/// `RUN/rotation/at<angle>/` (resuming), timing it when anything ran. A
+/// re-probed state that cannot be fitted is data (its `fit-errors.json`),
+/// not an error.
+pub fn reprobe(run: &RunDir, scene: &probe::Scene, records: &[StateRecord]) -> Result<()> {
+    let runs = probe::rotation::reprobe_runs(scene, run, records)?;
+    if runs.is_empty() {
+        return Ok(());
+    }
+    let loaded = Loaded::new(
+        probe::rotation::reprobe_scene(scene),
+        &run.rotated_run(0.0).scene().display().to_string(),
+    )?;
+    let all: Vec<(&RunDir, Vec<probes::Task>)> = runs
+        .iter()
+        .map(|(_, r)| Ok((r, tasks(&loaded, r)?)))
+        .collect::<Result<_>>()?;
+    let jobs: Vec<probes::Job<'_>> = all
+        .iter()
+        .flat_map(|(run, tasks)| {
+            tasks.iter().map(|task| probes::Job {
+                scene: &loaded.scene,
+                run,
+                task,
+            })
+        })
+        .collect();
+    let t0 = Instant::now();
+    let ran = probes::run_jobs(&loaded.scene, &jobs)?;
+    for (angle, sub) in &runs {
+        if ran == 0 && sub.fits_json().exists() {
+            continue;
+        }
+        gather(sub)?;
+        if let Err(e) = fit(sub) {
+            eprintln!("rotated states at {angle}° not fitted: {e:#}");
+        }
+    }
+    if ran > 0 {
+        record_time(run, "reprobe", t0.elapsed().as_secs_f64())?;
+    }
+    Ok(())
 }
 
 /// Run the loading programme (resuming), timing it.
