@@ -15,7 +15,13 @@
 //!   better than coaxial plasticity does, by a tenth at least
 //!   (`baselines.json`, 5-fold cross-validation over the directions; 0.78,
 //!   0.58 and 0.53 of coaxial plasticity's error at η = 0.15, 0.30, 0.40 as
-//!   measured).
+//!   measured);
+//! - and do so on a path it was not fitted to: with the principal axes of
+//!   stress turned by 45° at constant p and q, the rule calibrated at each
+//!   state predicts the accumulated plastic strain with less than 0.9 of
+//!   coaxial plasticity's error at 5°, 15° and 45°, and the DEM's plastic
+//!   strain rate is itself non-coaxial (its axes ahead of the stress's by
+//!   between 5° and 40°; coaxial flow has 0°, a rate purely along q̂ 45°).
 
 use crate::common::{noncoax, ok};
 use std::collections::HashMap;
@@ -56,6 +62,8 @@ fn a_small_study_gives_the_main_result_within_the_scatter_between_packings() {
     .unwrap()
     .replace("seed = 7", "seed = 11");
     assert!(scene.contains("seed = 11"), "quick.toml names its seed");
+    assert!(!scene.contains("[rotation]"), "quick.toml has no rotation");
+    let scene = format!("{scene}\n[rotation]\nenabled = true\nfinal_angle_deg = 45.0\n");
     let scene_file = dir.path().join("quick-11.toml");
     std::fs::write(&scene_file, scene).unwrap();
     let run = dir.path().join("run");
@@ -140,5 +148,46 @@ fn a_small_study_gives_the_main_result_within_the_scatter_between_packings() {
             rule < 0.9 * coaxial,
             "{state}: cross-validated rms {rule} of the rule against {coaxial} of coaxial plasticity"
         );
+    }
+
+    // On the rotation path.
+    let rows: Vec<HashMap<String, String>> =
+        csv::Reader::from_path(run.join("tables/rotation.csv"))
+            .unwrap()
+            .deserialize()
+            .map(|r| r.unwrap())
+            .collect();
+    let dem: Vec<HashMap<String, String>> =
+        csv::Reader::from_path(run.join("tables/rotation-dem.csv"))
+            .unwrap()
+            .deserialize()
+            .map(|r| r.unwrap())
+            .collect();
+    for r in fits {
+        let state = r["state"].as_str().unwrap();
+        let err = |model: &str, angle: u32| -> f64 {
+            let row = rows
+                .iter()
+                .find(|x| x["state"] == state && x["model"] == model)
+                .unwrap_or_else(|| panic!("{state} {model} in rotation.csv"));
+            row[&format!("plastic_error_{angle}deg")].parse().unwrap()
+        };
+        for angle in [5, 15, 45] {
+            let (rule, coaxial) = (err("non-coaxial (state)", angle), err("coaxial", angle));
+            assert!(
+                rule < 0.9 * coaxial,
+                "{state} at {angle}°: plastic error {rule} of the rule against {coaxial} of coaxial plasticity"
+            );
+            let psi: f64 = dem
+                .iter()
+                .find(|x| x["state"] == state && x["theta_deg"] == angle.to_string())
+                .unwrap_or_else(|| panic!("{state} at {angle}° in rotation-dem.csv"))["psi_plastic_deg"]
+                .parse()
+                .unwrap();
+            assert!(
+                (5.0..40.0).contains(&psi),
+                "{state} at {angle}°: the DEM's plastic strain rate {psi}° from the stress axes"
+            );
+        }
     }
 }
