@@ -430,3 +430,41 @@ fn the_troubleshooting_messages_are_the_programs() {
     }
     assert!(checked >= 10, "{checked}");
 }
+
+/// `docs/testing.md` names every test file of the workspace in its table
+/// of test files.
+#[test]
+fn the_testing_page_names_every_test_file() {
+    let page = std::fs::read_to_string(root().join("docs/testing.md")).unwrap();
+    let table = page
+        .split("## Every test file")
+        .nth(1)
+        .expect("a section of test files")
+        .split("\n## ")
+        .next()
+        .unwrap();
+    let mut dirs = vec![root().join("tests")];
+    for e in std::fs::read_dir(root().join("crates")).unwrap() {
+        dirs.push(e.unwrap().path().join("tests"));
+    }
+    let mut named = 0;
+    for dir in dirs.iter().filter(|d| d.is_dir()) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let path = e.unwrap().path();
+            if path.extension().is_none_or(|x| x != "rs") || path.ends_with("main.rs") {
+                continue;
+            }
+            let rel = path
+                .strip_prefix(root())
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            assert!(
+                table.contains(&format!("| `{rel}` |")),
+                "docs/testing.md does not name {rel} in its table of test files"
+            );
+            named += 1;
+        }
+    }
+    assert!(named > 40, "{named} test files");
+}

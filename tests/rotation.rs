@@ -1,8 +1,10 @@
 //! The rotation of the principal stress axes in DEM on a tiny scene: the
-//! servo follows the moving targets at constant p and q, the strain follows
-//! the rotation, an interrupted rotation resumes to the same rows bit for
-//! bit, the rows do not depend on the thread count, and the command and the
-//! scene section behave.
+//! servo follows the moving targets at constant p and q, an interrupted
+//! rotation resumes to the same rows bit for bit whatever the thread count,
+//! storing and re-probing states along the way leaves the rows as they are,
+//! every model on the path (the rule's two mechanisms against their hand
+//! values on an exact rotation, double shearing's relation step by step),
+//! and the command and the scene section behave.
 
 use probe::rotation::{self, RotationRow};
 use probe::run::read_csv;
