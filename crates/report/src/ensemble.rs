@@ -522,6 +522,9 @@ fn rotation_section(
         crate::input(crate::rotation::RATE_WINDOW_DEG)
     );
     table(o, run, &rot.errors);
+    if scene.report.figures {
+        o.push_str("![Strain paths of every seed, DEM against the rule calibrated at its state](figures/ensemble-rotation.png)\n\n*Strain paths of every seed, DEM against the rule calibrated at its state* ([SVG](figures/ensemble-rotation.svg))\n\n");
+    }
     o.push_str("**The DEM along the path**\n\n");
     table(o, run, &rot.dem);
     o.push_str("**The DEM against the rule's two mechanisms** (plastic strain per unit of stress path × k̄; on this path the rule's `ŝ` part is mechanism 1 and its `q̂` part mechanism 2)\n\n");
@@ -640,6 +643,9 @@ pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
             .collect::<Result<_>>()?;
         if let Some(rot) = crate::rotation::ensemble(&members)? {
             rotation_section(&mut o, run, scene, &rot);
+            if on {
+                files.extend(rot.figure.write(&fig_dir)?);
+            }
             for t in [&rot.errors, &rot.dem, &rot.mechanisms]
                 .into_iter()
                 .chain(rot.reprobe.as_ref())

@@ -1272,22 +1272,99 @@ pub struct EnsembleRotation {
     pub reprobe: Option<Pair>,
     /// Seeds with a rotation.
     pub seeds: Vec<u64>,
+    /// The strain paths of every seed, DEM against the calibrated rule.
+    pub figure: Figure,
+}
+
+/// The strain paths of every seed's rotated states: per state, the
+/// deviatoric part of the accumulated strain (top) and of its plastic part
+/// (bottom), DEM against the rule calibrated at the state.
+fn ensemble_figure(per_seed: &[Vec<RotatedState>]) -> Figure {
+    let k = 1e3;
+    let dev = |e: Sym2| (k * 0.5 * (e.xx - e.yy), k * e.xy);
+    let names: Vec<(String, f64)> = per_seed[0]
+        .iter()
+        .map(|s| (s.name.clone(), s.eta))
+        .collect();
+    let mut total = Vec::new();
+    let mut plastic = Vec::new();
+    for (name, eta) in &names {
+        let title = |what: &str| format!("{what}, {name} (η = {})", num(*eta));
+        let mut t = Panel::new(&title("strain"), "(ε_xx − ε_yy)/2 × 10³", "ε_xy × 10³");
+        let mut p = Panel::new(
+            &title("plastic strain"),
+            "(ε_p,xx − ε_p,yy)/2 × 10³",
+            "ε_p,xy × 10³",
+        );
+        for (j, seed) in per_seed.iter().enumerate() {
+            let Some(s) = seed.iter().find(|s| &s.name == name) else {
+                continue;
+            };
+            let first = j == 0;
+            let label = |item: Item, text: &str| if first { item.labelled(text) } else { item };
+            t = t.with(label(
+                Item::line(s.rows.iter().map(|r| dev(r.eps())).collect(), INK, 2),
+                "DEM",
+            ));
+            p = p.with(label(
+                Item::line(dem_plastic(s).into_iter().map(dev).collect(), INK, 2),
+                "DEM (ε − Σ C_e·dσ)",
+            ));
+            for (c, model) in [(0, PathModel::State), (3, PathModel::Hashiguchi)] {
+                if let Some(pr) = s.predictions.iter().find(|x| x.model == model) {
+                    let colour = palette(c);
+                    t = t.with(label(
+                        Item::line(pr.points.iter().map(|q| dev(q.eps())).collect(), colour, 1)
+                            .dashed(),
+                        model.name(),
+                    ));
+                    p = p.with(label(
+                        Item::line(
+                            pr.points.iter().map(|q| dev(q.eps_plastic)).collect(),
+                            colour,
+                            1,
+                        )
+                        .dashed(),
+                        model.name(),
+                    ));
+                }
+            }
+        }
+        total.push(t.fit_ranges(true).legend_at(Legend::UpperLeft));
+        plastic.push(p.fit_ranges(true).legend_at(Legend::UpperLeft));
+    }
+    let cols = total.len();
+    total.extend(plastic);
+    Figure::grid(
+        "ensemble-rotation".to_owned(),
+        format!(
+            "Rotation of the stress axes at constant p and q: {} seeds, DEM and models",
+            per_seed.len()
+        ),
+        (2, cols),
+        (560, 480),
+        total,
+    )
+    .with_note("Dashed: the models integrated along each seed's measured stresses, with its state's elastic compliance turning with the stress.")
 }
 
 /// [`EnsembleRotation`] of the members `(seed, run data)`; `None` where no
 /// member has a rotation.
 pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> {
     let mut per: Vec<(u64, Vec<StateMetrics>, Vec<Reprobed>)> = Vec::new();
+    let mut rotated = Vec::new();
     for (seed, d) in members {
         let states = load(d)?;
         if states.is_empty() {
             continue;
         }
         per.push((*seed, states.iter().map(metrics).collect(), reprobed(d)?));
+        rotated.push(states);
     }
     if per.is_empty() {
         return Ok(None);
     }
+    let figure = ensemble_figure(&rotated);
     let names: Vec<(String, f64)> = per[0].1.iter().map(|m| (m.name.clone(), m.eta)).collect();
     let of = |name: &str| -> Vec<&StateMetrics> {
         per.iter()
@@ -1575,5 +1652,6 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
         mechanisms,
         reprobe,
         seeds: per.iter().map(|(s, _, _)| *s).collect(),
+        figure,
     }))
 }
