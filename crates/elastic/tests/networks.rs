@@ -105,18 +105,28 @@ fn square_lattice_has_the_hand_stiffness() {
     assert!(rel(plain.moduli.shear_xy, kt / 2.0) < 1e-12);
     // The carried forces leave the normal stiffness of this lattice as it
     // is (the turning of the branch and the growth of the area cancel; see
-    // the next test) and change the shear stiffness by the order of the
-    // overlap over the branch length (1 %), not more, and not by nothing.
+    // the next test) and lower the shear stiffness.
     let full = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap();
     let overlap = 2.0 - l;
     for (i, row) in want.iter().enumerate().take(2) {
         assert!(rel(full.stiffness[i][i], row[i]) < 1e-12);
     }
-    let change = rel(full.stiffness[2][2], want[2][2]);
+    // The shear stiffness by hand with the carried forces: under
+    // `ε_xy = e` (no area change) the x contact's branch turns to
+    // `(L, e·L)`, so its normal force `F = k_n·δ` gains a y part `F·e`
+    // beside the tangential spring's `−k_t·e·L`; symmetrised,
+    // `f ⊗ l` gives `F·e·L − k_t·e·L²/2` for each of the two contacts per
+    // disc (the y contact alike), and `σ_xy = −(1/L²)·Σ`. The torques of
+    // the tangential forces cancel on every disc, so nothing rotates, and
+    // the pre-stress is isotropic, so the spin does not enter:
+    // `D_33 = k_t − 2·k_n·δ/L`, 2.9 % below `k_t` here.
+    let shear = kt - 2.0 * kn * overlap / l;
     assert!(
-        change > 1e-4 && change < 3.0 * overlap / l,
-        "D[2][2] moved by {change}"
+        rel(full.stiffness[2][2], shear) < 1e-12,
+        "D[2][2] = {} against {shear} by hand",
+        full.stiffness[2][2]
     );
+    assert!(rel(shear, want[2][2]) > 1e-2);
 }
 
 /// The hand value with the carried forces: for the x contact under a strain
@@ -262,4 +272,71 @@ fn a_network_with_a_free_direction_is_refused() {
         e.to_string().contains("mechanism") || e.to_string().contains("factorization"),
         "{e}"
     );
+}
+
+/// A lattice with a two-disc basis, so that the affine motion leaves a
+/// disc out of balance and the solve must relax it: per row, discs A
+/// (radius 1) and B (radius 0.8) alternating, B touching the A before it
+/// across `l1 = 1.75` and the A after it across `l2 = 1.70`, two bases per
+/// row (the cell must be twice a diameter wide, `2·L_x` with
+/// `L_x = l1 + l2`); three rows `s_y = 1.58` apart, each disc touching
+/// those of its column above and below. Without the carried forces, by
+/// hand:
+///
+/// - `e_xx`: the x contacts of a row are springs of one stiffness `k` in
+///   series, so each B moves by `(l2 − l1)·e/2` beyond the affine motion
+///   and every overlap changes by `L_x·e/2`: `D_xx = k·L_x/(2·s_y)`, where
+///   the affine motion alone would give `k·(l1² + l2²)/(L_x·s_y)`;
+/// - `e_yy`: the columns are affine: `D_yy = (k_AA + k_BB)·s_y/L_x`;
+/// - the lattice is its own mirror in y, and `e_xx` and `e_yy` load
+///   different contacts: `D_xy = D_x,shear = D_y,shear = 0`.
+#[test]
+fn a_two_disc_basis_relaxes_as_springs_in_series() {
+    let (l1, l2, sy) = (1.75, 1.70, 1.58);
+    let (ra, rb) = (1.0, 0.8);
+    let lx = l1 + l2;
+    let mut centres = Vec::new();
+    let mut radii = Vec::new();
+    for j in 0..3 {
+        let y = 0.3 + sy * j as f64;
+        for b in 0..2 {
+            let x = 0.3 + lx * b as f64;
+            centres.push(Vec2::new(x, y));
+            radii.push(ra);
+            centres.push(Vec2::new(x + l1, y));
+            radii.push(rb);
+        }
+    }
+    let a = assembly(&centres, &radii, 2.0 * lx, 3.0 * sy, 0.8);
+    let law = a.state.params.law;
+    let (k, kaa, kbb) = (
+        law.normal_stiffness(ra, rb),
+        law.normal_stiffness(ra, ra),
+        law.normal_stiffness(rb, rb),
+    );
+    let d = elastic_tensor_with(
+        &a.state,
+        &a.cell.h,
+        1.0,
+        NetworkOptions {
+            geometric: false,
+            pinned: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(d.contacts, 24, "two x and two y contacts per basis");
+    assert_eq!(d.rattlers, 0);
+    let s = d.stiffness;
+    let dxx = k * lx / (2.0 * sy);
+    let affine = k * (l1 * l1 + l2 * l2) / (lx * sy);
+    assert!(rel(s[0][0], dxx) < 1e-10, "D_xx {} against {dxx}", s[0][0]);
+    assert!(
+        affine - dxx > 1e-4 * dxx,
+        "the relaxation must matter: affine {affine}, relaxed {dxx}"
+    );
+    let dyy = (kaa + kbb) * sy / lx;
+    assert!(rel(s[1][1], dyy) < 1e-10, "D_yy {} against {dyy}", s[1][1]);
+    for (i, j) in [(0, 1), (1, 0), (0, 2), (2, 0), (1, 2), (2, 1)] {
+        assert!(s[i][j].abs() < 1e-10 * dxx, "D[{i}][{j}] = {}", s[i][j]);
+    }
 }
