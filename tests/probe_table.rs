@@ -2,12 +2,31 @@
 //! of the state's stress beside the tensor components, and tables written
 //! before those columns existed still read.
 
-use plasticity::{StressBasis, Sym2};
+use plasticity::Sym2;
 use probe::RunDir;
 use probe::probes::ProbeRow;
 use probe::run::read_csv;
 
 use crate::common;
+
+/// The components `(A:d̂, A:ŝ, A:q̂)` of `a` on the frame of `sigma`, from
+/// the definitions of `docs/conventions.md` written out here (Mandel
+/// vectors, `d̂ = [1, 1, 0]/√2`, `ŝ` the unit deviator,
+/// `q̂ ∝ [−√2σxy, √2σxy, σxx − σyy]`), not from the library's frame.
+fn frame(sigma: &Sym2, a: &Sym2) -> [f64; 3] {
+    let r2 = 2f64.sqrt();
+    let unit = |v: [f64; 3]| {
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|x| x / n)
+    };
+    let m = 0.5 * (sigma.xx + sigma.yy);
+    let d = [1.0 / r2, 1.0 / r2, 0.0];
+    let s = unit([sigma.xx - m, sigma.yy - m, r2 * sigma.xy]);
+    let q = unit([-r2 * sigma.xy, r2 * sigma.xy, sigma.xx - sigma.yy]);
+    let v = [a.xx, a.yy, r2 * a.xy];
+    let dot = |u: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    [dot(d), dot(s), dot(q)]
+}
 
 #[test]
 fn frame_columns_are_the_tensor_columns_on_the_states_frame() {
@@ -22,28 +41,36 @@ fn frame_columns_are_the_tensor_columns_on_the_states_frame() {
         .find(|s| s.name == "eta030")
         .unwrap();
     let sigma = Sym2::new(state.sigma[0], state.sigma[1], state.sigma[2]);
-    let basis = StressBasis::of(&sigma).unwrap();
     let rows: Vec<ProbeRow> = read_csv(&run.probe_csv("eta030")).unwrap();
     assert_eq!(rows.len(), 9);
     let size = scene.probes.size * state.p;
     let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-9 * scale;
     for r in &rows {
-        let ds = basis.components(&Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy));
-        let de = basis.components(&Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy));
-        let [px, py, pxy] = r.plastic_strain().unwrap();
-        let dp = basis.components(&Sym2::new(px, py, pxy));
+        let ds = frame(&sigma, &Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy));
+        let de = frame(&sigma, &Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy));
+        // The plastic strain as the total less the elastic, from the table's
+        // own tensor columns.
+        let e = [
+            r.deps_e_xx.unwrap(),
+            r.deps_e_yy.unwrap(),
+            r.deps_e_xy.unwrap(),
+        ];
+        let dp = frame(
+            &sigma,
+            &Sym2::new(r.deps_xx - e[0], r.deps_yy - e[1], r.deps_xy - e[2]),
+        );
         let got = |v: Option<f64>| v.expect("frame column written");
-        let scale_e = de.norm();
+        let scale_e = (de[0] * de[0] + de[1] * de[1] + de[2] * de[2]).sqrt();
         for (a, b, scale) in [
-            (got(r.dsig_d), ds.d, size),
-            (got(r.dsig_s), ds.s, size),
-            (got(r.dsig_q), ds.q, size),
-            (got(r.deps_d), de.d, scale_e),
-            (got(r.deps_s), de.s, scale_e),
-            (got(r.deps_q), de.q, scale_e),
-            (got(r.deps_p_d), dp.d, scale_e),
-            (got(r.deps_p_s), dp.s, scale_e),
-            (got(r.deps_p_q), dp.q, scale_e),
+            (got(r.dsig_d), ds[0], size),
+            (got(r.dsig_s), ds[1], size),
+            (got(r.dsig_q), ds[2], size),
+            (got(r.deps_d), de[0], scale_e),
+            (got(r.deps_s), de[1], scale_e),
+            (got(r.deps_q), de[2], scale_e),
+            (got(r.deps_p_d), dp[0], scale_e),
+            (got(r.deps_p_s), dp[1], scale_e),
+            (got(r.deps_p_q), dp[2], scale_e),
         ] {
             assert!(close(a, b, scale), "direction {}: {a} against {b}", r.index);
         }

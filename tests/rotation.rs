@@ -200,33 +200,61 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     assert!(section.contains("figures/rotation-eta030.png"));
     assert!(run.root().join("figures/rotation-eta030.svg").exists());
 
-    // The predictions are the fitted rule and the elastic compliance of the
-    // twins, integrated along the measured stresses.
+    // The predictions are the fitted rule and the state's elastic
+    // compliance, integrated along the measured stresses. The plastic part
+    // of each step by hand, from `fits.json` and the definitions of
+    // `docs/conventions.md` written out here: in the frame of the step's
+    // midpoint stress, `dε_p = K1·<m1_d·dσ_d + m1_s·dσ_s + m1_q·|dσ_q|>·N̂1
+    // + K2·dσ_q·q̂` (K2 clamped at 0, as the fit does).
     let d = report::RunData::load(&run).unwrap();
     let states = report::rotation::load(&d).unwrap();
     assert_eq!(states.len(), 1);
     let st = &states[0];
     let fit = &d.probed[0].fit;
     let kbar = d.probed[0].record.kbar;
-    let rule = plasticity::NonCoaxialRule::new(
-        fit.k1_kbar / kbar,
-        fit.k2_kbar.max(0.0) / kbar,
-        plasticity::Components::new(fit.n1[0], fit.n1[1], 0.0),
-        plasticity::Components::new(fit.m1[0], fit.m1[1], fit.m1[2]),
-    )
-    .unwrap();
-    let set = &d.probed[0].set;
-    let used = &d.probed[0].used;
-    let ds: Vec<_> = used.iter().map(|&i| set.samples[i].dsigma).collect();
-    let de: Vec<_> = used.iter().map(|&i| set.samples[i].deps_e).collect();
-    let c = calib::fit_linear(&ds, &de).unwrap().compliance;
-    let elastic = plasticity::ElasticCompliance::in_stress_frame_of(&c, &set.sigma).unwrap();
-    let model = plasticity::ElastoPlastic::new(elastic, rule).unwrap();
-    let path: Vec<_> = st.rows.iter().map(RotationRow::sigma).collect();
-    let want = plasticity::path::integrate(&model, &path).unwrap();
+    let r2 = 2f64.sqrt();
+    let unit = |v: [f64; 3]| {
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        v.map(|x| x / n)
+    };
+    let frame = |sig: &plasticity::Sym2| {
+        let m = 0.5 * (sig.xx + sig.yy);
+        [
+            [1.0 / r2, 1.0 / r2, 0.0],
+            unit([sig.xx - m, sig.yy - m, r2 * sig.xy]),
+            unit([-r2 * sig.xy, r2 * sig.xy, sig.xx - sig.yy]),
+        ]
+    };
+    let (k1, k2) = (fit.k1_kbar / kbar, fit.k2_kbar.max(0.0) / kbar);
+    let (n1, m1) = (unit(fit.n1), unit(fit.m1));
     let state = &st.predictions[0];
     assert_eq!(state.model, report::rotation::PathModel::State);
-    assert_eq!(state.points, want);
+    let mut acc = [0.0; 3];
+    for i in 1..st.rows.len() {
+        let (a, b) = (st.rows[i - 1].sigma(), st.rows[i].sigma());
+        let f = frame(&((a + b) * 0.5));
+        let ds = b - a;
+        let dsm = [ds.xx, ds.yy, r2 * ds.xy];
+        let c: Vec<f64> = f
+            .iter()
+            .map(|u| u[0] * dsm[0] + u[1] * dsm[1] + u[2] * dsm[2])
+            .collect();
+        let load = (m1[0] * c[0] + m1[1] * c[1] + m1[2] * c[2].abs()).max(0.0);
+        let (pd, ps, pq) = (k1 * load * n1[0], k1 * load * n1[1], k2 * c[2]);
+        for (j, x) in acc.iter_mut().enumerate() {
+            *x += pd * f[0][j] + ps * f[1][j] + pq * f[2][j];
+        }
+        let got = state.points[i].eps_plastic;
+        let want = plasticity::Sym2::new(acc[0], acc[1], acc[2] / r2);
+        assert!(
+            (got - want).norm() <= 1e-9 * want.norm().max(1e-30),
+            "row {i}: plastic {got:?} against {want:?} by hand"
+        );
+        // The elastic part: the state's compliance in the midpoint frame.
+        let basis = plasticity::StressBasis::of(&((a + b) * 0.5)).unwrap();
+        let e = st.elastic.at(&basis).apply(&ds);
+        assert!((state.points[i].deps.elastic - e).norm() <= 1e-12 * e.norm());
+    }
 
     // The error measure: zero for a DEM path that is the model's own.
     let mut own = st.clone();
