@@ -1290,9 +1290,9 @@ fn ensemble_figure(per_seed: &[Vec<RotatedState>]) -> Figure {
     let mut plastic = Vec::new();
     for (name, eta) in &names {
         let title = |what: &str| format!("{what}, {name} (η = {})", num(*eta));
-        let mut t = Panel::new(&title("strain"), "(ε_xx − ε_yy)/2 × 10³", "ε_xy × 10³");
+        let mut t = Panel::new(title("strain"), "(ε_xx − ε_yy)/2 × 10³", "ε_xy × 10³");
         let mut p = Panel::new(
-            &title("plastic strain"),
+            title("plastic strain"),
             "(ε_p,xx − ε_p,yy)/2 × 10³",
             "ε_p,xy × 10³",
         );
