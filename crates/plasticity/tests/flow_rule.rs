@@ -219,12 +219,12 @@ proptest! {
         // Away from the kinks (M̂1:dσ = 0 and dσ_q = 0) the rule is linear
         // within a ball of radius 1e-3 around u.
         let h = 1e-6;
-        if rule.loading(&c).abs() > 1e-3 && c.q.abs() > 1e-3 {
-            let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
-            let an = rule.compliance(&sigma, &u).unwrap();
-            prop_assert!((fd - an).norm() <= 1e-8 * modulus_scale(&rule),
-                "fd {fd:?} analytic {an:?}");
-        }
+        // Every accepted case reaches the check (rejected ones are redrawn).
+        prop_assume!(rule.loading(&c).abs() > 1e-3 && c.q.abs() > 1e-3);
+        let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
+        let an = rule.compliance(&sigma, &u).unwrap();
+        prop_assert!((fd - an).norm() <= 1e-8 * modulus_scale(&rule),
+            "fd {fd:?} analytic {an:?}");
     }
 
     #[test]
@@ -232,11 +232,12 @@ proptest! {
         rule in multi_mechanism(), sigma in stress(), u in unit_tensor()
     ) {
         let h = 1e-6;
-        if rule.mechanisms.iter().all(|m| m.loading(&u).abs() > 1e-3) {
-            let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
-            let an = rule.compliance(&sigma, &u).unwrap();
-            prop_assert!((fd - an).norm() <= 1e-8 * multi_modulus_scale(&rule).max(1e-300));
-        }
+        // Every accepted case reaches the check; the empty set of mechanisms
+        // is one of them (a zero compliance, and zero differences).
+        prop_assume!(rule.mechanisms.iter().all(|m| m.loading(&u).abs() > 1e-3));
+        let fd = fd_jacobian(|d| rule.plastic_strain(&sigma, d).unwrap(), &u, h);
+        let an = rule.compliance(&sigma, &u).unwrap();
+        prop_assert!((fd - an).norm() <= 1e-8 * multi_modulus_scale(&rule).max(1e-300));
     }
 
     #[test]

@@ -136,14 +136,18 @@ proptest! {
     ) {
         let b = basis_of(&sigma);
         let de = model.strain_in(&b, &ds).unwrap().total();
-        if let Ok(u) = model.stress_increment_in(&b, &de) {
-            let c = model.zone_compliance(&b, u.zone).to_matrix();
-            let eye = u.tangent.to_matrix() * c;
-            let cond = Compliance::from_matrix(&c).condition();
-            prop_assert!((eye - nalgebra::Matrix3::identity()).norm() <= tol(cond) * 8.0);
-            // And it maps the strain increment to the stress increment.
-            prop_assert!((u.tangent.apply(&de) - u.dsigma).norm() <= tol(cond * ds.norm()) * 8.0);
-        }
+        // Where several zones are consistent the update refuses (covered by
+        // the round trip): those cases are redrawn, so that every accepted
+        // one reaches the checks.
+        let u = model.stress_increment_in(&b, &de);
+        prop_assume!(u.is_ok());
+        let u = u.unwrap();
+        let c = model.zone_compliance(&b, u.zone).to_matrix();
+        let eye = u.tangent.to_matrix() * c;
+        let cond = Compliance::from_matrix(&c).condition();
+        prop_assert!((eye - nalgebra::Matrix3::identity()).norm() <= tol(cond) * 8.0);
+        // And it maps the strain increment to the stress increment.
+        prop_assert!((u.tangent.apply(&de) - u.dsigma).norm() <= tol(cond * ds.norm()) * 8.0);
     }
 
     #[test]

@@ -56,13 +56,17 @@ pub fn eta() -> impl Strategy<Value = f64> {
     ]
 }
 
-/// A compressed stress state (`p > 0`, `η` from [`eta`]), sheared (principal
-/// axes at any angle) or coaxial with x, y (`σxy = 0` exactly, either axis
-/// the more compressed).
+/// A stress with a deviator: mostly compressed (`p > 0`, `η` from [`eta`]),
+/// sheared (principal axes at any angle) or coaxial with x, y (`σxy = 0`
+/// exactly, either axis the more compressed); one in five in tension
+/// (`p < 0`, a deviator of the same size), which the rules and the frame
+/// accept as well.
 pub fn stress() -> impl Strategy<Value = Sym2> {
     prop_oneof![
         3 => (magnitude(), eta(), rotation()).prop_map(|(p, e, t)| stress_from(p, e, t)),
         1 => coaxial_stress(),
+        1 => (magnitude(), eta(), rotation())
+            .prop_map(|(p, e, t)| Sym2::from_p_q_axis(-p, e * p, t)),
     ]
 }
 
