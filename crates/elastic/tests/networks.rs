@@ -340,3 +340,74 @@ fn a_two_disc_basis_relaxes_as_springs_in_series() {
         assert!(s[i][j].abs() < 1e-10 * dxx, "D[{i}][{j}] = {}", s[i][j]);
     }
 }
+
+/// What the tensor reports besides the stiffness, on a network whose
+/// stiffness has every coupling (the two-disc basis with its rows and its B
+/// discs shifted, so that no branch lies along an axis, and the carried
+/// forces) and a stiffness
+/// scale `k̄ ≠ 1`: the compliance is the inverse of the stiffness, the
+/// moduli are the definitions of `docs/report.md` (`K = (D11 + D12 + D21 +
+/// D22)/4`, `G_dev = (D11 − D12 − D21 + D22)/4`, `G_xy = D33/2`, per
+/// `k̄`), and the symmetry defect is that of the compliance.
+#[test]
+fn the_compliance_and_moduli_follow_from_the_stiffness() {
+    let (l1, l2, sy) = (1.75, 1.70, 1.58);
+    let lx = l1 + l2;
+    let mut centres = Vec::new();
+    let mut radii = Vec::new();
+    for j in 0..3 {
+        let y = 0.3 + sy * j as f64;
+        for b in 0..2 {
+            // A small shift of each row turns the vertical branches.
+            let x = 0.3 + lx * b as f64 + 0.05 * j as f64;
+            centres.push(Vec2::new(x, y));
+            radii.push(1.0);
+            centres.push(Vec2::new(x + l1, y + 0.02));
+            radii.push(0.8);
+        }
+    }
+    let a = assembly(&centres, &radii, 2.0 * lx, 3.0 * sy, 0.8);
+    let kbar = 0.37;
+    let t = elastic_tensor(&a.state, &a.cell.h, kbar).unwrap();
+    let d = t.stiffness;
+    assert!(
+        d[0][1].abs() > 1e-3 * d[0][0] && d[0][2].abs() > 1e-6 * d[0][0],
+        "a network with couplings: {d:?}"
+    );
+    let c = t.compliance.rows();
+    for i in 0..3 {
+        for j in 0..3 {
+            let p: f64 = (0..3).map(|k| c[i][k] * d[k][j]).sum();
+            let want = if i == j { 1.0 } else { 0.0 };
+            assert!((p - want).abs() < 1e-12, "(C·D)[{i}][{j}] = {p}");
+        }
+    }
+    let m = t.moduli;
+    let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(near(
+        m.bulk,
+        (d[0][0] + d[0][1] + d[1][0] + d[1][1]) / 4.0 / kbar
+    ));
+    assert!(near(
+        m.shear_dev,
+        (d[0][0] - d[0][1] - d[1][0] + d[1][1]) / 4.0 / kbar
+    ));
+    assert!(near(m.shear_xy, d[2][2] / 2.0 / kbar));
+    assert!((t.kbar - kbar).abs() == 0.0);
+    let asym: f64 = (0..3)
+        .flat_map(|i| (0..3).map(move |j| (i, j)))
+        .map(|(i, j)| (c[i][j] - c[j][i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let norm: f64 = c.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(
+        near(t.symmetry_defect, asym / norm),
+        "{} against {}",
+        t.symmetry_defect,
+        asym / norm
+    );
+    assert!(
+        t.symmetry_defect > 1e-6,
+        "the carried forces make it asymmetric"
+    );
+}

@@ -515,7 +515,15 @@ pub fn figure(s: &RotatedState) -> Figure {
     );
     for (j, p) in s.predictions.iter().enumerate() {
         let c = palette(j);
-        let dashed = |item: Item| if j == 1 { item.dashed() } else { item };
+        // The interpolated rule lies on the state's, and double shearing's
+        // deviatoric part is the DEM's: dashed, so that what they cover shows.
+        let dashed = |item: Item| {
+            if matches!(p.model, PathModel::Interpolated | PathModel::DoubleShearing) {
+                item.dashed()
+            } else {
+                item
+            }
+        };
         paths = paths.with(dashed(
             Item::line(p.points.iter().map(|q| dev(q.eps())).collect(), c, 2)
                 .labelled(p.model.name()),
@@ -723,15 +731,20 @@ pub fn markdown(d: &RunData, states: &[RotatedState], t: &Sections<'_>, figures:
             .map(|r| r.theta_deg - r.fabric_axis_deg)
             .fold(0.0_f64, |m, v| if v.abs() > m.abs() { v } else { m });
         let a0 = s.rows[0].anisotropy;
-        let a_min = s.rows.iter().map(|r| r.anisotropy).fold(a0, f64::min);
+        let a_end = s.rows.last().map_or(a0, |r| r.anisotropy);
+        let (a_min, a_max) = s.rows.iter().fold((a0, a0), |(lo, hi), r| {
+            (lo.min(r.anisotropy), hi.max(r.anisotropy))
+        });
         let _ = writeln!(
             o,
-            "- State {} (η = {}): {verdict}{compare}.{plastic} Along the path the fabric's axis lags the stress's by up to {:.1}° (negative: ahead) and its anisotropy goes from {} down to {}.",
+            "- State {} (η = {}): {verdict}{compare}.{plastic} Along the path the fabric's axis lags the stress's by up to {:.1}° (negative: ahead) and its anisotropy goes from {} to {} (between {} and {} on the way).",
             s.name,
             num(s.eta),
             lag,
             num(a0),
-            num(a_min)
+            num(a_end),
+            num(a_min),
+            num(a_max)
         );
     }
     o.push_str("\nAn incremental rule calibrated at one state describes increments from that state. As the axes turn, the fabric turns behind them and changes, so the assembly leaves the state that was probed: where the rule stops holding measures how far one state's probes reach along this path.\n\n");
@@ -834,6 +847,9 @@ pub struct Span {
     pub dem: Components,
     /// The calibrated rule's (the state's parameters), where it has one.
     pub rule: Option<Components>,
+    /// Double shearing's, where it is calibrated: the DEM's deviatoric
+    /// parts and the volumetric part of its relation, `A·dε_p,s`.
+    pub double_shearing: Option<Components>,
 }
 
 /// Everything the tables say of one rotated state.
@@ -897,6 +913,10 @@ pub fn metrics(s: &RotatedState) -> StateMetrics {
         })
         .collect();
     let rule = s.predictions.iter().find(|p| p.model == PathModel::State);
+    let ds = s
+        .predictions
+        .iter()
+        .find(|p| p.model == PathModel::DoubleShearing);
     let mut spans = Vec::new();
     let mut from = (0.0, Some(0));
     for (k, &a) in TABLE_ANGLES.iter().enumerate() {
@@ -918,6 +938,7 @@ pub fn metrics(s: &RotatedState) -> StateMetrics {
                 to: a,
                 dem: per(&|j| dem_plastic_increment(s, j)),
                 rule: rule.map(|p| per(&|j| p.points[j].deps.plastic)),
+                double_shearing: ds.map(|p| per(&|j| p.points[j].deps.plastic)),
             });
         }
         from = (a, at[k]);
@@ -1010,10 +1031,20 @@ pub fn mechanisms_table(metrics: &[StateMetrics]) -> Pair {
         "rule d̂ (mech. 1)",
         "rule ŝ (mech. 1)",
         "rule q̂ (mech. 2)",
+        "double shearing d̂ (A·DEM ŝ)",
     ]);
     let mut csv = Table::new(&[
-        "state", "eta", "from_deg", "to_deg", "dem_d", "dem_s", "dem_q", "rule_d", "rule_s",
+        "state",
+        "eta",
+        "from_deg",
+        "to_deg",
+        "dem_d",
+        "dem_s",
+        "dem_q",
+        "rule_d",
+        "rule_s",
         "rule_q",
+        "double_shearing_d",
     ]);
     let f = |x: f64| format!("{x:.3}");
     for m in metrics {
@@ -1031,6 +1062,7 @@ pub fn mechanisms_table(metrics: &[StateMetrics]) -> Pair {
                 rc(|c| c.d),
                 rc(|c| c.s),
                 rc(|c| c.q),
+                sp.double_shearing.map_or("–".into(), |c| f(c.d)),
             ]);
             csv.push(vec![
                 m.name.clone(),
@@ -1043,6 +1075,8 @@ pub fn mechanisms_table(metrics: &[StateMetrics]) -> Pair {
                 rf(|c| c.d),
                 rf(|c| c.s),
                 rf(|c| c.q),
+                sp.double_shearing
+                    .map_or(String::new(), |c| format!("{}", c.d)),
             ]);
         }
     }
@@ -1508,6 +1542,8 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
         "DEM q̂",
         "rule q̂ (mech. 2)",
         "DEM q̂ / rule q̂",
+        "DEM d̂",
+        "double shearing d̂",
     ]);
     let mut csv = Table::new(&[
         "state",
@@ -1523,6 +1559,10 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
         "rule_q_std",
         "q_ratio_mean",
         "q_ratio_std",
+        "dem_d_mean",
+        "dem_d_std",
+        "double_shearing_d_mean",
+        "double_shearing_d_std",
     ]);
     for (name, _) in &names {
         let ms = of(name);
@@ -1549,6 +1589,11 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
                 pick(|c| c.q, false),
                 pick(|c| c.q, true),
             );
+            let dd = pick(|c| c.d, false);
+            let shd: Vec<f64> = sp
+                .iter()
+                .filter_map(|s| s.double_shearing.map(|c| c.d))
+                .collect();
             md.push(vec![
                 name.clone(),
                 format!("{:.0}–{:.0}°", sp[0].from, sp[0].to),
@@ -1557,13 +1602,15 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
                 mean_std(&dq, 1.0, 3, ""),
                 mean_std(&rq, 1.0, 3, ""),
                 mean_std(&ratio, 1.0, 2, ""),
+                mean_std(&dd, 1.0, 3, ""),
+                mean_std(&shd, 1.0, 3, ""),
             ]);
             let mut c = vec![
                 name.clone(),
                 format!("{}", sp[0].from),
                 format!("{}", sp[0].to),
             ];
-            for v in [&ds, &rs, &dq, &rq, &ratio] {
+            for v in [&ds, &rs, &dq, &rq, &ratio, &dd, &shd] {
                 c.extend(full(v));
             }
             csv.push(c);
