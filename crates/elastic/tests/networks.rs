@@ -411,3 +411,28 @@ fn the_compliance_and_moduli_follow_from_the_stiffness() {
         "the carried forces make it asymmetric"
     );
 }
+
+/// A network whose condensed stiffness is not positive: the square lattice
+/// with a tangential stiffness below the carried forces' shear term,
+/// `k_t < 2·k_n·δ/L` (here `k_t = 0.005·k_n` against `0.0202·k_n`), has
+/// `D_33 = k_t − 2·k_n·δ/L < 0` by hand, a shear under which the network
+/// gives way. The solve refuses it with the condensed stiffness's error,
+/// not with a compliance; the same lattice with a tangential stiffness
+/// above that term is accepted.
+#[test]
+fn a_condensed_stiffness_that_is_not_positive_is_refused() {
+    let l = 1.98;
+    let soft = lattice(3, l, l, 0.005);
+    let e = elastic_tensor(&soft.state, &soft.cell.h, 1.0).unwrap_err();
+    assert!(matches!(e, StaticError::CondensedSingular { .. }), "{e:?}");
+    assert!(e.to_string().contains("not positive"), "{e}");
+    let firm = lattice(3, l, l, 0.05);
+    let t = elastic_tensor(&firm.state, &firm.cell.h, 1.0).unwrap();
+    let kn = firm.state.params.law.normal_stiffness(1.0, 1.0);
+    let shear = 0.05 * kn - 2.0 * kn * (2.0 - l) / l;
+    assert!(
+        rel(t.stiffness[2][2], shear) < 1e-10,
+        "{} against {shear}",
+        t.stiffness[2][2]
+    );
+}
