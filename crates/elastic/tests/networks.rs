@@ -375,9 +375,9 @@ fn the_compliance_and_moduli_follow_from_the_stiffness() {
         "a network with couplings: {d:?}"
     );
     let c = t.compliance.rows();
-    for i in 0..3 {
+    for (i, row) in c.iter().enumerate() {
         for j in 0..3 {
-            let p: f64 = (0..3).map(|k| c[i][k] * d[k][j]).sum();
+            let p: f64 = row.iter().zip(&d).map(|(cik, dk)| cik * dk[j]).sum();
             let want = if i == j { 1.0 } else { 0.0 };
             assert!((p - want).abs() < 1e-12, "(C·D)[{i}][{j}] = {p}");
         }
