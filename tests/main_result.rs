@@ -151,18 +151,10 @@ fn a_small_study_gives_the_main_result_within_the_scatter_between_packings() {
     }
 
     // On the rotation path.
-    let rows: Vec<HashMap<String, String>> =
-        csv::Reader::from_path(run.join("tables/rotation.csv"))
-            .unwrap()
-            .deserialize()
-            .map(|r| r.unwrap())
-            .collect();
-    let dem: Vec<HashMap<String, String>> =
-        csv::Reader::from_path(run.join("tables/rotation-dem.csv"))
-            .unwrap()
-            .deserialize()
-            .map(|r| r.unwrap())
-            .collect();
+    let table = |name: &str| -> Vec<HashMap<String, String>> {
+        probe::run::read_csv(&run.join("tables").join(name)).unwrap()
+    };
+    let (rows, dem) = (table("rotation.csv"), table("rotation-dem.csv"));
     for r in fits {
         let state = r["state"].as_str().unwrap();
         let err = |model: &str, angle: u32| -> f64 {

@@ -437,16 +437,13 @@ fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
     s.rotation.reprobe_per_ring = 8;
     std::fs::write(probed.scene(), s.to_toml()).unwrap();
     let file = write_scene(tmp.path(), &s);
-    let out = Command::new(env!("CARGO_BIN_EXE_noncoax"))
-        .args(["study", "--scene", file.to_str().unwrap(), "--out"])
-        .arg(probed.root())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::ok(&common::noncoax(&[
+        "study",
+        "--scene",
+        file.to_str().unwrap(),
+        "--out",
+        probed.root().to_str().unwrap(),
+    ]));
     // Storing relaxes a copy: the rotation's rows are the same bit for bit.
     let csv = |r: &RunDir| std::fs::read(r.rotation_csv("eta030")).unwrap();
     assert!(csv(&plain) == csv(&probed), "storing changed the rotation");

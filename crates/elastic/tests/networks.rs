@@ -274,6 +274,31 @@ fn a_network_with_a_free_direction_is_refused() {
     );
 }
 
+/// The branch lengths and the row spacing of [`two_disc_basis`].
+const L1: f64 = 1.75;
+const L2: f64 = 1.70;
+const SY: f64 = 1.58;
+
+/// Three rows of two bases of discs A (radius 1) and B (radius 0.8), B at
+/// `L1` after its A and `L2` before the next, rows `SY` apart, `k_t/k_n =
+/// 0.8`; row `j` shifted by `j·row_shift` in x and every B by `b_lift` in y.
+fn two_disc_basis(row_shift: f64, b_lift: f64) -> Assembly {
+    let lx = L1 + L2;
+    let mut centres = Vec::new();
+    let mut radii = Vec::new();
+    for j in 0..3 {
+        let y = 0.3 + SY * j as f64;
+        for b in 0..2 {
+            let x = 0.3 + lx * b as f64 + row_shift * j as f64;
+            centres.push(Vec2::new(x, y));
+            radii.push(1.0);
+            centres.push(Vec2::new(x + L1, y + b_lift));
+            radii.push(0.8);
+        }
+    }
+    assembly(&centres, &radii, 2.0 * lx, 3.0 * SY, 0.8)
+}
+
 /// A lattice with a two-disc basis, so that the affine motion leaves a
 /// disc out of balance and the solve must relax it: per row, discs A
 /// (radius 1) and B (radius 0.8) alternating, B touching the A before it
@@ -292,22 +317,10 @@ fn a_network_with_a_free_direction_is_refused() {
 ///   different contacts: `D_xy = D_x,shear = D_y,shear = 0`.
 #[test]
 fn a_two_disc_basis_relaxes_as_springs_in_series() {
-    let (l1, l2, sy) = (1.75, 1.70, 1.58);
+    let (l1, l2, sy) = (L1, L2, SY);
     let (ra, rb) = (1.0, 0.8);
     let lx = l1 + l2;
-    let mut centres = Vec::new();
-    let mut radii = Vec::new();
-    for j in 0..3 {
-        let y = 0.3 + sy * j as f64;
-        for b in 0..2 {
-            let x = 0.3 + lx * b as f64;
-            centres.push(Vec2::new(x, y));
-            radii.push(ra);
-            centres.push(Vec2::new(x + l1, y));
-            radii.push(rb);
-        }
-    }
-    let a = assembly(&centres, &radii, 2.0 * lx, 3.0 * sy, 0.8);
+    let a = two_disc_basis(0.0, 0.0);
     let law = a.state.params.law;
     let (k, kaa, kbb) = (
         law.normal_stiffness(ra, rb),
@@ -351,22 +364,9 @@ fn a_two_disc_basis_relaxes_as_springs_in_series() {
 /// `k̄`), and the symmetry defect is that of the compliance.
 #[test]
 fn the_compliance_and_moduli_follow_from_the_stiffness() {
-    let (l1, l2, sy) = (1.75, 1.70, 1.58);
-    let lx = l1 + l2;
-    let mut centres = Vec::new();
-    let mut radii = Vec::new();
-    for j in 0..3 {
-        let y = 0.3 + sy * j as f64;
-        for b in 0..2 {
-            // A small shift of each row turns the vertical branches.
-            let x = 0.3 + lx * b as f64 + 0.05 * j as f64;
-            centres.push(Vec2::new(x, y));
-            radii.push(1.0);
-            centres.push(Vec2::new(x + l1, y + 0.02));
-            radii.push(0.8);
-        }
-    }
-    let a = assembly(&centres, &radii, 2.0 * lx, 3.0 * sy, 0.8);
+    // A small shift of each row turns the vertical branches, one of the B
+    // discs the horizontal ones.
+    let a = two_disc_basis(0.05, 0.02);
     let kbar = 0.37;
     let t = elastic_tensor(&a.state, &a.cell.h, kbar).unwrap();
     let d = t.stiffness;

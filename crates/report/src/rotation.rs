@@ -24,7 +24,7 @@
 
 use super::data::{RunData, StateData};
 use super::plot::{Figure, GREY, INK, Item, Legend, Panel, palette};
-use super::tables::{Pair, Table, num};
+use super::tables::{Pair, Table, full, num};
 use anyhow::{Context, Result};
 use baselines::DoubleShearing;
 use baselines::Model;
@@ -192,32 +192,25 @@ pub fn load(d: &RunData) -> Result<Vec<RotatedState>> {
         let stresses: Vec<Sym2> = rows.iter().map(RotationRow::sigma).collect();
         let mut predictions = Vec::new();
         for model in PathModel::ALL {
-            if model == PathModel::DoubleShearing {
-                if let Some(ds) = s.double_shearing {
-                    predictions.push(Prediction {
-                        model,
-                        points: double_shearing_path(&rows, &elastic, &ds),
-                    });
-                }
-                continue;
-            }
+            let rule = |r: NonCoaxialRule| -> Box<dyn MaterialAt> {
+                Box::new(ElastoPlastic::new(elastic, r).expect("checked elastic"))
+            };
             let material: Option<Box<dyn MaterialAt>> = match model {
-                PathModel::State => s.rule.map(|r| -> Box<dyn MaterialAt> {
-                    Box::new(ElastoPlastic::new(elastic, r).expect("checked elastic"))
-                }),
+                PathModel::State => s.rule.map(rule),
                 PathModel::Interpolated => interpolated
                     .clone()
                     .map(|t| -> Box<dyn MaterialAt> { Box::new(t) }),
-                PathModel::DoubleShearing => None,
-                PathModel::Coaxial | PathModel::Hashiguchi => {
-                    let m = if model == PathModel::Coaxial {
-                        Model::Coaxial
-                    } else {
-                        Model::Hashiguchi
-                    };
-                    baseline_rule(s, m).map(|r| -> Box<dyn MaterialAt> {
-                        Box::new(ElastoPlastic::new(elastic, r).expect("checked elastic"))
-                    })
+                PathModel::Coaxial => baseline_rule(s, Model::Coaxial).map(rule),
+                PathModel::Hashiguchi => baseline_rule(s, Model::Hashiguchi).map(rule),
+                // Not a flow rule: its path is built from the DEM's own.
+                PathModel::DoubleShearing => {
+                    if let Some(ds) = s.double_shearing {
+                        predictions.push(Prediction {
+                            model,
+                            points: double_shearing_path(&rows, &elastic, &ds),
+                        });
+                    }
+                    None
                 }
             };
             if let Some(m) = material {
@@ -347,7 +340,7 @@ pub fn errors(states: &[RotatedState], metrics: &[StateMetrics]) -> ErrorTables 
     let mut csv = Table::new(&csv_headers);
     let pct = |e: &Option<f64>| e.map_or("–".into(), |e| format!("{:.1} %", 100.0 * e));
     let deg = |e: &Option<f64>| e.map_or("–".into(), |e| format!("{e:+.1}°"));
-    let full = |e: &Option<f64>| e.map_or(String::new(), |e| format!("{e}"));
+    let full = |e: &Option<f64>| full(*e);
     for (s, m) in states.iter().zip(metrics) {
         for (p, mm) in s.predictions.iter().zip(&m.models) {
             let (up_to, whole) = holds_up_to(s, p);
@@ -978,7 +971,6 @@ pub fn dem_table(metrics: &[StateMetrics]) -> Pair {
         "psi_plastic_deg",
     ]);
     let deg = |x: Option<f64>| x.map_or("–".into(), |v| format!("{v:.1}°"));
-    let full = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
     for m in metrics {
         for d in m.dem.iter().flatten() {
             let n = d.eps.norm();
@@ -1430,12 +1422,8 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
         }
     }
     let mut csv = Table::new(&ch.iter().map(String::as_str).collect::<Vec<_>>());
-    let full = |v: &[f64]| -> [String; 2] {
-        [
-            study::stats::mean(v).map_or(String::new(), |x| format!("{x}")),
-            study::stats::std(v).map_or(String::new(), |x| format!("{x}")),
-        ]
-    };
+    let full =
+        |v: &[f64]| -> [String; 2] { [full(study::stats::mean(v)), full(study::stats::std(v))] };
     for (name, eta) in &names {
         let ms = of(name);
         for model in PathModel::ALL {
@@ -1523,7 +1511,7 @@ pub fn ensemble(members: &[(u64, RunData)]) -> Result<Option<EnsembleRotation>> 
             }
             for v in [&psi, &psi_p] {
                 let (m, s) = axial_mean_std(v);
-                c.extend([m, s].map(|x| x.map_or(String::new(), |x| format!("{x}"))));
+                c.extend([m, s].map(super::tables::full));
             }
             csv.push(c);
         }
