@@ -19,6 +19,7 @@ mod rotation;
 mod scene;
 mod slurm;
 mod static_elastic;
+mod static_probes;
 mod study;
 mod tradeoff;
 mod tutorial;

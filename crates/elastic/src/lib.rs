@@ -30,10 +30,12 @@
 //! packing, the one remaining zero-stiffness mode, is removed by holding one
 //! disc's fluctuation fixed (the result does not depend on which).
 
+mod increment;
 mod network;
 mod solve;
 
-pub use network::{Network, NetworkOptions};
+pub use increment::{BranchCounts, IncrementOptions, IncrementResponse, Outcome, stress_increment};
+pub use network::{Branch, Law, Link, Network, NetworkOptions};
 pub use solve::{ElasticTensor, Moduli, elastic_tensor, elastic_tensor_with};
 
 use thiserror::Error;

@@ -29,6 +29,77 @@ impl Default for NetworkOptions {
     }
 }
 
+/// The branch of one contact's law over an increment (sign conventions of
+/// `dem_core::law`: `f_n ≥ 0` repulsive, `f_t` along `t = e_z × n`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Branch {
+    /// The tangential spring holds: `df_t = −k_t·(slip)`.
+    Stick,
+    /// The contact slides with `f_t = sign·μ·f_n`: `df_t = sign·μ·df_n`,
+    /// whatever the slip.
+    Slide {
+        /// The sign of `f_t` (±1).
+        sign: f64,
+    },
+    /// The contact opens over the increment: its force falls to zero, a
+    /// constant load on the discs and the stress, and it has no stiffness.
+    Open,
+}
+
+/// The law of the contacts of a network: sliding suppressed everywhere
+/// (the elastic tangent), or one branch per tracked pair of the state.
+#[derive(Debug, Clone, Copy)]
+pub enum Law<'a> {
+    /// Every contact sticks.
+    Elastic,
+    /// `branches[k]` for the tracked pair `k` (`State::contacts`), with the
+    /// friction coefficient `mu` of the sliding ones.
+    Branches {
+        /// One branch per tracked pair.
+        branches: &'a [Branch],
+        /// Friction coefficient of the sliding contacts.
+        mu: f64,
+    },
+}
+
+/// One contact of a network, as the checks of an incremental solve read
+/// it: which pair it is, its unknowns and the rows that give its normal
+/// separation and its slip from them.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// Index of the tracked pair in `State::contacts`.
+    pub pair: usize,
+    /// Unknowns of `[u_a, u_a, θ_a, u_b, u_b, θ_b]` (`usize::MAX` where
+    /// held).
+    pub cols: [usize; 6],
+    /// `n·ds` (separation, positive opening) over the local unknowns and
+    /// the three Mandel strains.
+    pub normal: [f64; 9],
+    /// The slip `t·ds − l_a·dθ_a − l_b·dθ_b` over the same.
+    pub slip: [f64; 9],
+    /// Normal force at the state.
+    pub f_n: f64,
+    /// Tangential force at the state.
+    pub f_t: f64,
+    /// Normal stiffness.
+    pub k_n: f64,
+    /// Tangential stiffness.
+    pub k_t: f64,
+}
+
+impl Link {
+    /// `row·x` over the network's unknowns `u` and the Mandel strain `e`.
+    pub fn apply(&self, row: &[f64; 9], u: &[f64], e: &[f64; 3]) -> f64 {
+        let mut s = 0.0;
+        for (m, &c) in self.cols.iter().enumerate() {
+            if c != usize::MAX {
+                s += row[m] * u[c];
+            }
+        }
+        s + row[6] * e[0] + row[7] * e[1] + row[8] * e[2]
+    }
+}
+
 /// The linearised network of a state: unknowns `u` (the discs'
 /// fluctuating displacements `u_x, u_y` and rotations `θ`, rattlers left
 /// out, one disc's translation held) and the cell strain `e` (Mandel).
@@ -59,10 +130,23 @@ pub struct Network {
     /// The stress of the state (Love–Weber over the network's contacts),
     /// Mandel components.
     pub sigma: [f64; 3],
+    /// Constant generalised forces on the unknowns (the forces of opening
+    /// contacts released): equilibrium is `K_uu·u + K_ue·e = c_u`.
+    pub c_u: Vec<f64>,
+    /// Constant stress increment (of the opening contacts): `dσ = S_u·u +
+    /// S_e·e + s_0`.
+    pub s_0: [f64; 3],
+    /// The unknowns of each disc of the state (`usize::MAX` for a rattler
+    /// or the held translation).
+    pub dof: Vec<[usize; 3]>,
+    /// The contacts, in the order of the tracked pairs.
+    pub links: Vec<Link>,
 }
 
 /// One contact of the network, at the state's geometry.
 struct Pair {
+    /// Index of the tracked pair.
+    k: usize,
     a: usize,
     b: usize,
     /// Branch vector from `a` to (the image of) `b`.
@@ -88,8 +172,20 @@ fn scaled(a: f64, x: &Row) -> Row {
 }
 
 impl Network {
-    /// Linearise the network of `state` in the cell `h`.
+    /// Linearise the network of `state` in the cell `h`, sliding
+    /// suppressed.
     pub fn build(state: &State, h: &Mat2, opts: NetworkOptions) -> Result<Network, StaticError> {
+        Network::build_with(state, h, opts, Law::Elastic)
+    }
+
+    /// Linearise the network of `state` in the cell `h` with the law of
+    /// each contact given by `contact_law`.
+    pub fn build_with(
+        state: &State,
+        h: &Mat2,
+        opts: NetworkOptions,
+        contact_law: Law<'_>,
+    ) -> Result<Network, StaticError> {
         let law = state.params.law;
         if law.stiffness_ratio <= 0.0 {
             return Err(StaticError::NoTangentialStiffness);
@@ -104,6 +200,7 @@ impl Network {
             let overlap = discs.radius[a] + discs.radius[b] - l.norm();
             if overlap > 0.0 {
                 pairs.push(Pair {
+                    k,
                     a,
                     b,
                     l,
@@ -154,6 +251,10 @@ impl Network {
             s_u: [vec![0.0; n_dof], vec![0.0; n_dof], vec![0.0; n_dof]],
             s_e: [[0.0; 3]; 3],
             sigma: [0.0; 3],
+            c_u: vec![0.0; n_dof],
+            s_0: [0.0; 3],
+            dof: Vec::new(),
+            links: Vec::with_capacity(pairs.len()),
         };
         let area = h.det();
         let geo = if opts.geometric { 1.0 } else { 0.0 };
@@ -163,10 +264,20 @@ impl Network {
             let frame = law.pair_frame(ra, rb, p.l);
             let (kn, kt, nrm, tng) = (frame.k_n, frame.k_t, frame.normal, frame.tangent);
             let d = frame.distance;
+            let (branch, mu) = match contact_law {
+                Law::Elastic => (Branch::Stick, f64::INFINITY),
+                Law::Branches { branches, mu } => (branches[p.k], mu),
+            };
             let f_n = kn * p.overlap;
             let f_t = p.ft;
             let (la, lb) = (ra - 0.5 * p.overlap, rb - 0.5 * p.overlap);
             let force = nrm * f_n + tng * f_t;
+            // An opening contact has neither stiffness nor carried-force
+            // terms: its whole force is released as a constant load.
+            let open = branch == Branch::Open;
+            let geo = if open { 0.0 } else { geo };
+            let (kn0, kt0) = (kn, kt);
+            let (kn, kt) = if open { (0.0, 0.0) } else { (kn, kt) };
             // ds = u_b − u_a + E·l, E from the Mandel strain e.
             let ds_x: Row = [-1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.x, 0.0, p.l.y / SQRT_2];
             let ds_y: Row = [0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.y, p.l.x / SQRT_2];
@@ -174,11 +285,15 @@ impl Network {
             axpy(&mut a_n, nrm.y, &ds_y);
             let mut a_t = scaled(tng.x, &ds_x);
             axpy(&mut a_t, tng.y, &ds_y);
-            // Tangential spring: df_t = −k_t·(t·ds − l_a·dθ_a − l_b·dθ_b).
+            // Tangential spring: df_t = −k_t·(t·ds − l_a·dθ_a − l_b·dθ_b);
+            // sliding, df_t = sign·μ·df_n with df_n = −k_n·n·ds.
             let mut slip = a_t;
             slip[2] -= la;
             slip[5] -= lb;
-            let df_t = scaled(-kt, &slip);
+            let df_t = match branch {
+                Branch::Slide { sign } => scaled(-sign * mu * kn, &a_n),
+                _ => scaled(-kt, &slip),
+            };
             // dF = n·(−k_n·n·ds − f_t·t·ds/d) + t·(f_n·t·ds/d + df_t).
             let mut dfn_comp = scaled(-kn, &a_n);
             axpy(&mut dfn_comp, -geo * f_t / d, &a_t);
@@ -211,10 +326,28 @@ impl Network {
                 dof[p.b][1],
                 dof[p.b][2],
             ];
-            for (disc, j, row) in &rows {
+            // The constant part of the force increment of an opening
+            // contact: it releases its whole force (`ΔF = −F`, `Δf_t =
+            // −f_t`). `b` gains `ΔF`, `a` loses it, both gain the torques
+            // `−l·Δf_t`; the stress gains `−ΔF ⊗ l/A`. (A sliding contact
+            // that starts inside its cone is not carried the rest of the way
+            // to it here: that is exact on a lattice, but on a disordered
+            // packing it lets the active set settle on branches with two to
+            // three times the dynamic probes' plastic strain; see
+            // `increment`.)
+            let (d_f, d_ft) = match branch {
+                Branch::Open => (-force, -f_t),
+                _ => (Vec2::ZERO, 0.0),
+            };
+            let constant = branch == Branch::Open;
+            let released = [-d_f.x, -d_f.y, -la * d_ft, d_f.x, d_f.y, -lb * d_ft];
+            for (m_row, (disc, j, row)) in rows.iter().enumerate() {
                 let r = dof[*disc][*j];
                 if r == usize::MAX {
                     continue;
+                }
+                if constant {
+                    net.c_u[r] += released[m_row];
                 }
                 for (m, &col) in cols.iter().enumerate() {
                     if col != usize::MAX && row[m] != 0.0 {
@@ -245,11 +378,27 @@ impl Network {
                     net.s_e[m][e] -= row[6 + e] / area;
                 }
             }
+            if constant {
+                net.s_0[0] -= d_f.x * p.l.x / area;
+                net.s_0[1] -= d_f.y * p.l.y / area;
+                net.s_0[2] -= SQRT_2 * 0.5 * (d_f.x * p.l.y + d_f.y * p.l.x) / area;
+            }
+            net.links.push(Link {
+                pair: p.k,
+                cols,
+                normal: a_n,
+                slip,
+                f_n,
+                f_t,
+                k_n: kn0,
+                k_t: kt0,
+            });
             moment[0] += force.x * p.l.x;
             moment[1] += force.y * p.l.y;
             moment[2] += SQRT_2 * 0.5 * (force.x * p.l.y + force.y * p.l.x);
         }
         net.sigma = moment.map(|m| -m / area);
+        net.dof = dof;
         // The area grows with tr ε: dσ gains −σ·(e_xx + e_yy).
         for m in 0..3 {
             for e in 0..2 {

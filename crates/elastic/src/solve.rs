@@ -214,7 +214,7 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
 /// A square sparse matrix from `(row, col, value)` entries, duplicates
 /// added up: sorted by column then row, so that the result does not depend
 /// on the order of the entries.
-fn compressed(
+pub(crate) fn compressed(
     n: usize,
     entries: impl Iterator<Item = (usize, usize, f64)>,
 ) -> SparseColMat<usize, f64> {
@@ -241,7 +241,7 @@ fn compressed(
     SparseColMat::new(symbolic, val)
 }
 
-fn det3(m: &[[f64; 3]; 3]) -> f64 {
+pub(crate) fn det3(m: &[[f64; 3]; 3]) -> f64 {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])

@@ -434,6 +434,24 @@ pub const KEYS: &[Key] = &[
         Word(&["dynamic", "static"]),
     ),
     key(
+        "probes.method",
+        "how the total response of a probe is found: `dynamic` runs the packing through it, `static` solves the incremental problem of the state's contact network with sliding and opening contacts (no dynamics; needs `probes.elastic = \"static\"`)",
+        "",
+        Word(&["dynamic", "static"]),
+    ),
+    key(
+        "probes.static_substeps",
+        "sub-increments of a static probe: the branches of the contacts and the geometry are updated after each",
+        "",
+        AtLeast(1),
+    ),
+    key(
+        "probes.static_unstable",
+        "what a static probe that reports an instability gives: `flag` its static answer, flagged; `dynamic` a dynamic run instead",
+        "",
+        Word(&["flag", "dynamic"]),
+    ),
+    key(
         "probes.null_probe",
         "run a null probe (`dσ = 0`) per state to measure drift",
         "",

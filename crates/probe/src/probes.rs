@@ -11,7 +11,7 @@
 use crate::directions;
 use crate::programme::{StateRecord, execution_for, servo_config};
 use crate::run::{RunDir, read_json, write_csv, write_json};
-use crate::scene::{RampShape, Scene};
+use crate::scene::{ProbeMethod, RampShape, Scene, StaticFallback};
 use crate::{ProbeError, progress};
 use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::Stepper;
@@ -98,6 +98,33 @@ pub struct ProbeResult {
     pub unbalanced: Option<f64>,
     /// Largest stress error at the end, relative to the pressure.
     pub stress_error: f64,
+    /// How the static solve went, for a probe of `probes.method =
+    /// "static"` (absent for a dynamic one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub statics: Option<StaticProbe>,
+}
+
+/// The record of a static probe's incremental solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StaticProbe {
+    /// How it ended.
+    pub outcome: elastic::Outcome,
+    /// The sub-increment of its first failure.
+    pub failed_substep: Option<usize>,
+    /// Solves of the active set.
+    pub passes: usize,
+    /// Contacts at the Coulomb limit in the state.
+    pub at_limit: usize,
+    /// Contacts sliding over the last sub-increment.
+    pub sliding: usize,
+    /// Contacts opening over the last sub-increment.
+    pub opening: usize,
+    /// Smallest normalised second-order work `dσ:dε/(|dσ||dε|)` of the
+    /// sub-increments (none for a null probe).
+    pub second_order_work: Option<f64>,
+    /// The probe was then run dynamically (`probes.static_unstable =
+    /// "dynamic"`): the strain of the result is the dynamic one.
+    pub fell_back: bool,
 }
 
 fn arr(a: &Sym2) -> [f64; 3] {
@@ -284,8 +311,78 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Pro
 }
 
 /// Run one probe from the state checkpoint in `run` and return its result
-/// (not written).
+/// (not written): dynamically, or by the static incremental solve where the
+/// scene asks for it.
 pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+    if scene.probes.method == ProbeMethod::Static && task.twin == Twin::Total {
+        let r = run_static(scene, run, task)?;
+        let unstable = r.statics.as_ref().is_some_and(|s| !s.outcome.converged());
+        if unstable && scene.probes.static_unstable == StaticFallback::Dynamic {
+            let mut d = run_dynamic(scene, run, task)?;
+            d.statics = r.statics.map(|s| StaticProbe {
+                fell_back: true,
+                ..s
+            });
+            return Ok(d);
+        }
+        return Ok(r);
+    }
+    run_dynamic(scene, run, task)
+}
+
+/// A probe by the static incremental solve of the state's network
+/// (`elastic::stress_increment`), every stress component controlled as in
+/// the dynamic probe. A null probe is zero by construction.
+fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
+    let a = Assembly::load(&path)?;
+    let ProbeSetup { sigma0, target, .. } = setup(scene, task, &a)?;
+    let mu = scene
+        .friction
+        .shearing
+        .friction()
+        .expect("scene validated")
+        .mu();
+    let opts = elastic::IncrementOptions {
+        mu,
+        substeps: scene.probes.static_substeps,
+        ..Default::default()
+    };
+    let r = elastic::stress_increment(&a.state, &a.cell.h, arr(&target), &opts)
+        .map_err(|e| ProbeError::Scene(format!("state {} has no static probe: {e}", task.state)))?;
+    let dsigma = sym(&r.dsigma);
+    let pressure = sigma0.pressure().abs();
+    let miss = dsigma - target;
+    let stress_error = [miss.xx, miss.yy, miss.xy]
+        .iter()
+        .map(|v| v.abs())
+        .fold(0.0, f64::max)
+        / pressure;
+    Ok(ProbeResult {
+        task: task.clone(),
+        sigma0: arr(&sigma0),
+        target: arr(&target),
+        dsigma: r.dsigma,
+        deps: r.deps,
+        steps: 0,
+        converged: r.outcome.converged(),
+        unbalanced: None,
+        stress_error,
+        statics: Some(StaticProbe {
+            outcome: r.outcome,
+            failed_substep: r.failed_substep,
+            passes: r.passes,
+            at_limit: r.at_limit,
+            sliding: r.branches.slide,
+            opening: r.branches.open,
+            second_order_work: r.second_order_work,
+            fell_back: false,
+        }),
+    })
+}
+
+/// A probe by a dynamic run of the packing.
+fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
     let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
     let mut a = Assembly::load(&path)?;
     let ProbeSetup {
@@ -314,6 +411,7 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
         converged: out.converged || task.kind == Kind::Null,
         unbalanced: out.unbalanced,
         stress_error: out.stress_error,
+        statics: None,
     })
 }
 

@@ -508,6 +508,18 @@ pub struct Probes {
     /// compliance, from one sparse solve of its contact network, to the
     /// probe's achieved stress increment.
     pub elastic: ElasticMethod,
+    /// How the total response of a probe is found: `"dynamic"` runs the
+    /// packing through the probe; `"static"` solves the incremental
+    /// problem of the state's contact network with sliding and opening
+    /// contacts (no dynamics), in `static_substeps` sub-increments.
+    pub method: ProbeMethod,
+    /// Sub-increments of a static probe.
+    pub static_substeps: usize,
+    /// What a static probe that reports an instability (an active set that
+    /// does not settle, a mechanism, non-positive second-order work) gives:
+    /// `"flag"` keeps its static answer, flagged; `"dynamic"` runs it
+    /// dynamically instead.
+    pub static_unstable: StaticFallback,
     /// Run a null probe (dσ = 0) per state to measure drift.
     pub null_probe: bool,
     /// Directions probed also at twice the size (first-order homogeneity).
@@ -558,6 +570,29 @@ pub enum RampShape {
     /// Along half a cosine period: the rate rises from zero and falls back
     /// to it, so neither end of the ramp strikes the cell.
     Cosine,
+}
+
+/// How the total response of a probe is found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProbeMethod {
+    /// A dynamic run of the packing through the probe.
+    #[default]
+    Dynamic,
+    /// The incremental solve of the state's contact network (crate
+    /// `elastic`, `stress_increment`).
+    Static,
+}
+
+/// What a static probe that reports an instability gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum StaticFallback {
+    /// Its static answer, flagged in its result.
+    #[default]
+    Flag,
+    /// A dynamic run of the probe instead.
+    Dynamic,
 }
 
 /// How the elastic response of a probe is found.
@@ -764,6 +799,9 @@ impl Default for Probes {
             stress_tol: 2e-4,
             elastic_twin: true,
             elastic: ElasticMethod::Dynamic,
+            method: ProbeMethod::Dynamic,
+            static_substeps: 4,
+            static_unstable: StaticFallback::Flag,
             null_probe: true,
             homogeneity_directions: 4,
             states: Vec::new(),
@@ -1046,6 +1084,15 @@ impl Scene {
                         &toml::Value::Integer(pr.max_steps as i64)
                     )
                 ),
+            ));
+        }
+        if pr.method == ProbeMethod::Static
+            && pr.elastic_twin
+            && pr.elastic == ElasticMethod::Dynamic
+        {
+            return Err(bad(
+                "probes.method",
+                "static probes take their elastic part from the static solve: set probes.elastic = \"static\" (a dynamic elastic twin beside a static probe measures the two methods' difference, not the elastic strain)".into(),
             ));
         }
         if pr.unbalanced_tol >= pr.size {
