@@ -132,6 +132,12 @@ pub const KEYS: &[Key] = &[
         "",
         Between(0.01, 0.6),
     ),
+    key(
+        "packing.source",
+        "where the discs come from: `random` places `n` discs at random; `imported-packing` compacts and loads the packing `noncoax import` stored in the run folder in its place; `imported-state` relaxes that packing at its own stress with `friction.shearing` and stores it as the state `imported`, to be probed (`docs/import.md`)",
+        "",
+        Word(&["random", "imported-packing", "imported-state"]),
+    ),
     // [contact]
     key(
         "contact.young",

@@ -4,7 +4,7 @@
 use crate::checkpointed::{Checkpoint, Measured};
 use crate::keys::format_float as fmt;
 use crate::run::{RunDir, write_csv, write_json};
-use crate::scene::{Scene, state_name};
+use crate::scene::{PackingSource, Scene, state_name};
 use crate::{ProbeError, progress};
 use bincode::{Decode, Encode};
 use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig, Stage, StageOutcome, Target};
@@ -17,6 +17,10 @@ use serde::{Deserialize, Serialize};
 
 /// Name of the compacted (isotropic) state.
 pub const ISOTROPIC: &str = "iso";
+
+/// Name of the state an imported packing is relaxed into
+/// (`packing.source = "imported-state"`).
+pub const IMPORTED: &str = "imported";
 
 /// One row of the loading curve. Strains from the compacted state, stresses
 /// tension positive; `axial_strain = −ε_yy` and `volumetric_strain =
@@ -175,6 +179,18 @@ pub fn loose_assembly(scene: &Scene) -> Result<Assembly, ProbeError> {
     let loose = random_loose(p.n, p.r_min, p.r_max, p.loose_fraction, scene.seed)
         .map_err(|e| ProbeError::Scene(format!("packing: {e}")))?;
     let discs = Discs::at_rest(&loose.centres, &loose.radii, p.density);
+    Ok(assembly_of(
+        scene,
+        discs,
+        Cell::rectangle(loose.side, loose.side),
+    ))
+}
+
+/// The discs `discs` in `cell` under the scene's contact law (compaction
+/// friction), time step, damping and skin, with the compaction's isotropic
+/// target at `p0`: the start of the compaction, for a random packing and
+/// for an imported one alike.
+pub fn assembly_of(scene: &Scene, discs: Discs, cell: Cell) -> Assembly {
     let law = ContactLaw {
         young: scene.contact.young,
         stiffness_ratio: scene.contact.stiffness_ratio,
@@ -188,11 +204,10 @@ pub fn loose_assembly(scene: &Scene) -> Result<Assembly, ProbeError> {
         damping: scene.integration.damping,
         skin: scene.integration.skin * scene.mean_radius(),
     };
-    let p0 = scene.p0();
-    let iso = Sym2::isotropic(-p0);
-    Ok(Assembly::new(
+    let iso = Sym2::isotropic(-scene.p0());
+    Assembly::new(
         State::new(discs, params),
-        Cell::rectangle(loose.side, loose.side),
+        cell,
         Servo::new(
             stress_controls(&iso),
             servo_config(
@@ -201,7 +216,47 @@ pub fn loose_assembly(scene: &Scene) -> Result<Assembly, ProbeError> {
                 scene.compaction.stress_tol,
             ),
         ),
-    ))
+    )
+}
+
+/// The packing `noncoax import` stored in `run` (`RUN/import.bin`), with
+/// the scene's parameters and the compaction's target as in
+/// [`assembly_of`], its contact forces as imported; and the stress the
+/// import gave it to relax at (its servo's fixed stress targets), if any.
+pub fn imported_assembly(
+    scene: &Scene,
+    run: &RunDir,
+) -> Result<(Assembly, Option<Sym2>), ProbeError> {
+    let path = run.require(crate::run::File::Import, &[])?;
+    let imported = Assembly::load(&path)?;
+    let target = fixed_stress(&imported.servo.controls);
+    let mut a = assembly_of(scene, imported.state.discs, imported.cell);
+    a.state.contacts = imported.state.contacts;
+    Ok((a, target))
+}
+
+/// The stress of three fixed stress targets (as [`stress_controls`] sets
+/// them), or `None`.
+fn fixed_stress(controls: &[Control; 3]) -> Option<Sym2> {
+    match controls {
+        [
+            Control::Stress(Target::Fixed(xx)),
+            Control::Stress(Target::Fixed(yy)),
+            Control::Stress(Target::Fixed(xy)),
+        ] => Some(Sym2::new(*xx, *yy, *xy)),
+        _ => None,
+    }
+}
+
+/// The start of the compaction: the random loose packing, or the imported
+/// one (`packing.source = "imported-packing"`).
+fn initial_assembly(scene: &Scene, run: &RunDir) -> Result<Assembly, ProbeError> {
+    match scene.packing.source {
+        PackingSource::Random => loose_assembly(scene),
+        PackingSource::ImportedPacking | PackingSource::ImportedState => {
+            Ok(imported_assembly(scene, run)?.0)
+        }
+    }
 }
 
 fn friction(f: Option<Friction>) -> Friction {
@@ -214,7 +269,65 @@ pub fn compacted(
     scene: &Scene,
     stepper: &mut Stepper,
 ) -> Result<(Assembly, StageOutcome), ProbeError> {
-    let mut a = loose_assembly(scene)?;
+    compact(scene, loose_assembly(scene)?, stepper)
+}
+
+/// The imported packing of `run` relaxed at its own stress with the
+/// shearing friction, under full stress control, until equilibrium by the
+/// loading's tolerances. Its own stress is the one the import gave it (the
+/// file's, or the Love–Weber stress of its contact forces as imported).
+fn relaxed_import(
+    scene: &Scene,
+    run: &RunDir,
+    stepper: &mut Stepper,
+) -> Result<(Assembly, StageOutcome), ProbeError> {
+    let (mut a, target) = imported_assembly(scene, run)?;
+    let l = &scene.loading;
+    let sigma = target.unwrap_or_else(|| a.stress().0);
+    if sigma.pressure().is_nan() || sigma.pressure() <= 0.0 {
+        return Err(ProbeError::Scene(format!(
+            "the imported packing carries no compressive stress (p = {}): it has no stress of its own to relax at; import it with `--as packing` to compact it",
+            fmt(sigma.pressure())
+        )));
+    }
+    let shearing = friction(scene.friction.shearing.friction());
+    a.set_friction(shearing);
+    a.servo.config = servo_config(scene, scene.servo.max_inertial, l.stress_tol);
+    let stage = Stage {
+        friction: shearing,
+        controls: stress_controls(&sigma),
+        max_steps: l.max_steps,
+        check_interval: scene.compaction.check_interval,
+        unbalanced_tol: l.unbalanced_tol,
+        min_steps: 0,
+    };
+    let bar = progress::stage_bar("relaxing the imported state", l.max_steps);
+    let out = a.run_stage(stepper, &stage, |a, _| {
+        bar.set_position(a.state.step);
+        true
+    })?;
+    bar.finish_and_clear();
+    if !out.converged {
+        return Err(ProbeError::NotConverged {
+            stage: "relaxation of the imported state".into(),
+            detail: format!(
+                "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
+                fmt(l.unbalanced_tol),
+                fmt(l.stress_tol),
+                l.max_steps
+            ),
+        });
+    }
+    Ok((a, out))
+}
+
+/// `a` compacted isotropically to `p0` with the compaction friction until
+/// equilibrium.
+fn compact(
+    scene: &Scene,
+    mut a: Assembly,
+    stepper: &mut Stepper,
+) -> Result<(Assembly, StageOutcome), ProbeError> {
     let p0 = scene.p0();
     let c = &scene.compaction;
     let stage = Stage {
@@ -334,12 +447,21 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
     let mut ck = checkpoint(scene, run);
     let mut started = false;
     let mut prog = ck.load_or_start(|| {
-        // Packing and compaction.
-        let (mut a, out) = compacted(scene, &mut stepper)?;
-        a.save(&run.state(ISOTROPIC))?;
-        let rec = record(&a, ISOTROPIC, &out);
+        // Packing and compaction, or the imported state relaxed: then the
+        // programme is complete.
+        let only_state = scene.packing.source == PackingSource::ImportedState;
+        let (mut a, out, name) = if only_state {
+            let (a, out) = relaxed_import(scene, run, &mut stepper)?;
+            (a, out, IMPORTED)
+        } else {
+            let start = initial_assembly(scene, run)?;
+            let (a, out) = compact(scene, start, &mut stepper)?;
+            (a, out, ISOTROPIC)
+        };
+        a.save(&run.state(name))?;
+        let rec = record(&a, name, &out);
         a.reset_reference();
-        let rows = vec![row(&a, out.unbalanced.unwrap_or(0.0), p0, ISOTROPIC)];
+        let rows = vec![row(&a, out.unbalanced.unwrap_or(0.0), p0, name)];
         started = true;
         Ok(Progress {
             assembly: a,
@@ -347,7 +469,7 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
             rows,
             records: vec![rec],
             started: false,
-            done: false,
+            done: only_state,
         })
     })?;
     if started {
@@ -357,7 +479,7 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
         return Ok(Prepared {
             rows: prog.rows.len(),
             states: prog.records,
-            resumed_complete: true,
+            resumed_complete: !started,
         });
     }
     load_and_store(scene, run, &mut stepper, &mut prog, &mut ck)?;

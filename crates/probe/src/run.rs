@@ -31,6 +31,8 @@ pub enum Stage {
     Report,
     /// `noncoax export`: a stored state for another DEM code.
     Export,
+    /// `noncoax import`: another code's packing as the packing of a run.
+    Import,
     /// `noncoax slurm`: the probe stage planned as a job array, each array
     /// task running a batch of the probe runs.
     JobArray,
@@ -46,6 +48,7 @@ impl Stage {
             Stage::Fit => "fit",
             Stage::Report => "report",
             Stage::Export => "export",
+            Stage::Import => "import",
             Stage::JobArray => "slurm",
         }
     }
@@ -56,6 +59,7 @@ impl Stage {
         match self {
             Stage::Prepare => format!("noncoax prepare --scene {r}/scene.toml --out {r}"),
             Stage::Export => format!("noncoax export {r} STATE"),
+            Stage::Import => format!("noncoax import FILE --scene SCENE --out {r}"),
             Stage::JobArray => format!("noncoax slurm plan {r}"),
             s => format!("noncoax {} {r}", s.command()),
         }
@@ -67,6 +71,7 @@ impl Stage {
 #[allow(missing_docs)] // each variant's meaning is its entry in FILES
 pub enum File {
     Scene,
+    Import,
     LoadingCsv,
     LoadingCheckpoint,
     States,
@@ -115,16 +120,23 @@ pub struct RunFile {
     pub meaning: &'static str,
 }
 
-use Stage::{Export, Fit, JobArray, Prepare, Probe, Report, Rotate};
+use Stage::{Export, Fit, Import, JobArray, Prepare, Probe, Report, Rotate};
 
 /// Every file of a run folder, in the order of the stages that make them.
 pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::Scene,
         path: "scene.toml",
-        written_by: &[Prepare],
+        written_by: &[Prepare, Import, Fit],
         read_by: &[Prepare, Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "the scene as run, defaults filled in",
+    },
+    RunFile {
+        file: File::Import,
+        path: "import.bin",
+        written_by: &[Import],
+        read_by: &[Prepare],
+        meaning: "another code's packing, checked and read by `noncoax import`: compacted by `prepare`, or relaxed at its own stress as the state `imported` (`packing.source`)",
     },
     RunFile {
         file: File::LoadingCsv,
@@ -143,7 +155,7 @@ pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::States,
         path: "states.json",
-        written_by: &[Prepare],
+        written_by: &[Prepare, Fit],
         read_by: &[Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "compacted and stored states: η, p, q, porosity, coordination, anisotropy, mobilised friction of the contacts, convergence",
     },
@@ -164,7 +176,7 @@ pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::ProbeTable,
         path: "probes/<state>.csv",
-        written_by: &[Probe],
+        written_by: &[Probe, Fit],
         read_by: &[Fit, Report],
         meaning: "one row per probe: direction, target and achieved dσ, dε, dε_e, dε_p (these two empty without elastic twins), steps, convergence; then dσ, dε, dε_p on the state's frame (d̂, ŝ, q̂)",
     },
@@ -500,6 +512,10 @@ impl RunDir {
     pub fn scene(&self) -> PathBuf {
         self.path(File::Scene, &[])
     }
+    /// `RUN/import.bin`: the imported packing.
+    pub fn import(&self) -> PathBuf {
+        self.path(File::Import, &[])
+    }
     /// `RUN/loading.csv`.
     pub fn loading_csv(&self) -> PathBuf {
         self.path(File::LoadingCsv, &[])
@@ -765,6 +781,7 @@ mod tests {
         let p = |s: &str| PathBuf::from(format!("/r/{s}"));
         let cases = [
             (run.scene(), "scene.toml"),
+            (run.import(), "import.bin"),
             (run.loading_csv(), "loading.csv"),
             (run.loading_checkpoint(), "loading.bin"),
             (run.states_json(), "states.json"),

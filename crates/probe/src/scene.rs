@@ -268,6 +268,26 @@ pub struct Packing {
     pub density: f64,
     /// Solid fraction of the initial random placement (at most about 0.5).
     pub loose_fraction: f64,
+    /// Where the discs come from: a random placement, or the packing that
+    /// `noncoax import` stored in the run folder (`RUN/import.bin`).
+    pub source: PackingSource,
+}
+
+/// Where the discs of a run come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PackingSource {
+    /// A random loose placement of the scene's `n` discs, compacted.
+    #[default]
+    Random,
+    /// The imported packing in place of the random one: compacted, loaded
+    /// and stored as the random one would be.
+    ImportedPacking,
+    /// The imported packing as a state: relaxed at its own stress with the
+    /// shearing friction and stored as the state
+    /// [`IMPORTED`](crate::programme::IMPORTED), with no compaction and no
+    /// loading.
+    ImportedState,
 }
 
 /// The contact law.
@@ -639,6 +659,7 @@ impl Default for Packing {
             r_max: 1.0,
             density: 1.0,
             loose_fraction: 0.4,
+            source: PackingSource::Random,
         }
     }
 }
@@ -1153,8 +1174,13 @@ impl Scene {
         Ok(())
     }
 
-    /// Names of the stored states: `eta015` for η = 0.15, and so on.
+    /// Names of the stored states: `eta015` for η = 0.15, and so on; the
+    /// one state [`IMPORTED`](crate::programme::IMPORTED) of an imported
+    /// state (`packing.source = "imported-state"`).
     pub fn state_names(&self) -> Vec<String> {
+        if self.packing.source == PackingSource::ImportedState {
+            return vec![crate::programme::IMPORTED.to_owned()];
+        }
         self.loading
             .stored_ratios
             .iter()
