@@ -2,7 +2,7 @@
 //! an ensemble (the `study` crate), with the report drawn by the `report`
 //! crate.
 
-use report::export;
+use report::{export, import};
 use study::ensemble;
 use study::set::{self, Done, RunSet};
 use study::{Loaded, slurm, sweep};
@@ -135,6 +135,40 @@ enum Command {
         /// Output file (default RUN/export/<state>.csv or .data).
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// Read another code's packing (LAMMPS data, CSV, or the YADE snippet's
+    /// text), check it and make it the packing of a new run folder:
+    /// RUN/scene.toml and RUN/import.bin, which `prepare` compacts and
+    /// loads (`--as packing`) or relaxes at its own stress as the state
+    /// `imported` (`--as state`).
+    Import {
+        /// The file.
+        file: PathBuf,
+        /// Its format (default: from the extension, .csv, .data or .lmp,
+        /// .txt).
+        #[arg(long, value_enum)]
+        format: Option<import::Format>,
+        /// What the packing becomes.
+        #[arg(long = "as", value_enum, default_value_t = import::ImportAs::State)]
+        as_: import::ImportAs,
+        /// The scene whose contact law, friction and stages the run takes
+        /// (embedded name or TOML file); its disc count and radius range are
+        /// replaced by the file's.
+        #[arg(long, value_name = "SCENE", default_value = "default")]
+        scene: String,
+        /// The new run folder.
+        #[arg(long, value_name = "RUN")]
+        out: PathBuf,
+        /// The largest overlap accepted, as a fraction of the smaller radius
+        /// of the pair.
+        #[arg(long, default_value_t = import::Tolerances::default().overlap)]
+        overlap_tol: f64,
+        /// The stress the imported state relaxes at, `XX,YY,XY` (tension
+        /// positive, the file's frame, the scene's units); default: the
+        /// file's (the CSV export's `# stress` line), else that of the
+        /// imported contact forces.
+        #[arg(long, value_name = "XX,YY,XY", allow_hyphen_values = true)]
+        stress: Option<String>,
     },
     /// Compare two runs probed on the same states, probe by probe and fit
     /// by fit (total, elastic and plastic strains; K1, K2, M̂1, N̂1; the
@@ -302,6 +336,52 @@ fn run(cli: Cli) -> Result<()> {
             let out = out.unwrap_or_else(|| export::default_path(&run, &state, format));
             export::export(&run, &state, format, &out)?;
             println!("{}", out.display());
+            Ok(())
+        }
+        Command::Import {
+            file,
+            format,
+            as_,
+            scene,
+            out,
+            overlap_tol,
+            stress,
+        } => {
+            let format = match format {
+                Some(f) => f,
+                None => import::Format::of_path(&file)?,
+            };
+            let loaded = study::load_scene(&scene)?;
+            let stress = stress.as_deref().map(stress_option).transpose()?;
+            let tol = import::Tolerances {
+                overlap: overlap_tol,
+                stress,
+                ..import::Tolerances::default()
+            };
+            let run = RunDir::new(&out);
+            let done = import::import(&file, format, &loaded.scene, as_, &run, &tol)?;
+            let c = &done.checked;
+            println!(
+                "{}: {} discs, {} contacts, largest overlap {:.3e} of a radius, p = {:.3e}·k̄ (tangential forces start at zero)",
+                file.display(),
+                done.scene.packing.n,
+                c.contacts,
+                c.max_overlap,
+                c.p_over_kbar
+            );
+            if as_ == import::ImportAs::State {
+                let t = c.target;
+                println!(
+                    "relaxes at {} stress [{:.6e}, {:.6e}, {:.6e}] (xx, yy, xy)",
+                    c.target_from, t.xx, t.yy, t.xy
+                );
+            }
+            println!(
+                "{}: next `noncoax prepare {} --out {}`",
+                run.root().display(),
+                run.scene().display(),
+                run.root().display()
+            );
             Ok(())
         }
         Command::Bench {
@@ -487,6 +567,19 @@ fn slurm(command: SlurmCommand) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `--stress XX,YY,XY` as a tensor.
+fn stress_option(text: &str) -> Result<plasticity::Sym2> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--stress {text}: give three numbers, XX,YY,XY"))?;
+    let [xx, yy, xy] = v[..] else {
+        anyhow::bail!("--stress {text}: give three numbers, XX,YY,XY");
+    };
+    Ok(plasticity::Sym2::new(xx, yy, xy))
 }
 
 fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {

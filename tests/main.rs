@@ -10,6 +10,7 @@ mod docs;
 mod ensemble;
 mod export;
 mod extremes;
+mod import;
 mod main_result;
 mod probe_ramp;
 mod probe_table;

@@ -135,6 +135,14 @@ fn kinematics(a: &Assembly, cell: &Cell) -> (Vec<Vec2>, Vec<Vec2>) {
     (pos, vel)
 }
 
+/// The labels of the comment lines of the CSV export that give the cell
+/// vectors `a` and `b` (each followed by two numbers).
+pub const CSV_CELL: [&str; 2] = ["cell vector a:", "cell vector b:"];
+
+/// The label of the CSV export's comment line that gives the stress
+/// (followed by `xx yy xy`).
+pub const CSV_STRESS: &str = "stress (Love-Weber, tension positive; xx yy xy):";
+
 /// The CSV export of `a`: comment lines (`#`) naming units, conventions, the
 /// cell vectors, the velocity gradient and the stress, then a header line
 /// and one row per disc: `id,x,y,radius,vx,vy,omega,mass,angle`.
@@ -155,8 +163,8 @@ pub fn csv(a: &Assembly, title: &str, density: f64) -> String {
     );
     o.push_str("# 2D periodic cell spanned by the vectors a and b from the origin; positions wrapped into it (reduced coordinates in [0, 1))\n");
     o.push_str("# velocities absolute, v = v_fluct + L.x; omega = angular velocity about z (counter-clockwise > 0); angle = rotation (rad); mass = density*pi*r^2, moment of inertia = mass*r^2/2\n");
-    let _ = writeln!(o, "# cell vector a: {} {}", n(ca.x), n(ca.y));
-    let _ = writeln!(o, "# cell vector b: {} {}", n(cb.x), n(cb.y));
+    let _ = writeln!(o, "# {} {} {}", CSV_CELL[0], n(ca.x), n(ca.y));
+    let _ = writeln!(o, "# {} {} {}", CSV_CELL[1], n(cb.x), n(cb.y));
     let _ = writeln!(
         o,
         "# velocity gradient L (xx xy yx yy): {} {} {} {}",
@@ -167,7 +175,7 @@ pub fn csv(a: &Assembly, title: &str, density: f64) -> String {
     );
     let _ = writeln!(
         o,
-        "# stress (Love-Weber, tension positive; xx yy xy): {} {} {}",
+        "# {CSV_STRESS} {} {} {}",
         n(sigma.xx),
         n(sigma.yy),
         n(sigma.xy)
@@ -226,10 +234,17 @@ impl LammpsBox {
         }
         let k = (a.dot(b) / (lx * lx)).round();
         let b2 = b - a * k;
+        // A cell already in restricted form (a along +x) is its own box,
+        // exactly: its height and tilt are the components of b'.
+        let (ly, xy) = if a.y == 0.0 {
+            (b2.y, b2.x)
+        } else {
+            (area / lx, a.dot(b2) / lx)
+        };
         Ok(LammpsBox {
             lx,
-            ly: area / lx,
-            xy: a.dot(b2) / lx,
+            ly,
+            xy,
             theta: a.y.atan2(a.x),
             k: k as i64,
             reduced: Mat2::from_columns(a, b2),

@@ -23,6 +23,7 @@ mod elastic;
 pub mod ensemble;
 pub mod export;
 pub mod figures;
+pub mod import;
 pub mod plot;
 pub mod reference;
 pub mod rotation;
