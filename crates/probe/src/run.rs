@@ -83,6 +83,7 @@ pub enum File {
     RotationTable,
     RotationCheckpoint,
     RotatedRun,
+    ImportedProbes,
     Fits,
     Baselines,
     FitErrors,
@@ -214,6 +215,13 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Rotate],
         read_by: &[Report],
         meaning: "with `rotation.reprobe_deg`: the rotated states relaxed at that angle (at0: the stored states), probed in `rotation.reprobe_rings`×`reprobe_per_ring` directions and fitted, as an ordinary run folder",
+    },
+    RunFile {
+        file: File::ImportedProbes,
+        path: "imported-probes.csv",
+        written_by: &[Fit],
+        read_by: &[],
+        meaning: "another code's probe table as given to `noncoax fit --probes`, from which the scene, states and probe tables were made; every state of such a folder is fitted",
     },
     RunFile {
         file: File::Fits,
@@ -571,6 +579,10 @@ impl RunDir {
     pub fn rotated_run(&self, angle_deg: f64) -> RunDir {
         RunDir::new(self.path(File::RotatedRun, &[&rotated_name(angle_deg)]))
     }
+    /// `RUN/imported-probes.csv`: another code's probe table.
+    pub fn imported_probes(&self) -> PathBuf {
+        self.path(File::ImportedProbes, &[])
+    }
     /// `RUN/fits.json`.
     pub fn fits_json(&self) -> PathBuf {
         self.path(File::Fits, &[])
@@ -796,6 +808,7 @@ mod tests {
             (run.checks_json(), "checks.json"),
             (run.rotation_csv("eta030"), "rotation/eta030.csv"),
             (run.rotation_checkpoint("eta030"), "rotation/eta030.bin"),
+            (run.imported_probes(), "imported-probes.csv"),
             (run.fits_json(), "fits.json"),
             (run.baselines_json(), "baselines.json"),
             (run.fit_errors_json(), "fit-errors.json"),

@@ -15,6 +15,7 @@
 //! of the stages is written here once and no dependency runs back up.
 
 pub mod ensemble;
+pub mod external;
 pub mod loaded;
 pub mod set;
 pub mod slurm;

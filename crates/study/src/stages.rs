@@ -222,10 +222,17 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
     }
     let _time = StageTimer::new(run, "fit");
     let records = states(run)?;
+    // A folder made from another code's probe table fits every state it
+    // records; ours, the states the scene probes.
+    let fitted: Vec<&StateRecord> = if run.imported_probes().exists() {
+        records.iter().collect()
+    } else {
+        probes::probed_states(&scene, &records)
+    };
     let mut fits = Vec::new();
     let mut table = Vec::new();
     let mut failures = Vec::new();
-    for rec in probes::probed_states(&scene, &records) {
+    for rec in fitted {
         let rows: Vec<ProbeRow> = run.read_csv(File::ProbeTable, &[&rec.name])?;
         let set = probe_set(rec, &rows)?;
         if probes::is_isotropic(&set.sigma, scene.compaction.stress_tol) {
