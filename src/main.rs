@@ -3,9 +3,9 @@
 //! crate.
 
 use report::{export, import};
-use study::ensemble;
 use study::set::{self, Done, RunSet};
 use study::{Loaded, slurm, sweep};
+use study::{ensemble, external};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
@@ -61,6 +61,38 @@ impl SceneArgs {
     }
 }
 
+/// Another code's probe table for `fit --probes` (docs/import.md).
+#[derive(Args)]
+struct ProbeTableArgs {
+    /// The probe table (CSV): per probe the state's stress and k̄, the
+    /// achieved stress increment, the total strain increment and the
+    /// elastic one (or `--compliance`).
+    #[arg(long, value_name = "FILE")]
+    probes: Option<PathBuf>,
+    /// Each state's elastic compliance (CSV: state, c11 … c33, Mandel), in
+    /// place of the table's elastic strains.
+    #[arg(long, value_name = "FILE", requires = "probes")]
+    compliance: Option<PathBuf>,
+    /// The scene whose `[fit]` options the fit takes.
+    #[arg(
+        long,
+        value_name = "SCENE",
+        default_value = "default",
+        requires = "probes"
+    )]
+    scene: String,
+    /// Which sign of the table's stresses is positive.
+    #[arg(long, value_enum, default_value_t = external::Sign::Tension, requires = "probes")]
+    stress_sign: external::Sign,
+    /// Which sign of the table's strains is positive.
+    #[arg(long, value_enum, default_value_t = external::Sign::Tension, requires = "probes")]
+    strain_sign: external::Sign,
+    /// The table's shear strain: the tensor component ε_xy or the
+    /// engineering γ_xy = 2ε_xy.
+    #[arg(long, value_enum, default_value_t = external::Shear::Tensor, requires = "probes")]
+    shear: external::Shear,
+}
+
 /// What each step of `bench` measures.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Measure {
@@ -106,10 +138,13 @@ enum Command {
         #[command(subcommand)]
         command: SlurmCommand,
     },
-    /// Fit the flow rule and the baselines to the probes of a run.
+    /// Fit the flow rule and the baselines to the probes of a run, or, with
+    /// `--probes`, to another code's probe table (into a new run folder).
     Fit {
-        /// The run folder.
+        /// The run folder (with `--probes`: the folder to make).
         run: PathBuf,
+        #[command(flatten)]
+        table: ProbeTableArgs,
     },
     /// Rotate the principal stress axes of the stored states at constant p
     /// and q (the scene's [rotation]), resuming: RUN/rotation/<state>.csv.
@@ -289,7 +324,28 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Slurm { command } => slurm(command),
-        Command::Fit { run } => {
+        Command::Fit { run, table } => {
+            if let Some(probes) = &table.probes {
+                let loaded = study::load_scene(&table.scene)?;
+                let convention = external::Convention {
+                    stress: table.stress_sign,
+                    strain: table.strain_sign,
+                    shear: table.shear,
+                };
+                let states = external::write_run(
+                    probes,
+                    table.compliance.as_deref(),
+                    &convention,
+                    &loaded,
+                    &RunDir::new(&run),
+                )?;
+                println!(
+                    "{}: {} states from {}",
+                    run.display(),
+                    states.len(),
+                    probes.display()
+                );
+            }
             let set = RunSet::open(&run)?;
             for_each(&set, &set::fit(&set)?, |f| print_fits(f));
             Ok(())

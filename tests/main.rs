@@ -9,6 +9,7 @@ mod compare;
 mod docs;
 mod ensemble;
 mod export;
+mod external_probes;
 mod extremes;
 mod import;
 mod main_result;

@@ -319,6 +319,9 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
         "Built by `noncoax report` from the run folder alone. Conventions (noncoax `docs/conventions.md`): tension and extension positive; `p = −tr σ/2`, `q = |s|/√2`, `η = q/p`; tensors as Mandel vectors `[A11, A22, √2·A12]`; stiffness scale `k̄ = E·r̄`.\n"
     );
 
+    if run.imported_probes().exists() {
+        o.push_str("**The probes of another code**, read by `noncoax fit --probes` from `imported-probes.csv`: only the states' stresses and `k̄`, the probes and the fit below are that code's. No packing, loading or probe run of this scene made them; the measures of the packing in the table of states (porosity, coordination, fabric, steps) are unknown and shown as 0, the loading curve is empty, and the scene below only supplies the fit's options.\n\n");
+    }
     o.push_str("## Scene\n\n");
     let p = &s.packing;
     let _ = writeln!(
