@@ -198,6 +198,10 @@ enum Command {
         /// of the pair.
         #[arg(long, default_value_t = import::Tolerances::default().overlap)]
         overlap_tol: f64,
+        /// The largest pressure of the imported overlaps accepted, as a
+        /// multiple of the scene's p0 at its k̄ (above it the units differ).
+        #[arg(long, default_value_t = import::Tolerances::default().pressure)]
+        pressure_tol: f64,
         /// The stress the imported state relaxes at, `XX,YY,XY` (tension
         /// positive, the file's frame, the scene's units); default: the
         /// file's (the CSV export's `# stress` line), else that of the
@@ -401,6 +405,7 @@ fn run(cli: Cli) -> Result<()> {
             scene,
             out,
             overlap_tol,
+            pressure_tol,
             stress,
         } => {
             let format = match format {
@@ -411,6 +416,7 @@ fn run(cli: Cli) -> Result<()> {
             let stress = stress.as_deref().map(stress_option).transpose()?;
             let tol = import::Tolerances {
                 overlap: overlap_tol,
+                pressure: pressure_tol,
                 stress,
                 ..import::Tolerances::default()
             };

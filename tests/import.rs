@@ -220,9 +220,6 @@ fn bad_files_are_refused_naming_the_file_and_the_line() {
             csv_with("3.2,2,1", 10.0),
             "lines 4 and 5: the two discs overlap by 0.800",
         ),
-        // Lengths a tenth too small for the scene's stiffness: every
-        // contact overlaps by 10 % of a radius.
-        ("units", csv_with("3.9,2,1", 10.0), "in different units"),
         (
             "small-cell",
             csv_with("1,1,0.5", 2.0),
@@ -244,6 +241,20 @@ fn bad_files_are_refused_naming_the_file_and_the_line() {
         let err = refused(name, text, Format::Csv);
         assert!(err.contains(expected), "{name}: {err}");
     }
+    // Lengths 5 % short for the scene's stiffness: overlaps of several per
+    // cent of a radius everywhere, a pressure far above p0.
+    let mut shrunk = state("eta030");
+    for x in &mut shrunk.state.discs.pos {
+        *x = *x * 0.95;
+    }
+    shrunk.cell.h = shrunk.cell.h * 0.95;
+    let text = export::csv(&shrunk, "shrunk", run().1.packing.density);
+    let err = refused("units", &text, Format::Csv);
+    assert!(
+        err.contains("more than 10.0 times the scene's p0 = 0.005·k̄")
+            && err.contains("in different units"),
+        "{err}"
+    );
     // A small overlap is data, not an error.
     let dir = tmp("fine");
     let file = dir.join("fine.csv");

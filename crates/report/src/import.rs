@@ -13,10 +13,11 @@
 //!
 //! Every refusal names the file and the line that is wrong: a number that
 //! does not parse, a radius of zero or below, a disc outside the cell, a
-//! cell too small for the largest disc or left-handed, and an overlap beyond
-//! the tolerance (a fraction of the smaller radius: overlaps of more than a
-//! few per cent of a radius mean that the file's lengths and the scene's
-//! stiffness `k̄` are in different units). The file carries no contact
+//! cell too small for the largest disc or left-handed, an overlap beyond
+//! the tolerance (a fraction of the smaller radius), and overlaps that carry
+//! a pressure far above the scene's `p0` at its stiffness `k̄` (the file's
+//! lengths and the scene's stiffness are in different units). The file
+//! carries no contact
 //! history: the tangential springs start at zero, and the normal forces are
 //! those of the overlaps under the scene's law.
 
@@ -94,6 +95,11 @@ pub struct Tolerances {
     /// The largest overlap accepted, as a fraction of the smaller radius of
     /// the pair.
     pub overlap: f64,
+    /// The largest pressure of the imported contact forces accepted, as a
+    /// multiple of the scene's `p0` (`compaction.pressure_kbar·k̄`): above
+    /// it, the file's lengths and the scene's stiffness are in different
+    /// units.
+    pub pressure: f64,
     /// How far outside `[0, 1]` a reduced coordinate may lie (rounding of
     /// a position written on the cell's edge).
     pub outside: f64,
@@ -103,7 +109,8 @@ impl Default for Tolerances {
     fn default() -> Tolerances {
         Tolerances {
             stress: None,
-            overlap: 0.05,
+            overlap: 0.1,
+            pressure: 10.0,
             outside: 1e-9,
         }
     }
@@ -597,14 +604,29 @@ pub fn check(p: &FilePacking, scene: &Scene, tol: &Tolerances) -> Result<Checked
     let (sigma, _) = assembly.stress();
     let p_over_kbar = sigma.pressure() / scene.kbar();
     let max_overlap = worst.map_or(0.0, |(_, w)| w);
+    let p0_over_kbar = scene.compaction.pressure_kbar;
+    if p_over_kbar > tol.pressure * p0_over_kbar {
+        let lines = worst.map_or(String::new(), |(k, _)| {
+            let pair = c.pair(k);
+            format!(
+                ", the largest ({max_overlap:.3} of the smaller radius) at lines {} and {}",
+                p.line[pair.a as usize], p.line[pair.b as usize]
+            )
+        });
+        bail!(
+            "{file}: at the scene's k̄ = {} the overlaps carry p = {p_over_kbar:.3e}·k̄, more than {} times the scene's p0 = {}·k̄{lines}: the file's lengths and the scene's stiffness are in different units",
+            fmt(scene.kbar()),
+            fmt(tol.pressure),
+            fmt(p0_over_kbar)
+        );
+    }
     if let Some((k, w)) = worst.filter(|&(_, w)| w > tol.overlap) {
         let pair = c.pair(k);
         bail!(
-            "{file}, lines {} and {}: the two discs overlap by {w:.3} of the smaller radius, beyond the tolerance {}; at the scene's k̄ = {} the overlaps carry p = {p_over_kbar:.3e}·k̄: overlaps of more than a few per cent of a radius mean the file's lengths and the scene's stiffness are in different units (or the discs are placed wrong)",
+            "{file}, lines {} and {}: the two discs overlap by {w:.3} of the smaller radius, beyond the tolerance {}: the discs are placed wrong, or the file's lengths and the scene's stiffness are in different units",
             p.line[pair.a as usize],
             p.line[pair.b as usize],
-            fmt(tol.overlap),
-            fmt(scene.kbar())
+            fmt(tol.overlap)
         );
     }
     let (target, target_from) = match (tol.stress, p.stress) {
