@@ -7,8 +7,9 @@
 //! run or an ensemble with its members; [`set::study`] runs prepare →
 //! probe → fit → rotate → report), seed ensembles ([`ensemble`]: the
 //! members and their combined statistics, from [`stats`]), sweeps of the
-//! accuracy knobs ([`sweep`]: a plan of run sets) and Slurm job arrays over
-//! the probes of a set ([`slurm`]).
+//! accuracy knobs ([`sweep`]: a plan of run sets), Slurm job arrays over
+//! the probes of a set ([`slurm`]) and another code's probe table as a run
+//! folder that the fit and the report read as ours ([`external`]).
 //!
 //! The report stage is drawn by the `report` crate, which sits above this
 //! one: [`set::study`] takes it as a [`set::Reporter`], so that the order
