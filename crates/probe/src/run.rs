@@ -31,6 +31,8 @@ pub enum Stage {
     Report,
     /// `noncoax export`: a stored state for another DEM code.
     Export,
+    /// `noncoax import`: another code's packing as the packing of a run.
+    Import,
     /// `noncoax slurm`: the probe stage planned as a job array, each array
     /// task running a batch of the probe runs.
     JobArray,
@@ -46,6 +48,7 @@ impl Stage {
             Stage::Fit => "fit",
             Stage::Report => "report",
             Stage::Export => "export",
+            Stage::Import => "import",
             Stage::JobArray => "slurm",
         }
     }
@@ -56,6 +59,7 @@ impl Stage {
         match self {
             Stage::Prepare => format!("noncoax prepare --scene {r}/scene.toml --out {r}"),
             Stage::Export => format!("noncoax export {r} STATE"),
+            Stage::Import => format!("noncoax import FILE --scene SCENE --out {r}"),
             Stage::JobArray => format!("noncoax slurm plan {r}"),
             s => format!("noncoax {} {r}", s.command()),
         }
@@ -67,6 +71,7 @@ impl Stage {
 #[allow(missing_docs)] // each variant's meaning is its entry in FILES
 pub enum File {
     Scene,
+    Import,
     LoadingCsv,
     LoadingCheckpoint,
     States,
@@ -78,6 +83,7 @@ pub enum File {
     RotationTable,
     RotationCheckpoint,
     RotatedRun,
+    ImportedProbes,
     Fits,
     Baselines,
     FitErrors,
@@ -115,16 +121,23 @@ pub struct RunFile {
     pub meaning: &'static str,
 }
 
-use Stage::{Export, Fit, JobArray, Prepare, Probe, Report, Rotate};
+use Stage::{Export, Fit, Import, JobArray, Prepare, Probe, Report, Rotate};
 
 /// Every file of a run folder, in the order of the stages that make them.
 pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::Scene,
         path: "scene.toml",
-        written_by: &[Prepare],
+        written_by: &[Prepare, Import, Fit],
         read_by: &[Prepare, Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "the scene as run, defaults filled in",
+    },
+    RunFile {
+        file: File::Import,
+        path: "import.bin",
+        written_by: &[Import],
+        read_by: &[Prepare],
+        meaning: "another code's packing, checked and read by `noncoax import`: compacted by `prepare`, or relaxed at its own stress as the state `imported` (`packing.source`)",
     },
     RunFile {
         file: File::LoadingCsv,
@@ -143,7 +156,7 @@ pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::States,
         path: "states.json",
-        written_by: &[Prepare],
+        written_by: &[Prepare, Fit],
         read_by: &[Probe, Rotate, Fit, Report, Export, JobArray],
         meaning: "compacted and stored states: η, p, q, porosity, coordination, anisotropy, mobilised friction of the contacts, convergence",
     },
@@ -164,7 +177,7 @@ pub const FILES: &[RunFile] = &[
     RunFile {
         file: File::ProbeTable,
         path: "probes/<state>.csv",
-        written_by: &[Probe],
+        written_by: &[Probe, Fit],
         read_by: &[Fit, Report],
         meaning: "one row per probe: direction, target and achieved dσ, dε, dε_e, dε_p (these two empty without elastic twins), steps, convergence; then dσ, dε, dε_p on the state's frame (d̂, ŝ, q̂)",
     },
@@ -202,6 +215,13 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Rotate],
         read_by: &[Report],
         meaning: "with `rotation.reprobe_deg`: the rotated states relaxed at that angle (at0: the stored states), probed in `rotation.reprobe_rings`×`reprobe_per_ring` directions and fitted, as an ordinary run folder",
+    },
+    RunFile {
+        file: File::ImportedProbes,
+        path: "imported-probes.csv",
+        written_by: &[Fit],
+        read_by: &[],
+        meaning: "another code's probe table as given to `noncoax fit --probes`, from which the scene, states and probe tables were made; every state of such a folder is fitted",
     },
     RunFile {
         file: File::Fits,
@@ -500,6 +520,10 @@ impl RunDir {
     pub fn scene(&self) -> PathBuf {
         self.path(File::Scene, &[])
     }
+    /// `RUN/import.bin`: the imported packing.
+    pub fn import(&self) -> PathBuf {
+        self.path(File::Import, &[])
+    }
     /// `RUN/loading.csv`.
     pub fn loading_csv(&self) -> PathBuf {
         self.path(File::LoadingCsv, &[])
@@ -554,6 +578,10 @@ impl RunDir {
     /// `angle_deg` of the rotation ([`rotated_name`]).
     pub fn rotated_run(&self, angle_deg: f64) -> RunDir {
         RunDir::new(self.path(File::RotatedRun, &[&rotated_name(angle_deg)]))
+    }
+    /// `RUN/imported-probes.csv`: another code's probe table.
+    pub fn imported_probes(&self) -> PathBuf {
+        self.path(File::ImportedProbes, &[])
     }
     /// `RUN/fits.json`.
     pub fn fits_json(&self) -> PathBuf {
@@ -765,6 +793,7 @@ mod tests {
         let p = |s: &str| PathBuf::from(format!("/r/{s}"));
         let cases = [
             (run.scene(), "scene.toml"),
+            (run.import(), "import.bin"),
             (run.loading_csv(), "loading.csv"),
             (run.loading_checkpoint(), "loading.bin"),
             (run.states_json(), "states.json"),
@@ -779,6 +808,7 @@ mod tests {
             (run.checks_json(), "checks.json"),
             (run.rotation_csv("eta030"), "rotation/eta030.csv"),
             (run.rotation_checkpoint("eta030"), "rotation/eta030.bin"),
+            (run.imported_probes(), "imported-probes.csv"),
             (run.fits_json(), "fits.json"),
             (run.baselines_json(), "baselines.json"),
             (run.fit_errors_json(), "fit-errors.json"),
