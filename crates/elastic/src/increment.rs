@@ -27,10 +27,7 @@
 
 use crate::StaticError;
 use crate::network::{Branch, Law, Network, NetworkOptions};
-use crate::solve::compressed;
 use dem_core::{Mat2, State, Vec2};
-use faer::Mat;
-use faer::linalg::solvers::Solve;
 use plasticity::SQRT_2;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -153,62 +150,30 @@ struct Solution {
 /// increment `target`; `None` where its tangent is singular.
 fn solve(net: &Network, target: &[f64; 3], alpha: f64) -> Option<Solution> {
     let n = net.n_dof;
-    let k = compressed(
-        n,
-        net.k_uu
-            .iter()
-            .copied()
-            .chain((0..n).map(|i| (i, i, alpha))),
-    );
-    let lu = k.sp_lu().ok()?;
     // Columns: the responses to the three unit cell strains and to the
     // released loads.
-    let b = Mat::<f64>::from_fn(
-        n,
-        4,
-        |i, j| {
-            if j < 3 { -net.k_ue[i][j] } else { net.c_u[i] }
-        },
-    );
-    let mut x = b.clone();
-    lu.solve_in_place(x.as_mut());
-    // The residual, against a singular pivot that LU passes through.
-    let mut worst: f64 = 0.0;
-    let mut r = b.clone();
-    for &(i, c, v) in &net.k_uu {
-        for j in 0..4 {
-            r[(i, j)] -= v * x[(c, j)];
-        }
-    }
-    for i in 0..n {
-        for j in 0..4 {
-            r[(i, j)] -= alpha * x[(i, j)];
-        }
-    }
-    for j in 0..4 {
-        let bn = b.col(j).norm_l2();
-        if bn > 0.0 {
-            worst = worst.max(r.col(j).norm_l2() / bn);
-        }
-    }
-    // (A NaN residual fails too.)
-    if worst.is_nan() || worst > 1e-6 {
-        return None;
-    }
+    let b: Vec<Vec<f64>> = (0..4)
+        .map(|j| {
+            (0..n)
+                .map(|i| if j < 3 { -net.k_ue[i][j] } else { net.c_u[i] })
+                .collect()
+        })
+        .collect();
+    let x = crate::solve::lu_solve(n, &net.k_uu, alpha, &b, 1e-6)?;
     let mut d = net.s_e;
     let mut c = net.s_0;
     for m in 0..3 {
         for (i, s) in net.s_u[m].iter().enumerate() {
             for e in 0..3 {
-                d[m][e] += s * x[(i, e)];
+                d[m][e] += s * x[e][i];
             }
-            c[m] += s * x[(i, 3)];
+            c[m] += s * x[3][i];
         }
     }
     let rhs = [0, 1, 2].map(|m| target[m] - c[m]);
     let e = solve3(&d, &rhs)?;
     let u = (0..n)
-        .map(|i| x[(i, 0)] * e[0] + x[(i, 1)] * e[1] + x[(i, 2)] * e[2] + x[(i, 3)])
+        .map(|i| x[0][i] * e[0] + x[1][i] * e[1] + x[2][i] * e[2] + x[3][i])
         .collect();
     Some(Solution { u, e })
 }

@@ -1,4 +1,5 @@
-//! The sparse solve and the condensation on the cell strain. The only
+//! The sparse solves (the condensation on the cell strain, and the LU of
+//! the incremental solve). The only
 //! module of the crate that uses faer.
 
 use crate::StaticError;
@@ -211,10 +212,56 @@ fn condense(net: &Network, kbar: f64) -> Result<ElasticTensor, StaticError> {
     })
 }
 
+/// Solve `(K + α·I)·X = B` for the columns `b` of `B` by a sparse LU, `K`
+/// the `n × n` matrix of the `(row, col, value)` entries `k` (duplicates
+/// add up); `None` where the factorization fails or a column's relative
+/// residual exceeds `tol` (a singular pivot that the LU passed through).
+pub(crate) fn lu_solve(
+    n: usize,
+    k: &[(usize, usize, f64)],
+    alpha: f64,
+    b: &[Vec<f64>],
+    tol: f64,
+) -> Option<Vec<Vec<f64>>> {
+    let m = compressed(n, k.iter().copied().chain((0..n).map(|i| (i, i, alpha))));
+    let lu = m.sp_lu().ok()?;
+    let cols = b.len();
+    let rhs = Mat::<f64>::from_fn(n, cols, |i, j| b[j][i]);
+    let mut x = rhs.clone();
+    lu.solve_in_place(x.as_mut());
+    let mut r = rhs.clone();
+    for &(i, c, v) in k {
+        for j in 0..cols {
+            r[(i, j)] -= v * x[(c, j)];
+        }
+    }
+    for i in 0..n {
+        for j in 0..cols {
+            r[(i, j)] -= alpha * x[(i, j)];
+        }
+    }
+    let mut worst: f64 = 0.0;
+    for j in 0..cols {
+        let bn = rhs.col(j).norm_l2();
+        if bn > 0.0 {
+            worst = worst.max(r.col(j).norm_l2() / bn);
+        }
+    }
+    // (A NaN residual fails too.)
+    if worst.is_nan() || worst > tol {
+        return None;
+    }
+    Some(
+        (0..cols)
+            .map(|j| (0..n).map(|i| x[(i, j)]).collect())
+            .collect(),
+    )
+}
+
 /// A square sparse matrix from `(row, col, value)` entries, duplicates
 /// added up: sorted by column then row, so that the result does not depend
 /// on the order of the entries.
-pub(crate) fn compressed(
+fn compressed(
     n: usize,
     entries: impl Iterator<Item = (usize, usize, f64)>,
 ) -> SparseColMat<usize, f64> {
