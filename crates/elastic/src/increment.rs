@@ -16,14 +16,20 @@
 //! The increment is split into sub-increments; after each, the discs, the
 //! cell and the contact forces are moved to the new configuration and the
 //! network is linearised again there, so contacts that close or open,
-//! and the turning of the loaded ones, enter the next sub-increment.
+//! and the turning of the loaded ones, enter the next sub-increment. A
+//! contact that reaches its cone within a sub-increment is solved on the
+//! sliding branch for the whole of it and its force set to the cone at
+//! the end, an error of at most one sub-increment's share.
 //!
 //! What it cannot do is reported with the response, not as an error
 //! ([`Outcome`]): an active set that cycles or does not settle, a tangent
 //! that is singular for the branches found (a mechanism), or a sub-increment
 //! whose second-order work `dσ:dε` is not positive (Hill's criterion of
-//! stability lost along the increment). These are the "type II" strains of
-//! an unstable network, which a static solve does not follow.
+//! stability lost along the increment). With non-associated sliding the
+//! branches need not be unique: on the DEM states measured
+//! (`docs/physics.md`, "Static probes") the flagged probes are loading
+//! directions that cycle with positive second-order work, and some settled
+//! ones find a branch set with more sliding than the dynamic path takes.
 
 use crate::StaticError;
 use crate::network::{Branch, Law, Network, NetworkOptions};
