@@ -4,11 +4,18 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
+/// The manifest of a workspace crate: `crates/<name>/`, and the Python
+/// package's native half in `python/`.
+fn manifest(krate: &str) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    match krate {
+        "noncoax-python" => root.join("python").join("Cargo.toml"),
+        _ => root.join("crates").join(krate).join("Cargo.toml"),
+    }
+}
+
 fn deps(krate: &str) -> BTreeSet<String> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates")
-        .join(krate)
-        .join("Cargo.toml");
+    let path = manifest(krate);
     let text = std::fs::read_to_string(&path).unwrap();
     let doc: toml::Table = text.parse().unwrap();
     doc.get("dependencies")
@@ -27,7 +34,30 @@ const WORKSPACE: &[&str] = &[
     "elastic",
     "study",
     "report",
+    "noncoax-python",
 ];
+
+/// Every member of the workspace is one of [`WORKSPACE`] (or the root), so
+/// that no crate escapes the rules below.
+#[test]
+fn every_member_is_under_the_rules() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc: toml::Table = std::fs::read_to_string(root.join("Cargo.toml"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let members = doc["workspace"]["members"].as_array().unwrap();
+    assert_eq!(members.len(), WORKSPACE.len());
+    for m in members {
+        let dir = root.join(m.as_str().unwrap());
+        let manifest: toml::Table = std::fs::read_to_string(dir.join("Cargo.toml"))
+            .unwrap()
+            .parse()
+            .unwrap();
+        let name = manifest["package"]["name"].as_str().unwrap();
+        assert!(WORKSPACE.contains(&name), "{name} is not under the rules");
+    }
+}
 
 fn internal(krate: &str) -> BTreeSet<String> {
     deps(krate)
@@ -76,8 +106,18 @@ fn each_crate_depends_only_on_the_layers_below_it() {
             "baselines"
         ])
     );
+    // The Python package's native half: the constitutive side, the fit and
+    // the comparison models, nothing of the DEM.
+    assert_eq!(
+        internal("noncoax-python"),
+        set(&["plasticity", "calib", "baselines"])
+    );
     for k in WORKSPACE {
         assert!(!internal(k).contains("report"), "{k} depends on report");
+        assert!(
+            !internal(k).contains("noncoax-python"),
+            "{k} depends on noncoax-python"
+        );
     }
     let root: BTreeSet<String> = root_deps()
         .into_iter()
@@ -262,7 +302,7 @@ fn faer_is_spoken_to_in_one_file_per_crate() {
     let owners = [("calib", "lstsq.rs"), ("elastic", "solve.rs")];
     let mut crates: Vec<(String, std::path::PathBuf)> = WORKSPACE
         .iter()
-        .map(|k| (k.to_string(), root.join("crates").join(k).join("src")))
+        .map(|k| (k.to_string(), manifest(k).parent().unwrap().join("src")))
         .collect();
     crates.push(("noncoax".into(), root.join("src")));
     for (k, dir) in crates {

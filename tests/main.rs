@@ -16,6 +16,7 @@ mod main_result;
 mod probe_ramp;
 mod probe_table;
 mod python;
+mod python_package;
 mod report;
 mod rotation;
 mod scene;
