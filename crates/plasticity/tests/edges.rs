@@ -97,7 +97,10 @@ fn the_rule_through_a_reference_and_a_box_is_the_rule() {
     let r = rule(3.0, 0.5, [0.2, 0.98, 0.0], [0.35, 0.9, 0.25]);
     let direct = evaluate(r);
     assert!(direct.0.norm() > 0.0 && direct.1.norm() > 0.0);
-    assert_eq!(evaluate(&r), direct);
+    // The borrow is the point: it calls the impl for `&R`.
+    #[allow(clippy::needless_borrows_for_generic_args)]
+    let borrowed = evaluate(&r);
+    assert_eq!(borrowed, direct);
     assert_eq!(evaluate(Box::new(r)), direct);
     let boxed: Box<dyn FlowRule> = Box::new(r);
     assert_eq!(evaluate(boxed), direct);
