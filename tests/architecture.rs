@@ -35,6 +35,7 @@ const WORKSPACE: &[&str] = &[
     "study",
     "report",
     "noncoax-python",
+    "plasticity-c",
 ];
 
 /// Every member of the workspace is one of [`WORKSPACE`] (or the root), so
@@ -112,8 +113,14 @@ fn each_crate_depends_only_on_the_layers_below_it() {
         internal("noncoax-python"),
         set(&["plasticity", "calib", "baselines"])
     );
+    // The C library: the constitutive side alone.
+    assert_eq!(internal("plasticity-c"), set(&["plasticity"]));
     for k in WORKSPACE {
         assert!(!internal(k).contains("report"), "{k} depends on report");
+        assert!(
+            !internal(k).contains("plasticity-c"),
+            "{k} depends on plasticity-c"
+        );
         assert!(
             !internal(k).contains("noncoax-python"),
             "{k} depends on noncoax-python"

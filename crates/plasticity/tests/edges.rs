@@ -50,7 +50,8 @@ fn a_mechanism_on_its_plane_is_inactive() {
 
 #[test]
 fn directions_whose_norm_overflows_are_normalised() {
-    let r = rule(1.0, 0.0, [1e308, 1e308, 0.0], [1e308, 0.0, -1e308]);
+    // |v| = 2.1e308 overflows; the components do not.
+    let r = rule(1.0, 0.0, [1.5e308, 1.5e308, 0.0], [1.5e308, 0.0, -1.5e308]);
     let h = std::f64::consts::FRAC_1_SQRT_2;
     for (got, want) in [
         (r.n1().to_array(), [h, h, 0.0]),
