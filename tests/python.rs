@@ -23,28 +23,14 @@ fn snippet() -> String {
     page[start..start + len].to_owned()
 }
 
-fn python_with_pandas() -> bool {
-    Command::new("python3")
-        .args(["-c", "import tomllib, pandas, matplotlib"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
 #[test]
 fn the_python_page_redraws_the_k2_figure_from_a_run() {
     let code = snippet();
-    if !python_with_pandas() {
-        // CI installs them and sets this, so that the page is never skipped
-        // there.
-        assert!(
-            std::env::var_os("NONCOAX_REQUIRE_PYTHON").is_none(),
-            "NONCOAX_REQUIRE_PYTHON is set but python3 with tomllib, pandas and matplotlib is not installed"
-        );
-        eprintln!(
-            "skipped: python3 with tomllib, pandas and matplotlib is not installed, so the script of docs/python.md was not run"
-        );
+    if !common::python_can_import(
+        "tomllib, pandas, matplotlib",
+        "pip install pandas matplotlib",
+        "the script of docs/python.md",
+    ) {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

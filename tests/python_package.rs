@@ -10,7 +10,7 @@
 //! there a missing package fails the test.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 use calib::synthetic::{SyntheticProbes, isotropic_compliance};
 use calib::{FitOptions, FitRow};
@@ -20,14 +20,7 @@ use plasticity::{
 };
 use serde_json::{Value, json};
 
-fn importable(modules: &str) -> bool {
-    Command::new("python3")
-        .args(["-c", &format!("import {modules}")])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
+use crate::common;
 
 fn t(s: &Sym2) -> Value {
     json!([s.xx, s.yy, s.xy])
@@ -148,16 +141,11 @@ fn reference() -> Value {
 
 #[test]
 fn the_python_package_gives_the_rust_results() {
-    if !importable("noncoax, pytest") {
-        // CI installs them (`pip install ./python pytest`) and sets this, so
-        // that the package's tests are never skipped there.
-        assert!(
-            std::env::var_os("NONCOAX_REQUIRE_PYTHON").is_none(),
-            "NONCOAX_REQUIRE_PYTHON is set but python3 cannot import noncoax and pytest: `pip install ./python pytest`"
-        );
-        eprintln!(
-            "skipped: python3 cannot import noncoax and pytest (`pip install ./python pytest`), so python/tests was not run"
-        );
+    if !common::python_can_import(
+        "noncoax, pytest",
+        "pip install ./python pytest",
+        "python/tests",
+    ) {
         return;
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -207,14 +195,11 @@ fn number_after(line: &str, key: &str) -> f64 {
 
 #[test]
 fn the_session_of_the_python_page_reads_refits_and_drives_a_run() {
-    if !importable("noncoax") {
-        assert!(
-            std::env::var_os("NONCOAX_REQUIRE_PYTHON").is_none(),
-            "NONCOAX_REQUIRE_PYTHON is set but python3 cannot import noncoax: `pip install ./python`"
-        );
-        eprintln!(
-            "skipped: python3 cannot import noncoax, so the session of docs/python.md was not run"
-        );
+    if !common::python_can_import(
+        "noncoax",
+        "pip install ./python",
+        "the session of docs/python.md",
+    ) {
         return;
     }
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -84,3 +84,27 @@ pub fn probe(run: &probe::RunDir) -> anyhow::Result<Vec<probe::probes::Checks>> 
     let set = study::RunSet::open(run.root())?;
     Ok(study::set::probe(&set)?.remove(0).1)
 }
+
+/// Whether `python3` can import `modules` (a comma-separated list). Where
+/// it cannot, a test that needs them is skipped with a message saying what
+/// was not run, except where `NONCOAX_REQUIRE_PYTHON` is set, as CI sets
+/// it: there the missing packages fail the test (CI installs them, so
+/// these tests are never skipped there).
+pub fn python_can_import(modules: &str, install: &str, not_run: &str) -> bool {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", &format!("import {modules}")])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("NONCOAX_REQUIRE_PYTHON").is_none(),
+            "NONCOAX_REQUIRE_PYTHON is set but python3 cannot import {modules}: `{install}`"
+        );
+        eprintln!(
+            "skipped: python3 cannot import {modules} (`{install}`), so {not_run} was not run"
+        );
+    }
+    ok
+}
