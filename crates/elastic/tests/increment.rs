@@ -29,79 +29,14 @@
 //! `[xx, yy, xy]` with the tensor shear. With `E = 1` and discs of radius
 //! 1 the normal stiffness is `k_n = E·2·1·1/(1 + 1) = 1`.
 
-use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
-use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+use dem_cell::Assembly;
+use dem_core::{Friction, Vec2};
 use elastic::{
     BranchCounts, IncrementOptions, IncrementResponse, Outcome, elastic_tensor, stress_increment,
 };
 use plasticity::Sym2;
 
-fn config() -> ServoConfig {
-    ServoConfig {
-        gain: 0.3,
-        max_rate: 1e-3,
-        stiffness_interval: 20,
-        stiffness_floor: 1e-4,
-        stress_tol: 1e-3,
-        stall_steps: 50_000,
-    }
-}
-
-/// Discs at `centres` in a rectangular cell, after one force evaluation
-/// (so that the contact list and the normal forces are those of the
-/// geometry; the discs start at rest, so every tangential force is zero;
-/// the step then moves the discs whose forces do not balance, none in a
-/// lattice, see [`forces_from_geometry`]),
-/// with the friction `friction` in the law (the incremental solve takes
-/// its `μ` from its options; the law's friction is only the stage's).
-fn assembly(
-    centres: &[Vec2],
-    radii: &[f64],
-    lx: f64,
-    ly: f64,
-    stiffness_ratio: f64,
-    friction: Friction,
-) -> Assembly {
-    let discs = Discs::at_rest(centres, radii, 1.0);
-    let law = ContactLaw {
-        young: 1.0,
-        stiffness_ratio,
-        friction,
-    };
-    let state = State::new(
-        discs,
-        Params {
-            law,
-            dt: 1e-3,
-            damping: 0.2,
-            skin: 0.1,
-        },
-    );
-    let mut a = Assembly::new(
-        state,
-        Cell::rectangle(lx, ly),
-        Servo::new([Control::StrainRate(0.0); 3], config()),
-    );
-    a.step(&mut Stepper::new(Execution::Serial), Request::ALL)
-        .unwrap();
-    a
-}
-
-/// An `m × m` square block of discs of radius 1 at spacings `sx`, `sy`
-/// (a lattice, as the cell is periodic).
-fn lattice(m: usize, sx: f64, sy: f64, stiffness_ratio: f64) -> Assembly {
-    let centres: Vec<Vec2> = (0..m * m)
-        .map(|k| Vec2::new(0.3 + sx * (k % m) as f64, 0.3 + sy * (k / m) as f64))
-        .collect();
-    assembly(
-        &centres,
-        &vec![1.0; m * m],
-        m as f64 * sx,
-        m as f64 * sy,
-        stiffness_ratio,
-        Friction::NoSliding,
-    )
-}
+use crate::builders::{assembly, lattice, rel, two_disc_basis};
 
 /// A triangular (centred rectangular) lattice of discs of radius 1: rows
 /// of 3 discs at spacing `a`, 4 rows `b = √(l_d² − a²/4)` apart, the odd
@@ -158,38 +93,6 @@ fn preload(a: &mut Assembly, ratio: [f64; 3]) -> [usize; 3] {
     n
 }
 
-/// The three rows of two bases of discs A (radius 1) and B (radius 0.8) of
-/// `networks.rs`, B at `L1` after its A and `L2` before the next, rows
-/// `SY` apart, `k_t/k_n = 0.8`; row `j` shifted by `j·row_shift` in x and
-/// every B by `b_lift` in y (so that no branch lies along an axis and the
-/// discs need fluctuations to balance).
-fn two_disc_basis(row_shift: f64, b_lift: f64) -> Assembly {
-    const L1: f64 = 1.75;
-    const L2: f64 = 1.70;
-    const SY: f64 = 1.58;
-    let lx = L1 + L2;
-    let mut centres = Vec::new();
-    let mut radii = Vec::new();
-    for j in 0..3 {
-        let y = 0.3 + SY * j as f64;
-        for b in 0..2 {
-            let x = 0.3 + lx * b as f64 + row_shift * j as f64;
-            centres.push(Vec2::new(x, y));
-            radii.push(1.0);
-            centres.push(Vec2::new(x + L1, y + b_lift));
-            radii.push(0.8);
-        }
-    }
-    assembly(
-        &centres,
-        &radii,
-        2.0 * lx,
-        3.0 * SY,
-        0.8,
-        Friction::NoSliding,
-    )
-}
-
 /// Set the stored normal force of every contact to `k_n·δ` of the
 /// current positions.
 fn forces_from_geometry(a: &mut Assembly) {
@@ -216,10 +119,6 @@ fn opts(mu: f64, substeps: usize, geometric: bool) -> IncrementOptions {
 
 fn run(a: &Assembly, dsigma: [f64; 3], o: IncrementOptions) -> IncrementResponse {
     stress_increment(&a.state, &a.cell.h, dsigma, &o).unwrap()
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
 }
 
 fn norm(v: &[f64; 3]) -> f64 {

@@ -1,68 +1,10 @@
 //! The static elastic tensor on networks whose stiffness is known by hand,
 //! and its refusals.
 
-use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
-use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+use dem_core::{Friction, Vec2};
 use elastic::{NetworkOptions, StaticError, elastic_tensor, elastic_tensor_with};
 
-fn config() -> ServoConfig {
-    ServoConfig {
-        gain: 0.3,
-        max_rate: 1e-3,
-        stiffness_interval: 20,
-        stiffness_floor: 1e-4,
-        stress_tol: 1e-3,
-        stall_steps: 50_000,
-    }
-}
-
-/// Discs at `centres` in a rectangular cell, after one force evaluation
-/// (so that the contact list and the normal forces are those of the
-/// geometry), with sliding suppressed.
-fn assembly(centres: &[Vec2], radii: &[f64], lx: f64, ly: f64, stiffness_ratio: f64) -> Assembly {
-    let discs = Discs::at_rest(centres, radii, 1.0);
-    let law = ContactLaw {
-        young: 1.0,
-        stiffness_ratio,
-        friction: Friction::NoSliding,
-    };
-    let state = State::new(
-        discs,
-        Params {
-            law,
-            dt: 1e-3,
-            damping: 0.2,
-            skin: 0.1,
-        },
-    );
-    let mut a = Assembly::new(
-        state,
-        Cell::rectangle(lx, ly),
-        Servo::new([Control::StrainRate(0.0); 3], config()),
-    );
-    a.step(&mut Stepper::new(Execution::Serial), Request::ALL)
-        .unwrap();
-    a
-}
-
-/// An `m × m` square block of discs of radius 1 at spacings `sx`, `sy`
-/// (a lattice, as the cell is periodic).
-fn lattice(m: usize, sx: f64, sy: f64, stiffness_ratio: f64) -> Assembly {
-    let centres: Vec<Vec2> = (0..m * m)
-        .map(|k| Vec2::new(0.3 + sx * (k % m) as f64, 0.3 + sy * (k / m) as f64))
-        .collect();
-    assembly(
-        &centres,
-        &vec![1.0; m * m],
-        m as f64 * sx,
-        m as f64 * sy,
-        stiffness_ratio,
-    )
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / b.abs().max(1e-300)
-}
+use crate::builders::{L1, L2, SY, assembly, lattice, rel, two_disc_basis};
 
 /// A square lattice of discs of radius 1 at spacing `L < 2`: two contacts
 /// (x and y) per disc, an area `L²` per disc, branch length `L`. By hand,
@@ -160,7 +102,7 @@ fn rattlers_are_left_out_and_change_nothing() {
         .map(|k| Vec2::new(0.3 + s * (k % 3) as f64, 0.3 + s * (k / 3) as f64))
         .collect();
     let radii = vec![1.0; 9];
-    let bare = assembly(&big, &radii, 3.0 * s, 3.0 * s, 1.0);
+    let bare = assembly(&big, &radii, 3.0 * s, 3.0 * s, 1.0, Friction::NoSliding);
     let d0 = elastic_tensor(&bare.state, &bare.cell.h, 1.0).unwrap();
     // A hole's centre is at distance s/√2 = 1.400 from its four discs.
     let hole = Vec2::new(0.3 + 0.5 * s, 0.3 + 0.5 * s);
@@ -170,7 +112,7 @@ fn rattlers_are_left_out_and_change_nothing() {
     let mut r = radii.clone();
     r.push(0.3); // touches nothing
     r.push(0.3); // shifted towards one disc: touches it only
-    let with = assembly(&centres, &r, 3.0 * s, 3.0 * s, 1.0);
+    let with = assembly(&centres, &r, 3.0 * s, 3.0 * s, 1.0, Friction::NoSliding);
     let c = &with.state.contacts;
     let touching: Vec<usize> = c
         .active()
@@ -201,7 +143,14 @@ fn the_held_disc_does_not_matter() {
         })
         .collect();
     let radii: Vec<f64> = (0..9).map(|k| 1.0 + 0.005 * (k % 4) as f64).collect();
-    let a = assembly(&centres, &radii, 3.0 * s + 0.01, 3.0 * s, 1.0);
+    let a = assembly(
+        &centres,
+        &radii,
+        3.0 * s + 0.01,
+        3.0 * s,
+        1.0,
+        Friction::NoSliding,
+    );
     let with = |pinned| {
         elastic_tensor_with(
             &a.state,
@@ -275,30 +224,6 @@ fn a_network_with_a_free_direction_is_refused() {
 }
 
 /// The branch lengths and the row spacing of [`two_disc_basis`].
-const L1: f64 = 1.75;
-const L2: f64 = 1.70;
-const SY: f64 = 1.58;
-
-/// Three rows of two bases of discs A (radius 1) and B (radius 0.8), B at
-/// `L1` after its A and `L2` before the next, rows `SY` apart, `k_t/k_n =
-/// 0.8`; row `j` shifted by `j·row_shift` in x and every B by `b_lift` in y.
-fn two_disc_basis(row_shift: f64, b_lift: f64) -> Assembly {
-    let lx = L1 + L2;
-    let mut centres = Vec::new();
-    let mut radii = Vec::new();
-    for j in 0..3 {
-        let y = 0.3 + SY * j as f64;
-        for b in 0..2 {
-            let x = 0.3 + lx * b as f64 + row_shift * j as f64;
-            centres.push(Vec2::new(x, y));
-            radii.push(1.0);
-            centres.push(Vec2::new(x + L1, y + b_lift));
-            radii.push(0.8);
-        }
-    }
-    assembly(&centres, &radii, 2.0 * lx, 3.0 * SY, 0.8)
-}
-
 /// A lattice with a two-disc basis, so that the affine motion leaves a
 /// disc out of balance and the solve must relax it: per row, discs A
 /// (radius 1) and B (radius 0.8) alternating, B touching the A before it
