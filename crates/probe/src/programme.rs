@@ -106,6 +106,33 @@ pub struct StateRecord {
     pub mobilisation: Option<dem_cell::Mobilisation>,
 }
 
+impl StateRecord {
+    /// The record of a state known by its stress and `k̄` alone: `η`, `p`,
+    /// `q` and `σ` from the stress, a converged state, and the measures of
+    /// the packing (porosity, coordination, fabric, steps) zero, for the
+    /// caller to fill in where it knows them.
+    pub fn of_stress(name: &str, sigma: &Sym2, kbar: f64) -> StateRecord {
+        StateRecord {
+            name: name.to_owned(),
+            eta: sigma.eta().unwrap_or(0.0),
+            p: sigma.pressure(),
+            q: sigma.q(),
+            sigma: [sigma.xx, sigma.yy, sigma.xy],
+            porosity: 0.0,
+            coordination: 0.0,
+            coordination_no_rattlers: 0.0,
+            anisotropy: 0.0,
+            unbalanced: 0.0,
+            steps: 0,
+            converged: true,
+            step: 0,
+            axial_strain: 0.0,
+            kbar,
+            mobilisation: None,
+        }
+    }
+}
+
 /// Everything needed to resume the loading.
 #[derive(Debug, Clone, PartialEq, Encode, Decode)]
 struct Progress {
@@ -375,11 +402,6 @@ pub(crate) fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecor
     let (sigma, _) = a.stress();
     let s = a.summary();
     StateRecord {
-        name: name.to_owned(),
-        eta: sigma.eta().unwrap_or(0.0),
-        p: sigma.pressure(),
-        q: sigma.q(),
-        sigma: [sigma.xx, sigma.yy, sigma.xy],
         porosity: s.porosity,
         coordination: s.coordination,
         coordination_no_rattlers: s.coordination_no_rattlers,
@@ -389,8 +411,8 @@ pub(crate) fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecor
         converged: out.converged,
         step: a.state.step,
         axial_strain: -a.strain().yy,
-        kbar: a.kbar(),
         mobilisation: dem_cell::mobilisation(&a.state),
+        ..StateRecord::of_stress(name, &sigma, a.kbar())
     }
 }
 

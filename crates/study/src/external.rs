@@ -243,30 +243,6 @@ pub struct Synthesised {
     pub tables: Vec<Vec<ProbeRow>>,
 }
 
-/// The record of a state known only by its stress and `k̄`: the measures
-/// of the packing (porosity, coordination, fabric, steps) are unknown and
-/// written as zero.
-fn record(name: &str, sigma: &Sym2, kbar: f64) -> StateRecord {
-    StateRecord {
-        name: name.to_owned(),
-        eta: sigma.eta().unwrap_or(0.0),
-        p: sigma.pressure(),
-        q: sigma.q(),
-        sigma: [sigma.xx, sigma.yy, sigma.xy],
-        porosity: 0.0,
-        coordination: 0.0,
-        coordination_no_rattlers: 0.0,
-        anisotropy: 0.0,
-        unbalanced: 0.0,
-        steps: 0,
-        converged: true,
-        step: 0,
-        axial_strain: 0.0,
-        kbar,
-        mobilisation: None,
-    }
-}
-
 /// A probe of the table as a row of ours: the direction of its achieved
 /// increment in the state's frame (elevation above the in-plane plane,
 /// azimuth from `d̂` towards `ŝ`), the increments, the plastic strain
@@ -416,7 +392,8 @@ pub fn synthesise(
                 r.converged.unwrap_or(true),
             ));
         }
-        out.states.push(record(&name, &sigma, first.kbar));
+        out.states
+            .push(StateRecord::of_stress(&name, &sigma, first.kbar));
         out.tables.push(table);
     }
     Ok(out)
