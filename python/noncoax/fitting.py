@@ -43,14 +43,16 @@ def fit_options(**options):
     return opts
 
 
-def _columns(dsigma, deps, deps_e, converged):
+def _probes(state, sigma, dsigma, deps, deps_e, converged):
+    """The probe set as the native module takes it: the state's name and
+    stress, then the columns as lists."""
     cols = []
     for name, v in (("dsigma", dsigma), ("deps", deps), ("deps_e", deps_e)):
         rows, _ = tensors(name, v)
         cols.append(rows.tolist())
     n = len(cols[0])
     conv = [True] * n if converged is None else [bool(c) for c in np.asarray(converged).ravel()]
-    return (*cols, conv)
+    return (str(state), tensor("sigma", sigma), *cols, conv)
 
 
 def fit(sigma, dsigma, deps, deps_e, converged=None, *, kbar=1.0, state="state", **options):
@@ -60,9 +62,7 @@ def fit(sigma, dsigma, deps, deps_e, converged=None, *, kbar=1.0, state="state",
     times ``kbar`` (``k̄ = E·r̄`` of the state; 1 keeps them in the units of
     the input)."""
     row = _native.fit_state(
-        str(state),
-        tensor("sigma", sigma),
-        *_columns(dsigma, deps, deps_e, converged),
+        _probes(state, sigma, dsigma, deps, deps_e, converged),
         float(kbar),
         json.dumps(fit_options(**options)),
     )
@@ -77,8 +77,7 @@ def fit_rule(sigma, dsigma, deps, deps_e, converged=None, *, form="non_coaxial",
         raise ValueError(f"form must be one of {sorted(FIT_FORMS)}, got {form!r}")
     m1_in_plane, with_k2 = FIT_FORMS[form]
     k1, k2, n1, m1 = _native.fit_rule(
-        tensor("sigma", sigma),
-        *_columns(dsigma, deps, deps_e, converged),
+        _probes("state", sigma, dsigma, deps, deps_e, converged),
         m1_in_plane,
         with_k2,
         json.dumps(fit_options(**options)),
@@ -92,9 +91,7 @@ def compare_models(sigma, dsigma, deps, deps_e, converged=None, *, kbar=1.0, sta
     probes and scored on them, in sample and cross-validated over probe
     directions: the rows of ``baselines.json``, as a DataFrame."""
     rows = _native.compare_models(
-        str(state),
-        tensor("sigma", sigma),
-        *_columns(dsigma, deps, deps_e, converged),
+        _probes(state, sigma, dsigma, deps, deps_e, converged),
         float(kbar),
         json.dumps(fit_options(**options)),
     )

@@ -6,8 +6,9 @@
 //! `calib` (the state fit) and `baselines` (the comparison models) behind
 //! plain Python values: tensors as `[xx, yy, xy]` tensor components (shear
 //! not scaled), 3×3 matrices as rows in Mandel components, a rule as the
-//! tuple `(k1, k2, n1, m1)` with directions in the `(d̂, ŝ, q̂)` frame, fit
-//! results as the JSON of the rows of `fits.json` and `baselines.json`.
+//! tuple `(k1, k2, n1, m1)` with directions in the `(d̂, ŝ, q̂)` frame, a
+//! probe set as one tuple ([`Probes`]), fit results as the JSON of the rows
+//! of `fits.json` and `baselines.json`.
 //!
 //! The Python layer (`python/noncoax/`) turns these into NumPy arrays and
 //! classes; this module holds no physics of its own. Every error of the
@@ -207,32 +208,41 @@ fn rotation_path(p: f64, q: f64, theta0: f64, theta1: f64, steps: usize) -> Vec<
         .collect()
 }
 
-/// A probe set from columns: achieved stress increments, total and elastic
-/// strain increments, convergence; all of one length.
-fn probe_set(
-    state: &str,
-    sigma: Tensor,
-    dsigma: Vec<Tensor>,
-    deps: Vec<Tensor>,
-    deps_e: Vec<Tensor>,
-    converged: Vec<bool>,
-) -> PyResult<ProbeSet> {
-    let n = dsigma.len();
-    for (name, len) in [
-        ("deps", deps.len()),
-        ("deps_e", deps_e.len()),
-        ("converged", converged.len()),
-    ] {
-        if len != n {
-            return Err(PyValueError::new_err(format!(
-                "{name} has {len} rows, dsigma has {n}: every column needs one row per probe"
-            )));
+/// A probe set as the Python layer passes it: the state's name and stress,
+/// then one row per probe of the achieved stress increment, the total and
+/// the elastic strain increments, and convergence.
+#[derive(FromPyObject)]
+struct Probes(
+    String,
+    Tensor,
+    Vec<Tensor>,
+    Vec<Tensor>,
+    Vec<Tensor>,
+    Vec<bool>,
+);
+
+impl Probes {
+    /// The calibration set; an error naming the column whose length is not
+    /// that of `dsigma`.
+    fn set(self) -> PyResult<ProbeSet> {
+        let Probes(state, sigma, dsigma, deps, deps_e, converged) = self;
+        let n = dsigma.len();
+        for (name, len) in [
+            ("deps", deps.len()),
+            ("deps_e", deps_e.len()),
+            ("converged", converged.len()),
+        ] {
+            if len != n {
+                return Err(PyValueError::new_err(format!(
+                    "{name} has {len} rows, dsigma has {n}: every column needs one row per probe"
+                )));
+            }
         }
+        let samples = (0..n)
+            .map(|i| ProbeSample::new(sym(dsigma[i]), sym(deps[i]), sym(deps_e[i]), converged[i]))
+            .collect();
+        Ok(ProbeSet::new(state, sym(sigma), samples))
     }
-    let samples = (0..n)
-        .map(|i| ProbeSample::new(sym(dsigma[i]), sym(deps[i]), sym(deps_e[i]), converged[i]))
-        .collect();
-    Ok(ProbeSet::new(state, sym(sigma), samples))
 }
 
 fn options(json: &str) -> PyResult<FitOptions> {
@@ -246,18 +256,8 @@ fn to_json(v: &impl serde::Serialize) -> PyResult<String> {
 /// The state fit (`N̂1`, `K1·M̂1`, `K2`, intervals, goodness of fit) as the
 /// JSON of its row of `fits.json`, compliances times `kbar`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn fit_state(
-    state: &str,
-    sigma: Tensor,
-    dsigma: Vec<Tensor>,
-    deps: Vec<Tensor>,
-    deps_e: Vec<Tensor>,
-    converged: Vec<bool>,
-    kbar: f64,
-    options_json: &str,
-) -> PyResult<String> {
-    let set = probe_set(state, sigma, dsigma, deps, deps_e, converged)?;
+fn fit_state(probes: Probes, kbar: f64, options_json: &str) -> PyResult<String> {
+    let set = probes.set()?;
     let fit = calib::fit_state(&set, &options(options_json)?).map_err(value_error)?;
     to_json(&FitRow::new(&fit, kbar).map_err(value_error)?)
 }
@@ -265,18 +265,13 @@ fn fit_state(
 /// The rule alone in one of its forms (`M̂1` free or in-plane, with or
 /// without `K2`), as the tuple `(k1, k2, n1, m1)`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
 fn fit_rule(
-    sigma: Tensor,
-    dsigma: Vec<Tensor>,
-    deps: Vec<Tensor>,
-    deps_e: Vec<Tensor>,
-    converged: Vec<bool>,
+    probes: Probes,
     m1_in_plane: bool,
     with_k2: bool,
     options_json: &str,
 ) -> PyResult<RuleTuple> {
-    let set = probe_set("state", sigma, dsigma, deps, deps_e, converged)?;
+    let set = probes.set()?;
     let form = RuleForm {
         m1_in_plane,
         with_k2,
@@ -289,18 +284,8 @@ fn fit_rule(
 /// plasticity, Tsutsumi–Hashiguchi, double shearing) on the same probes, as
 /// the JSON of the rows of `baselines.json`.
 #[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn compare_models(
-    state: &str,
-    sigma: Tensor,
-    dsigma: Vec<Tensor>,
-    deps: Vec<Tensor>,
-    deps_e: Vec<Tensor>,
-    converged: Vec<bool>,
-    kbar: f64,
-    options_json: &str,
-) -> PyResult<String> {
-    let set = probe_set(state, sigma, dsigma, deps, deps_e, converged)?;
+fn compare_models(probes: Probes, kbar: f64, options_json: &str) -> PyResult<String> {
+    let set = probes.set()?;
     let rows = baselines::compare(&set, kbar, &options(options_json)?).map_err(value_error)?;
     to_json(&rows)
 }
