@@ -227,13 +227,8 @@ pub unsafe extern "C" fn ncx_model_new(
                 unsafe { *out = Box::into_raw(Box::new(NcxModel { model })) };
                 NcxStatus::NcxOk
             }
-            Err(e) => {
-                let status = match status_of(&e) {
-                    NcxStatus::NcxNoFrame if !measured_at.is_null() => NcxStatus::NcxNoFrame,
-                    _ => NcxStatus::NcxInvalidModel,
-                };
-                fail(status, e)
-            }
+            // A refused rule or compliance; a `measured_at` without a frame.
+            Err(e) => fail(status_of(&e), e),
         }
     })
 }
