@@ -69,20 +69,19 @@ class Run:
         """Fits ``state`` again, on its probes or on ``probes`` (a subset of
         :meth:`probes_of`, say one ring), with the run's fit options and
         ``options`` in their place; the row of ``fits.json`` it gives."""
-        s = self._state(state)
-        table = self.probes_of(state) if probes is None else probes
-        return fit_probes(
-            s["sigma"], **columns(table), kbar=s["kbar"], state=state, **self.fit_options(**options)
-        )
+        return fit_probes(**self._probe_set(state, probes), **self.fit_options(**options))
 
     def compare(self, state, probes=None, **options):
         """Every model of the study fitted to the probes of ``state`` (or to
         ``probes``) and scored on them: its rows of ``baselines.json``."""
+        return compare_models(**self._probe_set(state, probes), **self.fit_options(**options))
+
+    def _probe_set(self, state, probes):
+        """The arguments of a fit of ``state`` on ``probes`` (default: all its
+        probes): its stress, ``k̄`` and name, and the probe columns."""
         s = self._state(state)
         table = self.probes_of(state) if probes is None else probes
-        return compare_models(
-            s["sigma"], **columns(table), kbar=s["kbar"], state=state, **self.fit_options(**options)
-        )
+        return dict(sigma=s["sigma"], kbar=s["kbar"], state=state, **columns(table))
 
     def rule(self, state):
         """The fitted rule of ``state`` (from ``fits.json``)."""
