@@ -5,27 +5,13 @@
 
 use probe::RunDir;
 use std::io::Write;
-use std::path::Path;
 use std::process::{Command, Stdio};
 
 use crate::common;
 
-/// The first ```python block of the page.
-fn snippet() -> String {
-    let page = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("docs")
-            .join("python.md"),
-    )
-    .unwrap();
-    let start = page.find("```python\n").expect("a python block") + "```python\n".len();
-    let len = page[start..].find("```").expect("the block's end");
-    page[start..start + len].to_owned()
-}
-
 #[test]
 fn the_python_page_redraws_the_k2_figure_from_a_run() {
-    let code = snippet();
+    let code = common::python_page_block(|_| true);
     if !common::python_can_import(
         "tomllib, pandas, matplotlib",
         "pip install pandas matplotlib",

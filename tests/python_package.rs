@@ -172,22 +172,6 @@ fn the_python_package_gives_the_rust_results() {
     );
 }
 
-/// The ```python block of `docs/python.md` that uses the package.
-fn session() -> String {
-    let page = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("docs")
-            .join("python.md"),
-    )
-    .unwrap();
-    page.split("```python\n")
-        .skip(1)
-        .map(|b| &b[..b.find("```").expect("the block's end")])
-        .find(|b| b.contains("import noncoax"))
-        .expect("a python block that imports noncoax")
-        .to_owned()
-}
-
 fn number_after(line: &str, key: &str) -> f64 {
     let rest = &line[line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len()..];
     rest.split_whitespace().next().unwrap().parse().unwrap()
@@ -206,7 +190,11 @@ fn the_session_of_the_python_page_reads_refits_and_drives_a_run() {
     let run = root.join("data").join("results").join("paper");
     let tmp = tempfile::tempdir().unwrap();
     let script = tmp.path().join("session.py");
-    std::fs::write(&script, session()).unwrap();
+    std::fs::write(
+        &script,
+        common::python_page_block(|b| b.contains("import noncoax")),
+    )
+    .unwrap();
     let out = Command::new("python3")
         .arg(&script)
         .arg(&run)

@@ -108,3 +108,19 @@ pub fn python_can_import(modules: &str, install: &str, not_run: &str) -> bool {
     }
     ok
 }
+
+/// The first ```python block of `docs/python.md` for which `pick` is true.
+pub fn python_page_block(pick: impl Fn(&str) -> bool) -> String {
+    let page = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("docs")
+            .join("python.md"),
+    )
+    .unwrap();
+    page.split("```python\n")
+        .skip(1)
+        .map(|b| &b[..b.find("```").expect("the block's end")])
+        .find(|b| pick(b))
+        .expect("a python block of docs/python.md")
+        .to_owned()
+}
