@@ -117,6 +117,51 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     for r in &rows {
         assert_eq!(r.converged, !flagged.contains(&r.index));
     }
+    // The solve's low-rank updates (the default) answer as a fresh
+    // factorisation of every solve does, on this DEM state too, with far
+    // fewer factorisations.
+    let state = dem_cell::Assembly::load(&stat.state("eta015")).unwrap();
+    let mu = scene.friction.shearing.friction().unwrap().mu();
+    let (mut passes, mut factorisations) = (0, 0);
+    for s in &rows {
+        let task = Task {
+            state: "eta015".into(),
+            kind: Kind::Direction,
+            direction: s.index,
+            twin: Twin::Total,
+        };
+        let r: ProbeResult = read_json(&task.result_path(&stat)).unwrap();
+        let info = r.statics.as_ref().unwrap();
+        let opts = elastic::IncrementOptions {
+            mu,
+            substeps: scene.probes.static_substeps,
+            updates: 0,
+            ..Default::default()
+        };
+        let fresh =
+            elastic::stress_increment(&state.state, &state.cell.h, r.target, &opts).unwrap();
+        assert_eq!(
+            (fresh.outcome, fresh.passes),
+            (info.outcome, info.passes),
+            "direction {}",
+            s.index
+        );
+        let gap = [0, 1, 2].map(|k| fresh.deps[k] - r.deps[k]);
+        assert!(
+            norm(&gap) < 1e-9 * norm(&fresh.deps),
+            "direction {}: {:?} against {:?} with updates",
+            s.index,
+            fresh.deps,
+            r.deps
+        );
+        passes += info.passes;
+        factorisations += info.factorisations;
+    }
+    assert!(
+        2 * factorisations < passes,
+        "{factorisations} factorisations for {passes} solves"
+    );
+
     // A null probe is zero, and the doubled direction doubles the strain
     // to the change of the branches over the larger probe.
     let null: ProbeResult = read_json(

@@ -11,7 +11,12 @@
 //! condition, found here by an active set: guess (the branches of the
 //! previous sub-increment, at the start the contacts at the Coulomb limit
 //! sliding), solve, check each contact against its law, change the
-//! branches that fail, and solve again until none fails.
+//! branches that fail, and solve again until none fails. The solves of one
+//! sub-increment share one factorisation of its network: the contacts that
+//! changed branch since are low-rank updates of it (`crate::update`), and
+//! the network is factorised again only where their rank passes
+//! [`IncrementOptions::updates`] or the update misses a fresh solve's
+//! residual. The answers are a fresh factorisation's to round-off.
 //!
 //! The increment is split into sub-increments; after each, the discs, the
 //! cell and the contact forces are moved to the new configuration and the
@@ -33,6 +38,7 @@
 
 use crate::StaticError;
 use crate::network::{Branch, Law, Network, NetworkOptions};
+use crate::update::Updated;
 use dem_core::{Mat2, State, Vec2};
 use plasticity::SQRT_2;
 use serde::{Deserialize, Serialize};
@@ -67,6 +73,14 @@ pub struct IncrementOptions {
     /// this fraction of it (1e-3): the contacts it flips do not change
     /// the answer.
     pub accept_strain: f64,
+    /// Largest rank of the low-rank updates of one factorisation
+    /// (`crate::update`): a solve of the active set whose branches differ
+    /// from those factorised by more is factorised afresh, as is every
+    /// solve with 0; four times as many ranks are kept at most. 256: at
+    /// 4,000 and 50,000 discs a probe then takes a quarter of the time it
+    /// takes without updates, to round-off the same strain; 64 is as fast
+    /// at 4,000, 1,024 slower there (the dense capacitance grows).
+    pub updates: usize,
 }
 
 impl Default for IncrementOptions {
@@ -79,6 +93,7 @@ impl Default for IncrementOptions {
             geometric: true,
             accept: 1e-4,
             accept_strain: 1e-3,
+            updates: 256,
         }
     }
 }
@@ -134,6 +149,10 @@ pub struct IncrementResponse {
     pub substeps: usize,
     /// Solves of the active set over all sub-increments.
     pub passes: usize,
+    /// Sparse factorisations of the network's tangent among them (the
+    /// others are low-rank updates of one, `IncrementOptions::updates`).
+    #[serde(default)]
+    pub factorisations: usize,
     /// The branches of the last sub-increment.
     pub branches: BranchCounts,
     /// Contacts at the Coulomb limit in the state (`|f_t| ≥ μ·f_n` to
@@ -153,8 +172,14 @@ struct Solution {
 }
 
 /// Solve `net` (the branches are built into it) for the Mandel stress
-/// increment `target`; `None` where its tangent is singular.
-fn solve(net: &Network, target: &[f64; 3], alpha: f64) -> Option<Solution> {
+/// increment `target`, each solve of its tangent `K_uu + α·I` by
+/// `solve_k` (`None` where it is singular); `None` where the tangent is
+/// singular.
+fn solve(
+    net: &Network,
+    target: &[f64; 3],
+    solve_k: impl FnOnce(&[Vec<f64>]) -> Option<Vec<Vec<f64>>>,
+) -> Option<Solution> {
     let n = net.n_dof;
     // Columns: the responses to the three unit cell strains and to the
     // released loads.
@@ -165,7 +190,7 @@ fn solve(net: &Network, target: &[f64; 3], alpha: f64) -> Option<Solution> {
                 .collect()
         })
         .collect();
-    let x = crate::solve::lu_solve(n, &net.k_uu, alpha, &b, 1e-6)?;
+    let x = solve_k(&b)?;
     let mut d = net.s_e;
     let mut c = net.s_0;
     for m in 0..3 {
@@ -182,6 +207,33 @@ fn solve(net: &Network, target: &[f64; 3], alpha: f64) -> Option<Solution> {
         .map(|i| x[0][i] * e[0] + x[1][i] * e[1] + x[2][i] * e[2] + x[3][i])
         .collect();
     Some(Solution { u, e })
+}
+
+/// The relative residual of a solve of the tangent.
+const SOLVE_TOL: f64 = 1e-6;
+
+/// Solve the tangent of `net` (its contacts on `branches`, friction `mu`,
+/// the spring `alpha`) for the columns `b`: by an update of `factored`
+/// where it can answer, else by a fresh factorisation kept in `factored`
+/// for the next (counted in `factorisations`); `None` where the tangent is
+/// singular.
+fn solve_updated(
+    factored: &mut Option<Updated>,
+    factorisations: &mut usize,
+    net: &Network,
+    branches: &[Branch],
+    (mu, alpha, max_rank): (f64, f64, usize),
+    b: &[Vec<f64>],
+) -> Option<Vec<Vec<f64>>> {
+    if let Some(x) = factored
+        .as_mut()
+        .and_then(|f| f.solve(net, branches, mu, alpha, b, SOLVE_TOL))
+    {
+        return Some(x);
+    }
+    *factorisations += 1;
+    let f = factored.insert(Updated::new(net, branches, alpha, max_rank)?);
+    f.solve(net, branches, mu, alpha, b, SOLVE_TOL)
 }
 
 /// `D·e = b` by Cramer's rule; `None` where `D` is singular.
@@ -388,6 +440,7 @@ pub fn stress_increment(
     let mut outcome = Outcome::Converged;
     let mut failed = None;
     let mut passes = 0;
+    let mut factorisations = 0;
     let mut work: Option<f64> = None;
     let mut last = BranchCounts::default();
     let mut done = 0;
@@ -407,6 +460,8 @@ pub fn stress_increment(
         // After a first cycle, one contact is changed per pass: the one
         // that breaks its law most.
         let mut single = false;
+        // The factorisation of this sub-increment's network, for updates.
+        let mut factored: Option<Updated> = None;
         let (net, sol) = loop {
             let law = Law::Branches {
                 branches: &branches,
@@ -414,7 +469,16 @@ pub fn stress_increment(
             };
             let net = Network::build_with(&st, &cell, net_opts, law)?;
             passes += 1;
-            let Some(sol) = solve(&net, &step, alpha) else {
+            let sol = solve(&net, &step, |b| {
+                if opts.updates == 0 {
+                    factorisations += 1;
+                    crate::solve::lu_solve(net.n_dof, &net.k_uu, alpha, b, SOLVE_TOL)
+                } else {
+                    let how = (mu, alpha, opts.updates);
+                    solve_updated(&mut factored, &mut factorisations, &net, &branches, how, b)
+                }
+            });
+            let Some(sol) = sol else {
                 outcome = Outcome::Singular;
                 failed = Some(s);
                 break 'substeps;
@@ -539,6 +603,7 @@ pub fn stress_increment(
         failed_substep: failed,
         substeps: done,
         passes,
+        factorisations,
         branches: last,
         at_limit,
         second_order_work: work,

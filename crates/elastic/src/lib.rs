@@ -33,6 +33,7 @@
 mod increment;
 mod network;
 mod solve;
+mod update;
 
 pub use increment::{BranchCounts, IncrementOptions, IncrementResponse, Outcome, stress_increment};
 pub use network::{Branch, Law, Link, Network, NetworkOptions};

@@ -3,7 +3,7 @@
 //! numbered, and the contributions of each contact.
 
 use crate::StaticError;
-use dem_core::{Mat2, State, Vec2};
+use dem_core::{ContactLaw, Mat2, State, Vec2};
 use plasticity::SQRT_2;
 
 /// Choices of the linearisation.
@@ -141,6 +141,14 @@ pub struct Network {
     pub dof: Vec<[usize; 3]>,
     /// The contacts, in the order of the tracked pairs.
     pub links: Vec<Link>,
+    /// The geometry of each link, for its contribution on another branch.
+    pub(crate) geometry: Vec<Geometry>,
+    /// The cell's area.
+    pub(crate) area: f64,
+    /// 1 with the terms of the carried forces, 0 without.
+    pub(crate) geo: f64,
+    /// The contact law.
+    pub(crate) law: ContactLaw,
 }
 
 /// One contact of the network, at the state's geometry.
@@ -159,7 +167,7 @@ struct Pair {
 
 /// A row over the local variables of a contact: `u_a, u_a, θ_a, u_b, u_b,
 /// θ_b` then the three Mandel components of the cell strain.
-type Row = [f64; 9];
+pub(crate) type Row = [f64; 9];
 
 fn axpy(y: &mut Row, a: f64, x: &Row) {
     for (yi, xi) in y.iter_mut().zip(x) {
@@ -255,69 +263,27 @@ impl Network {
             s_0: [0.0; 3],
             dof: Vec::new(),
             links: Vec::with_capacity(pairs.len()),
+            geometry: Vec::with_capacity(pairs.len()),
+            area: 0.0,
+            geo: 0.0,
+            law,
         };
         let area = h.det();
         let geo = if opts.geometric { 1.0 } else { 0.0 };
         let mut moment = [0.0; 3];
-        for p in &pairs {
+        for p in pairs {
             let (ra, rb) = (discs.radius[p.a], discs.radius[p.b]);
-            let frame = law.pair_frame(ra, rb, p.l);
-            let (kn, kt, nrm, tng) = (frame.k_n, frame.k_t, frame.normal, frame.tangent);
-            let d = frame.distance;
+            let geom = Geometry {
+                l: p.l,
+                overlap: p.overlap,
+                ft: p.ft,
+                ra,
+                rb,
+            };
             let (branch, mu) = match contact_law {
                 Law::Elastic => (Branch::Stick, f64::INFINITY),
                 Law::Branches { branches, mu } => (branches[p.k], mu),
             };
-            let f_n = kn * p.overlap;
-            let f_t = p.ft;
-            let (la, lb) = (ra - 0.5 * p.overlap, rb - 0.5 * p.overlap);
-            let force = nrm * f_n + tng * f_t;
-            // An opening contact has neither stiffness nor carried-force
-            // terms: its whole force is released as a constant load.
-            let open = branch == Branch::Open;
-            let geo = if open { 0.0 } else { geo };
-            let (kn0, kt0) = (kn, kt);
-            let (kn, kt) = if open { (0.0, 0.0) } else { (kn, kt) };
-            // ds = u_b − u_a + E·l, E from the Mandel strain e.
-            let ds_x: Row = [-1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.x, 0.0, p.l.y / SQRT_2];
-            let ds_y: Row = [0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, p.l.y, p.l.x / SQRT_2];
-            let mut a_n = scaled(nrm.x, &ds_x);
-            axpy(&mut a_n, nrm.y, &ds_y);
-            let mut a_t = scaled(tng.x, &ds_x);
-            axpy(&mut a_t, tng.y, &ds_y);
-            // Tangential spring: df_t = −k_t·(t·ds − l_a·dθ_a − l_b·dθ_b);
-            // sliding, df_t = sign·μ·df_n with df_n = −k_n·n·ds.
-            let mut slip = a_t;
-            slip[2] -= la;
-            slip[5] -= lb;
-            let df_t = match branch {
-                Branch::Slide { sign } => scaled(-sign * mu * kn, &a_n),
-                _ => scaled(-kt, &slip),
-            };
-            // dF = n·(−k_n·n·ds − f_t·t·ds/d) + t·(f_n·t·ds/d + df_t).
-            let mut dfn_comp = scaled(-kn, &a_n);
-            axpy(&mut dfn_comp, -geo * f_t / d, &a_t);
-            let mut dft_comp = df_t;
-            axpy(&mut dft_comp, geo * f_n / d, &a_t);
-            let mut df_x = scaled(nrm.x, &dfn_comp);
-            axpy(&mut df_x, tng.x, &dft_comp);
-            let mut df_y = scaled(nrm.y, &dfn_comp);
-            axpy(&mut df_y, tng.y, &dft_comp);
-            // Torques −(r − δ/2)·f_t on both discs; the arm grows by n·ds/2.
-            let mut dt_a = scaled(-la, &df_t);
-            axpy(&mut dt_a, -geo * 0.5 * f_t, &a_n);
-            let mut dt_b = scaled(-lb, &df_t);
-            axpy(&mut dt_b, -geo * 0.5 * f_t, &a_n);
-            // Generalised forces on [a: x, y, θ; b: x, y, θ]; the tangent is
-            // their negative derivative.
-            let rows: [(usize, usize, Row); 6] = [
-                (p.a, 0, scaled(-1.0, &df_x)),
-                (p.a, 1, scaled(-1.0, &df_y)),
-                (p.a, 2, dt_a),
-                (p.b, 0, df_x),
-                (p.b, 1, df_y),
-                (p.b, 2, dt_b),
-            ];
             let cols = [
                 dof[p.a][0],
                 dof[p.a][1],
@@ -326,28 +292,15 @@ impl Network {
                 dof[p.b][1],
                 dof[p.b][2],
             ];
-            // The constant part of the force increment of an opening
-            // contact: it releases its whole force (`ΔF = −F`, `Δf_t =
-            // −f_t`). `b` gains `ΔF`, `a` loses it, both gain the torques
-            // `−l·Δf_t`; the stress gains `−ΔF ⊗ l/A`. (A sliding contact
-            // that starts inside its cone is not carried the rest of the way
-            // to it here: that is exact on a lattice, but on a disordered
-            // packing it lets the active set settle on branches with two to
-            // three times the dynamic probes' plastic strain; see
-            // `increment`.)
-            let (d_f, d_ft) = match branch {
-                Branch::Open => (-force, -f_t),
-                _ => (Vec2::ZERO, 0.0),
-            };
+            let part = contribution(&law, &geom, branch, mu, geo);
             let constant = branch == Branch::Open;
-            let released = [-d_f.x, -d_f.y, -la * d_ft, d_f.x, d_f.y, -lb * d_ft];
-            for (m_row, (disc, j, row)) in rows.iter().enumerate() {
-                let r = dof[*disc][*j];
+            for (m_row, row) in part.rows.iter().enumerate() {
+                let r = cols[m_row];
                 if r == usize::MAX {
                     continue;
                 }
                 if constant {
-                    net.c_u[r] += released[m_row];
+                    net.c_u[r] += part.released[m_row];
                 }
                 for (m, &col) in cols.iter().enumerate() {
                     if col != usize::MAX && row[m] != 0.0 {
@@ -358,17 +311,7 @@ impl Network {
                     net.k_ue[r][e] -= row[6 + e];
                 }
             }
-            // Stress: T = dF ⊗ l + F ⊗ ds, Mandel of its symmetric part.
-            let mut txx = scaled(p.l.x, &df_x);
-            axpy(&mut txx, geo * force.x, &ds_x);
-            let mut tyy = scaled(p.l.y, &df_y);
-            axpy(&mut tyy, geo * force.y, &ds_y);
-            let mut txy = scaled(p.l.y, &df_x);
-            axpy(&mut txy, geo * force.x, &ds_y);
-            axpy(&mut txy, p.l.x, &df_y);
-            axpy(&mut txy, geo * force.y, &ds_x);
-            let t_m = [txx, tyy, scaled(SQRT_2 * 0.5, &txy)];
-            for (m, row) in t_m.iter().enumerate() {
+            for (m, row) in part.stress.iter().enumerate() {
                 for (k, &col) in cols.iter().enumerate() {
                     if col != usize::MAX {
                         net.s_u[m][col] -= row[k] / area;
@@ -379,24 +322,30 @@ impl Network {
                 }
             }
             if constant {
+                let d_f = part.released_force;
                 net.s_0[0] -= d_f.x * p.l.x / area;
                 net.s_0[1] -= d_f.y * p.l.y / area;
                 net.s_0[2] -= SQRT_2 * 0.5 * (d_f.x * p.l.y + d_f.y * p.l.x) / area;
             }
+            let force = part.force;
             net.links.push(Link {
                 pair: p.k,
                 cols,
-                normal: a_n,
-                slip,
-                f_n,
-                f_t,
-                k_n: kn0,
-                k_t: kt0,
+                normal: part.normal,
+                slip: part.slip,
+                f_n: part.f_n,
+                f_t: p.ft,
+                k_n: part.k_n,
+                k_t: part.k_t,
             });
+            net.geometry.push(geom);
             moment[0] += force.x * p.l.x;
             moment[1] += force.y * p.l.y;
             moment[2] += SQRT_2 * 0.5 * (force.x * p.l.y + force.y * p.l.x);
         }
+        net.area = area;
+        net.geo = geo;
+        net.law = law;
         net.sigma = moment.map(|m| -m / area);
         net.dof = dof;
         // The area grows with tr ε: dσ gains −σ·(e_xx + e_yy).
@@ -406,5 +355,145 @@ impl Network {
             }
         }
         Ok(net)
+    }
+}
+
+/// The geometry of one contact of a network, from which its contribution
+/// for any branch follows ([`contribution`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Geometry {
+    /// Branch vector from `a` to (the image of) `b`.
+    l: Vec2,
+    /// Overlap.
+    overlap: f64,
+    /// Tangential force (history).
+    ft: f64,
+    /// Radii of `a` and `b`.
+    ra: f64,
+    rb: f64,
+}
+
+/// What one contact adds to a network for one branch of its law, over its
+/// local unknowns `[u_a, u_a, θ_a, u_b, u_b, θ_b]` and the three Mandel
+/// strains.
+pub(crate) struct Contribution {
+    /// The generalised forces on `[a: x, y, θ; b: x, y, θ]`: the rows of
+    /// the tangent are their negatives.
+    pub(crate) rows: [Row; 6],
+    /// The Mandel stress rows times the area, negated: the stress gains
+    /// `−stress/A`.
+    pub(crate) stress: [Row; 3],
+    /// The constant generalised forces of an opening contact.
+    pub(crate) released: [f64; 6],
+    /// The force an opening contact releases (`ΔF = −F`).
+    pub(crate) released_force: Vec2,
+    /// The contact's force at the state.
+    force: Vec2,
+    /// `n·ds` over the local variables.
+    normal: Row,
+    /// The slip over the local variables.
+    slip: Row,
+    f_n: f64,
+    k_n: f64,
+    k_t: f64,
+}
+
+/// The contribution of the contact `g` on `branch` (friction `mu` when it
+/// slides; `geo` 1 to keep the terms of the carried forces, 0 without).
+pub(crate) fn contribution(
+    law: &ContactLaw,
+    g: &Geometry,
+    branch: Branch,
+    mu: f64,
+    geo: f64,
+) -> Contribution {
+    let (ra, rb) = (g.ra, g.rb);
+    let frame = law.pair_frame(ra, rb, g.l);
+    let (kn, kt, nrm, tng) = (frame.k_n, frame.k_t, frame.normal, frame.tangent);
+    let d = frame.distance;
+    let f_n = kn * g.overlap;
+    let f_t = g.ft;
+    let (la, lb) = (ra - 0.5 * g.overlap, rb - 0.5 * g.overlap);
+    let force = nrm * f_n + tng * f_t;
+    // An opening contact has neither stiffness nor carried-force
+    // terms: its whole force is released as a constant load.
+    let open = branch == Branch::Open;
+    let geo = if open { 0.0 } else { geo };
+    let (kn0, kt0) = (kn, kt);
+    let (kn, kt) = if open { (0.0, 0.0) } else { (kn, kt) };
+    // ds = u_b − u_a + E·l, E from the Mandel strain e.
+    let ds_x: Row = [-1.0, 0.0, 0.0, 1.0, 0.0, 0.0, g.l.x, 0.0, g.l.y / SQRT_2];
+    let ds_y: Row = [0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, g.l.y, g.l.x / SQRT_2];
+    let mut a_n = scaled(nrm.x, &ds_x);
+    axpy(&mut a_n, nrm.y, &ds_y);
+    let mut a_t = scaled(tng.x, &ds_x);
+    axpy(&mut a_t, tng.y, &ds_y);
+    // Tangential spring: df_t = −k_t·(t·ds − l_a·dθ_a − l_b·dθ_b);
+    // sliding, df_t = sign·μ·df_n with df_n = −k_n·n·ds.
+    let mut slip = a_t;
+    slip[2] -= la;
+    slip[5] -= lb;
+    let df_t = match branch {
+        Branch::Slide { sign } => scaled(-sign * mu * kn, &a_n),
+        _ => scaled(-kt, &slip),
+    };
+    // dF = n·(−k_n·n·ds − f_t·t·ds/d) + t·(f_n·t·ds/d + df_t).
+    let mut dfn_comp = scaled(-kn, &a_n);
+    axpy(&mut dfn_comp, -geo * f_t / d, &a_t);
+    let mut dft_comp = df_t;
+    axpy(&mut dft_comp, geo * f_n / d, &a_t);
+    let mut df_x = scaled(nrm.x, &dfn_comp);
+    axpy(&mut df_x, tng.x, &dft_comp);
+    let mut df_y = scaled(nrm.y, &dfn_comp);
+    axpy(&mut df_y, tng.y, &dft_comp);
+    // Torques −(r − δ/2)·f_t on both discs; the arm grows by n·ds/2.
+    let mut dt_a = scaled(-la, &df_t);
+    axpy(&mut dt_a, -geo * 0.5 * f_t, &a_n);
+    let mut dt_b = scaled(-lb, &df_t);
+    axpy(&mut dt_b, -geo * 0.5 * f_t, &a_n);
+    // Generalised forces on [a: x, y, θ; b: x, y, θ]; the tangent is
+    // their negative derivative.
+    let rows = [
+        scaled(-1.0, &df_x),
+        scaled(-1.0, &df_y),
+        dt_a,
+        df_x,
+        df_y,
+        dt_b,
+    ];
+    // The constant part of the force increment of an opening
+    // contact: it releases its whole force (`ΔF = −F`, `Δf_t =
+    // −f_t`). `b` gains `ΔF`, `a` loses it, both gain the torques
+    // `−l·Δf_t`; the stress gains `−ΔF ⊗ l/A`. (A sliding contact
+    // that starts inside its cone is not carried the rest of the way
+    // to it here: that is exact on a lattice, but on a disordered
+    // packing it lets the active set settle on branches with two to
+    // three times the dynamic probes' plastic strain; see
+    // `increment`.)
+    let (d_f, d_ft) = match branch {
+        Branch::Open => (-force, -f_t),
+        _ => (Vec2::ZERO, 0.0),
+    };
+    let released = [-d_f.x, -d_f.y, -la * d_ft, d_f.x, d_f.y, -lb * d_ft];
+    // Stress: T = dF ⊗ l + F ⊗ ds, Mandel of its symmetric part.
+    let mut txx = scaled(g.l.x, &df_x);
+    axpy(&mut txx, geo * force.x, &ds_x);
+    let mut tyy = scaled(g.l.y, &df_y);
+    axpy(&mut tyy, geo * force.y, &ds_y);
+    let mut txy = scaled(g.l.y, &df_x);
+    axpy(&mut txy, geo * force.x, &ds_y);
+    axpy(&mut txy, g.l.x, &df_y);
+    axpy(&mut txy, geo * force.y, &ds_x);
+    Contribution {
+        rows,
+        stress: [txx, tyy, scaled(SQRT_2 * 0.5, &txy)],
+        released,
+        released_force: d_f,
+        force,
+        normal: a_n,
+        slip,
+        f_n,
+        k_n: kn0,
+        k_t: kt0,
     }
 }

@@ -1,6 +1,6 @@
-//! The sparse solves (the condensation on the cell strain, and the LU of
-//! the incremental solve). The only
-//! module of the crate that uses faer.
+//! The sparse solves (the condensation on the cell strain, the LU of the
+//! incremental solve and the factorisation its low-rank updates reuse). The
+//! only module of the crate that uses faer.
 
 use crate::StaticError;
 use crate::network::{Network, NetworkOptions};
@@ -223,39 +223,83 @@ pub(crate) fn lu_solve(
     b: &[Vec<f64>],
     tol: f64,
 ) -> Option<Vec<Vec<f64>>> {
-    let m = compressed(n, k.iter().copied().chain((0..n).map(|i| (i, i, alpha))));
-    let lu = m.sp_lu().ok()?;
-    let cols = b.len();
-    let rhs = Mat::<f64>::from_fn(n, cols, |i, j| b[j][i]);
-    let mut x = rhs.clone();
-    lu.solve_in_place(x.as_mut());
-    let mut r = rhs.clone();
-    for &(i, c, v) in k {
-        for j in 0..cols {
-            r[(i, j)] -= v * x[(c, j)];
+    let x = Factored::new(n, k, alpha)?.solve(b);
+    (residual(n, k, alpha, b, &x) <= tol).then_some(x)
+}
+
+/// The sparse LU of a network's tangent `K_uu + α·I`, kept to solve it
+/// for any number of right-hand sides.
+pub(crate) struct Factored {
+    n: usize,
+    lu: faer::sparse::linalg::solvers::Lu<usize, f64>,
+}
+
+impl Factored {
+    /// Factorise the `n × n` matrix `k` (triplets) plus `alpha` on its
+    /// diagonal; `None` where the LU fails.
+    pub(crate) fn new(n: usize, k: &[(usize, usize, f64)], alpha: f64) -> Option<Factored> {
+        let m = compressed(n, k.iter().copied().chain((0..n).map(|i| (i, i, alpha))));
+        Some(Factored {
+            n,
+            lu: m.sp_lu().ok()?,
+        })
+    }
+
+    /// The solutions for the columns `b` (each of `n`).
+    pub(crate) fn solve(&self, b: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let (n, cols) = (self.n, b.len());
+        if cols == 0 {
+            return Vec::new();
         }
-    }
-    for i in 0..n {
-        for j in 0..cols {
-            r[(i, j)] -= alpha * x[(i, j)];
-        }
-    }
-    let mut worst: f64 = 0.0;
-    for j in 0..cols {
-        let bn = rhs.col(j).norm_l2();
-        if bn > 0.0 {
-            worst = worst.max(r.col(j).norm_l2() / bn);
-        }
-    }
-    // (A NaN residual fails too.)
-    if worst.is_nan() || worst > tol {
-        return None;
-    }
-    Some(
+        let mut x = Mat::<f64>::from_fn(n, cols, |i, j| b[j][i]);
+        self.lu.solve_in_place(x.as_mut());
         (0..cols)
             .map(|j| (0..n).map(|i| x[(i, j)]).collect())
-            .collect(),
-    )
+            .collect()
+    }
+}
+
+/// The largest relative residual `‖(K + α·I)·x_j − b_j‖/‖b_j‖` of the
+/// columns (infinite where one is NaN).
+pub(crate) fn residual(
+    n: usize,
+    k: &[(usize, usize, f64)],
+    alpha: f64,
+    b: &[Vec<f64>],
+    x: &[Vec<f64>],
+) -> f64 {
+    let l2 = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let mut worst: f64 = 0.0;
+    for (bj, xj) in b.iter().zip(x) {
+        let mut r = bj.clone();
+        for &(i, c, v) in k {
+            r[i] -= v * xj[c];
+        }
+        for i in 0..n {
+            r[i] -= alpha * xj[i];
+        }
+        let bn = l2(bj);
+        if bn > 0.0 {
+            worst = worst.max(l2(&r) / bn);
+        }
+    }
+    if worst.is_nan() { f64::INFINITY } else { worst }
+}
+
+/// Solve the dense square system `c·x = b` (row-major `c`) for the
+/// columns `b`, overwritten by the `x`, by LU with partial pivoting;
+/// `false` where an answer is not finite (`c` singular).
+pub(crate) fn dense_solve(size: usize, c: &[f64], b: &mut [Vec<f64>]) -> bool {
+    let m = Mat::<f64>::from_fn(size, size, |i, j| c[i * size + j]);
+    let lu = m.partial_piv_lu();
+    let mut x = Mat::<f64>::from_fn(size, b.len(), |i, j| b[j][i]);
+    lu.solve_in_place(x.as_mut());
+    for (j, col) in b.iter_mut().enumerate() {
+        for (i, v) in col.iter_mut().enumerate() {
+            *v = x[(i, j)];
+        }
+    }
+    b.iter().flatten().all(|v| v.is_finite())
 }
 
 /// A square sparse matrix from `(row, col, value)` entries, duplicates

@@ -748,3 +748,103 @@ fn an_opening_contact_releases_its_tangential_force() {
         -gamma / (2.0 * s2)
     );
 }
+
+/// The low-rank updates of one factorisation (`IncrementOptions::updates`)
+/// answer each solve of the active set as a fresh factorisation does: on a
+/// disordered network (a jittered triangular lattice of unequal discs,
+/// every third contact preloaded to its Coulomb limit and the others part
+/// of the way), a probe under which contacts start and stop sliding and
+/// open gives the same branches, passes and strain with updates of any
+/// rank limit (1 factorises afresh whenever more than one contact changes)
+/// as with none, to round-off.
+#[test]
+fn low_rank_updates_answer_as_fresh_factorisations() {
+    let (m, spacing) = (8, 1.96);
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let b = spacing * 3f64.sqrt() / 2.0;
+    let mut centres = Vec::new();
+    let mut radii = Vec::new();
+    for j in 0..m {
+        for i in 0..m {
+            let shift = if j % 2 == 1 { 0.5 * spacing } else { 0.0 };
+            centres.push(Vec2::new(
+                spacing * i as f64 + shift + 0.04 * (uniform() - 0.5),
+                b * j as f64 + 0.04 * (uniform() - 0.5),
+            ));
+            radii.push(1.0 + 0.01 * (uniform() - 0.5));
+        }
+    }
+    let mu = 0.3;
+    let mut a = assembly(
+        &centres,
+        &radii,
+        spacing * m as f64,
+        b * m as f64,
+        0.7,
+        Friction::Coulomb(mu),
+    );
+    forces_from_geometry(&mut a);
+    let active: Vec<usize> = a.state.contacts.active().collect();
+    assert!(active.len() > 150, "{} contacts", active.len());
+    for (i, &k) in active.iter().enumerate() {
+        let c = &mut a.state.contacts;
+        let sign = if uniform() < 0.5 { -1.0 } else { 1.0 };
+        let share = if i % 3 == 0 { 1.0 } else { 0.9 * uniform() };
+        c.ft[k] = sign * share * mu * c.normal_force[k];
+    }
+    // A shear with some tension, a tenth of the mean normal stress.
+    let p = -elastic::Network::build(&a.state, &a.cell.h, Default::default())
+        .unwrap()
+        .sigma[..2]
+        .iter()
+        .sum::<f64>()
+        / 2.0;
+    let ds = [0.2 * p, -0.02 * p, 0.1 * p];
+    let fresh = run(
+        &a,
+        ds,
+        IncrementOptions {
+            updates: 0,
+            ..opts(mu, 4, true)
+        },
+    );
+    let changed = fresh.branches.slide + fresh.branches.open;
+    assert!(
+        fresh.passes > 8 && changed > 20 && fresh.branches.open > 0,
+        "the probe changes branches: {fresh:?}"
+    );
+    assert_eq!(fresh.factorisations, fresh.passes);
+    for updates in [1, 8, 1024] {
+        let r = run(
+            &a,
+            ds,
+            IncrementOptions {
+                updates,
+                ..opts(mu, 4, true)
+            },
+        );
+        assert_eq!(
+            (r.outcome, r.passes, r.branches),
+            (fresh.outcome, fresh.passes, fresh.branches),
+            "updates of rank {updates}"
+        );
+        assert!(
+            rel3(&r.deps, &fresh.deps) < 1e-10,
+            "updates of rank {updates}: {:?} against {:?}",
+            r.deps,
+            fresh.deps
+        );
+        // Updates replace most factorisations; without a limit, all but
+        // the one of each sub-increment.
+        assert!(r.factorisations < fresh.passes, "{r:?}");
+        if updates == 1024 {
+            assert_eq!(r.factorisations, r.substeps, "{r:?}");
+        }
+    }
+}

@@ -113,6 +113,10 @@ pub struct StaticProbe {
     pub failed_substep: Option<usize>,
     /// Solves of the active set.
     pub passes: usize,
+    /// Sparse factorisations of the network among them (the others are
+    /// low-rank updates of one).
+    #[serde(default)]
+    pub factorisations: usize,
     /// Contacts at the Coulomb limit in the state.
     pub at_limit: usize,
     /// Contacts sliding over the last sub-increment.
@@ -372,6 +376,7 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, P
             outcome: r.outcome,
             failed_substep: r.failed_substep,
             passes: r.passes,
+            factorisations: r.factorisations,
             at_limit: r.at_limit,
             sliding: r.branches.slide,
             opening: r.branches.open,

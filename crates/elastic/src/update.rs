@@ -1,0 +1,230 @@
+//! The solves of an active set by low-rank updates of one factorisation.
+//!
+//! Between two solves of the active set only some contacts change branch,
+//! and a contact's branch enters the discs' tangent `K_uu` through the rows
+//! and columns of its two discs only. The tangent of a set of branches is
+//! that of the set factorised plus one low-rank term per contact whose
+//! branch differs: rank 1 for a contact that starts or stops sliding (only
+//! its tangential force changes), a few for one that opens. Woodbury's
+//! identity solves the updated tangent with the kept factors:
+//! `(K + U·Vᵀ)⁻¹·b = y − Z·(I + Vᵀ·Z)⁻¹·Vᵀ·y`, with `y = K⁻¹·b` and
+//! `Z = K⁻¹·U`, a column of `Z` per rank, solved once and kept for as long
+//! as the factorisation is. (The cell strain's columns and the stress rows
+//! are read from the updated network itself, as for a fresh solve.)
+//!
+//! The answer is held to the residual a fresh solve is held to, against
+//! the updated tangent; where it fails (the capacitance `I + Vᵀ·Z` near
+//! singular), or the rank of the update would pass its limit, the caller
+//! factorises afresh.
+
+use crate::network::{Branch, Network, Row, contribution};
+use crate::solve::{Factored, dense_solve, residual};
+use std::collections::HashMap;
+
+/// A sparse vector over the discs' unknowns: `(index, value)`.
+type Sparse = Vec<(usize, f64)>;
+
+/// One rank of a contact's change, `U`'s column times `V`'s row.
+struct Term {
+    u: Sparse,
+    v: Sparse,
+}
+
+/// One rank of an update as kept: `V`'s column and `Z = K⁻¹·U`.
+struct Rank {
+    v: Sparse,
+    z: Vec<f64>,
+}
+
+/// A factorisation and the update terms solved against it so far.
+pub(crate) struct Updated {
+    base: Factored,
+    /// The branch of every tracked pair in the factorised tangent.
+    branches: Vec<Branch>,
+    /// Unknowns of the discs.
+    n: usize,
+    /// Per link index, the branch its ranks are for and their range.
+    terms: HashMap<usize, (Branch, std::ops::Range<usize>)>,
+    ranks: Vec<Rank>,
+    /// The largest rank of an update.
+    max_rank: usize,
+}
+
+impl Updated {
+    /// Factorise the tangent of `net`, whose contacts follow `branches`
+    /// (with the spring `alpha`); `None` where the LU fails.
+    pub(crate) fn new(
+        net: &Network,
+        branches: &[Branch],
+        alpha: f64,
+        max_rank: usize,
+    ) -> Option<Updated> {
+        Some(Updated {
+            base: Factored::new(net.n_dof, &net.k_uu, alpha)?,
+            branches: branches.to_vec(),
+            n: net.n_dof,
+            terms: HashMap::new(),
+            ranks: Vec::new(),
+            max_rank,
+        })
+    }
+
+    /// Solve the tangent of `net` (the factorised network's geometry, its
+    /// contacts on `branches`, friction `mu`, the spring `alpha`) for the
+    /// columns `b`; `None` where the update cannot answer to the relative
+    /// residual `tol`.
+    pub(crate) fn solve(
+        &mut self,
+        net: &Network,
+        branches: &[Branch],
+        mu: f64,
+        alpha: f64,
+        b: &[Vec<f64>],
+        tol: f64,
+    ) -> Option<Vec<Vec<f64>>> {
+        if net.n_dof != self.n {
+            return None;
+        }
+        let changed: Vec<usize> = (0..net.links.len())
+            .filter(|&i| branches[net.links[i].pair] != self.branches[net.links[i].pair])
+            .collect();
+        // The ranks still to solve for, and the rank of the update.
+        let mut fresh: Vec<(usize, Branch, Vec<Term>)> = Vec::new();
+        let mut rank = 0;
+        for &i in &changed {
+            let want = branches[net.links[i].pair];
+            match self.terms.get(&i) {
+                Some((b, span)) if *b == want => rank += span.len(),
+                _ => {
+                    let r = self.ranks_of(net, i, want, mu);
+                    rank += r.len();
+                    fresh.push((i, want, r));
+                }
+            }
+        }
+        // (Nor are more than four times that many kept: a column of `Z`
+        // per rank, each of the discs' unknowns.)
+        let new: usize = fresh.iter().map(|f| f.2.len()).sum();
+        if rank > self.max_rank || self.ranks.len() + new > 4 * self.max_rank {
+            return None;
+        }
+        let us: Vec<Vec<f64>> = fresh
+            .iter()
+            .flat_map(|(_, _, r)| r.iter())
+            .map(|t| {
+                let mut c = vec![0.0; self.n];
+                for &(k, v) in &t.u {
+                    c[k] += v;
+                }
+                c
+            })
+            .collect();
+        let mut zs = self.base.solve(&us).into_iter();
+        for (i, want, r) in fresh {
+            let from = self.ranks.len();
+            for t in r {
+                let z = zs.next().expect("a column per rank");
+                self.ranks.push(Rank { v: t.v, z });
+            }
+            self.terms.insert(i, (want, from..self.ranks.len()));
+        }
+        let active: Vec<usize> = changed
+            .iter()
+            .flat_map(|i| self.terms[i].1.clone())
+            .collect();
+        let mut x = self.base.solve(b);
+        if !active.is_empty() {
+            // The capacitance I + Vᵀ·Z, and x = y − Z·(I + Vᵀ·Z)⁻¹·Vᵀ·y.
+            let r = active.len();
+            let mut c = vec![0.0; r * r];
+            for (a, &i) in active.iter().enumerate() {
+                let v = &self.ranks[i].v;
+                for (k, &j) in active.iter().enumerate() {
+                    let z = &self.ranks[j].z;
+                    c[a * r + k] = v.iter().map(|&(m, w)| w * z[m]).sum::<f64>();
+                }
+                c[a * r + a] += 1.0;
+            }
+            let mut q: Vec<Vec<f64>> = x
+                .iter()
+                .map(|xj| {
+                    active
+                        .iter()
+                        .map(|&i| self.ranks[i].v.iter().map(|&(m, w)| w * xj[m]).sum())
+                        .collect()
+                })
+                .collect();
+            if !dense_solve(r, &c, &mut q) {
+                return None;
+            }
+            for (xj, qj) in x.iter_mut().zip(&q) {
+                for (&i, qa) in active.iter().zip(qj) {
+                    for (xk, zk) in xj.iter_mut().zip(&self.ranks[i].z) {
+                        *xk -= qa * zk;
+                    }
+                }
+            }
+        }
+        (residual(self.n, &net.k_uu, alpha, b, &x) <= tol).then_some(x)
+    }
+
+    /// The ranks `(U, V)` of link `i`'s change from the factorised branch
+    /// to `to`: the change `ΔK` of its block of the tangent (rows and
+    /// columns: the unknowns of its two discs), written `G·Wᵀ` with `W` an
+    /// orthonormal basis of its rows.
+    fn ranks_of(&self, net: &Network, i: usize, to: Branch, mu: f64) -> Vec<Term> {
+        let l = &net.links[i];
+        let g = &net.geometry[i];
+        let new = contribution(&net.law, g, to, mu, net.geo);
+        let old = contribution(&net.law, g, self.branches[l.pair], mu, net.geo);
+        let kept = |m: usize| l.cols[m] != usize::MAX;
+        // The tangent's entries are the negatives of the rows.
+        let rows: Vec<(usize, Row)> = (0..6)
+            .filter(|&m| kept(m))
+            .map(|m| {
+                let mut d: Row = [0.0; 9];
+                for k in (0..6).filter(|&k| kept(k)) {
+                    d[k] = old.rows[m][k] - new.rows[m][k];
+                }
+                (l.cols[m], d)
+            })
+            .collect();
+        // Gram–Schmidt over the rows (twice, for orthogonality to
+        // round-off).
+        let biggest = rows.iter().map(|(_, d)| norm(d)).fold(0.0, f64::max);
+        let mut basis: Vec<Row> = Vec::new();
+        for (_, d) in &rows {
+            let mut w = *d;
+            for _ in 0..2 {
+                for e in &basis {
+                    let p = dot(&w, e);
+                    for k in 0..9 {
+                        w[k] -= p * e[k];
+                    }
+                }
+            }
+            let size = norm(&w);
+            if size > 1e-13 * biggest {
+                basis.push(w.map(|v| v / size));
+            }
+        }
+        basis
+            .iter()
+            .map(|w| Term {
+                u: rows.iter().map(|(r, d)| (*r, dot(d, w))).collect(),
+                v: (0..6)
+                    .filter(|&k| w[k] != 0.0)
+                    .map(|k| (l.cols[k], w[k]))
+                    .collect(),
+            })
+            .collect()
+    }
+}
+
+fn dot(a: &Row, b: &Row) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm(a: &Row) -> f64 {
+    dot(a, a).sqrt()
+}
