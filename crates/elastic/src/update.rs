@@ -228,3 +228,126 @@ fn dot(a: &Row, b: &Row) -> f64 {
 fn norm(a: &Row) -> f64 {
     dot(a, a).sqrt()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::{Law, NetworkOptions};
+    use crate::solve::{lu_solve, residual};
+    use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
+    use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+
+    /// A triangular lattice of 12 discs of radius 1 at spacing 1.98 (36
+    /// contacts), after one force evaluation; a modulus of 1,000, so that
+    /// the rank threshold is tested on a stiffness other than 1.
+    fn lattice() -> Assembly {
+        let (l, h) = (1.98, 1.98 * 3f64.sqrt() / 2.0);
+        let centres: Vec<Vec2> = (0..12)
+            .map(|k| {
+                let (i, j) = (k % 3, k / 3);
+                let shift = if j % 2 == 1 { 0.5 * l } else { 0.0 };
+                Vec2::new(0.3 + l * i as f64 + shift, 0.3 + h * j as f64)
+            })
+            .collect();
+        let law = ContactLaw {
+            young: 1e3,
+            stiffness_ratio: 0.5,
+            friction: Friction::NoSliding,
+        };
+        let params = Params {
+            law,
+            dt: 1e-3,
+            damping: 0.2,
+            skin: 0.1,
+        };
+        let config = ServoConfig {
+            gain: 0.3,
+            max_rate: 1e-3,
+            stiffness_interval: 20,
+            stiffness_floor: 1e-4,
+            stress_tol: 1e-3,
+            stall_steps: 50_000,
+        };
+        let mut a = Assembly::new(
+            State::new(Discs::at_rest(&centres, &[1.0; 12], 1.0), params),
+            Cell::rectangle(3.0 * l, 4.0 * h),
+            Servo::new([Control::StrainRate(0.0); 3], config),
+        );
+        a.step(&mut Stepper::new(Execution::Serial), Request::ALL)
+            .unwrap();
+        a
+    }
+
+    /// The network of `a` on `branches`, and a right-hand side that loads
+    /// every unknown.
+    fn network(a: &Assembly, branches: &[Branch]) -> (Network, Vec<Vec<f64>>) {
+        let law = Law::Branches { branches, mu: 0.3 };
+        let net = Network::build_with(&a.state, &a.cell.h, NetworkOptions::default(), law).unwrap();
+        let b = vec![(0..net.n_dof).map(|i| (i as f64).sin()).collect()];
+        (net, b)
+    }
+
+    /// An update answers as a fresh factorisation of the updated network,
+    /// for a contact on each branch in turn (its ranks made again for each
+    /// branch it takes), and refuses past its rank limit, and past four
+    /// times it kept.
+    #[test]
+    fn updates_answer_as_a_fresh_factorisation_within_their_limits() {
+        let a = lattice();
+        let pairs: Vec<usize> = a.state.contacts.active().collect();
+        assert_eq!(pairs.len(), 36);
+        let base = vec![Branch::Stick; a.state.contacts.len()];
+        let (net, _) = network(&a, &base);
+        let alpha = 1e-9;
+        let max_rank = 8;
+        let mut up = Updated::new(&net, &base, alpha, max_rank).unwrap();
+        let check = |up: &mut Updated, branches: &[Branch]| {
+            let (net, b) = network(&a, branches);
+            let fresh = lu_solve(net.n_dof, &net.k_uu, alpha, &b, 1e-6).unwrap();
+            let x = up.solve(&net, branches, 0.3, alpha, &b, 1e-6)?;
+            let (r, r0) = (
+                residual(net.n_dof, &net.k_uu, alpha, &b, &x),
+                residual(net.n_dof, &net.k_uu, alpha, &b, &fresh),
+            );
+            assert!(r < 1e-10 && r0 < 1e-10, "residual {r} (fresh {r0})");
+            Some(up.ranks.len())
+        };
+        // One contact sliding, then opening, then sliding the other way:
+        // one rank, then the opening's own ranks, then one more.
+        let mut b = base.clone();
+        b[pairs[0]] = Branch::Slide { sign: 1.0 };
+        assert_eq!(check(&mut up, &b), Some(1));
+        // The same branches again: no new rank.
+        assert_eq!(check(&mut up, &b), Some(1));
+        b[pairs[0]] = Branch::Open;
+        // An opening contact loses its whole block, which is spanned by
+        // three rows over its unknowns (`n·ds`, `t·ds` and the slip): three
+        // ranks, which replace the sliding one's as the link's (that one
+        // stays kept).
+        let opened = check(&mut up, &b).expect("an opening contact is three ranks") - 1;
+        assert_eq!(opened, 3);
+        b[pairs[0]] = Branch::Slide { sign: -1.0 };
+        assert_eq!(check(&mut up, &b), Some(opened + 2));
+        let mut kept = opened + 2;
+        // Nine contacts sliding at once pass the rank limit of 8.
+        let mut many = base.clone();
+        for &k in &pairs[1..10] {
+            many[k] = Branch::Slide { sign: 1.0 };
+        }
+        assert_eq!(check(&mut up, &many), None);
+        assert_eq!(up.ranks.len(), kept, "none kept from a refusal");
+        // One contact at a time, each alone: kept until 4 × 8 = 32 ranks.
+        for &k in &pairs[1..] {
+            let mut one = base.clone();
+            one[k] = Branch::Slide { sign: 1.0 };
+            match check(&mut up, &one) {
+                Some(n) => {
+                    kept += 1;
+                    assert_eq!(n, kept);
+                }
+                None => break,
+            }
+        }
+        assert_eq!(kept, 4 * max_rank);
+    }
+}

@@ -820,6 +820,7 @@ fn low_rank_updates_answer_as_fresh_factorisations() {
         "the probe changes branches: {fresh:?}"
     );
     assert_eq!(fresh.factorisations, fresh.passes);
+    let mut factorisations = Vec::new();
     for updates in [1, 8, 1024] {
         let r = run(
             &a,
@@ -840,11 +841,14 @@ fn low_rank_updates_answer_as_fresh_factorisations() {
             r.deps,
             fresh.deps
         );
-        // Updates replace most factorisations; without a limit, all but
-        // the one of each sub-increment.
         assert!(r.factorisations < fresh.passes, "{r:?}");
-        if updates == 1024 {
-            assert_eq!(r.factorisations, r.substeps, "{r:?}");
-        }
+        factorisations.push(r.factorisations);
     }
+    // The larger the rank limit, the fewer factorisations: without one,
+    // one per sub-increment.
+    assert!(
+        factorisations[0] > factorisations[1] && factorisations[1] > factorisations[2],
+        "{factorisations:?}"
+    );
+    assert_eq!(factorisations[2], fresh.substeps);
 }
