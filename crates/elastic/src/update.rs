@@ -336,13 +336,28 @@ mod tests {
         }
         assert_eq!(check(&mut up, &many), None);
         assert_eq!(up.ranks.len(), kept, "none kept from a refusal");
-        // One contact at a time, each alone: kept until 4 × 8 = 32 ranks.
+        // As do eight new ones beside the first, whose rank is kept (spread
+        // out, so that no disc has every contact sliding); seven pass.
+        let mut many = base.clone();
+        many[pairs[0]] = Branch::Slide { sign: -1.0 };
+        for i in 1..=8 {
+            many[pairs[4 * i]] = Branch::Slide { sign: 1.0 };
+        }
+        assert_eq!(check(&mut up, &many), None);
+        many[pairs[32]] = Branch::Stick;
+        assert_eq!(check(&mut up, &many), Some(kept + 7));
+        kept += 7;
+        // One contact at a time, each alone: a new rank for each not kept
+        // already, until 4 × 8 = 32 ranks are.
+        let cached: Vec<usize> = (1..=7).map(|i| pairs[4 * i]).collect();
         for &k in &pairs[1..] {
             let mut one = base.clone();
             one[k] = Branch::Slide { sign: 1.0 };
             match check(&mut up, &one) {
                 Some(n) => {
-                    kept += 1;
+                    if !cached.contains(&k) {
+                        kept += 1;
+                    }
                     assert_eq!(n, kept);
                 }
                 None => break,
