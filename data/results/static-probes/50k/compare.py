@@ -45,7 +45,8 @@ for f in sorted(os.listdir(folder)):
     d = dynamic[i]
     info = r["statics"]
     row = dict(index=i, elevation_deg=d["elevation_deg"], azimuth_deg=d["azimuth_deg"],
-               outcome=info["outcome"], passes=info["passes"], sliding=info["sliding"],
+               outcome=info["outcome"], passes=info["passes"],
+               factorisations=info.get("factorisations", ""), sliding=info["sliding"],
                opening=info["opening"], second_order_work=info["second_order_work"])
     if info["outcome"] != "singular":
         st, dt = r["deps"], vec(d, "deps_")
@@ -61,7 +62,7 @@ for f in sorted(os.listdir(folder)):
     rows.append(row)
 
 os.makedirs(out, exist_ok=True)
-fields = ["index", "elevation_deg", "azimuth_deg", "outcome", "passes", "sliding", "opening",
+fields = ["index", "elevation_deg", "azimuth_deg", "outcome", "passes", "factorisations", "sliding", "opening",
           "second_order_work", "total_rel_error", "plastic_norm_ratio", "plastic_angle_deg",
           "dynamic_plastic_share"]
 with open(os.path.join(out, "per-probe.csv"), "w", newline="") as f:
@@ -97,5 +98,12 @@ if settled:
                 f"{median([r['plastic_angle_deg'] for r in group]):.1f}° |")
     lines += ["", f"Active-set passes of the settled probes: median {median([r['passes'] for r in settled]):.0f}, "
               f"max {max(r['passes'] for r in settled)}."]
+# The outcomes by elevation of the direction.
+lines += ["", "| elevation | directions | settled | " + " | ".join(k for k in sorted(counts) if k != "converged") + " |",
+          "| --- | --- | --- | " + " | ".join("---" for k in counts if k != "converged") + " |"]
+for elevation in sorted({float(r["elevation_deg"]) for r in rows}):
+    ring = [r for r in rows if float(r["elevation_deg"]) == elevation]
+    lines.append(f"| {elevation:g}° | {len(ring)} | {sum(r['outcome'] == 'converged' for r in ring)} | "
+                 + " | ".join(str(sum(r["outcome"] == k for r in ring)) for k in sorted(counts) if k != "converged") + " |")
 open(os.path.join(out, "per-state.md"), "w").write("\n".join(lines) + "\n")
 print("\n".join(lines))

@@ -7,6 +7,7 @@ package (`pip install ./python`):
 import sys
 
 import noncoax
+import pandas as pd
 
 static = noncoax.read_run(sys.argv[1])
 dynamic = noncoax.read_run(sys.argv[2])
@@ -14,10 +15,14 @@ state = "eta030"
 s = static.probes_of(state)
 d = dynamic.probes_of(state).set_index("index").loc[s["index"]].reset_index()
 settled = s["converged"].to_numpy()
+# The static probes with each flagged one replaced by its dynamic twin (as
+# `probes.static_unstable = "dynamic"` would run it).
+mixed = pd.concat([s[settled], d[~settled]]).sort_values("index")
 rows = [
     ("dynamic, the same directions", d, None),
     ("dynamic, the directions whose static probe settled", d[settled], None),
     ("static, settled", s, None),
+    ("static, the flagged ones run dynamically", mixed, None),
 ]
 print(f"| probes | n | K1·k̄ | K2·k̄ | M̂1 | N̂1 |")
 print("| --- | --- | --- | --- | --- | --- |")
