@@ -50,6 +50,8 @@ for seed in sorted(os.listdir(os.path.join(root, static_name))):
                 total_rel_error=total_err, plastic_rel_error=plastic_err,
                 plastic_norm_ratio=plastic_ratio,
                 dynamic_plastic_share=norm(dp) / norm(dt),
+                total_static=norm(st), total_dynamic=norm(dt),
+                plastic_static=norm(sp), plastic_dynamic=norm(dp),
             ))
 
 os.makedirs(out, exist_ok=True)

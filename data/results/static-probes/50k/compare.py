@@ -58,13 +58,15 @@ for f in sorted(os.listdir(folder)):
             plastic_angle_deg=math.degrees(math.acos(max(-1.0, min(1.0,
                 (sp[0] * dp[0] + sp[1] * dp[1] + 2 * sp[2] * dp[2]) / max(norm(sp) * norm(dp), 1e-300))))),
             dynamic_plastic_share=norm(dp) / norm(dt),
+            total_static=norm(st), total_dynamic=norm(dt),
+            plastic_static=norm(sp), plastic_dynamic=norm(dp),
         )
     rows.append(row)
 
 os.makedirs(out, exist_ok=True)
 fields = ["index", "elevation_deg", "azimuth_deg", "outcome", "passes", "factorisations", "sliding", "opening",
           "second_order_work", "total_rel_error", "plastic_norm_ratio", "plastic_angle_deg",
-          "dynamic_plastic_share"]
+          "dynamic_plastic_share", "total_static", "total_dynamic", "plastic_static", "plastic_dynamic"]
 with open(os.path.join(out, "per-probe.csv"), "w", newline="") as f:
     w = csv.DictWriter(f, fieldnames=fields)
     w.writeheader()
