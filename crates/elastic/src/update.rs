@@ -5,7 +5,8 @@
 //! and columns of its two discs only. The tangent of a set of branches is
 //! that of the set factorised plus one low-rank term per contact whose
 //! branch differs: rank 1 for a contact that starts or stops sliding (only
-//! its tangential force changes), a few for one that opens. Woodbury's
+//! its tangential force changes), 3 for one that opens (its block is
+//! spanned by `n·ds`, `t·ds` and the slip). Woodbury's
 //! identity solves the updated tangent with the kept factors:
 //! `(K + U·Vᵀ)⁻¹·b = y − Z·(I + Vᵀ·Z)⁻¹·Vᵀ·y`, with `y = K⁻¹·b` and
 //! `Z = K⁻¹·U`, a column of `Z` per rank, solved once and kept for as long
@@ -14,8 +15,8 @@
 //!
 //! The answer is held to the residual a fresh solve is held to, against
 //! the updated tangent; where it fails (the capacitance `I + Vᵀ·Z` near
-//! singular), or the rank of the update would pass its limit, the caller
-//! factorises afresh.
+//! singular), or the rank of the update would pass its limit (or the
+//! ranks kept four times it), the caller factorises afresh.
 
 use crate::network::{Branch, Network, Row, contribution};
 use crate::solve::{Factored, dense_solve, residual};
