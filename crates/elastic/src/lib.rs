@@ -35,6 +35,12 @@ mod network;
 mod solve;
 mod update;
 
+// The networks of the integration tests, for the unit tests too.
+#[cfg(test)]
+#[allow(dead_code)]
+#[path = "../tests/builders.rs"]
+mod builders;
+
 pub use increment::{BranchCounts, IncrementOptions, IncrementResponse, Outcome, stress_increment};
 pub use network::{Branch, Law, Link, Network, NetworkOptions};
 pub use solve::{ElasticTensor, Moduli, elastic_tensor, elastic_tensor_with};

@@ -233,49 +233,18 @@ fn norm(a: &Row) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::builders::triangular;
     use crate::network::{Law, NetworkOptions};
     use crate::solve::{lu_solve, residual};
-    use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
-    use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+    use dem_cell::Assembly;
 
-    /// A triangular lattice of 12 discs of radius 1 at spacing 1.98 (36
-    /// contacts), after one force evaluation; a modulus of 1,000, so that
-    /// the rank threshold is tested on a stiffness other than 1.
+    /// The regular triangular lattice of 12 discs at spacing 1.98 (36
+    /// contacts) of the tests' builders, with a modulus of 1,000, so that
+    /// the rank threshold is tested on a stiffness other than 1 (the
+    /// network's forces follow from the geometry).
     fn lattice() -> Assembly {
-        let (l, h) = (1.98, 1.98 * 3f64.sqrt() / 2.0);
-        let centres: Vec<Vec2> = (0..12)
-            .map(|k| {
-                let (i, j) = (k % 3, k / 3);
-                let shift = if j % 2 == 1 { 0.5 * l } else { 0.0 };
-                Vec2::new(0.3 + l * i as f64 + shift, 0.3 + h * j as f64)
-            })
-            .collect();
-        let law = ContactLaw {
-            young: 1e3,
-            stiffness_ratio: 0.5,
-            friction: Friction::NoSliding,
-        };
-        let params = Params {
-            law,
-            dt: 1e-3,
-            damping: 0.2,
-            skin: 0.1,
-        };
-        let config = ServoConfig {
-            gain: 0.3,
-            max_rate: 1e-3,
-            stiffness_interval: 20,
-            stiffness_floor: 1e-4,
-            stress_tol: 1e-3,
-            stall_steps: 50_000,
-        };
-        let mut a = Assembly::new(
-            State::new(Discs::at_rest(&centres, &[1.0; 12], 1.0), params),
-            Cell::rectangle(3.0 * l, 4.0 * h),
-            Servo::new([Control::StrainRate(0.0); 3], config),
-        );
-        a.step(&mut Stepper::new(Execution::Serial), Request::ALL)
-            .unwrap();
+        let mut a = triangular(1.98, 1.98, 0.5);
+        a.state.params.law.young = 1e3;
         a
     }
 

@@ -1,7 +1,8 @@
 //! Networks built from a few discs, shared by the tests of the static
-//! elastic tensor (`networks.rs`) and of the incremental response
-//! (`increment.rs`): a rectangular periodic cell after one force
-//! evaluation, square lattices, and the two-disc basis.
+//! elastic tensor (`networks.rs`), of the incremental response
+//! (`increment.rs`) and of the low-rank updates (the unit tests of
+//! `src/update.rs`): a rectangular periodic cell after one force
+//! evaluation, square and triangular lattices, and the two-disc basis.
 
 use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig};
 use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
@@ -106,6 +107,32 @@ pub fn two_disc_basis(row_shift: f64, b_lift: f64) -> Assembly {
         3.0 * SY,
         0.8,
         Friction::NoSliding,
+    )
+}
+
+/// A triangular (centred rectangular) lattice of discs of radius 1: rows
+/// of 3 discs at spacing `a`, 4 rows `b = √(l_d² − a²/4)` apart, the odd
+/// rows shifted by `a/2`, so that each disc touches its two neighbours in
+/// the row across `a` (family 0, `φ = 0`) and four in the rows above and
+/// below across `l_d` (family 1 at `φ = +φ_d`, family 2 at `φ = π − φ_d`).
+/// 12 discs, 12 contacts of each family. `a = l_d` is the regular
+/// triangular lattice, with an area per disc `A = (√3/2)·L²`.
+pub fn triangular(a: f64, ld: f64, stiffness_ratio: f64) -> Assembly {
+    let b = (ld * ld - 0.25 * a * a).sqrt();
+    let mut centres = Vec::new();
+    for j in 0..4 {
+        for i in 0..3 {
+            let shift = if j % 2 == 1 { 0.5 * a } else { 0.0 };
+            centres.push(Vec2::new(0.3 + a * i as f64 + shift, 0.3 + b * j as f64));
+        }
+    }
+    assembly(
+        &centres,
+        &[1.0; 12],
+        3.0 * a,
+        4.0 * b,
+        stiffness_ratio,
+        Friction::Coulomb(0.3),
     )
 }
 
