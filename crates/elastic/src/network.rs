@@ -143,8 +143,6 @@ pub struct Network {
     pub links: Vec<Link>,
     /// The geometry of each link, for its contribution on another branch.
     pub(crate) geometry: Vec<Geometry>,
-    /// The cell's area.
-    pub(crate) area: f64,
     /// 1 with the terms of the carried forces, 0 without.
     pub(crate) geo: f64,
     /// The contact law.
@@ -157,12 +155,8 @@ struct Pair {
     k: usize,
     a: usize,
     b: usize,
-    /// Branch vector from `a` to (the image of) `b`.
-    l: Vec2,
-    /// Overlap.
-    overlap: f64,
-    /// Tangential force (history).
-    ft: f64,
+    /// Its branch vector, overlap, history and radii.
+    g: Geometry,
 }
 
 /// A row over the local variables of a contact: `u_a, u_a, θ_a, u_b, u_b,
@@ -211,9 +205,13 @@ impl Network {
                     k,
                     a,
                     b,
-                    l,
-                    overlap,
-                    ft: c.ft[k],
+                    g: Geometry {
+                        l,
+                        overlap,
+                        ft: c.ft[k],
+                        ra: discs.radius[a],
+                        rb: discs.radius[b],
+                    },
                 });
             }
         }
@@ -248,6 +246,8 @@ impl Network {
                 }
             }
         }
+        let area = h.det();
+        let geo = if opts.geometric { 1.0 } else { 0.0 };
         let mut net = Network {
             n_discs: n,
             rattlers: kept.iter().filter(|&&k| !k).count(),
@@ -264,22 +264,11 @@ impl Network {
             dof: Vec::new(),
             links: Vec::with_capacity(pairs.len()),
             geometry: Vec::with_capacity(pairs.len()),
-            area: 0.0,
-            geo: 0.0,
+            geo,
             law,
         };
-        let area = h.det();
-        let geo = if opts.geometric { 1.0 } else { 0.0 };
         let mut moment = [0.0; 3];
         for p in pairs {
-            let (ra, rb) = (discs.radius[p.a], discs.radius[p.b]);
-            let geom = Geometry {
-                l: p.l,
-                overlap: p.overlap,
-                ft: p.ft,
-                ra,
-                rb,
-            };
             let (branch, mu) = match contact_law {
                 Law::Elastic => (Branch::Stick, f64::INFINITY),
                 Law::Branches { branches, mu } => (branches[p.k], mu),
@@ -292,7 +281,7 @@ impl Network {
                 dof[p.b][1],
                 dof[p.b][2],
             ];
-            let part = contribution(&law, &geom, branch, mu, geo);
+            let part = contribution(&law, &p.g, branch, mu, geo);
             let constant = branch == Branch::Open;
             for (m_row, row) in part.rows.iter().enumerate() {
                 let r = cols[m_row];
@@ -323,9 +312,9 @@ impl Network {
             }
             if constant {
                 let d_f = part.released_force;
-                net.s_0[0] -= d_f.x * p.l.x / area;
-                net.s_0[1] -= d_f.y * p.l.y / area;
-                net.s_0[2] -= SQRT_2 * 0.5 * (d_f.x * p.l.y + d_f.y * p.l.x) / area;
+                net.s_0[0] -= d_f.x * p.g.l.x / area;
+                net.s_0[1] -= d_f.y * p.g.l.y / area;
+                net.s_0[2] -= SQRT_2 * 0.5 * (d_f.x * p.g.l.y + d_f.y * p.g.l.x) / area;
             }
             let force = part.force;
             net.links.push(Link {
@@ -334,18 +323,15 @@ impl Network {
                 normal: part.normal,
                 slip: part.slip,
                 f_n: part.f_n,
-                f_t: p.ft,
+                f_t: p.g.ft,
                 k_n: part.k_n,
                 k_t: part.k_t,
             });
-            net.geometry.push(geom);
-            moment[0] += force.x * p.l.x;
-            moment[1] += force.y * p.l.y;
-            moment[2] += SQRT_2 * 0.5 * (force.x * p.l.y + force.y * p.l.x);
+            net.geometry.push(p.g);
+            moment[0] += force.x * p.g.l.x;
+            moment[1] += force.y * p.g.l.y;
+            moment[2] += SQRT_2 * 0.5 * (force.x * p.g.l.y + force.y * p.g.l.x);
         }
-        net.area = area;
-        net.geo = geo;
-        net.law = law;
         net.sigma = moment.map(|m| -m / area);
         net.dof = dof;
         // The area grows with tr ε: dσ gains −σ·(e_xx + e_yy).
