@@ -11,6 +11,17 @@ use crate::common;
 
 use common::copy_dir;
 
+/// The stored result of direction `index`'s total probe of `eta015` in `run`.
+fn direction_result(run: &RunDir, index: usize) -> ProbeResult {
+    let task = Task {
+        state: "eta015".into(),
+        kind: Kind::Direction,
+        direction: index,
+        twin: Twin::Total,
+    };
+    read_json(&task.result_path(run)).unwrap()
+}
+
 fn norm(a: &[f64; 3]) -> f64 {
     plasticity::Sym2::new(a[0], a[1], a[2]).norm()
 }
@@ -50,13 +61,7 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
         // target to the linearisation over a sub-increment (second order
         // in a probe of 1e-2·p: well below 1e-3 of it).
         assert_eq!(s.steps, 0);
-        let task = Task {
-            state: "eta015".into(),
-            kind: Kind::Direction,
-            direction: s.index,
-            twin: Twin::Total,
-        };
-        let r: ProbeResult = read_json(&task.result_path(&stat)).unwrap();
+        let r = direction_result(&stat, s.index);
         let info = r
             .statics
             .as_ref()
@@ -124,13 +129,7 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     let mu = scene.friction.shearing.friction().unwrap().mu();
     let (mut passes, mut factorisations) = (0, 0);
     for s in &rows {
-        let task = Task {
-            state: "eta015".into(),
-            kind: Kind::Direction,
-            direction: s.index,
-            twin: Twin::Total,
-        };
-        let r: ProbeResult = read_json(&task.result_path(&stat)).unwrap();
+        let r = direction_result(&stat, s.index);
         let info = r.statics.as_ref().unwrap();
         let opts = elastic::IncrementOptions {
             mu,
@@ -192,16 +191,7 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     common::probe(&fallback).unwrap();
     let fb: Vec<ProbeRow> = read_csv(&fallback.probe_csv("eta015")).unwrap();
     for (f, s) in fb.iter().zip(&rows) {
-        let r: ProbeResult = read_json(
-            &Task {
-                state: "eta015".into(),
-                kind: Kind::Direction,
-                direction: f.index,
-                twin: Twin::Total,
-            }
-            .result_path(&fallback),
-        )
-        .unwrap();
+        let r = direction_result(&fallback, f.index);
         let fell_back = r.statics.as_ref().unwrap().fell_back;
         assert_eq!(fell_back, flagged.contains(&f.index));
         if fell_back {
