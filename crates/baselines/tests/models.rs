@@ -25,6 +25,12 @@ fn generator() -> SyntheticProbes {
     SyntheticProbes::new(sigma(), isotropic_compliance(0.4, 1.1))
 }
 
+/// `c` scaled to unit norm, as the rules keep their directions.
+fn unit(c: Components) -> Components {
+    let n = c.norm();
+    Components::new(c.d / n, c.s / n, c.q / n)
+}
+
 fn n1() -> Components {
     Components::new(0.35, 1.0, 0.0)
 }
@@ -96,10 +102,11 @@ fn tiny(score: &Score) -> bool {
 fn coaxial_rule_recovers_its_generating_model() {
     let set = set_of(&coaxial());
     let cal = CoaxialRule::calibrate(&set).unwrap();
-    let (got, want) = (cal.model, coaxial());
-    assert!((got.k1() - want.k1()).abs() < 1e-8 * want.k1());
-    assert!((got.n1() - want.n1()).norm() < 1e-8);
-    assert!((got.m1() - want.m1()).norm() < 1e-8);
+    let got = cal.model;
+    // Against the generating numbers, not the generator's accessors.
+    assert!((got.k1() - 2.5).abs() < 1e-8 * 2.5);
+    assert!((got.n1() - unit(n1())).norm() < 1e-8);
+    assert!((got.m1() - unit(Components::new(-0.1, 0.9, 0.0))).norm() < 1e-8);
     assert_eq!(got.m1().q, 0.0);
     assert!(tiny(&score(&got, &set).unwrap()));
 }
@@ -108,11 +115,11 @@ fn coaxial_rule_recovers_its_generating_model() {
 fn hashiguchi_rule_recovers_its_generating_model() {
     let set = set_of(&hashiguchi());
     let cal = HashiguchiRule::calibrate(&set).unwrap();
-    let (got, want) = (cal.model, hashiguchi());
-    assert!((got.k1() - want.k1()).abs() < 1e-8 * want.k1());
-    assert!((got.k2() - want.k2()).abs() < 1e-8 * want.k2());
-    assert!((got.n1() - want.n1()).norm() < 1e-8);
-    assert!((got.m1() - want.m1()).norm() < 1e-8);
+    let got = cal.model;
+    assert!((got.k1() - 2.5).abs() < 1e-8 * 2.5);
+    assert!((got.k2() - 0.7).abs() < 1e-8 * 0.7);
+    assert!((got.n1() - unit(n1())).norm() < 1e-8);
+    assert!((got.m1() - unit(Components::new(-0.1, 0.9, 0.0))).norm() < 1e-8);
     assert!(tiny(&score(&got, &set).unwrap()));
 }
 
@@ -164,6 +171,35 @@ fn on_non_coaxial_probes_the_non_coaxial_rule_wins() {
     assert!(out(hash) > 0.05, "{}", out(hash));
     assert!(out(coax) > out(hash), "{} vs {}", out(coax), out(hash));
     assert!(all(coax) > all(hash) && all(hash) > 100.0 * all(nc));
+    // The rows' parameters: compliances times k̄ = 100, unit directions as
+    // [d, s, q]; the coaxial rule has K2 = 0 and double shearing none.
+    let close =
+        |got: Option<f64>, want: f64| (got.unwrap() - want).abs() < 1e-6 * want.abs().max(1.0);
+    assert!(
+        close(nc.k1_kbar, 250.0) && close(nc.k2_kbar, 70.0),
+        "{nc:?}"
+    );
+    assert_eq!(coax.k2_kbar, Some(0.0));
+    let n = unit(n1());
+    for r in [nc, hash] {
+        let got = r.n1.unwrap();
+        assert!(
+            (0..3).all(|k| (got[k] - [n.d, n.s, n.q][k]).abs() < 1e-8),
+            "{r:?}"
+        );
+    }
+    let m = unit(Components::new(-0.1, 0.9, 0.4));
+    let got = nc.m1.unwrap();
+    assert!(
+        (0..3).all(|k| (got[k] - [m.d, m.s, m.q][k]).abs() < 1e-8),
+        "{nc:?}"
+    );
+    let ds = &rows[3];
+    assert_eq!(
+        (ds.k1_kbar, ds.k2_kbar, ds.m1, ds.n1),
+        (None, None, None, None)
+    );
+    assert!(nc.a.is_none() && ds.a.is_some());
 }
 
 #[test]
@@ -421,4 +457,28 @@ fn degenerate_probes_are_errors() {
         score(&coaxial(), &iso),
         Err(BaselineError::Fit(FitError::Basis(_)))
     ));
+}
+
+#[test]
+fn a_set_without_out_of_plane_probes_is_scored_on_its_in_plane_ones() {
+    // The coaxial rule's in-plane probes alone, scored by the same rule
+    // with K1 doubled: the overall score is the in-plane one, and there is
+    // no out-of-plane score.
+    let full = set_of(&coaxial());
+    let b = basis();
+    let in_plane: Vec<_> = full
+        .samples
+        .iter()
+        .filter(|s| b.components(&s.dsigma).q.abs() <= IN_PLANE_TOLERANCE * s.dsigma.norm())
+        .copied()
+        .collect();
+    assert!(in_plane.len() > 10 && in_plane.len() < full.samples.len());
+    let set = ProbeSet::new("s", full.sigma, in_plane.clone());
+    let doubled = CoaxialRule::new(5.0, n1(), Components::new(-0.1, 0.9, 0.0)).unwrap();
+    let sc = score(&doubled, &set).unwrap();
+    assert_eq!((sc.n_in, sc.n_out), (in_plane.len(), 0));
+    assert_eq!(sc.rms_out_of_plane, None);
+    let rms = sc.rms_in_plane.unwrap();
+    assert!(rms > 0.1, "{rms}");
+    assert_eq!(sc.rms_all, Some(rms));
 }

@@ -234,3 +234,75 @@ fn fabric_coordination_and_rattlers_of_a_hand_made_cluster() {
     );
     assert!((s.porosity - (1.0 - 6.0 * PI / 400.0)).abs() < 1e-15);
 }
+
+#[test]
+fn fabric_of_an_oblique_pair_and_of_states_without_contacts() {
+    // Two touching discs along 30° and a loose third: one contact, whose
+    // normal n = (cos 30°, sin 30°) makes Φ = n⊗n = (¾, ¼, √3/4), with
+    // principal values 1 and 0 (a = 2) and its major axis at 30°. Both
+    // discs of the pair have one contact: all three are rattlers.
+    let d = 2.0 - 0.01;
+    let (s30, c30) = (PI / 6.0).sin_cos();
+    let o = Vec2::new(5.0, 5.0);
+    let a = at_rest(
+        &[o, o + Vec2::new(c30 * d, s30 * d), Vec2::new(15.0, 15.0)],
+        &[1.0; 3],
+        Cell::rectangle(20.0, 20.0),
+        Friction::Coulomb(0.5),
+        1.0,
+    );
+    let s = a.summary();
+    assert_eq!(s.n_contacts, 1);
+    let [xx, yy, xy] = s.fabric;
+    for (got, want) in [(xx, 0.75), (yy, 0.25), (xy, 3f64.sqrt() / 4.0)] {
+        assert!((got - want).abs() < 1e-15, "{:?}", s.fabric);
+    }
+    assert!((s.anisotropy - 2.0).abs() < 1e-12, "{}", s.anisotropy);
+    assert!(
+        (s.fabric_angle - PI / 6.0).abs() < 1e-12,
+        "{}",
+        s.fabric_angle
+    );
+    assert!((s.coordination - 2.0 / 3.0).abs() < 1e-15);
+    assert_eq!(s.rattlers, 3);
+    assert_eq!(s.coordination_no_rattlers, 0.0);
+    // No contact at all: a zero fabric, not 0/0.
+    let apart = at_rest(
+        &[Vec2::new(2.0, 2.0), Vec2::new(12.0, 12.0)],
+        &[1.0; 2],
+        Cell::rectangle(20.0, 20.0),
+        Friction::Coulomb(0.5),
+        1.0,
+    );
+    let s = apart.summary();
+    assert_eq!((s.n_contacts, s.rattlers), (0, 2));
+    assert_eq!(s.fabric, [0.0; 3]);
+    assert_eq!(
+        (s.anisotropy, s.coordination, s.coordination_no_rattlers),
+        (0.0, 0.0, 0.0)
+    );
+    // No disc at all.
+    let empty = dem_cell::summary(&State::new(Discs::new(), apart.state.params), &apart.cell.h);
+    assert_eq!((empty.n_contacts, empty.rattlers), (0, 0));
+    assert_eq!(
+        (empty.coordination, empty.coordination_no_rattlers),
+        (0.0, 0.0)
+    );
+}
+
+#[test]
+fn the_love_weber_stress_and_its_asymmetry_by_hand() {
+    // M = Σ f⊗l = [[4, 1], [3, 2]] over an area of 2: σ = −M/2, its
+    // symmetric part (−2, −1, −1) of norm √(4 + 1 + 2) = √7, and the
+    // asymmetry |σxy − σyx|/(2|σ|) = |−½ + 3/2|/(2√7) = 1/(2√7).
+    let (sym, asym) = love_weber(&Mat2::new(4.0, 1.0, 3.0, 2.0), 2.0);
+    assert_eq!(sym, Sym2::new(-2.0, -1.0, -1.0));
+    assert!((asym - 1.0 / (2.0 * 7f64.sqrt())).abs() < 1e-15, "{asym}");
+    // The sign of the skew part does not matter; a zero moment has none.
+    let (_, flipped) = love_weber(&Mat2::new(4.0, 3.0, 1.0, 2.0), 2.0);
+    assert_eq!(flipped, asym);
+    assert_eq!(
+        love_weber(&Mat2::ZERO, 2.0),
+        (Sym2::new(0.0, 0.0, 0.0), 0.0)
+    );
+}

@@ -75,3 +75,26 @@ fn no_finite_friction_no_mobilisation() {
         None
     );
 }
+
+#[test]
+fn mobilisation_divides_by_the_cone_of_each_contact() {
+    // At the limit at f_n = 1; inside the cone at f_n = 2 (0.3 of μ·f_n =
+    // 1) and at f_n = 4 (0.1 of 2): one of three at the limit, an odd
+    // split.
+    let s = state(
+        Friction::Coulomb(0.5),
+        &[(0.5, 1.0), (-0.3, 2.0), (0.2, 4.0)],
+    );
+    let m = mobilisation(&s).unwrap();
+    assert_eq!(m.contacts, 3);
+    assert_eq!(m.sliding_fraction, 1.0 / 3.0);
+    assert_eq!(m.near_limit_fraction, 1.0 / 3.0);
+    assert!(
+        (m.mean - (1.0 + 0.3 + 0.1) / 3.0).abs() < 1e-15,
+        "{}",
+        m.mean
+    );
+    assert_eq!(m.histogram[9], 1.0 / 3.0);
+    assert_eq!(m.histogram[3], 1.0 / 3.0);
+    assert_eq!(m.histogram[1], 1.0 / 3.0);
+}
