@@ -385,3 +385,114 @@ fn condition_estimate(
     }
     norm_k * estimate
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builders::triangular;
+    use crate::network::NetworkOptions;
+
+    /// A square matrix as its size and `(row, col, value)` entries.
+    type Entries = (usize, Vec<(usize, usize, f64)>);
+
+    /// `‖A‖₁` (the largest column sum) of the inverse of the `n × n` matrix
+    /// of `entries`, column by column: `A⁻¹·e_j` for every `j`, not
+    /// Hager's few solves.
+    fn inverse_norm1(n: usize, entries: &[(usize, usize, f64)]) -> f64 {
+        let b: Vec<Vec<f64>> = (0..n)
+            .map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect())
+            .collect();
+        let x = lu_solve(n, entries, 0.0, &b, 1e-12).unwrap();
+        x.iter()
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    /// Hager's estimate against the condition number computed column by
+    /// column: on a diagonal matrix (where it is exact by construction,
+    /// after one step to the largest column of the inverse) and on a
+    /// non-symmetric tridiagonal one whose transposed solves differ from
+    /// its solves.
+    #[test]
+    fn the_condition_estimate_is_the_one_norm_condition_number() {
+        let cases: Vec<Entries> = vec![
+            (4, vec![(0, 0, 8.0), (1, 1, 0.5), (2, 2, 2.0), (3, 3, 4.0)]),
+            (
+                6,
+                (0..6)
+                    .flat_map(|i| {
+                        let mut e = vec![(i, i, 3.0 + i as f64)];
+                        if i + 1 < 6 {
+                            e.push((i, i + 1, -2.5));
+                            e.push((i + 1, i, 0.4 * (i as f64 + 1.0)));
+                        }
+                        e
+                    })
+                    .collect(),
+            ),
+        ];
+        for (n, entries) in cases {
+            let k = compressed(n, entries.iter().copied());
+            let norm_k = (0..n)
+                .map(|j| {
+                    entries
+                        .iter()
+                        .filter(|e| e.1 == j)
+                        .map(|e| e.2.abs())
+                        .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            let exact = norm_k * inverse_norm1(n, &entries);
+            let f = k.sp_lu().unwrap();
+            let estimate = condition_estimate(
+                &k,
+                |m| f.solve_in_place(m.as_mut()),
+                |m| f.solve_transpose_in_place(m.as_mut()),
+                n,
+            );
+            assert!(
+                (estimate - exact).abs() < 1e-12 * exact,
+                "n = {n}: estimate {estimate} against {exact}"
+            );
+        }
+    }
+
+    /// The condensed stiffness is refused unless its symmetric part is
+    /// positive definite, even where its determinant is positive: two
+    /// directions giving way (minors −, +, +) or the second and third
+    /// (+, −, +) are caught by the leading minors, not by the determinant.
+    #[test]
+    fn a_condensed_stiffness_with_two_directions_giving_way_is_refused() {
+        let a = triangular(1.98, 1.98, 0.5);
+        let mut net = Network::build(&a.state, &a.cell.h, NetworkOptions::default()).unwrap();
+        // No coupling to the discs: the condensed stiffness is `S_e`.
+        net.k_ue.iter_mut().for_each(|r| *r = [0.0; 3]);
+        net.s_u
+            .iter_mut()
+            .for_each(|r| r.iter_mut().for_each(|v| *v = 0.0));
+        let condensed = |s_e: [[f64; 3]; 3]| {
+            let mut n = net.clone();
+            n.s_e = s_e;
+            condense(&n, 1.0)
+        };
+        let ok = condensed([[2.0, 0.5, 0.0], [0.5, 3.0, 0.0], [0.0, 0.0, 1.0]]).unwrap();
+        assert_eq!(ok.stiffness[0], [2.0, 0.5, 0.0]);
+        for s_e in [
+            [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
+            // Positive diagonal, determinant > 0, a negative 2×2 minor.
+            [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, -1.0]],
+        ] {
+            assert!(det3(&s_e) > 0.0);
+            match condensed(s_e) {
+                Err(StaticError::CondensedSingular { det }) => assert_eq!(det, det3(&s_e)),
+                other => panic!("{s_e:?}: {other:?}"),
+            }
+        }
+        // A positive-definite symmetric part with an antisymmetric part
+        // whose own minors would be negative is accepted: only the
+        // symmetric part counts.
+        let skew = [[1.0, 3.0, 0.0], [-3.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!(condensed(skew).is_ok());
+    }
+}
