@@ -483,3 +483,101 @@ pub(crate) fn contribution(
         k_t: kt0,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dem_core::{Friction, PairMotion};
+
+    /// The generalised forces `[a: x, y, θ; b: x, y, θ]` and the Mandel
+    /// components of `f ⊗ l` (symmetric part) of one contact after the
+    /// engine's own law (`ContactLaw::disc_disc`, one step of `dt = 1`)
+    /// moves it by `s·v`, `v` over the local unknowns and the Mandel strain.
+    fn engine(law: &ContactLaw, g: &Geometry, v: &Row, s: f64) -> ([f64; 6], [f64; 3]) {
+        let e = [v[6] * s, v[7] * s, v[8] * s];
+        let el = Vec2::new(
+            e[0] * g.l.x + e[2] / SQRT_2 * g.l.y,
+            e[2] / SQRT_2 * g.l.x + e[1] * g.l.y,
+        );
+        let ds = Vec2::new(v[3] - v[0], v[4] - v[1]) * s + el;
+        let sep = g.l + ds;
+        let motion = PairMotion {
+            vrel: ds,
+            spin_a: v[2] * s,
+            spin_b: v[5] * s,
+        };
+        let c = law
+            .disc_disc(g.ra, g.rb, sep, g.ft, 1.0, || motion)
+            .expect("in contact");
+        let f = c.force();
+        (
+            [-f.x, -f.y, -c.arm_a * c.f_t, f.x, f.y, -c.arm_b * c.f_t],
+            [
+                f.x * sep.x,
+                f.y * sep.y,
+                SQRT_2 * 0.5 * (f.x * sep.y + f.y * sep.x),
+            ],
+        )
+    }
+
+    /// A contact carrying a tangential force as well as its normal one, of
+    /// unequal discs, at an oblique branch, with the terms of the carried
+    /// forces: every entry of its tangent and of its stress rows is the
+    /// derivative of the engine's law, by central differences. The terms
+    /// of `f_t` (its share of the turning force, of the normal force's and
+    /// the torques' derivatives and of the stress) are of the order of
+    /// `f_t/(k_n·d)` of the springs', 1e-3 here, against a difference
+    /// error of 1e-9: the check sees each of them.
+    #[test]
+    fn the_tangent_of_a_contact_carrying_a_tangential_force_is_the_engines_derivative() {
+        let law = ContactLaw {
+            young: 1e3,
+            stiffness_ratio: 0.7,
+            friction: Friction::NoSliding,
+        };
+        let (ra, rb) = (1.0, 0.6);
+        let overlap = 4e-3;
+        let (s, c) = 0.5f64.sin_cos();
+        let l = Vec2::new(c, s) * (ra + rb - overlap);
+        let f_n = law.normal_stiffness(ra, rb) * overlap;
+        for ft in [0.4 * f_n, -0.7 * f_n] {
+            let g = Geometry {
+                l,
+                overlap,
+                ft,
+                ra,
+                rb,
+            };
+            let k = contribution(&law, &g, Branch::Stick, 0.0, 1.0);
+            // At the state the engine's force is the contribution's.
+            let (g0, _) = engine(&law, &g, &[0.0; 9], 0.0);
+            assert!(
+                (g0[3] - k.force.x).abs() < 1e-14 * f_n && (g0[4] - k.force.y).abs() < 1e-14 * f_n
+            );
+            let scale = law.normal_stiffness(ra, rb);
+            let h = 1e-6;
+            for j in 0..9 {
+                let mut v = [0.0; 9];
+                v[j] = 1.0;
+                let (gp, tp) = engine(&law, &g, &v, h);
+                let (gm, tm) = engine(&law, &g, &v, -h);
+                for i in 0..6 {
+                    let fd = (gp[i] - gm[i]) / (2.0 * h);
+                    assert!(
+                        (k.rows[i][j] - fd).abs() < 1e-8 * scale,
+                        "f_t = {ft}: row {i}, unknown {j}: {} against {fd}",
+                        k.rows[i][j]
+                    );
+                }
+                for m in 0..3 {
+                    let fd = (tp[m] - tm[m]) / (2.0 * h);
+                    assert!(
+                        (k.stress[m][j] - fd).abs() < 1e-8 * scale,
+                        "f_t = {ft}: stress {m}, unknown {j}: {} against {fd}",
+                        k.stress[m][j]
+                    );
+                }
+            }
+        }
+    }
+}
