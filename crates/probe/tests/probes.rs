@@ -301,8 +301,12 @@ fn the_setup_of_a_run_is_the_scenes_increment_ramp_caps_and_numerics() {
     assert_eq!(null.stage.max_steps, 4 * s.probes.ramp_steps);
     assert_eq!(null.stage.min_steps, 4 * s.probes.ramp_steps);
     assert_eq!(null.stage.unbalanced_tol, 0.0);
-    // Following `[integration]`: the state's own step and damping.
+    // Following `[integration]`: the state's own step and damping; a
+    // hold after the ramp lengthens the shortest probe.
     let mut t = scene();
+    t.probes.hold_steps = 300;
+    let held = setup(&t, &task(Kind::Direction, 0, Twin::Total), a).unwrap();
+    assert_eq!(held.stage.min_steps, t.probes.ramp_steps + 300);
     t.probes.dt_safety = Inherited::INTEGRATION;
     t.probes.damping = Inherited::INTEGRATION;
     let own = setup(&t, &task(Kind::Direction, 0, Twin::Total), a).unwrap();
@@ -501,6 +505,29 @@ fn a_static_probe_of_the_lattice_gives_its_strain_by_hand_and_a_failed_one_falls
     assert!(fell.steps > 0, "run dynamically: {fell:?}");
     assert_ne!(fell.deps, flagged.deps);
     assert_eq!(fell.sigma0, record.sigma);
+    // The scene's sub-increments and friction reach the solve. The y
+    // contacts open where σyy reaches zero, 0.8/1.5 = 0.533 of the
+    // increment, and the x contacts at 1.2/1.5 = 0.8: with 8 sub-increments
+    // the solve fails in one of sub-increments 4 to 6 (from 0), with the
+    // default 4 in 2 or 3.
+    let failed = |substeps: usize| {
+        let mut e = s.clone();
+        e.probes.static_substeps = substeps;
+        let r = run_task(&e, &run, &open).unwrap();
+        r.statics.unwrap().failed_substep.unwrap()
+    };
+    assert!((2..=3).contains(&failed(4)), "{}", failed(4));
+    assert!((4..=6).contains(&failed(8)), "{}", failed(8));
+    // The pole shears the lattice by 1e-2·p/√2, carried by tangential
+    // forces of about 0.007/1.2 = 0.006 of the normal ones: with μ = 0.003
+    // contacts slide, with the scene's μ = 0.577 none does.
+    let pole = task(Kind::Direction, 4, Twin::Total);
+    let mut e = scene();
+    e.probes.method = ProbeMethod::Static;
+    let sliding = |e: &Scene| run_task(e, &run, &pole).unwrap().statics.unwrap().sliding;
+    assert_eq!(sliding(&e), 0);
+    e.friction.shearing = probe::scene::Mu::Value(0.003);
+    assert!(sliding(&e) > 0);
 }
 
 /// A result written by hand: the given strains, converged unless `fails`.
