@@ -677,6 +677,15 @@ fn the_table_and_the_self_checks_of_a_state_are_those_of_its_results() {
     // doubled directions or a null probe, neither check.
     let c1 = basic_checks(&s, &run, STATE, &rows[1..]).unwrap();
     assert_eq!(c1.homogeneity_ratio, None);
+    // Strains of zero divide nothing: a single probe of no strain gives no
+    // ratio, a median of none no drift.
+    let mut still = rows.clone();
+    for r in &mut still {
+        (r.deps_xx, r.deps_yy, r.deps_xy) = (0.0, 0.0, 0.0);
+    }
+    let cz = basic_checks(&s, &run, STATE, &still).unwrap();
+    assert_eq!((cz.homogeneity_ratio, cz.null_drift_ratio), (None, None));
+    assert_eq!(cz.null_steps, Some(6000));
     let mut bare = scene();
     bare.probes.homogeneity_directions = 0;
     bare.probes.null_probe = false;
