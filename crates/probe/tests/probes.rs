@@ -677,6 +677,22 @@ fn the_table_and_the_self_checks_of_a_state_are_those_of_its_results() {
     // doubled directions or a null probe, neither check.
     let c1 = basic_checks(&s, &run, STATE, &rows[1..]).unwrap();
     assert_eq!(c1.homogeneity_ratio, None);
+    // Two doubled directions, 0 and 2 (every 5/2-th of the five): the mean
+    // of their ratios, 1.1 and 1.3.
+    let mut two = scene();
+    two.probes.homogeneity_directions = 2;
+    let second = task(Kind::Double, 2, Twin::Total);
+    let double2 = total(2).map(|v| 2.6 * v);
+    write_json(
+        &second.result_path(&run),
+        &result(second.clone(), ds(2), double2, 1, false),
+    )
+    .unwrap();
+    let c2 = basic_checks(&two, &run, STATE, &rows).unwrap();
+    assert!(
+        (c2.homogeneity_ratio.unwrap() - 1.2).abs() < 1e-12,
+        "{c2:?}"
+    );
     // Strains of zero divide nothing: a single probe of no strain gives no
     // ratio, a median of none no drift.
     let mut still = rows.clone();
