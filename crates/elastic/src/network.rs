@@ -520,6 +520,50 @@ mod tests {
         )
     }
 
+    /// An opening contact releases its force as a constant stress
+    /// increment, the contact's own term of the Love–Weber stress taken
+    /// away: `s_0 = sym(f ⊗ l)/A` for the force `f` of `a` on `b`, here on
+    /// a contact at 60° of the triangular lattice, whose shear component is
+    /// not zero.
+    #[test]
+    fn an_opening_contact_releases_its_own_share_of_the_stress() {
+        let a = crate::builders::triangular(1.98, 1.98, 0.5);
+        let c = &a.state.contacts;
+        let pos = &a.state.discs.pos;
+        let oblique = |k: usize| {
+            let l = c.branch(k, pos, &a.cell.h);
+            (l.x * l.y).abs()
+        };
+        let k = c
+            .active()
+            .max_by(|&i, &j| oblique(i).total_cmp(&oblique(j)))
+            .unwrap();
+        let mut branches = vec![Branch::Stick; c.len()];
+        branches[k] = Branch::Open;
+        let law = Law::Branches {
+            branches: &branches,
+            mu: 0.3,
+        };
+        let net = Network::build_with(&a.state, &a.cell.h, NetworkOptions::default(), law).unwrap();
+        let l = c.branch(k, pos, &a.cell.h);
+        let n = l * (1.0 / l.norm());
+        let f = n * c.normal_force[k] + n.perp() * c.ft[k];
+        let area = a.cell.h.det();
+        let want = [
+            f.x * l.x / area,
+            f.y * l.y / area,
+            SQRT_2 * 0.5 * (f.x * l.y + f.y * l.x) / area,
+        ];
+        assert!(want[2].abs() > 0.1 * want[0].abs(), "{want:?}");
+        for m in 0..3 {
+            assert!(
+                (net.s_0[m] - want[m]).abs() < 1e-12 * want[0].abs(),
+                "{:?} against {want:?}",
+                net.s_0
+            );
+        }
+    }
+
     /// A contact carrying a tangential force as well as its normal one, of
     /// unequal discs, at an oblique branch, with the terms of the carried
     /// forces: every entry of its tangent and of its stress rows is the
