@@ -493,7 +493,13 @@ mod tests {
     /// components of `f ⊗ l` (symmetric part) of one contact after the
     /// engine's own law (`ContactLaw::disc_disc`, one step of `dt = 1`)
     /// moves it by `s·v`, `v` over the local unknowns and the Mandel strain.
-    fn engine(law: &ContactLaw, g: &Geometry, v: &Row, s: f64) -> ([f64; 6], [f64; 3]) {
+    fn engine(
+        law: &ContactLaw,
+        g: &Geometry,
+        history: f64,
+        v: &Row,
+        s: f64,
+    ) -> ([f64; 6], [f64; 3]) {
         let e = [v[6] * s, v[7] * s, v[8] * s];
         let el = Vec2::new(
             e[0] * g.l.x + e[2] / SQRT_2 * g.l.y,
@@ -507,7 +513,7 @@ mod tests {
             spin_b: v[5] * s,
         };
         let c = law
-            .disc_disc(g.ra, g.rb, sep, g.ft, 1.0, || motion)
+            .disc_disc(g.ra, g.rb, sep, history, 1.0, || motion)
             .expect("in contact");
         let f = c.force();
         (
@@ -555,6 +561,24 @@ mod tests {
             SQRT_2 * 0.5 * (f.x * l.y + f.y * l.x) / area,
         ];
         assert!(want[2].abs() > 0.1 * want[0].abs(), "{want:?}");
+        // And as constant generalised forces: `a` no longer receives `−f`,
+        // `b` no longer `f`; no other unknown is loaded.
+        let (da, db) = (net.dof[c.a()[k] as usize], net.dof[c.b()[k] as usize]);
+        let mut loads = vec![0.0; net.n_dof];
+        for (dof, sign) in [(da, 1.0), (db, -1.0)] {
+            for (axis, v) in [(0, f.x), (1, f.y)] {
+                if dof[axis] != usize::MAX {
+                    loads[dof[axis]] = sign * v;
+                }
+            }
+        }
+        assert!(da[0] != usize::MAX || db[0] != usize::MAX);
+        for (i, (got, want)) in net.c_u.iter().zip(&loads).enumerate() {
+            assert!(
+                (got - want).abs() < 1e-12 * f.norm(),
+                "unknown {i}: {got} against {want}"
+            );
+        }
         for m in 0..3 {
             assert!(
                 (net.s_0[m] - want[m]).abs() < 1e-12 * want[0].abs(),
@@ -571,20 +595,45 @@ mod tests {
     /// of `f_t` (its share of the turning force, of the normal force's and
     /// the torques' derivatives and of the stress) are of the order of
     /// `f_t/(k_n·d)` of the springs', 1e-3 here, against a difference
-    /// error of 1e-9: the check sees each of them.
+    /// error of 1e-9: the check sees each of them. Sticking with sliding
+    /// suppressed, and sliding either way: the engine's Coulomb cap, from
+    /// a history 0.1 % beyond it, holds `f_t = ±μ·f_n` on both sides of the
+    /// difference, at a stiffness `k_n = 750`.
     #[test]
     fn the_tangent_of_a_contact_carrying_a_tangential_force_is_the_engines_derivative() {
-        let law = ContactLaw {
+        let stick = ContactLaw {
             young: 1e3,
             stiffness_ratio: 0.7,
             friction: Friction::NoSliding,
+        };
+        let mu = 0.5;
+        let slide = ContactLaw {
+            friction: Friction::Coulomb(mu),
+            ..stick
         };
         let (ra, rb) = (1.0, 0.6);
         let overlap = 4e-3;
         let (s, c) = 0.5f64.sin_cos();
         let l = Vec2::new(c, s) * (ra + rb - overlap);
-        let f_n = law.normal_stiffness(ra, rb) * overlap;
-        for ft in [0.4 * f_n, -0.7 * f_n] {
+        let kn = stick.normal_stiffness(ra, rb);
+        let f_n = kn * overlap;
+        let cases = [
+            (stick, Branch::Stick, 0.4 * f_n, 0.4 * f_n),
+            (stick, Branch::Stick, -0.7 * f_n, -0.7 * f_n),
+            (
+                slide,
+                Branch::Slide { sign: 1.0 },
+                mu * f_n,
+                1.001 * mu * f_n,
+            ),
+            (
+                slide,
+                Branch::Slide { sign: -1.0 },
+                -mu * f_n,
+                -1.001 * mu * f_n,
+            ),
+        ];
+        for (law, branch, ft, history) in cases {
             let g = Geometry {
                 l,
                 overlap,
@@ -592,32 +641,31 @@ mod tests {
                 ra,
                 rb,
             };
-            let k = contribution(&law, &g, Branch::Stick, 0.0, 1.0);
+            let k = contribution(&law, &g, branch, mu, 1.0);
             // At the state the engine's force is the contribution's.
-            let (g0, _) = engine(&law, &g, &[0.0; 9], 0.0);
+            let (g0, _) = engine(&law, &g, history, &[0.0; 9], 0.0);
             assert!(
                 (g0[3] - k.force.x).abs() < 1e-14 * f_n && (g0[4] - k.force.y).abs() < 1e-14 * f_n
             );
-            let scale = law.normal_stiffness(ra, rb);
             let h = 1e-6;
             for j in 0..9 {
                 let mut v = [0.0; 9];
                 v[j] = 1.0;
-                let (gp, tp) = engine(&law, &g, &v, h);
-                let (gm, tm) = engine(&law, &g, &v, -h);
+                let (gp, tp) = engine(&law, &g, history, &v, h);
+                let (gm, tm) = engine(&law, &g, history, &v, -h);
                 for i in 0..6 {
                     let fd = (gp[i] - gm[i]) / (2.0 * h);
                     assert!(
-                        (k.rows[i][j] - fd).abs() < 1e-8 * scale,
-                        "f_t = {ft}: row {i}, unknown {j}: {} against {fd}",
+                        (k.rows[i][j] - fd).abs() < 1e-8 * kn,
+                        "{branch:?}, f_t = {ft}: row {i}, unknown {j}: {} against {fd}",
                         k.rows[i][j]
                     );
                 }
                 for m in 0..3 {
                     let fd = (tp[m] - tm[m]) / (2.0 * h);
                     assert!(
-                        (k.stress[m][j] - fd).abs() < 1e-8 * scale,
-                        "f_t = {ft}: stress {m}, unknown {j}: {} against {fd}",
+                        (k.stress[m][j] - fd).abs() < 1e-8 * kn,
+                        "{branch:?}, f_t = {ft}: stress {m}, unknown {j}: {} against {fd}",
                         k.stress[m][j]
                     );
                 }
