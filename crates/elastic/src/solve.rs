@@ -280,10 +280,15 @@ pub(crate) fn residual(
         }
         let bn = l2(bj);
         if bn > 0.0 {
-            worst = worst.max(l2(&r) / bn);
+            let rel = l2(&r) / bn;
+            // `f64::max` would drop a NaN.
+            if rel.is_nan() {
+                return f64::INFINITY;
+            }
+            worst = worst.max(rel);
         }
     }
-    if worst.is_nan() { f64::INFINITY } else { worst }
+    worst
 }
 
 /// Solve the dense square system `c·x = b` (row-major `c`) for the
@@ -457,6 +462,21 @@ mod tests {
         }
     }
 
+    /// The relative residual by hand: `K = [[2, 1], [0, 3]]` (with `α = 0.5`
+    /// on the diagonal) and `x = [1, 1]` give `(K + α·I)·x = [3.5, 3.5]`;
+    /// against `b = [3.5, 4.5]` the residual is `1/‖b‖`. A column of `b`
+    /// that is zero is left out; a NaN is infinite.
+    #[test]
+    fn the_residual_is_relative_to_the_right_hand_side() {
+        let k = [(0, 0, 2.0), (0, 1, 1.0), (1, 1, 3.0)];
+        let b = vec![vec![3.5, 4.5], vec![0.0, 0.0]];
+        let x = vec![vec![1.0, 1.0], vec![5.0, 5.0]];
+        let want = 1.0 / (3.5f64 * 3.5 + 4.5 * 4.5).sqrt();
+        assert!((residual(2, &k, 0.5, &b, &x) - want).abs() < 1e-16);
+        let nan = vec![vec![f64::NAN, 1.0]];
+        assert_eq!(residual(2, &k, 0.5, &b[..1], &nan), f64::INFINITY);
+    }
+
     /// The condensed stiffness is refused unless its symmetric part is
     /// positive definite, even where its determinant is positive: two
     /// directions giving way (minors −, +, +) or the second and third
@@ -480,8 +500,13 @@ mod tests {
         for s_e in [
             [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
             [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]],
-            // Positive diagonal, determinant > 0, a negative 2×2 minor.
+            // Positive diagonal, determinant > 0, a negative 2×2 minor
+            // (`d00·d11 − d01²`, not `d00 + d11 − d01²`).
             [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, -1.0]],
+            [[0.5, 0.6, 0.0], [0.6, 0.5, 0.0], [0.0, 0.0, -1.0]],
+            // Not symmetric: a determinant > 0 with one negative eigenvalue
+            // of the symmetric part, which a rank-one addition would lift.
+            [[0.6, -0.9, -0.5], [0.7, 0.2, 0.0], [-0.3, -0.7, -0.1]],
         ] {
             assert!(det3(&s_e) > 0.0);
             match condensed(s_e) {
@@ -489,6 +514,12 @@ mod tests {
                 other => panic!("{s_e:?}: {other:?}"),
             }
         }
+        // A zero determinant (a direction of no stiffness) is refused too.
+        let flat = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]];
+        assert!(matches!(
+            condensed(flat),
+            Err(StaticError::CondensedSingular { det }) if det == 0.0
+        ));
         // A positive-definite symmetric part with an antisymmetric part
         // whose own minors would be negative is accepted: only the
         // symmetric part counts.
