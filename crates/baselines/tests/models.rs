@@ -267,6 +267,14 @@ fn principal_form_of_double_shearing_is_the_frame_form() {
         }
     }
     assert_eq!(principal_sides(&Sym2::isotropic(-1.0), &Sym2::ZERO), None);
+    // A stress or a strain that is not finite has no sides, either alone.
+    let (sig, de) = (Sym2::new(-1.2, -0.8, 0.1), Sym2::new(1e-3, -2e-3, 0.0));
+    assert!(principal_sides(&sig, &de).is_some());
+    assert_eq!(principal_sides(&Sym2::new(f64::NAN, -0.8, 0.1), &de), None);
+    assert_eq!(
+        principal_sides(&sig, &Sym2::new(1e-3, f64::INFINITY, 0.0)),
+        None
+    );
 }
 
 #[test]
