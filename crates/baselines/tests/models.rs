@@ -180,20 +180,15 @@ fn on_non_coaxial_probes_the_non_coaxial_rule_wins() {
         "{nc:?}"
     );
     assert_eq!(coax.k2_kbar, Some(0.0));
-    let n = unit(n1());
+    let near = |got: [f64; 3], want: Components| {
+        let want = want.to_array();
+        (0..3).all(|k| (got[k] - want[k]).abs() < 1e-8)
+    };
     for r in [nc, hash] {
-        let got = r.n1.unwrap();
-        assert!(
-            (0..3).all(|k| (got[k] - [n.d, n.s, n.q][k]).abs() < 1e-8),
-            "{r:?}"
-        );
+        assert!(near(r.n1.unwrap(), unit(n1())), "{r:?}");
     }
     let m = unit(Components::new(-0.1, 0.9, 0.4));
-    let got = nc.m1.unwrap();
-    assert!(
-        (0..3).all(|k| (got[k] - [m.d, m.s, m.q][k]).abs() < 1e-8),
-        "{nc:?}"
-    );
+    assert!(near(nc.m1.unwrap(), m), "{nc:?}");
     let ds = &rows[3];
     assert_eq!(
         (ds.k1_kbar, ds.k2_kbar, ds.m1, ds.n1),

@@ -489,6 +489,14 @@ mod tests {
     use super::*;
     use dem_core::{Friction, PairMotion};
 
+    /// The Mandel components of the symmetric part of `f ⊗ l`.
+    fn sym_outer(f: Vec2, l: Vec2) -> [f64; 3] {
+        let m = f.outer(l);
+        plasticity::Sym2::new(m.xx, m.yy, 0.5 * (m.xy + m.yx))
+            .mandel()
+            .0
+    }
+
     /// The generalised forces `[a: x, y, θ; b: x, y, θ]` and the Mandel
     /// components of `f ⊗ l` (symmetric part) of one contact after the
     /// engine's own law (`ContactLaw::disc_disc`, one step of `dt = 1`)
@@ -518,11 +526,7 @@ mod tests {
         let f = c.force();
         (
             [-f.x, -f.y, -c.arm_a * c.f_t, f.x, f.y, -c.arm_b * c.f_t],
-            [
-                f.x * sep.x,
-                f.y * sep.y,
-                SQRT_2 * 0.5 * (f.x * sep.y + f.y * sep.x),
-            ],
+            sym_outer(f, sep),
         )
     }
 
@@ -555,11 +559,7 @@ mod tests {
         let n = l * (1.0 / l.norm());
         let f = n * c.normal_force[k] + n.perp() * c.ft[k];
         let area = a.cell.h.det();
-        let want = [
-            f.x * l.x / area,
-            f.y * l.y / area,
-            SQRT_2 * 0.5 * (f.x * l.y + f.y * l.x) / area,
-        ];
+        let want = sym_outer(f, l).map(|v| v / area);
         assert!(want[2].abs() > 0.1 * want[0].abs(), "{want:?}");
         // And as constant generalised forces: `a` no longer receives `−f`,
         // `b` no longer `f`; no other unknown is loaded.

@@ -338,7 +338,7 @@ fn an_isotropic_state_is_probed_in_the_frame_of_the_loading_to_come() {
     let tol = s.compaction.stress_tol;
     let iso = Sym2::new(-1.0, -1.0, 0.0);
     assert!(probes::is_isotropic(&iso, tol));
-    // η = tol is isotropic, η a little above it is not.
+    // η below the tolerance is isotropic, η above it is not.
     let at = |eta: f64| Sym2::new(-1.0 - eta, -1.0 + eta, 0.0);
     assert!(probes::is_isotropic(&at(0.5 * tol), tol));
     assert!(!probes::is_isotropic(&at(2.0 * tol), tol));
@@ -361,8 +361,9 @@ fn relative(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     (0..3).fold(0.0f64, |m, k| m.max((a[k] - b[k]).abs())) / scale
 }
 
+/// The stress `a + b` of two tensors as `[xx, yy, xy]`.
 fn sum(a: &[f64; 3], b: &[f64; 3]) -> Sym2 {
-    Sym2::new(a[0] + b[0], a[1] + b[1], a[2] + b[2])
+    probes::sym(a) + probes::sym(b)
 }
 
 #[test]
@@ -673,8 +674,7 @@ fn the_table_and_the_self_checks_of_a_state_are_those_of_its_results() {
         "{c4:?}"
     );
     assert_eq!(c4.median_steps, 700);
-    // Without the doubled direction's single probe, no ratio; without
-    // doubled directions or a null probe, neither check.
+    // Without the doubled direction's single probe, no ratio.
     let c1 = basic_checks(&s, &run, STATE, &rows[1..]).unwrap();
     assert_eq!(c1.homogeneity_ratio, None);
     // Two doubled directions, 0 and 2 (every 5/2-th of the five): the mean
@@ -702,6 +702,7 @@ fn the_table_and_the_self_checks_of_a_state_are_those_of_its_results() {
     let cz = basic_checks(&s, &run, STATE, &still).unwrap();
     assert_eq!((cz.homogeneity_ratio, cz.null_drift_ratio), (None, None));
     assert_eq!(cz.null_steps, Some(6000));
+    // Without doubled directions or a null probe, neither check.
     let mut bare = scene();
     bare.probes.homogeneity_directions = 0;
     bare.probes.null_probe = false;
