@@ -6,11 +6,11 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_main};
 use dem_core::{Execution, Request, Stepper};
 
 fn steps(c: &mut Criterion) {
-    let dir = probe::bench::cache_dir();
+    let dir = loading::bench::cache_dir();
     let mut group = c.benchmark_group("step");
     group.sample_size(10);
     for n in [1000usize, 4000, 16000] {
-        let packing = probe::bench::packing(n, &dir).expect("bench packing");
+        let packing = loading::bench::packing(n, &dir).expect("bench packing");
         group.throughput(Throughput::Elements(n as u64));
         for (name, request) in [
             ("plain", Request::NONE),

@@ -28,9 +28,9 @@
 use anyhow::{Context, Result, bail};
 use calib::{FitRow, fit_flow_direction, fit_hinge_exhaustive, fit_slope};
 use plasticity::Components;
-use probe::RunDir;
 use probe::probes::ProbeRow;
-use probe::run::{read_csv, read_json};
+use run_folder::RunDir;
+use run_folder::{read_csv, read_json};
 
 /// What a procedure gives: `K1·M̂1` and `K2`.
 struct Fit {

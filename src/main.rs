@@ -9,7 +9,7 @@ use study::{ensemble, external};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
-use probe::RunDir;
+use run_folder::RunDir;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -644,7 +644,7 @@ fn stress_option(text: &str) -> Result<plasticity::Sym2> {
     Ok(plasticity::Sym2::new(xx, yy, xy))
 }
 
-fn run_dir(scene: &probe::Scene, out: Option<PathBuf>) -> RunDir {
+fn run_dir(scene: &scene::Scene, out: Option<PathBuf>) -> RunDir {
     RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
 }
 
@@ -680,7 +680,7 @@ fn share_states(loaded: &Loaded, args: &SceneArgs, run: &RunDir) -> Result<()> {
         return Ok(());
     };
     let source = RunDir::new(from);
-    if probe::share_prepared(&loaded.scene, &source, run)
+    if loading::share_prepared(&loaded.scene, &source, run)
         .with_context(|| format!("--states-from {}", from.display()))?
     {
         println!(
@@ -702,7 +702,7 @@ fn for_each<T>(set: &RunSet, out: &[(u64, T)], print: impl Fn(&T)) {
     }
 }
 
-fn print_prepared(set: &RunSet, prepared: &[(u64, probe::Prepared)]) {
+fn print_prepared(set: &RunSet, prepared: &[(u64, loading::Prepared)]) {
     let p0 = set.loaded.scene.p0();
     for (seed, prepared) in prepared {
         if set.is_ensemble() {
@@ -769,7 +769,7 @@ fn print_fits(fits: &[calib::FitRow]) {
     }
 }
 
-fn print_rotations(out: &[probe::rotation::Outcome]) {
+fn print_rotations(out: &[loading::rotation::Outcome]) {
     for o in out {
         let Some(last) = o.rows.last() else { continue };
         let worst = o.rows.iter().map(|r| r.stress_error).fold(0.0, f64::max);
@@ -801,12 +801,12 @@ fn print_report(r: &report::Report) {
 
 /// Time the static elastic solve of the benchmark packing of `n` discs.
 fn bench_elastic(n: usize, json: bool) -> Result<()> {
-    let a = probe::bench::packing(n, &probe::bench::cache_dir())?;
+    let a = loading::bench::packing(n, &loading::bench::cache_dir())?;
     let t0 = std::time::Instant::now();
-    let net = elastic::Network::build(&a.state, &a.cell.h, elastic::NetworkOptions::default())?;
+    let net = statics::Network::build(&a.state, &a.cell.h, statics::NetworkOptions::default())?;
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let e = elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar())?;
+    let e = statics::elastic_tensor(&a.state, &a.cell.h, a.kbar())?;
     let total_s = t1.elapsed().as_secs_f64();
     let solve_s = (total_s - build_s).max(0.0);
     if json {
@@ -849,11 +849,11 @@ fn bench(
     json: bool,
     request: dem_core::Request,
 ) -> Result<()> {
-    let dir = probe::bench::cache_dir();
-    let a = probe::bench::packing(n, &dir)?;
-    let t = probe::bench::time_steps(&a, steps, threads, request)?;
+    let dir = loading::bench::cache_dir();
+    let a = loading::bench::packing(n, &dir)?;
+    let t = loading::bench::time_steps(&a, steps, threads, request)?;
     let base = if baseline && threads > 1 {
-        Some(probe::bench::time_steps(&a, steps, 1, request)?)
+        Some(loading::bench::time_steps(&a, steps, 1, request)?)
     } else {
         None
     };
@@ -894,7 +894,7 @@ fn print_ensemble(set: &RunSet) -> Result<()> {
     if !set.is_ensemble() {
         return Ok(());
     }
-    let r: ensemble::EnsembleResult = set.root.read_json(probe::run::File::EnsembleResult, &[])?;
+    let r: ensemble::EnsembleResult = set.root.read_json(run_folder::File::EnsembleResult, &[])?;
     let f = |s: Option<&study::stats::Stat>| match s {
         Some(study::stats::Stat {
             mean: Some(m),

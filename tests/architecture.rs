@@ -224,7 +224,7 @@ fn the_stage_order_is_written_once() {
 }
 
 /// Every run-folder path the page names (`RUN/…`) is one of the run folder's
-/// table, `probe::run::FILES`, or inside one of its folders.
+/// table, `run_folder::FILES`, or inside one of its folders.
 #[test]
 fn the_documented_run_paths_are_the_table() {
     let doc = architecture();
@@ -237,10 +237,10 @@ fn the_documented_run_paths_are_the_table() {
         let path = &rest[..end];
         found += 1;
         assert!(
-            probe::run::FILES
+            run_folder::FILES
                 .iter()
                 .any(|f| f.path == path || (f.path.ends_with('/') && path.starts_with(f.path))),
-            "docs/ARCHITECTURE.md names RUN/{path}, which is not in probe::run::FILES"
+            "docs/ARCHITECTURE.md names RUN/{path}, which is not in run_folder::FILES"
         );
     }
     assert!(found > 5, "{found} run paths");

@@ -11,8 +11,9 @@ use dem_cell::Assembly;
 use dem_core::{Mat2, TrackedPair, Vec2};
 use plasticity::{Components, StressBasis, Sym2};
 use probe::probes::{self, Kind, ProbeRow, Task, Twin};
-use probe::run::read_csv;
-use probe::{RunDir, Scene};
+use run_folder::RunDir;
+use run_folder::read_csv;
+use scene::Scene;
 use std::path::Path;
 use std::sync::OnceLock;
 
@@ -456,8 +457,8 @@ fn the_rotated_state_answers_with_the_rotated_response() {
     // moved it by up to 5e-5 (total) and 3e-6 (elastic), as much as the
     // turns.
     let mut scene = f.scene.clone();
-    scene.probes.dt_safety = probe::scene::Inherited::INTEGRATION;
-    scene.probes.damping = probe::scene::Inherited::INTEGRATION;
+    scene.probes.dt_safety = scene::Inherited::INTEGRATION;
+    scene.probes.damping = scene::Inherited::INTEGRATION;
     scene.probes.ramp_steps = 2000;
     let run = |run: &RunDir, k: usize, twin: Twin| {
         let r = probes::run_task(&scene, run, &task(Kind::Direction, k, twin)).unwrap();

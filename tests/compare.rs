@@ -4,9 +4,9 @@
 //! solve, the question the command answers for YADE's probes) the figures
 //! are those of the two runs' own files.
 
-use probe::RunDir;
-use probe::scene::ElasticMethod;
 use report::compare::Comparison;
+use run_folder::RunDir;
+use scene::ElasticMethod;
 
 use crate::common;
 
@@ -22,11 +22,11 @@ fn two_runs_compare_probe_by_probe_and_fit_by_fit() {
     scene.report.vtk = false;
     scene.probes.states = vec!["eta030".into()];
     let twins = RunDir::new(tmp.path().join("twins"));
-    probe::prepare(&scene, &twins).unwrap();
+    loading::prepare(&scene, &twins).unwrap();
     let mut statics = scene.clone();
     statics.probes.elastic = ElasticMethod::Static;
     let stat = RunDir::new(tmp.path().join("static"));
-    assert!(probe::share_prepared(&statics, &twins, &stat).unwrap());
+    assert!(loading::share_prepared(&statics, &twins, &stat).unwrap());
     for run in [&twins, &stat] {
         common::probe(run).unwrap();
         study::stages::fit(run).unwrap();
@@ -74,7 +74,7 @@ fn two_runs_compare_probe_by_probe_and_fit_by_fit() {
         s.elastic
     );
     let fit = |r: &RunDir| -> Vec<calib::FitRow> {
-        probe::run::read_json(&r.root().join("fits.json")).unwrap()
+        run_folder::read_json(&r.root().join("fits.json")).unwrap()
     };
     let (fa, fb) = (fit(&twins), fit(&stat));
     assert_eq!(s.k1_ratio, fb[0].k1_kbar / fa[0].k1_kbar);

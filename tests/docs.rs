@@ -143,7 +143,7 @@ fn the_commands_shown_are_the_binarys() {
 /// `new` in its place.
 fn run_folder_block(page: &str, new: &str) -> (String, String) {
     const BEGIN: &str =
-        "<!-- begin run folder: generated from probe::run::FILES, checked by tests/docs.rs -->\n";
+        "<!-- begin run folder: generated from run_folder::FILES, checked by tests/docs.rs -->\n";
     const END: &str = "<!-- end run folder -->\n";
     let i = page.find(BEGIN).expect("the begin marker") + BEGIN.len();
     let j = page[i..].find(END).expect("the end marker") + i;
@@ -159,9 +159,9 @@ fn the_run_folder_lists_are_the_table() {
     let pages = [
         (
             "README.md",
-            format!("```text\n{}```\n", probe::run::listing()),
+            format!("```text\n{}```\n", run_folder::listing()),
         ),
-        ("docs/report.md", probe::run::markdown()),
+        ("docs/report.md", run_folder::markdown()),
     ];
     for (page, generated) in pages {
         let path = root().join(page);
@@ -176,7 +176,7 @@ fn the_run_folder_lists_are_the_table() {
             "{page}: the run folder's file list is out of date; regenerate it with `NONCOAX_BLESS=1 cargo test --release --test noncoax docs::`"
         );
         // Every file of the table is named on the page.
-        for f in probe::run::FILES {
+        for f in run_folder::FILES {
             assert!(
                 block.contains(&format!("RUN/{}", f.path)),
                 "{page}: {}",

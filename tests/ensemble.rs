@@ -3,8 +3,8 @@
 //! the job array covers every seed's probes, and a seed whose fit fails is
 //! reported without stopping the others.
 
-use probe::Scene;
-use probe::run::read_json;
+use run_folder::read_json;
+use scene::Scene;
 use std::path::{Path, PathBuf};
 use study::ensemble::{self, EnsembleResult};
 use study::set::SetTask;

@@ -5,8 +5,9 @@
 
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use probe::{RunDir, Scene};
 use report::export::{self, Format, LammpsBox};
+use run_folder::RunDir;
+use scene::Scene;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
@@ -455,7 +456,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     // The plan: every direction with its elastic twin, then the doubled
     // directions and the null probe, as the scene runs them.
     let scene = study::run_scene(run).unwrap().scene;
-    let dirs = probe::directions::selected(&scene.probes).len();
+    let dirs = scene::directions::selected(&scene.probes).len();
     let twins = y
         .probes
         .iter()
@@ -509,7 +510,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     assert!(err.contains("noncoax-yade"), "{err}");
 }
 
-fn pipeline_record(run: &RunDir) -> probe::StateRecord {
-    let records: Vec<probe::StateRecord> = run.read_json(probe::run::File::States, &[]).unwrap();
+fn pipeline_record(run: &RunDir) -> loading::StateRecord {
+    let records: Vec<loading::StateRecord> = run.read_json(run_folder::File::States, &[]).unwrap();
     records.into_iter().find(|r| r.name == "eta030").unwrap()
 }

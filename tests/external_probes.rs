@@ -7,8 +7,8 @@
 use crate::common::{failed, noncoax, ok, small_scene, write_scene};
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
-use probe::RunDir;
-use probe::run::{read_csv, write_csv};
+use run_folder::RunDir;
+use run_folder::{read_csv, write_csv};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use study::external::{self, ComplianceRow, Convention, Shear, Sign, TableRow};
@@ -119,8 +119,8 @@ fn close(a: f64, b: f64) -> bool {
 fn another_codes_units_and_conventions_give_the_same_fit() {
     let rows = soil_mechanics(&external::table_of_run(run()).unwrap());
     let out = fitted("soil", &rows, &SOIL).unwrap();
-    let ours: Vec<calib::FitRow> = probe::run::read_json(&run().fits_json()).unwrap();
-    let theirs: Vec<calib::FitRow> = probe::run::read_json(&out.fits_json()).unwrap();
+    let ours: Vec<calib::FitRow> = run_folder::read_json(&run().fits_json()).unwrap();
+    let theirs: Vec<calib::FitRow> = run_folder::read_json(&out.fits_json()).unwrap();
     let (a, b) = (&theirs[0], &ours[0]);
     assert!(close(a.k1_kbar, b.k1_kbar), "{} {}", a.k1_kbar, b.k1_kbar);
     assert!(close(a.k2_kbar, b.k2_kbar), "{} {}", a.k2_kbar, b.k2_kbar);
@@ -260,7 +260,7 @@ fn elastic_strains_from_a_compliance() {
         assert_eq!(r.elastic_strain(), Some([e.xx, e.yy, e.xy]));
     }
     let (fits, _) = study::stages::fit(&out).unwrap();
-    let ours: Vec<calib::FitRow> = probe::run::read_json(&run().fits_json()).unwrap();
+    let ours: Vec<calib::FitRow> = run_folder::read_json(&run().fits_json()).unwrap();
     // The twins' own strains and their constant compliance differ little.
     assert!((fits[0].k1_kbar / ours[0].k1_kbar - 1.0).abs() < 0.2);
 }

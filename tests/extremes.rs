@@ -2,11 +2,13 @@
 //! clear error, never NaN passed on and never a hang (every stage has a
 //! step cap).
 
+use loading::StageError;
 use plasticity::Sym2;
 use probe::probes::Checks;
 use probe::probes::ProbeRow;
-use probe::run::read_csv;
-use probe::{ProbeError, RunDir, Scene};
+use run_folder::RunDir;
+use run_folder::read_csv;
+use scene::Scene;
 use study::Loaded;
 
 use crate::common;
@@ -96,8 +98,8 @@ fn a_ratio_above_the_peak_is_a_clear_error() {
     s.loading.stored_ratios = vec![0.3, 0.7];
     s.loading.max_axial_strain = 0.03;
     let run = RunDir::new(tmp.path().join("above"));
-    match probe::prepare(&s, &run) {
-        Err(e @ ProbeError::PeakBelowTarget { .. }) => {
+    match loading::prepare(&s, &run) {
+        Err(e @ StageError::PeakBelowTarget { .. }) => {
             let msg = e.to_string();
             assert!(msg.contains("peaked") && msg.contains("0.7"), "{msg}");
         }
@@ -135,7 +137,7 @@ fn the_isotropic_state_is_probed_in_the_reference_frame() {
     let (fits, _) = study::stages::fit(&run).unwrap();
     assert_eq!(fits.len(), 1);
     let failures: Vec<calib::FitFailure> =
-        probe::run::read_json(&run.root().join("fit-errors.json")).unwrap();
+        run_folder::read_json(&run.root().join("fit-errors.json")).unwrap();
     assert_eq!(failures.len(), 1);
     assert!(
         failures[0].error.contains("isotropic"),
@@ -212,7 +214,7 @@ fn friction_from_zero_to_no_sliding() {
     // plastic strains.
     let tmp = tempfile::tempdir().unwrap();
     let mut s = small("mu0", 0.1);
-    s.friction.shearing = probe::scene::Mu::Value(0.0);
+    s.friction.shearing = scene::Mu::Value(0.0);
     let (run, _) = probed(tmp.path(), s);
     assert!(all_finite(&rows(&run, "eta010")));
     let (fits, _) = study::stages::fit(&run).unwrap();
@@ -256,7 +258,7 @@ fn friction_from_zero_to_no_sliding() {
     // friction), so they agree bit for bit and dε_p is exactly zero. This
     // checks that a twin differs from its total run by the friction alone.
     let mut s = small("nosliding", 0.1);
-    s.friction.shearing = probe::scene::Mu::Named(probe::scene::MuName::NoSliding);
+    s.friction.shearing = scene::Mu::Named(scene::MuName::NoSliding);
     assert_eq!(s.friction.elastic, s.friction.shearing);
     let (run, _) = probed(tmp.path(), s);
     let r = rows(&run, "eta010");
@@ -288,8 +290,8 @@ fn radius_ratio_one_and_large_and_few_discs() {
     // On a monodisperse packing every contact is as stiff and light as the
     // critical step assumes, and at quick's probe time step 0.5 no probe
     // settles (0 of 9, measured): it probes at the preparation's.
-    mono.probes.dt_safety = probe::scene::Inherited::INTEGRATION;
-    mono.probes.damping = probe::scene::Inherited::INTEGRATION;
+    mono.probes.dt_safety = scene::Inherited::INTEGRATION;
+    mono.probes.damping = scene::Inherited::INTEGRATION;
     let mut wide = small("wide", 0.1);
     wide.packing.r_min = 0.2;
     let mut few = small("few", 0.1);

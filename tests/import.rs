@@ -8,9 +8,11 @@
 use crate::common::{self, failed, noncoax, ok, small_scene, write_scene};
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use probe::{RunDir, Scene, StateRecord};
+use loading::StateRecord;
 use report::export;
 use report::import::{self, Format, ImportAs, Tolerances};
+use run_folder::RunDir;
+use scene::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -332,10 +334,7 @@ fn bad_files_are_refused_naming_the_file_and_the_line() {
         "s",
     )
     .unwrap();
-    assert_eq!(
-        scene.packing.source,
-        probe::scene::PackingSource::ImportedPacking
-    );
+    assert_eq!(scene.packing.source, scene::PackingSource::ImportedPacking);
     assert_eq!(
         (scene.packing.n, scene.packing.r_min, scene.packing.r_max),
         (3, 0.8, 1.0)

@@ -152,7 +152,7 @@ fn a_small_study_gives_the_main_result_within_the_scatter_between_packings() {
 
     // On the rotation path.
     let table = |name: &str| -> Vec<HashMap<String, String>> {
-        probe::run::read_csv(&run.join("tables").join(name)).unwrap()
+        run_folder::read_csv(&run.join("tables").join(name)).unwrap()
     };
     let (rows, dem) = (table("rotation.csv"), table("rotation-dem.csv"));
     for r in fits {

@@ -1,10 +1,10 @@
 //! The probe ramp: its shape and its length in wave crossings of the cell.
 
-use probe::RunDir;
+use probe::elastic::StateElastic;
 use probe::probes::ProbeRow;
-use probe::run::{read_csv, read_json};
-use probe::scene::{ElasticMethod, RampShape};
-use probe::statics::StateElastic;
+use run_folder::RunDir;
+use run_folder::{read_csv, read_json};
+use scene::{ElasticMethod, RampShape};
 
 use crate::common;
 
@@ -16,9 +16,9 @@ fn the_wave_crossing_grows_as_the_width_of_the_cell() {
     let crossing = |n: usize| {
         let scene = common::small_scene(&format!("w{n}"), n, &[0.2]);
         let run = RunDir::new(tmp.path().join(format!("w{n}")));
-        probe::prepare(&scene, &run).unwrap();
+        loading::prepare(&scene, &run).unwrap();
         let records = study::stages::states(&run).unwrap();
-        let t = probe::statics::elastic_tensors(&run, &records).unwrap();
+        let t = probe::elastic::elastic_tensors(&run, &records).unwrap();
         t[0].wave_crossing_steps
             .expect("the isotropic state has a tensor")
     };
@@ -42,11 +42,11 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
     scene.probes.elastic = ElasticMethod::Static;
     scene.probes.states = vec!["eta030".into()];
     let linear = RunDir::new(tmp.path().join("linear"));
-    probe::prepare(&scene, &linear).unwrap();
+    loading::prepare(&scene, &linear).unwrap();
     let mut cosine_scene = scene.clone();
     cosine_scene.probes.ramp_shape = RampShape::Cosine;
     let cosine = RunDir::new(tmp.path().join("cosine"));
-    assert!(probe::share_prepared(&cosine_scene, &linear, &cosine).unwrap());
+    assert!(loading::share_prepared(&cosine_scene, &linear, &cosine).unwrap());
     common::probe(&linear).unwrap();
     common::probe(&cosine).unwrap();
     let rows = |r: &RunDir| -> Vec<ProbeRow> { read_csv(&r.probe_csv("eta030")).unwrap() };
@@ -90,7 +90,7 @@ fn a_cosine_ramp_reaches_the_probe_of_a_linear_one() {
 /// states' own, bit for bit), and they answer the same quasi-static probe.
 #[test]
 fn the_probes_own_time_step_and_damping_share_the_states() {
-    use probe::scene::Inherited;
+    use scene::Inherited;
     let tmp = tempfile::tempdir().unwrap();
     let mut scene = common::small_scene("numerics", 300, &[0.3]);
     scene.probes.dt_safety = Inherited::INTEGRATION;
@@ -99,12 +99,12 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     scene.probes.states = vec!["eta030".into()];
     scene.probes.directions = vec![0, 3, 8];
     let base = RunDir::new(tmp.path().join("base"));
-    probe::prepare(&scene, &base).unwrap();
+    loading::prepare(&scene, &base).unwrap();
     let mut fast = scene.clone();
     fast.probes.dt_safety = Inherited::Value(0.4);
     fast.probes.damping = Inherited::Value(0.5);
     let other = RunDir::new(tmp.path().join("fast"));
-    assert!(probe::share_prepared(&fast, &base, &other).unwrap());
+    assert!(loading::share_prepared(&fast, &base, &other).unwrap());
     // The setup: the state's own numbers by default, the asked-for ones
     // otherwise.
     let a = dem_cell::Assembly::load(&base.state("eta030")).unwrap();
@@ -140,7 +140,7 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     let mut held = scene.clone();
     held.probes.hold_steps = 700;
     let hold = RunDir::new(tmp.path().join("hold"));
-    assert!(probe::share_prepared(&held, &base, &hold).unwrap());
+    assert!(loading::share_prepared(&held, &base, &hold).unwrap());
     common::probe(&hold).unwrap();
     let z = rows(&hold);
     assert_eq!(z.len(), 3);
@@ -157,16 +157,16 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
         &format!("\nmax_steps = {}\n", held.probes.max_steps),
         &format!("\nmax_steps = {}\n", ramp + 700),
     );
-    let err = probe::Scene::from_toml(&text, "s.toml")
+    let err = scene::Scene::from_toml(&text, "s.toml")
         .unwrap_err()
         .to_string();
     assert!(err.contains("probes.hold_steps"), "{err}");
     // Past the measured stability limit, refused with the key's name.
     let text = fast.to_toml().replace(
         "dt_safety = 0.4",
-        &format!("dt_safety = {}", 1.2 * probe::scene::PROBE_DT_SAFETY_MAX),
+        &format!("dt_safety = {}", 1.2 * scene::PROBE_DT_SAFETY_MAX),
     );
-    let err = probe::Scene::from_toml(&text, "s.toml")
+    let err = scene::Scene::from_toml(&text, "s.toml")
         .unwrap_err()
         .to_string();
     assert!(err.contains("probes.dt_safety"), "{err}");

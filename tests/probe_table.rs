@@ -3,9 +3,9 @@
 //! before those columns existed still read.
 
 use plasticity::Sym2;
-use probe::RunDir;
 use probe::probes::ProbeRow;
-use probe::run::read_csv;
+use run_folder::RunDir;
+use run_folder::read_csv;
 
 use crate::common;
 
@@ -33,7 +33,7 @@ fn frame_columns_are_the_tensor_columns_on_the_states_frame() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = common::small_scene("frame", 300, &[0.3]);
     let run = RunDir::new(tmp.path().join("run"));
-    probe::prepare(&scene, &run).unwrap();
+    loading::prepare(&scene, &run).unwrap();
     common::probe(&run).unwrap();
     let state = study::stages::states(&run)
         .unwrap()

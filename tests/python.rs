@@ -3,7 +3,7 @@
 //! otherwise, except where `NONCOAX_REQUIRE_PYTHON` is set, as CI sets it:
 //! there a missing package fails the test).
 
-use probe::RunDir;
+use run_folder::RunDir;
 use std::io::Write;
 use std::process::{Command, Stdio};
 
@@ -22,7 +22,7 @@ fn the_python_page_redraws_the_k2_figure_from_a_run() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = common::small_scene("python", 300, &[0.3]);
     let run = RunDir::new(tmp.path().join("run"));
-    probe::prepare(&scene, &run).unwrap();
+    loading::prepare(&scene, &run).unwrap();
     common::probe(&run).unwrap();
     let (fits, _) = study::stages::fit(&run).unwrap();
     let mut child = Command::new("python3")

@@ -6,8 +6,10 @@
 use baselines::{BaselineRow, Model};
 use calib::FitRow;
 use dem_cell::Assembly;
-use probe::{RunDir, Scene, StateRecord};
+use loading::StateRecord;
 use report::RunData;
+use run_folder::RunDir;
+use scene::Scene;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -127,7 +129,7 @@ fn every_listed_file_is_written() {
         );
     }
     // Its wall time is recorded with the other stages'.
-    let t: probe::run::Timings = read_json(&root.join("timings.json"));
+    let t: run_folder::Timings = read_json(&root.join("timings.json"));
     for stage in ["prepare", "probe", "fit", "report"] {
         assert!(t.contains_key(stage), "{stage} missing from timings.json");
     }

@@ -6,9 +6,10 @@
 //! values on an exact rotation, double shearing's relation step by step),
 //! and the command and the scene section behave.
 
-use probe::rotation::{self, RotationRow};
-use probe::run::read_csv;
-use probe::{RunDir, Scene};
+use loading::rotation::{self, RotationRow};
+use run_folder::RunDir;
+use run_folder::read_csv;
+use scene::Scene;
 use std::process::Command;
 
 use crate::common;
@@ -31,7 +32,7 @@ fn the_servo_follows_the_rotation_and_an_interrupted_rotation_resumes_bit_for_bi
     let tmp = tempfile::tempdir().unwrap();
     let scene = scene();
     let a = RunDir::new(tmp.path().join("a"));
-    let prepared = probe::prepare(&scene, &a).unwrap();
+    let prepared = loading::prepare(&scene, &a).unwrap();
     let record = prepared.states.iter().find(|s| s.name == "eta030").unwrap();
     let b = RunDir::new(tmp.path().join("b"));
     copy_dir(a.root(), b.root());
@@ -115,7 +116,7 @@ fn the_rotate_command_runs_the_scene_section_and_the_scene_checks_it() {
     s.rotation.back = false;
     s.rotation.final_angle_deg = 4.0;
     let run = tmp.path().join("run");
-    probe::prepare(&s, &RunDir::new(&run)).unwrap();
+    loading::prepare(&s, &RunDir::new(&run)).unwrap();
     let exe = env!("CARGO_BIN_EXE_noncoax");
     let out = Command::new(exe)
         .args(["rotate", run.to_str().unwrap()])
@@ -133,7 +134,7 @@ fn the_rotate_command_runs_the_scene_section_and_the_scene_checks_it() {
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&again.stdout).contains("already done"));
-    let timings: probe::run::Timings = probe::run::read_json(&run.join("timings.json")).unwrap();
+    let timings: run_folder::Timings = run_folder::read_json(&run.join("timings.json")).unwrap();
     assert!(timings.contains_key("rotate"));
 
     // A scene that names a state it does not store, or rotates faster than
@@ -424,7 +425,7 @@ fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
     s.rotation.final_angle_deg = 20.0;
     s.rotation.step_deg = 5.0;
     let plain = RunDir::new(tmp.path().join("plain"));
-    let prepared = probe::prepare(&s, &plain).unwrap();
+    let prepared = loading::prepare(&s, &plain).unwrap();
     let probed = RunDir::new(tmp.path().join("reprobed"));
     copy_dir(plain.root(), probed.root());
     rotation::rotate(&s, &plain, &prepared.states).unwrap();
@@ -451,7 +452,7 @@ fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
     let rows: Vec<RotationRow> = read_csv(&probed.rotation_csv("eta030")).unwrap();
     for angle in [0.0, 10.0, 20.0] {
         let sub = probed.rotated_run(angle);
-        let records: Vec<probe::StateRecord> = probe::run::read_json(&sub.states_json()).unwrap();
+        let records: Vec<loading::StateRecord> = run_folder::read_json(&sub.states_json()).unwrap();
         assert_eq!(records.len(), 1);
         let rec = &records[0];
         assert!(rec.converged, "{angle}°: {rec:?}");
@@ -466,7 +467,7 @@ fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
         // fitted.
         let table: Vec<probe::probes::ProbeRow> = read_csv(&sub.probe_csv("eta030")).unwrap();
         assert_eq!(table.len(), 25);
-        let fits: Vec<calib::FitRow> = probe::run::read_json(&sub.fits_json()).unwrap();
+        let fits: Vec<calib::FitRow> = run_folder::read_json(&sub.fits_json()).unwrap();
         assert_eq!(fits.len(), 1, "{angle}°");
         assert!(fits[0].k1_kbar > 0.0);
         if angle > 0.0 {

@@ -2,7 +2,7 @@
 //! `noncoax scene --print`, `docs/scene.md`, and where a bad value is
 //! reported.
 
-use probe::keys::{self, KEYS};
+use scene::keys::{self, KEYS};
 use std::path::Path;
 use std::process::Command;
 
@@ -132,15 +132,15 @@ fn the_list_of_scenes_counts_what_each_would_run() {
     let out = noncoax(&["scene", "--list"]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    for (name, _) in probe::scene::EMBEDDED {
-        let scene = probe::Scene::resolve(name).unwrap();
+    for (name, _) in scene::EMBEDDED {
+        let scene = scene::Scene::resolve(name).unwrap();
         let line = text
             .lines()
             .find(|l| l.split_whitespace().next() == Some(*name))
             .unwrap_or_else(|| panic!("{name} not listed: {text}"));
         // The probe runs of the stored states, as the probe stage lists
         // them.
-        let records: Vec<probe::StateRecord> = scene
+        let records: Vec<loading::StateRecord> = scene
             .state_names()
             .into_iter()
             .map(|n| {
@@ -153,7 +153,7 @@ fn the_list_of_scenes_counts_what_each_would_run() {
                 .unwrap()
             })
             .collect();
-        let refs: Vec<&probe::StateRecord> = records.iter().collect();
+        let refs: Vec<&loading::StateRecord> = records.iter().collect();
         let runs = probe::probes::tasks(&scene, &refs).len();
         assert!(
             line.contains(&format!(" {} discs, ", scene.packing.n))

@@ -5,8 +5,9 @@
 //! cluster.)
 
 use probe::probes::{self, Task};
-use probe::run::read_json;
-use probe::{RunDir, Scene};
+use run_folder::RunDir;
+use run_folder::read_json;
+use scene::Scene;
 use std::path::Path;
 use std::process::Command;
 

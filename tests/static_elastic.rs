@@ -1,11 +1,11 @@
 //! The static elastic tensor of real DEM states against the dynamic
 //! elastic twins it replaces.
 
-use probe::RunDir;
+use probe::elastic::StateElastic;
 use probe::probes::ProbeRow;
-use probe::run::{read_csv, read_json};
-use probe::scene::ElasticMethod;
-use probe::statics::StateElastic;
+use run_folder::RunDir;
+use run_folder::{read_csv, read_json};
+use scene::ElasticMethod;
 
 use crate::common;
 
@@ -20,7 +20,7 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
     // below the tolerance.
     scene.probes.size = 3e-3;
     let dynamic = RunDir::new(tmp.path().join("dynamic"));
-    probe::prepare(&scene, &dynamic).unwrap();
+    loading::prepare(&scene, &dynamic).unwrap();
     // A copy of the same stored states, probed with the static tensor.
     let stat = RunDir::new(tmp.path().join("static"));
     copy_dir(dynamic.root(), stat.root());
@@ -78,7 +78,7 @@ fn static_compliance_is_the_limit_of_the_dynamic_twins() {
     // The static switch: no twin runs, elastic strains C·dσ, the same fit
     // to within its bootstrap interval.
     let mut s =
-        probe::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
+        scene::Scene::from_toml(&std::fs::read_to_string(stat.scene()).unwrap(), "scene").unwrap();
     s.probes.elastic = ElasticMethod::Static;
     std::fs::write(stat.scene(), s.to_toml()).unwrap();
     common::probe(&stat).unwrap();

@@ -2,10 +2,10 @@
 //! state's contact network) against the dynamic probes of the same stored
 //! states, and their scene checks.
 
-use probe::RunDir;
 use probe::probes::{Kind, ProbeResult, ProbeRow, Task, Twin};
-use probe::run::{read_csv, read_json};
-use probe::scene::{ElasticMethod, ProbeMethod};
+use run_folder::RunDir;
+use run_folder::{read_csv, read_json};
+use scene::{ElasticMethod, ProbeMethod};
 
 use crate::common;
 
@@ -32,7 +32,7 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     let mut scene = common::small_scene("static", 400, &[0.15]);
     scene.probes.elastic = ElasticMethod::Static;
     let dynamic = RunDir::new(tmp.path().join("dynamic"));
-    probe::prepare(&scene, &dynamic).unwrap();
+    loading::prepare(&scene, &dynamic).unwrap();
     let stat = RunDir::new(tmp.path().join("static"));
     copy_dir(dynamic.root(), stat.root());
     common::probe(&dynamic).unwrap();
@@ -131,14 +131,14 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     for s in &rows {
         let r = direction_result(&stat, s.index);
         let info = r.statics.as_ref().unwrap();
-        let opts = elastic::IncrementOptions {
+        let opts = statics::IncrementOptions {
             mu,
             substeps: scene.probes.static_substeps,
             updates: 0,
             ..Default::default()
         };
         let fresh =
-            elastic::stress_increment(&state.state, &state.cell.h, r.target, &opts).unwrap();
+            statics::stress_increment(&state.state, &state.cell.h, r.target, &opts).unwrap();
         assert_eq!(
             (fresh.outcome, fresh.passes),
             (info.outcome, info.passes),
@@ -186,7 +186,7 @@ fn static_probes_follow_the_dynamic_ones_on_the_same_states() {
     let fallback = RunDir::new(tmp.path().join("fallback"));
     copy_dir(stat.root(), fallback.root());
     std::fs::remove_dir_all(fallback.probe_dir("eta015")).unwrap();
-    scene.probes.static_unstable = probe::scene::StaticFallback::Dynamic;
+    scene.probes.static_unstable = scene::StaticFallback::Dynamic;
     std::fs::write(fallback.scene(), scene.to_toml()).unwrap();
     common::probe(&fallback).unwrap();
     let fb: Vec<ProbeRow> = read_csv(&fallback.probe_csv("eta015")).unwrap();
@@ -210,7 +210,7 @@ fn a_static_probe_with_a_dynamic_elastic_twin_is_refused() {
     let mut scene = common::small_scene("refused", 300, &[0.15]);
     scene.probes.method = ProbeMethod::Static;
     scene.probes.elastic = ElasticMethod::Dynamic;
-    let err = probe::Scene::from_toml(&scene.to_toml(), "refused.toml").unwrap_err();
+    let err = scene::Scene::from_toml(&scene.to_toml(), "refused.toml").unwrap_err();
     let text = err.to_string();
     assert!(
         text.contains("probes.method") && text.contains("probes.elastic"),

@@ -3,8 +3,9 @@
 
 use plasticity::{StressBasis, Sym2};
 use probe::probes::ProbeRow;
-use probe::run::read_csv;
-use probe::{RunDir, Scene};
+use run_folder::RunDir;
+use run_folder::read_csv;
+use scene::Scene;
 use std::path::Path;
 use std::process::Command;
 
@@ -22,13 +23,13 @@ fn tiny_study_end_to_end() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = tiny_scene();
     let a = RunDir::new(tmp.path().join("a"));
-    let prepared = probe::prepare(&scene, &a).unwrap();
+    let prepared = loading::prepare(&scene, &a).unwrap();
 
     // The loading programme: compaction to p0, isobaric path, η past 0.3.
     let p0 = scene.p0();
     let iso = &prepared.states[0];
     assert!(iso.converged && (iso.p / p0 - 1.0).abs() < 2.0 * scene.compaction.stress_tol);
-    let curve: Vec<probe::LoadingRow> = read_csv(&a.loading_csv()).unwrap();
+    let curve: Vec<loading::LoadingRow> = read_csv(&a.loading_csv()).unwrap();
     // Up to the last stored state the servo holds p within 2e-3 and σxy
     // within 1e-3·p0. On the continuation through the peak (thirty times
     // faster, softening) a 300-disc packing slips in bursts the servo
@@ -117,7 +118,7 @@ fn tiny_study_end_to_end() {
     // |dε(2Δσ)|/(2|dε(Δσ)|) departs from 1 by less than the plastic share of
     // the strain in that direction.
     let h = ch.homogeneity_ratio.unwrap();
-    let doubled = probe::directions::homogeneity(&scene.probes);
+    let doubled = scene::directions::homogeneity(&scene.probes);
     assert_eq!(doubled.len(), 1);
     let r = rows.iter().find(|r| r.index == doubled[0].index).unwrap();
     let share = probe::probes::sym(&r.plastic_strain().unwrap()).norm()
@@ -427,7 +428,7 @@ fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
     let run = RunDir::new(&out);
     // The loading went on to the strain asked for (to within the recording
     // interval), and nothing was stored for probing.
-    let curve: Vec<probe::LoadingRow> = read_csv(&run.loading_csv()).unwrap();
+    let curve: Vec<loading::LoadingRow> = read_csv(&run.loading_csv()).unwrap();
     let last = curve.last().unwrap();
     assert!(
         (0.019..0.021).contains(&last.axial_strain),
@@ -584,11 +585,11 @@ fn continued_loading_passes_the_peak_and_leaves_the_states_alone() {
     let mut go_on = stop.clone();
     go_on.loading.continue_to_strain = 0.04;
     let (a, b) = (
-        probe::RunDir::new(tmp.path().join("stop")),
-        probe::RunDir::new(tmp.path().join("go-on")),
+        run_folder::RunDir::new(tmp.path().join("stop")),
+        run_folder::RunDir::new(tmp.path().join("go-on")),
     );
-    probe::prepare(&stop, &a).unwrap();
-    probe::prepare(&go_on, &b).unwrap();
+    loading::prepare(&stop, &a).unwrap();
+    loading::prepare(&go_on, &b).unwrap();
     for f in ["states.json", "states/iso.bin", "states/eta020.bin"] {
         assert_eq!(
             std::fs::read(a.root().join(f)).unwrap(),
@@ -596,8 +597,8 @@ fn continued_loading_passes_the_peak_and_leaves_the_states_alone() {
             "{f}"
         );
     }
-    let rows = |r: &probe::RunDir| -> Vec<probe::LoadingRow> {
-        probe::run::read_csv(&r.loading_csv()).unwrap()
+    let rows = |r: &run_folder::RunDir| -> Vec<loading::LoadingRow> {
+        run_folder::read_csv(&r.loading_csv()).unwrap()
     };
     let (short, long) = (rows(&a), rows(&b));
     assert!(long.len() > short.len());
@@ -627,14 +628,14 @@ fn fast_loading_slows_down_over_a_window_before_each_stored_ratio() {
     fast.loading.fast_inertial_number = 8.0 * slow.loading.inertial_number;
     fast.loading.slow_window = 0.06;
     let rates = |scene: &Scene| -> (Vec<(f64, f64, usize)>, u64) {
-        let run = probe::RunDir::new(tmp.path().join(&scene.name));
-        let last = probe::prepare(scene, &run)
+        let run = run_folder::RunDir::new(tmp.path().join(&scene.name));
+        let last = loading::prepare(scene, &run)
             .unwrap()
             .states
             .last()
             .unwrap()
             .step;
-        let rows: Vec<probe::LoadingRow> = probe::run::read_csv(&run.loading_csv()).unwrap();
+        let rows: Vec<loading::LoadingRow> = run_folder::read_csv(&run.loading_csv()).unwrap();
         // (η, axial strain per step, stored ratios passed) of each interval
         // between two rows of the loading (the rows of a stored state's
         // relaxation, at fixed stress, left out).
@@ -744,21 +745,21 @@ fn the_continuation_time_step_leaves_the_states() {
     let tmp = tempfile::tempdir().unwrap();
     let fast = tiny_scene();
     let mut scene = fast.clone();
-    scene.loading.continue_dt_safety = probe::scene::Inherited::INTEGRATION;
+    scene.loading.continue_dt_safety = scene::Inherited::INTEGRATION;
     let safety = fast.loading.continue_dt_safety.own().unwrap();
     assert!(safety > 2.0 * scene.integration.dt_safety, "{safety}");
     let (a, b) = (
         RunDir::new(tmp.path().join("a")),
         RunDir::new(tmp.path().join("b")),
     );
-    probe::prepare(&scene, &a).unwrap();
-    probe::prepare(&fast, &b).unwrap();
+    loading::prepare(&scene, &a).unwrap();
+    loading::prepare(&fast, &b).unwrap();
     for name in ["iso", "eta030"] {
         let x = std::fs::read(a.state(name)).unwrap();
         let y = std::fs::read(b.state(name)).unwrap();
         assert!(x == y, "state {name} differs");
     }
-    let rows = |r: &RunDir| -> Vec<probe::LoadingRow> { read_csv(&r.loading_csv()).unwrap() };
+    let rows = |r: &RunDir| -> Vec<loading::LoadingRow> { read_csv(&r.loading_csv()).unwrap() };
     let (x, y) = (rows(&a), rows(&b));
     let last = x.iter().rposition(|r| !r.stored.is_empty()).unwrap();
     assert_eq!(last, y.iter().rposition(|r| !r.stored.is_empty()).unwrap());
@@ -766,10 +767,10 @@ fn the_continuation_time_step_leaves_the_states() {
         assert_eq!(p.step, q.step);
         assert_eq!(p.eta.to_bits(), q.eta.to_bits());
     }
-    let span = |v: &[probe::LoadingRow]| (v[v.len() - 1].step - v[last].step) as f64;
+    let span = |v: &[loading::LoadingRow]| (v[v.len() - 1].step - v[last].step) as f64;
     let ratio = span(&x) / span(&y) / (safety / scene.integration.dt_safety);
     assert!((0.8..1.25).contains(&ratio), "{ratio}");
-    let end = |v: &[probe::LoadingRow]| v[v.len() - 1].axial_strain;
+    let end = |v: &[loading::LoadingRow]| v[v.len() - 1].axial_strain;
     assert!(end(&x) >= scene.loading.continue_to_strain);
     assert!(end(&y) >= scene.loading.continue_to_strain);
 }

@@ -166,35 +166,35 @@ fn bad_plans_are_refused_with_the_reason() {
 fn states_are_shared_only_between_equal_preparations() {
     let tmp = tempfile::tempdir().unwrap();
     let scene = common::small_scene("share", 120, &[0.2]);
-    let source = probe::RunDir::new(tmp.path().join("source"));
-    let target = probe::RunDir::new(tmp.path().join("target"));
+    let source = run_folder::RunDir::new(tmp.path().join("source"));
+    let target = run_folder::RunDir::new(tmp.path().join("target"));
     // Not prepared yet: nothing to share.
     std::fs::create_dir_all(source.root()).unwrap();
     std::fs::write(source.scene(), scene.to_toml()).unwrap();
-    let err = probe::share_prepared(&scene, &source, &target).unwrap_err();
+    let err = loading::share_prepared(&scene, &source, &target).unwrap_err();
     assert!(
         err.to_string().contains("has not finished preparing"),
         "{err}"
     );
-    probe::prepare(&scene, &source).unwrap();
+    loading::prepare(&scene, &source).unwrap();
     // Another packing: refused, naming the difference.
     let mut other = scene.clone();
     other.packing.n = 130;
-    let err = probe::share_prepared(&other, &source, &target).unwrap_err();
+    let err = loading::share_prepared(&other, &source, &target).unwrap_err();
     assert!(err.to_string().contains("n = 130"), "{err}");
     assert!(!target.scene().exists(), "a refused share wrote nothing");
     // Other probe settings: shared, and prepare finds the loading complete.
     let mut probes = scene.clone();
     probes.probes.ramp_steps *= 2;
-    assert!(probe::share_prepared(&probes, &source, &target).unwrap());
-    let again = probe::prepare(&probes, &target).unwrap();
+    assert!(loading::share_prepared(&probes, &source, &target).unwrap());
+    let again = loading::prepare(&probes, &target).unwrap();
     assert!(again.resumed_complete);
     assert_eq!(
         std::fs::read(source.states_json()).unwrap(),
         std::fs::read(target.states_json()).unwrap()
     );
     assert!(
-        !probe::share_prepared(&probes, &source, &target).unwrap(),
+        !loading::share_prepared(&probes, &source, &target).unwrap(),
         "a run with a loading of its own is left alone"
     );
 }

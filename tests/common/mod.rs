@@ -1,7 +1,7 @@
 //! Fixtures shared by the cross-crate tests: small scenes and folder copies.
 #![allow(dead_code)]
 
-use probe::Scene;
+use scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -80,7 +80,7 @@ pub fn failed(out: &Output) -> String {
 
 /// Run (or resume) every probe of the run folder `run` and gather its
 /// tables and self-checks: the probe stage on the run's set.
-pub fn probe(run: &probe::RunDir) -> anyhow::Result<Vec<probe::probes::Checks>> {
+pub fn probe(run: &run_folder::RunDir) -> anyhow::Result<Vec<probe::probes::Checks>> {
     let set = study::RunSet::open(run.root())?;
     Ok(study::set::probe(&set)?.remove(0).1)
 }

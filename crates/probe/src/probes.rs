@@ -8,16 +8,16 @@
 //! exists is not run again, so an interrupted set resumes where it stopped,
 //! and the results are the same whatever the number of threads or machines.
 
-use crate::directions;
-use crate::programme::{StateRecord, execution_for, servo_config};
-use crate::run::{RunDir, read_json, write_csv, write_json};
-use crate::scene::{ProbeMethod, RampShape, Scene, StaticFallback};
-use crate::{ProbeError, progress};
 use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::Stepper;
+use loading::programme::{StateRecord, execution_for, servo_config};
+use loading::{StageError, progress};
 use plasticity::flow::Compliance;
 use plasticity::{ProbeDirection, StressBasis, Sym2};
 use rayon::prelude::*;
+use run_folder::{RunDir, read_json, write_csv, write_json};
+use scene::directions;
+use scene::{ProbeMethod, RampShape, Scene, StaticFallback};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
@@ -108,7 +108,7 @@ pub struct ProbeResult {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StaticProbe {
     /// How it ended.
-    pub outcome: elastic::Outcome,
+    pub outcome: statics::Outcome,
     /// The sub-increment of its first failure.
     pub failed_substep: Option<usize>,
     /// Solves of the active set.
@@ -199,8 +199,8 @@ pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
 /// Probe runs per probed state: each selected direction (twice with
 /// elastic twins), the doubled directions and the null probe, as
 /// [`tasks`] lists them.
-pub fn runs_per_state(p: &crate::scene::Probes) -> usize {
-    let twins = if p.elastic_twin && p.elastic == crate::scene::ElasticMethod::Dynamic {
+pub fn runs_per_state(p: &scene::Probes) -> usize {
+    let twins = if p.elastic_twin && p.elastic == scene::ElasticMethod::Dynamic {
         2
     } else {
         1
@@ -239,15 +239,15 @@ pub struct ProbeSetup {
 }
 
 /// The setup of `task` on the stored state `a` (loaded, not yet stepped).
-pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, ProbeError> {
+pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, StageError> {
     let p = &scene.probes;
     let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
     let pressure = sigma0.pressure();
     let basis = probe_basis(&sigma0, scene)
-        .map_err(|e| ProbeError::Scene(format!("state {} cannot be probed: {e}", task.state)))?;
+        .map_err(|e| StageError::Scene(format!("state {} cannot be probed: {e}", task.state)))?;
     let all = directions::all(p);
     let dir: &ProbeDirection = all.get(task.direction).ok_or_else(|| {
-        ProbeError::Scene(format!(
+        StageError::Scene(format!(
             "direction {} not in the set of {}",
             task.direction,
             all.len()
@@ -317,7 +317,7 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Pro
 /// Run one probe from the state checkpoint in `run` and return its result
 /// (not written): dynamically, or by the static incremental solve where the
 /// scene asks for it.
-pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
+pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
     if scene.probes.method == ProbeMethod::Static && task.twin == Twin::Total {
         let r = run_static(scene, run, task)?;
         let unstable = r.statics.as_ref().is_some_and(|s| !s.outcome.converged());
@@ -335,10 +335,10 @@ pub fn run_task(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult,
 }
 
 /// A probe by the static incremental solve of the state's network
-/// (`elastic::stress_increment`), every stress component controlled as in
+/// (`statics::stress_increment`), every stress component controlled as in
 /// the dynamic probe. A null probe is zero by construction.
-fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
-    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
+fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
+    let path = run.require(run_folder::File::StateCheckpoint, &[&task.state])?;
     let a = Assembly::load(&path)?;
     let ProbeSetup { sigma0, target, .. } = setup(scene, task, &a)?;
     let mu = scene
@@ -347,13 +347,13 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, P
         .friction()
         .expect("scene validated")
         .mu();
-    let opts = elastic::IncrementOptions {
+    let opts = statics::IncrementOptions {
         mu,
         substeps: scene.probes.static_substeps,
         ..Default::default()
     };
-    let r = elastic::stress_increment(&a.state, &a.cell.h, arr(&target), &opts)
-        .map_err(|e| ProbeError::Scene(format!("state {} has no static probe: {e}", task.state)))?;
+    let r = statics::stress_increment(&a.state, &a.cell.h, arr(&target), &opts)
+        .map_err(|e| StageError::Scene(format!("state {} has no static probe: {e}", task.state)))?;
     let dsigma = sym(&r.dsigma);
     let pressure = sigma0.pressure().abs();
     let miss = dsigma - target;
@@ -387,8 +387,8 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, P
 }
 
 /// A probe by a dynamic run of the packing.
-fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
-    let path = run.require(crate::run::File::StateCheckpoint, &[&task.state])?;
+fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
+    let path = run.require(run_folder::File::StateCheckpoint, &[&task.state])?;
     let mut a = Assembly::load(&path)?;
     let ProbeSetup {
         sigma0,
@@ -467,13 +467,13 @@ impl Job<'_> {
 /// as it is known; the memory of the runs in flight is checked first
 /// against `scene` (the jobs' scenes differ at most in their seed).
 /// Returns how many ran.
-pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, ProbeError> {
+pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, StageError> {
     let todo: Vec<&Job<'_>> = jobs.iter().filter(|j| !j.result_path().exists()).collect();
     if todo.is_empty() {
         return Ok(0);
     }
     let in_flight = rayon::current_num_threads().min(todo.len());
-    crate::memory::check(scene, in_flight, "to probe", crate::memory::total())?;
+    scene::memory::check(scene, in_flight, "to probe", scene::memory::total())?;
     let bar = progress::probe_bar("probes", jobs.len() as u64);
     bar.set_position((jobs.len() - todo.len()) as u64);
     todo.par_iter()
@@ -483,14 +483,14 @@ pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, ProbeError> {
             bar.inc(1);
             Ok(())
         })
-        .collect::<Result<Vec<()>, ProbeError>>()?;
+        .collect::<Result<Vec<()>, StageError>>()?;
     bar.finish_and_clear();
     Ok(todo.len())
 }
 
 /// Read the result of a task.
-pub fn read_result(run: &RunDir, task: &Task) -> Result<ProbeResult, ProbeError> {
-    read_json(&task.result_path(run))
+pub fn read_result(run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
+    Ok(read_json(&task.result_path(run))?)
 }
 
 /// One row of `RUN/probes/<state>.csv`: a direction with its total and
@@ -611,16 +611,16 @@ pub fn gather_state(
     run: &RunDir,
     state: &str,
     elastic: Option<&Compliance>,
-) -> Result<Vec<ProbeRow>, ProbeError> {
+) -> Result<Vec<ProbeRow>, StageError> {
     // The frame of the state's stress as `states.json` records it: the one
     // the fits and the report use.
     let records: Vec<StateRecord> = read_json(&run.states_json())?;
     let record = records
         .iter()
         .find(|r| r.name == state)
-        .ok_or_else(|| ProbeError::MissingState(format!("no state {state} in states.json")))?;
+        .ok_or_else(|| StageError::MissingState(format!("no state {state} in states.json")))?;
     let basis = probe_basis(&sym(&record.sigma), scene)
-        .map_err(|e| ProbeError::Scene(format!("state {state} has no probe frame: {e}")))?;
+        .map_err(|e| StageError::Scene(format!("state {state} has no probe frame: {e}")))?;
     let frame = |a: &[f64; 3]| basis.components(&sym(a));
     let mut rows = Vec::new();
     for d in directions::selected(&scene.probes) {
@@ -749,7 +749,7 @@ pub fn basic_checks(
     run: &RunDir,
     state: &str,
     rows: &[ProbeRow],
-) -> Result<BasicChecks, ProbeError> {
+) -> Result<BasicChecks, StageError> {
     let norm = |a: &[f64; 3]| sym(a).norm();
     let mut ratios = Vec::new();
     for d in directions::homogeneity(&scene.probes) {

@@ -2,4 +2,3 @@
 //! (One test binary: `cargo test -p probe --test probe MODULE::`.)
 
 mod probes;
-mod quasi_static;

@@ -7,16 +7,18 @@
 
 use dem_cell::{Assembly, Cell, Control, Servo, Target};
 use dem_core::{ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, Vec2};
+use loading::StateRecord;
+use loading::programme::servo_config;
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
 use probe::probes::{
     self, Job, Kind, ProbeResult, ProbeRow, Task, Twin, basic_checks, gather_state, read_result,
     run_jobs, run_task, setup, tasks,
 };
-use probe::programme::servo_config;
-use probe::run::{read_csv, write_json};
-use probe::scene::{ElasticMethod, Inherited, ProbeMethod, StaticFallback};
-use probe::{RunDir, Scene, StateRecord};
+use run_folder::RunDir;
+use run_folder::{read_csv, write_json};
+use scene::Scene;
+use scene::{ElasticMethod, Inherited, ProbeMethod, StaticFallback};
 
 /// Discs along each side of the lattice.
 const SIDE: usize = 4;
@@ -313,7 +315,7 @@ fn the_setup_of_a_run_is_the_scenes_increment_ramp_caps_and_numerics() {
     assert_eq!(own.dt, a.state.params.dt);
     assert_eq!(own.damping, a.state.params.damping);
     // A cosine ramp has the same ends.
-    t.probes.ramp_shape = probe::scene::RampShape::Cosine;
+    t.probes.ramp_shape = scene::RampShape::Cosine;
     let cos = setup(&t, &task(Kind::Direction, 1, Twin::Total), a).unwrap();
     let Control::Stress(Target::CosineRamp {
         from, to, steps, ..
@@ -527,7 +529,7 @@ fn a_static_probe_of_the_lattice_gives_its_strain_by_hand_and_a_failed_one_falls
     e.probes.method = ProbeMethod::Static;
     let sliding = |e: &Scene| run_task(e, &run, &pole).unwrap().statics.unwrap().sliding;
     assert_eq!(sliding(&e), 0);
-    e.friction.shearing = probe::scene::Mu::Value(0.003);
+    e.friction.shearing = scene::Mu::Value(0.003);
     assert!(sliding(&e) > 0);
 }
 
@@ -607,7 +609,7 @@ fn the_table_and_the_self_checks_of_a_state_are_those_of_its_results() {
     // a:ŝ = (ayy − axx)/√2, a:q̂ = −√2·axy (σxx < σyy).
     let frame = |a: [f64; 3]| [(a[0] + a[1]) * h2, (a[1] - a[0]) * h2, -2f64.sqrt() * a[2]];
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 * b.abs().max(1e-3);
-    let dirs = probe::directions::all(&s.probes);
+    let dirs = scene::directions::all(&s.probes);
     for (d, r) in rows.iter().enumerate() {
         assert_eq!(r.index, d);
         assert_eq!(r.ring, dirs[d].ring);

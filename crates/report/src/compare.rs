@@ -21,7 +21,7 @@ use crate::plot::{Figure, Item, Legend, Marker, Panel, palette};
 use anyhow::{Context, Result, bail};
 use nalgebra::{Matrix3, Vector3};
 use plasticity::Components;
-use probe::RunDir;
+use run_folder::RunDir;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -398,13 +398,13 @@ pub fn write(a: &RunDir, b: &RunDir, labels: (&str, &str), out: &Path) -> Result
     let (c, paired) = compare(&da, &db, labels)?;
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures).with_context(|| format!("creating {}", figures.display()))?;
-    probe::run::write_atomic(
+    run_folder::write_atomic(
         &out.join("comparison.json"),
         serde_json::to_string_pretty(&c)?.as_bytes(),
     )?;
-    probe::run::write_atomic(&out.join("comparison.md"), table(&c).as_bytes())?;
+    run_folder::write_atomic(&out.join("comparison.md"), table(&c).as_bytes())?;
     for p in &paired {
-        probe::run::write_atomic(
+        run_folder::write_atomic(
             &out.join(format!("probes-{}.csv", p.state)),
             csv(p).as_bytes(),
         )?;

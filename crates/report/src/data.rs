@@ -6,17 +6,19 @@
 use anyhow::{Context, Result, anyhow, bail};
 use baselines::{BaselineRow, DoubleShearing, Model};
 use calib::{FitOptions, FitRow, LinearFit, ProbeSet};
+use loading::{LoadingRow, StateRecord};
 use plasticity::{Components, NonCoaxialRule, StressBasis, Sym2};
 use probe::probes::ProbeRow;
-use probe::run::read_json;
-use probe::{LoadingRow, RunDir, Scene, StateRecord};
+use run_folder::RunDir;
+use run_folder::read_json;
+use scene::Scene;
 use std::path::PathBuf;
 
 use super::reference::Published;
 
 use calib::FitFailure;
 use probe::probes::Checks;
-use probe::run::{File, Timings};
+use run_folder::{File, Timings};
 
 /// One probed state with everything its figures and tables need.
 #[derive(Debug, Clone)]

@@ -5,8 +5,8 @@
 use super::data::RunData;
 use super::tables::{Pair, Table, full, num, opt};
 use anyhow::Result;
-use probe::run::read_json;
-use probe::statics::StateElastic;
+use probe::elastic::StateElastic;
+use run_folder::read_json;
 
 /// The static elastic tensor of each state, where the probe stage computed
 /// it; `None` for a run without `RUN/elastic.json`.

@@ -17,8 +17,8 @@ use crate::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
 use crate::tables::{Pair, Table, full, num, opt};
 use crate::{Report, csv_link, make_dir, table};
 use anyhow::Result;
-use probe::RunDir;
-use probe::run::{read_json, write_atomic};
+use run_folder::RunDir;
+use run_folder::{read_json, write_atomic};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use study::RunSet;
@@ -508,7 +508,7 @@ fn figures(r: &EnsembleResult) -> Vec<Figure> {
 fn rotation_section(
     o: &mut String,
     run: &RunDir,
-    scene: &probe::Scene,
+    scene: &scene::Scene,
     rot: &crate::rotation::EnsembleRotation,
 ) {
     let r = &scene.rotation;
@@ -657,7 +657,7 @@ pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
     o.push_str("## Each seed\n\n");
     table(&mut o, run, &values);
     o.push_str("## Wall time\n\n");
-    let timings: probe::run::Timings =
+    let timings: run_folder::Timings =
         read_json(&run.root().join("timings.json")).unwrap_or_default();
     let mut t = Table::new(&["stage", "wall time (s)"]);
     for stage in ["prepare", "probe", "fit", "rotate"] {

@@ -30,12 +30,13 @@
 use anyhow::{Context, Result, anyhow, bail};
 use dem_cell::{Assembly, Cell};
 use dem_core::{Mat2, Vec2};
-use probe::{RunDir, StateRecord};
+use loading::StateRecord;
+use run_folder::RunDir;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use probe::run::File;
+use run_folder::File;
 
 pub mod yade;
 
@@ -84,7 +85,7 @@ pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
     if format == Format::Yade {
         let text = yade::export(run, state, true)?;
-        probe::run::write_atomic(out, text.as_bytes())?;
+        run_folder::write_atomic(out, text.as_bytes())?;
         return Ok(());
     }
     let records: Vec<StateRecord> = run.read_json(File::States, &[])?;
@@ -109,7 +110,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
         Format::Lammps => lammps(&a, &title, scene.packing.density)?,
         Format::Yade => unreachable!("written above"),
     };
-    probe::run::write_atomic(out, text.as_bytes())?;
+    run_folder::write_atomic(out, text.as_bytes())?;
     Ok(())
 }
 

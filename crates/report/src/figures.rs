@@ -117,20 +117,20 @@ pub fn loading(d: &RunData) -> Figure {
     let l = &d.scene.loading;
     let continued = l.continue_to_strain > 0.0 && split < rows.len() && !l.curve_only;
     let split = if continued { split } else { rows.len() };
-    let part = |rows: &[probe::LoadingRow], f: &dyn Fn(&probe::LoadingRow) -> f64| {
+    let part = |rows: &[loading::LoadingRow], f: &dyn Fn(&loading::LoadingRow) -> f64| {
         rows.iter()
             .map(|r| (100.0 * r.axial_strain, f(r)))
             .collect::<Vec<_>>()
     };
-    let curve = |f: &dyn Fn(&probe::LoadingRow) -> f64| part(&rows[..split], f);
+    let curve = |f: &dyn Fn(&loading::LoadingRow) -> f64| part(&rows[..split], f);
     // Joined at the last stored state.
-    let after = |f: &dyn Fn(&probe::LoadingRow) -> f64| part(&rows[split.saturating_sub(1)..], f);
+    let after = |f: &dyn Fn(&loading::LoadingRow) -> f64| part(&rows[split.saturating_sub(1)..], f);
     let rate = format!(
         "continued at I = {}",
-        probe::keys::format_float(l.continue_inertial_number)
+        scene::keys::format_float(l.continue_inertial_number)
     );
-    let stored: Vec<&probe::LoadingRow> = rows.iter().filter(|r| !r.stored.is_empty()).collect();
-    let marks = |f: &dyn Fn(&probe::LoadingRow) -> f64| -> Vec<Item> {
+    let stored: Vec<&loading::LoadingRow> = rows.iter().filter(|r| !r.stored.is_empty()).collect();
+    let marks = |f: &dyn Fn(&loading::LoadingRow) -> f64| -> Vec<Item> {
         let mut items = vec![
             Item::points(
                 stored
@@ -152,8 +152,8 @@ pub fn loading(d: &RunData) -> Figure {
         }
         items
     };
-    let eta = |r: &probe::LoadingRow| r.eta;
-    let ev = |r: &probe::LoadingRow| 100.0 * r.volumetric_strain;
+    let eta = |r: &loading::LoadingRow| r.eta;
+    let ev = |r: &loading::LoadingRow| 100.0 * r.volumetric_strain;
     let mut a = Panel::new("stress ratio", "axial strain ε_a = −ε_yy (%)", "η = q/p")
         .with(Item::line(curve(&eta), palette(0), 2).labelled("isobaric loading, p = p0"));
     if continued {

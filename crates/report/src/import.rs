@@ -24,10 +24,11 @@
 use anyhow::{Context, Result, bail};
 use dem_cell::{Assembly, Cell};
 use dem_core::{Discs, Lattice, Mat2, Request, Stepper, Vec2};
+use loading::programme::{assembly_of, execution_for, stress_controls};
 use plasticity::Sym2;
-use probe::programme::{assembly_of, execution_for, stress_controls};
-use probe::scene::{PackingSource, Scene};
-use probe::{RunDir, keys::format_float as fmt};
+use run_folder::RunDir;
+use scene::keys::format_float as fmt;
+use scene::{PackingSource, Scene};
 use std::path::{Path, PathBuf};
 
 /// The file formats `noncoax import` reads.
@@ -709,6 +710,6 @@ pub fn import(
     std::fs::create_dir_all(run.root())
         .with_context(|| format!("creating {}", run.root().display()))?;
     checked.assembly.save(&run.import())?;
-    probe::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    run_folder::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
     Ok(Imported { scene, checked })
 }

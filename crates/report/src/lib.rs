@@ -1,7 +1,7 @@
 //! The report of a run (`noncoax report RUN`, the last stage of `noncoax
 //! study`): figures, tables, VTK files and `RUN/report.md`, built from the
 //! run folder alone, without rerunning anything. What it reads and writes
-//! is listed in the run folder's table, `probe::run::FILES`; the figures
+//! is listed in the run folder's table, `run_folder::FILES`; the figures
 //! are the loading curve, K2/K1 against η, the comparison with the source,
 //! and per probed state: envelopes, flow, alpha, in-plane, k1, k2,
 //! double-shearing, linearity, predicted; per rotated state: rotation.
@@ -32,9 +32,9 @@ pub mod tables;
 pub mod vtk;
 
 use anyhow::{Context, Result};
-use probe::RunDir;
-use probe::scene::Mu;
 use rayon::prelude::*;
+use run_folder::RunDir;
+use scene::Mu;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -149,7 +149,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
     if d.scene.has_fits() {
         written.extend([&fits_csv, &bins, &baselines, &source]);
         let path = run.comparison_json();
-        probe::run::write_json(&path, &comparison)?;
+        run_folder::write_json(&path, &comparison)?;
         files.push(path);
     }
     let rotation_metrics: Vec<rotation::StateMetrics> =
@@ -202,10 +202,10 @@ pub fn report(run: &RunDir) -> Result<Report> {
         },
     );
     let markdown = run.report_md();
-    probe::run::write_atomic(&markdown, md.as_bytes())?;
+    run_folder::write_atomic(&markdown, md.as_bytes())?;
     files.push(markdown.clone());
     let seconds = start.elapsed().as_secs_f64();
-    probe::run::record_time(run, "report", seconds)?;
+    run_folder::record_time(run, "report", seconds)?;
     Ok(Report {
         markdown,
         files,
@@ -291,8 +291,8 @@ fn run_label(run: &RunDir) -> String {
 
 /// How the scene section names the probes' elastic responses: after
 /// `probes.elastic` where the probes have them (`probes.elastic_twin`).
-fn elastic_response(p: &probe::scene::Probes) -> &'static str {
-    use probe::scene::ElasticMethod;
+fn elastic_response(p: &scene::Probes) -> &'static str {
+    use scene::ElasticMethod;
     match (p.elastic_twin, p.elastic) {
         // The section on probes says the scene has none.
         (false, _) => "",
@@ -364,7 +364,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     if let Some(w) = s.loading_rate_warning() {
         let _ = writeln!(o, "- **Warning**: {w}.");
     }
-    let n_dir = probe::directions::selected(&s.probes).len();
+    let n_dir = scene::directions::selected(&s.probes).len();
     if !s.loading.curve_only {
         let _ = writeln!(
             o,
@@ -614,12 +614,12 @@ mod tests {
 
     #[test]
     fn a_report_names_its_run_without_the_machine_path() {
-        let abs = probe::RunDir::new(std::env::temp_dir().join("some-run"));
+        let abs = run_folder::RunDir::new(std::env::temp_dir().join("some-run"));
         assert_eq!(run_label(&abs), "some-run");
-        let relative = probe::RunDir::new("runs/default");
+        let relative = run_folder::RunDir::new("runs/default");
         assert_eq!(run_label(&relative), "runs/default");
     }
-    use probe::scene::{ElasticMethod, Probes};
+    use scene::{ElasticMethod, Probes};
 
     fn probes(elastic_twin: bool, elastic: ElasticMethod) -> Probes {
         Probes {

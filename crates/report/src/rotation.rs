@@ -28,14 +28,14 @@ use super::tables::{Pair, Table, full, num};
 use anyhow::{Context, Result};
 use baselines::DoubleShearing;
 use baselines::Model;
+use loading::rotation::RotationRow;
 use plasticity::path::{EtaTable, MaterialAt, PathPoint, integrate, step_non_coaxiality};
 use plasticity::{
     Components, ElasticCompliance, ElastoPlastic, NonCoaxialRule, StrainIncrement, StressBasis,
     Sym2,
 };
-use probe::rotation::RotationRow;
-use probe::run::read_json;
-use probe::statics::StateElastic;
+use probe::elastic::StateElastic;
+use run_folder::read_json;
 use std::fmt::Write as _;
 
 /// The angles of the error table (degrees).
@@ -122,7 +122,7 @@ fn elastic_source(d: &RunData) -> &'static str {
 }
 
 fn static_elastic(d: &RunData) -> bool {
-    d.scene.probes.elastic == probe::scene::ElasticMethod::Static
+    d.scene.probes.elastic == scene::ElasticMethod::Static
 }
 
 /// The state's elastic compliance, stated in the frame of its stress: its
@@ -130,7 +130,7 @@ fn static_elastic(d: &RunData) -> bool {
 /// the constant compliance of its elastic twins (used probes).
 fn elastic_of(s: &StateData, tensors: Option<&[StateElastic]>) -> Result<ElasticCompliance> {
     if let Some(t) = tensors {
-        let c = probe::statics::compliance_of(t, s.name())?;
+        let c = probe::elastic::compliance_of(t, s.name())?;
         return Ok(ElasticCompliance::in_stress_frame_of(c, &s.set.sigma)?);
     }
     let (ds, de): (Vec<Sym2>, Vec<Sym2>) = s
@@ -184,7 +184,7 @@ pub fn load(d: &RunData) -> Result<Vec<RotatedState>> {
         if !path.exists() {
             continue;
         }
-        let rows: Vec<RotationRow> = probe::run::read_csv(&path)?;
+        let rows: Vec<RotationRow> = run_folder::read_csv(&path)?;
         if rows.len() < 2 {
             continue;
         }
@@ -1086,7 +1086,7 @@ pub struct Reprobed {
     /// The angle (degrees; 0 for the stored state itself).
     pub angle: f64,
     /// The state's record there.
-    pub record: probe::StateRecord,
+    pub record: loading::StateRecord,
     /// Its fit, or why it has none.
     pub fit: std::result::Result<calib::FitRow, String>,
 }
@@ -1104,7 +1104,7 @@ pub fn reprobed(d: &RunData) -> Result<Vec<Reprobed>> {
         if !dir.fits_json().exists() {
             continue;
         }
-        let records: Vec<probe::StateRecord> = read_json(&dir.states_json())?;
+        let records: Vec<loading::StateRecord> = read_json(&dir.states_json())?;
         let fits: Vec<calib::FitRow> = read_json(&dir.fits_json())?;
         let failures: Vec<calib::FitFailure> = if dir.fit_errors_json().exists() {
             read_json(&dir.fit_errors_json())?

@@ -5,7 +5,7 @@
 
 use crate::plot::{Figure, GREY, INK, Item, Legend, Marker, Panel, palette};
 use anyhow::Result;
-use probe::run::write_atomic;
+use run_folder::write_atomic;
 use std::path::Path;
 use study::sweep::{Plan, StateRow, TradeRow};
 

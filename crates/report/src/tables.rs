@@ -112,7 +112,7 @@ impl Table {
             w.write_record(r)?;
         }
         let bytes = w.into_inner().context("CSV buffer")?;
-        probe::run::write_atomic(path, &bytes)?;
+        run_folder::write_atomic(path, &bytes)?;
         Ok(())
     }
 }

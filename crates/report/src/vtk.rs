@@ -27,7 +27,7 @@
 use anyhow::Result;
 use dem_cell::Assembly;
 use dem_core::{Friction, Mat2, Vec2};
-use probe::run::File;
+use run_folder::File;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -102,16 +102,16 @@ pub struct StateFiles {
 
 /// Write the VTK files of state `name` of assembly `a` into `dir`.
 pub fn write_state(a: &Assembly, name: &str, dir: &Path) -> Result<StateFiles> {
-    let in_dir = |f| dir.join(probe::run::entry(f).file_name(&[name]));
+    let in_dir = |f| dir.join(run_folder::entry(f).file_name(&[name]));
     let files = StateFiles {
         discs: in_dir(File::VtkDiscs),
         contacts: in_dir(File::VtkContacts),
         cell: in_dir(File::VtkCell),
     };
     let f = disc_fields(a);
-    probe::run::write_atomic(&files.discs, discs_vtu(a, &f).as_bytes())?;
-    probe::run::write_atomic(&files.contacts, contacts_vtu(a, &f).as_bytes())?;
-    probe::run::write_atomic(&files.cell, cell_vtu(a).as_bytes())?;
+    run_folder::write_atomic(&files.discs, discs_vtu(a, &f).as_bytes())?;
+    run_folder::write_atomic(&files.contacts, contacts_vtu(a, &f).as_bytes())?;
+    run_folder::write_atomic(&files.cell, cell_vtu(a).as_bytes())?;
     Ok(files)
 }
 

@@ -25,8 +25,10 @@ use crate::stats::{self, DirectionStat, SeedValue, SeedVector, Stat};
 use anyhow::{Context, Result, bail};
 use calib::FitFailure;
 use calib::FitRow;
-use probe::run::{read_json, write_atomic};
-use probe::{RunDir, Scene, StateRecord};
+use loading::StateRecord;
+use run_folder::RunDir;
+use run_folder::{read_json, write_atomic};
+use scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

@@ -19,11 +19,12 @@
 //! (`elastic_asymmetry` of `checks.json`).
 
 use anyhow::{Context, Result, bail};
+use loading::StateRecord;
 use plasticity::flow::Compliance;
 use plasticity::{StressBasis, Sym2};
 use probe::probes::{self, Checks, ProbeRow};
-use probe::run::{File, read_csv, write_csv, write_json};
-use probe::{RunDir, StateRecord};
+use run_folder::RunDir;
+use run_folder::{File, read_csv, write_csv, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -310,7 +311,7 @@ pub fn synthesise(
     rows: &[TableRow],
     compliances: &[ComplianceRow],
     convention: &Convention,
-    scene: &probe::Scene,
+    scene: &scene::Scene,
 ) -> Result<Synthesised> {
     let file = path.display();
     if rows.is_empty() {
@@ -466,22 +467,22 @@ pub fn write_run(
     };
     let mut scene = loaded.scene.clone();
     scene.probes.elastic_twin = true;
-    scene.probes.elastic = probe::scene::ElasticMethod::Static;
+    scene.probes.elastic = scene::ElasticMethod::Static;
     // No discs to draw.
     scene.report.vtk = false;
     let s = synthesise(table, &rows, &compliances, convention, &scene)?;
     std::fs::create_dir_all(run.root())
         .with_context(|| format!("creating {}", run.root().display()))?;
-    probe::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    run_folder::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
     let text = std::fs::read(table).with_context(|| format!("reading {}", table.display()))?;
-    probe::run::write_atomic(&run.imported_probes(), &text)?;
+    run_folder::write_atomic(&run.imported_probes(), &text)?;
     write_json(&run.states_json(), &s.states)?;
     for (rec, rows) in s.states.iter().zip(&s.tables) {
         write_csv(&run.probe_csv(&rec.name), rows)?;
     }
     write_json(&run.checks_json(), &checks(&s)?)?;
     // No loading made these states: the loading curve has no rows.
-    write_csv::<probe::LoadingRow>(&run.loading_csv(), &[])?;
+    write_csv::<loading::LoadingRow>(&run.loading_csv(), &[])?;
     Ok(s.states)
 }
 

@@ -6,9 +6,11 @@
 
 use anyhow::{Context, Result, bail};
 use calib::{FitOptions, ProbeSample, ProbeSet};
+use loading::StateRecord;
 use plasticity::Sym2;
 use probe::probes::{self, ProbeRow};
-use probe::{RunDir, Scene, StateRecord};
+use run_folder::RunDir;
+use scene::Scene;
 
 /// A scene with its fit options checked.
 #[derive(Clone)]
@@ -120,7 +122,7 @@ pub fn scene_listing(name_or_path: &str) -> Result<String> {
         loaded.scene.name
     ));
     header.push("Each key's meaning, unit and accepted values: docs/scene.md.".into());
-    Ok(probe::keys::documented(&scene_table(&loaded)?, &header))
+    Ok(scene::keys::documented(&scene_table(&loaded)?, &header))
 }
 
 /// The embedded scenes, one line each: name, discs, directions, stored
@@ -128,7 +130,7 @@ pub fn scene_listing(name_or_path: &str) -> Result<String> {
 /// --list`).
 pub fn scene_list() -> Result<String> {
     let mut out = String::new();
-    for (name, text) in probe::scene::EMBEDDED {
+    for (name, text) in scene::EMBEDDED {
         let scene = Scene::resolve(name)?;
         let states = if scene.has_probes() {
             if scene.probes.states.is_empty() {
@@ -148,7 +150,7 @@ pub fn scene_list() -> Result<String> {
         out.push_str(&format!(
             "{name:<8} {} discs, {} directions, {} states, {} probe runs  {about}\n",
             scene.packing.n,
-            probe::directions::selected(&scene.probes).len(),
+            scene::directions::selected(&scene.probes).len(),
             states,
             states * probes::runs_per_state(&scene.probes),
         ));
@@ -165,9 +167,9 @@ pub fn scene_reference() -> Result<String> {
     };
     let mut defaults = scene_table(&default_scene)?;
     defaults.remove("name");
-    let scenes = probe::scene::EMBEDDED
+    let scenes = scene::EMBEDDED
         .iter()
         .map(|(name, _)| Ok((*name, scene_table(&load_scene(name)?)?)))
         .collect::<Result<Vec<_>>>()?;
-    Ok(probe::keys::reference(&defaults, &scenes))
+    Ok(scene::keys::reference(&defaults, &scenes))
 }

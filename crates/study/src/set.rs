@@ -16,9 +16,10 @@ use crate::stages;
 use anyhow::{Context, Result, bail};
 use calib::{FitFailure, FitRow};
 use probe::probes::{self, Checks, Task};
-use probe::run::{read_json, write_json};
-use probe::{RunDir, Scene};
 use rayon::prelude::*;
+use run_folder::RunDir;
+use run_folder::{read_json, write_json};
+use scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -131,14 +132,14 @@ impl RunSet {
     /// record their own.
     fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
         if self.ensemble {
-            probe::run::record_time(&self.root, stage, start.elapsed().as_secs_f64())?;
+            run_folder::record_time(&self.root, stage, start.elapsed().as_secs_f64())?;
         }
         Ok(())
     }
 }
 
 /// Run the loading programme of every member (resuming), in parallel.
-pub fn prepare(set: &RunSet) -> Result<Vec<(u64, probe::Prepared)>> {
+pub fn prepare(set: &RunSet) -> Result<Vec<(u64, loading::Prepared)>> {
     let t = Instant::now();
     let out = set.each(|m| stages::prepare(&m.loaded, &m.run))?;
     if out.iter().any(|(_, p)| !p.resumed_complete) {
@@ -209,7 +210,7 @@ pub fn probe(set: &RunSet) -> Result<Vec<(u64, Vec<Checks>)>> {
     let ran = run_tasks(set, &all)?;
     if ran > 0 {
         let seconds = t.elapsed().as_secs_f64();
-        probe::run::record_time(&set.root, "probe", seconds)?;
+        run_folder::record_time(&set.root, "probe", seconds)?;
         eprintln!(
             "ran {ran} probe runs of {} run folders in {seconds:.1} s ({} already done)",
             set.members.len(),
@@ -245,7 +246,7 @@ pub fn fit(set: &RunSet) -> Result<Vec<(u64, Vec<FitRow>)>> {
 
 /// Rotate the principal stress axes in every member (the scene's
 /// `[rotation]`).
-pub fn rotate(set: &RunSet) -> Result<Vec<(u64, Vec<probe::rotation::Outcome>)>> {
+pub fn rotate(set: &RunSet) -> Result<Vec<(u64, Vec<loading::rotation::Outcome>)>> {
     let t = Instant::now();
     let out = set.each(|m| stages::rotate(&m.run))?;
     if out.iter().any(|(_, o)| o.iter().any(|o| o.ran > 0)) {
@@ -410,13 +411,13 @@ pub fn complete(set: &RunSet, report: bool) -> bool {
 #[derive(Debug)]
 pub enum Done<'a> {
     /// The loading programme: the stored states.
-    Prepared(&'a [(u64, probe::Prepared)]),
+    Prepared(&'a [(u64, loading::Prepared)]),
     /// The probes: each state's self-checks.
     Probed(&'a [(u64, Vec<Checks>)]),
     /// The fit: each state's parameters.
     Fitted(&'a [(u64, Vec<FitRow>)]),
     /// The rotation of the principal stress axes.
-    Rotated(&'a [(u64, Vec<probe::rotation::Outcome>)]),
+    Rotated(&'a [(u64, Vec<loading::rotation::Outcome>)]),
     /// The report (an ensemble's own).
     Reported(&'a Report),
     /// A stage the scene does not ask for, and why.
@@ -436,13 +437,13 @@ pub struct StudyOptions<'a> {
 #[derive(Debug, Default)]
 pub struct StudyOutcome {
     /// The loading programme's states.
-    pub prepared: Vec<(u64, probe::Prepared)>,
+    pub prepared: Vec<(u64, loading::Prepared)>,
     /// Self-checks per probed state (empty for a curve-only scene).
     pub checks: Vec<(u64, Vec<Checks>)>,
     /// Fits per state (empty without probes or elastic twins).
     pub fits: Vec<(u64, Vec<FitRow>)>,
     /// Rotations (empty unless `rotation.enabled`).
-    pub rotations: Vec<(u64, Vec<probe::rotation::Outcome>)>,
+    pub rotations: Vec<(u64, Vec<loading::rotation::Outcome>)>,
     /// The report, where asked for (an ensemble's own).
     pub report: Option<Report>,
     /// Wall time of each stage run, in order (s).

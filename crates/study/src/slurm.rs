@@ -13,10 +13,10 @@
 
 use crate::set::{self, RunSet, SetTask};
 use anyhow::{Context, Result, bail};
-use probe::RunDir;
 use probe::probes;
-use probe::run::File;
-use probe::run::{write_atomic, write_json};
+use run_folder::File;
+use run_folder::RunDir;
+use run_folder::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

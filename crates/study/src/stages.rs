@@ -7,12 +7,13 @@
 use anyhow::{Result, bail};
 use calib::FitFailure;
 use calib::FitRow;
+use loading::StateRecord;
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
 use probe::probes::Checks;
 use probe::probes::{self, ProbeRow};
-use probe::run::{File, StageTimer, read_json, record_time, write_json};
-use probe::{RunDir, StateRecord};
+use run_folder::RunDir;
+use run_folder::{File, StageTimer, read_json, record_time, write_json};
 use std::time::Instant;
 
 use crate::loaded::{Loaded, probe_set, run_scene};
@@ -46,16 +47,15 @@ pub fn gather(run: &RunDir) -> Result<Vec<Checks>> {
     let records = states(run)?;
     let probed = probes::probed_states(&scene, &records);
     let t1 = Instant::now();
-    let tensors = probe::statics::elastic_tensors(run, &records)?;
+    let tensors = probe::elastic::elastic_tensors(run, &records)?;
     if t1.elapsed().as_secs_f64() > 0.05 {
         record_time(run, "elastic", t1.elapsed().as_secs_f64())?;
     }
-    let stat =
-        scene.probes.elastic_twin && scene.probes.elastic == probe::scene::ElasticMethod::Static;
+    let stat = scene.probes.elastic_twin && scene.probes.elastic == scene::ElasticMethod::Static;
     let mut all = Vec::new();
     for rec in probed {
         let compliance = if stat {
-            Some(probe::statics::compliance_of(&tensors, &rec.name)?)
+            Some(probe::elastic::compliance_of(&tensors, &rec.name)?)
         } else {
             None
         };
@@ -127,7 +127,7 @@ fn twin_distance(c: &Compliance, rows: &[probe::probes::ProbeRow]) -> Option<f64
 
 /// Rotate the principal stress axes of the stored states the scene names
 /// (`[rotation]`), resuming, timing it when anything ran.
-pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
+pub fn rotate(run: &RunDir) -> Result<Vec<loading::rotation::Outcome>> {
     let Loaded { scene, .. } = run_scene(run)?;
     if scene.loading.curve_only {
         bail!(
@@ -137,7 +137,7 @@ pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
     }
     let records = states(run)?;
     let t0 = Instant::now();
-    let out = probe::rotation::rotate(&scene, run, &records)?;
+    let out = loading::rotation::rotate(&scene, run, &records)?;
     if out.iter().any(|o| o.ran > 0) {
         record_time(run, "rotate", t0.elapsed().as_secs_f64())?;
     }
@@ -152,13 +152,13 @@ pub fn rotate(run: &RunDir) -> Result<Vec<probe::rotation::Outcome>> {
 /// `RUN/rotation/at<angle>/` (resuming), timing it when anything ran. A
 /// re-probed state that cannot be fitted is data (its `fit-errors.json`),
 /// not an error.
-pub fn reprobe(run: &RunDir, scene: &probe::Scene, records: &[StateRecord]) -> Result<()> {
-    let runs = probe::rotation::reprobe_runs(scene, run, records)?;
+pub fn reprobe(run: &RunDir, scene: &scene::Scene, records: &[StateRecord]) -> Result<()> {
+    let runs = loading::rotation::reprobe_runs(scene, run, records)?;
     if runs.is_empty() {
         return Ok(());
     }
     let loaded = Loaded::new(
-        probe::rotation::reprobe_scene(scene),
+        loading::rotation::reprobe_scene(scene),
         &run.rotated_run(0.0).scene().display().to_string(),
     )?;
     let all: Vec<(&RunDir, Vec<probes::Task>)> = runs
@@ -193,9 +193,9 @@ pub fn reprobe(run: &RunDir, scene: &probe::Scene, records: &[StateRecord]) -> R
 }
 
 /// Run the loading programme (resuming), timing it.
-pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<probe::Prepared> {
+pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<loading::Prepared> {
     let start = Instant::now();
-    let prepared = probe::prepare(&loaded.scene, run)?;
+    let prepared = loading::prepare(&loaded.scene, run)?;
     if !prepared.resumed_complete {
         record_time(run, "prepare", start.elapsed().as_secs_f64())?;
     }

@@ -29,10 +29,12 @@ use crate::stages;
 use crate::stats;
 use anyhow::{Context, Result, bail};
 use calib::FitRow;
+use loading::StateRecord;
 use probe::probes;
 use probe::probes::Checks;
-use probe::run::{read_json, write_csv};
-use probe::{RunDir, Scene, StateRecord};
+use run_folder::RunDir;
+use run_folder::{read_json, write_csv};
+use scene::Scene;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -207,13 +209,13 @@ fn run_one(
     // A run with its last stage's file is complete: not studied again.
     if !set::complete(&set, false) {
         if let Some(source) = shared {
-            probe::share_prepared(&scene, source, &run)?;
+            loading::share_prepared(&scene, source, &run)?;
         }
         set::study(&set, &set::StudyOptions::default())?;
     }
-    let mut timings: probe::run::Timings = read_json(&run.timings_json())?;
+    let mut timings: run_folder::Timings = read_json(&run.timings_json())?;
     if let (None, Some(source)) = (timings.get("prepare"), shared) {
-        let theirs: probe::run::Timings = read_json(&source.timings_json())?;
+        let theirs: run_folder::Timings = read_json(&source.timings_json())?;
         if let Some(t) = theirs.get("prepare") {
             timings.insert("prepare".into(), *t);
         }
@@ -648,14 +650,14 @@ pub fn tradeoff(plan: &Plan, dir: &Path, reporter: &dyn Reporter) -> Result<Vec<
     for (i, s) in plan.setting.iter().enumerate() {
         for &seed in plan.seeds_of(s) {
             eprintln!("tradeoff: {} seed {seed}", s.name);
-            let part = probe::prepare_part(&plan.scene(s, seed)?);
+            let part = loading::prepare_part(&plan.scene(s, seed)?);
             let mut shared = plan
                 .prepared
                 .get(&seed.to_string())
                 .map(|p| RunDir::new(p.clone()))
                 .filter(|r| {
                     let same = run_scene(r)
-                        .is_ok_and(|l| probe::prepare_part(&l.scene) == part);
+                        .is_ok_and(|l| loading::prepare_part(&l.scene) == part);
                     if !same {
                         eprintln!(
                             "tradeoff: {}: {} holds other states (another packing or loading); it prepares its own",
@@ -669,7 +671,7 @@ pub fn tradeoff(plan: &Plan, dir: &Path, reporter: &dyn Reporter) -> Result<Vec<
                 .iter()
                 .filter(|o| plan.seeds_of(o).contains(&seed));
             for o in earlier.filter(|_| shared.is_none()) {
-                if probe::prepare_part(&plan.scene(o, seed)?) == part {
+                if loading::prepare_part(&plan.scene(o, seed)?) == part {
                     shared = Some(run_folder(dir, o, seed));
                     break;
                 }
@@ -681,7 +683,7 @@ pub fn tradeoff(plan: &Plan, dir: &Path, reporter: &dyn Reporter) -> Result<Vec<
     let states = state_rows(plan, &runs);
     write_csv(&dir.join("tradeoff.csv"), &rows)?;
     write_csv(&dir.join("states.csv"), &states)?;
-    probe::run::write_json(&dir.join("runs.json"), &runs)?;
+    run_folder::write_json(&dir.join("runs.json"), &runs)?;
     reporter.sweep(plan, &rows, &states, dir)?;
     Ok(rows)
 }

@@ -25,9 +25,10 @@
 use anyhow::{Context, Result, bail};
 use dem_cell::{Assembly, Control, Target, love_weber};
 use dem_core::{Friction, Mat2, Vec2};
+use loading::StateRecord;
 use probe::probes::{self, Kind, ProbeSetup, Task, Twin};
-use probe::scene::Scene;
-use probe::{RunDir, StateRecord};
+use run_folder::RunDir;
+use scene::Scene;
 use serde::{Deserialize, Serialize};
 
 /// The `format` field of the file.
@@ -346,7 +347,7 @@ pub fn from_text(text: &str) -> Result<YadeState> {
 
 /// The YADE file of state `state` of `run`.
 pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
-    let records: Vec<StateRecord> = run.read_json(probe::run::File::States, &[])?;
+    let records: Vec<StateRecord> = run.read_json(run_folder::File::States, &[])?;
     let Some(record) = records.iter().find(|r| r.name == state) else {
         let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
         bail!(
@@ -354,7 +355,7 @@ pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
             names.join(", ")
         );
     };
-    let path = run.require(probe::run::File::StateCheckpoint, &[state])?;
+    let path = run.require(run_folder::File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
     let scene = study::run_scene(run)?.scene;
     let title = format!("noncoax state {state} of scene {}", scene.name);

@@ -1,8 +1,8 @@
 //! The loading-rate guard: a scene loaded faster than the measured
 //! quasi-static limit for its size is warned about, one at the limit is not.
 
-use probe::Scene;
-use probe::scene::{QUASI_STATIC_LOADING, QUASI_STATIC_WINDOW};
+use scene::Scene;
+use scene::{QUASI_STATIC_LOADING, QUASI_STATIC_WINDOW};
 
 #[test]
 fn loading_faster_than_the_limit_is_warned_about() {

@@ -1,6 +1,6 @@
 //! The probe directions a scene asks for.
 
-use crate::scene::Probes;
+use crate::schema::Probes;
 use plasticity::{ProbeDirection, probe_directions};
 
 /// The whole direction set of the scene (before any subset is taken).

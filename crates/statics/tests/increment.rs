@@ -1,4 +1,4 @@
-//! The incremental response to a stress increment (`elastic::stress_increment`)
+//! The incremental response to a stress increment (`statics::stress_increment`)
 //! on networks whose response is known by hand: contacts that slide, a
 //! lattice that loses its last shear stiffness, a branch that changes part
 //! way through the increment, a contact that opens, and the linearity (and
@@ -31,10 +31,10 @@
 
 use dem_cell::Assembly;
 use dem_core::{Friction, Vec2};
-use elastic::{
+use plasticity::Sym2;
+use statics::{
     BranchCounts, IncrementOptions, IncrementResponse, Outcome, elastic_tensor, stress_increment,
 };
-use plasticity::Sym2;
 
 use crate::builders::{assembly, lattice, rel, triangular, two_disc_basis};
 
@@ -773,7 +773,7 @@ fn low_rank_updates_answer_as_fresh_factorisations() {
         c.ft[k] = sign * share * mu * c.normal_force[k];
     }
     // A shear with some tension, a tenth of the mean normal stress.
-    let p = -elastic::Network::build(&a.state, &a.cell.h, Default::default())
+    let p = -statics::Network::build(&a.state, &a.cell.h, Default::default())
         .unwrap()
         .sigma[..2]
         .iter()

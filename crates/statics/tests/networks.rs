@@ -2,7 +2,7 @@
 //! and its refusals.
 
 use dem_core::{Friction, Vec2};
-use elastic::{NetworkOptions, StaticError, elastic_tensor, elastic_tensor_with};
+use statics::{NetworkOptions, StaticError, elastic_tensor, elastic_tensor_with};
 
 use crate::builders::{L1, L2, SY, assembly, lattice, rel, two_disc_basis};
 

@@ -2,7 +2,7 @@
 //! without the terms of the carried forces:
 //! `cargo run --release -p elastic --example state_tensor -- RUN/states/eta030.bin`.
 
-use elastic::{NetworkOptions, elastic_tensor_with};
+use statics::{NetworkOptions, elastic_tensor_with};
 
 fn main() {
     let path = std::env::args()

@@ -1,3 +1,9 @@
+//! # statics
+//!
+//! Static solves of a stored state's contact network: its elastic tensor,
+//! and its response to a small stress increment with contacts that slide
+//! and open (the static probes, [`increment`]).
+//!
 //! The elastic tensor of a stored state by a static solve.
 //!
 //! With sliding suppressed, the response of a contact network to a small

@@ -24,14 +24,14 @@
 
 use crate::checkpointed::{Checkpoint, Measured};
 use crate::programme::{StateRecord, execution_for, servo_config, stress_controls};
-use crate::run::{RunDir, read_json, write_csv, write_json};
-use crate::scene::Scene;
-use crate::{ProbeError, progress};
+use crate::{StageError, progress};
 use bincode::{Decode, Encode};
 use dem_cell::{Assembly, Control, Stage, Target};
 use dem_core::{Request, Stepper};
 use plasticity::Sym2;
 use rayon::prelude::*;
+use run_folder::{FolderError, RunDir, read_json, write_csv, write_json};
+use scene::Scene;
 use serde::{Deserialize, Serialize};
 
 /// One row of `RUN/rotation/<state>.csv`, at the end of a ramp of the
@@ -158,7 +158,7 @@ impl Plan {
 /// The angles (degrees) of the row ends of a rotation, `0, Δ, 2Δ, …` to the
 /// final angle (and back), with `Δ` the largest angle of at most
 /// `step_deg` that divides the final angle evenly; and `Δ`.
-fn angles(r: &crate::scene::Rotation) -> (Vec<f64>, f64) {
+fn angles(r: &scene::Rotation) -> (Vec<f64>, f64) {
     let d = r.row_step_deg();
     let n = (r.final_angle_deg / d).round() as usize;
     let mut angles: Vec<f64> = (0..=n).map(|k| k as f64 * d).collect();
@@ -277,7 +277,7 @@ pub fn rotate_state(
     run: &RunDir,
     record: &StateRecord,
     max_ramps: Option<usize>,
-) -> Result<Outcome, ProbeError> {
+) -> Result<Outcome, StageError> {
     rotate_state_counted(
         scene,
         run,
@@ -294,17 +294,17 @@ fn rotate_state_counted(
     record: &StateRecord,
     max_ramps: Option<usize>,
     bar: &indicatif::ProgressBar,
-) -> Result<Outcome, ProbeError> {
+) -> Result<Outcome, StageError> {
     let name = &record.name;
     // Saved with the rotation's table every `rotation.checkpoint_rows` rows
     // and at the last.
     let mut ck = Checkpoint::new(
         run.rotation_checkpoint(name),
-        Box::new(|p: &Progress| write_csv(&run.rotation_csv(name), &p.rows)),
+        Box::new(|p: &Progress| Ok(write_csv(&run.rotation_csv(name), &p.rows)?)),
         scene.rotation.checkpoint_rows as u64,
     );
     let mut prog: Progress = ck.load_or_start(|| {
-        let path = run.require(crate::run::File::StateCheckpoint, &[name])?;
+        let path = run.require(run_folder::File::StateCheckpoint, &[name])?;
         let mut a = Assembly::load(&path)?;
         let friction = scene.friction.shearing.friction().expect("scene validated");
         a.set_friction(friction);
@@ -330,13 +330,14 @@ fn rotate_state_counted(
     })?;
     let plan = Plan::new(scene, record, prog.assembly.state.params.dt);
     if plan != prog.plan {
-        return Err(ProbeError::Format {
+        return Err(FolderError::Format {
             path: ck.path().to_owned(),
             detail: format!(
                 "the rotation in progress follows another plan (final angle, step, rate or state) than the scene's [rotation]: {:?} there, {:?} here; remove the file to start again",
                 prog.plan, plan
             ),
-        });
+        }
+        .into());
     }
     bar.inc((prog.rows.len() - 1) as u64);
     let stores = reprobe_rows(scene);
@@ -438,10 +439,10 @@ fn store_rotated(
     a: &Assembly,
     target: &Sym2,
     angle: f64,
-) -> Result<(), ProbeError> {
+) -> Result<(), StageError> {
     let dir = run.rotated_run(angle);
     let records_path = dir.states_json();
-    let stored = || -> Result<bool, ProbeError> {
+    let stored = || -> Result<bool, StageError> {
         Ok(dir.state(name).exists()
             && records_path.exists()
             && read_json::<Vec<StateRecord>>(&records_path)?
@@ -464,7 +465,7 @@ fn store_rotated(
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let out = c.run_stage(&mut stepper, &stage, |_, _| true)?;
     if !out.converged {
-        return Err(ProbeError::NotConverged {
+        return Err(StageError::NotConverged {
             stage: format!("state {name} rotated to {angle}°"),
             detail: format!(
                 "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
@@ -484,7 +485,7 @@ fn store_rotated(
     records.push(record);
     let order = scene.state_names();
     records.sort_by_key(|r| order.iter().position(|n| *n == r.name));
-    write_json(&records_path, &records)
+    Ok(write_json(&records_path, &records)?)
 }
 
 /// Rotate every state the scene rotates ([`rotated_states`]), in parallel
@@ -493,10 +494,10 @@ pub fn rotate(
     scene: &Scene,
     run: &RunDir,
     records: &[StateRecord],
-) -> Result<Vec<Outcome>, ProbeError> {
+) -> Result<Vec<Outcome>, StageError> {
     let states = rotated_states(scene, records);
     if states.is_empty() {
-        return Err(ProbeError::MissingState(format!(
+        return Err(StageError::MissingState(format!(
             "{} holds none of the states to rotate ({:?}): run `noncoax prepare` first",
             run.root().display(),
             if scene.rotation.states.is_empty() {
@@ -546,7 +547,7 @@ pub fn reprobe_runs(
     scene: &Scene,
     run: &RunDir,
     records: &[StateRecord],
-) -> Result<Vec<(f64, RunDir)>, ProbeError> {
+) -> Result<Vec<(f64, RunDir)>, StageError> {
     let r = &scene.rotation;
     if r.reprobe_deg.is_empty() {
         return Ok(Vec::new());
@@ -561,12 +562,12 @@ pub fn reprobe_runs(
         let (from, to) = (run.state(&rec.name), at0.state(&rec.name));
         if !to.exists() {
             let dir = to.parent().expect("a state file lies in a folder");
-            std::fs::create_dir_all(dir).map_err(|error| ProbeError::Io {
+            std::fs::create_dir_all(dir).map_err(|error| FolderError::Io {
                 path: dir.to_owned(),
                 error,
             })?;
             if std::fs::hard_link(&from, &to).is_err() {
-                std::fs::copy(&from, &to).map_err(|error| ProbeError::Io { path: to, error })?;
+                std::fs::copy(&from, &to).map_err(|error| FolderError::Io { path: to, error })?;
             }
         }
     }
@@ -579,7 +580,7 @@ pub fn reprobe_runs(
             .iter()
             .find(|rec| !have.iter().any(|h| h.name == rec.name))
         {
-            return Err(ProbeError::MissingState(format!(
+            return Err(StageError::MissingState(format!(
                 "{} holds no state {} rotated to {angle}°: run `noncoax rotate {}` to the end first",
                 dir.root().display(),
                 m.name,
@@ -587,7 +588,7 @@ pub fn reprobe_runs(
             )));
         }
         crate::check_scene_matches(&sub, dir)?;
-        crate::run::write_atomic(&dir.scene(), sub.to_toml().as_bytes())?;
+        run_folder::write_atomic(&dir.scene(), sub.to_toml().as_bytes())?;
     }
     Ok(out)
 }

@@ -2,10 +2,7 @@
 //! isotropic compaction, isobaric deviatoric loading and stored states.
 
 use crate::checkpointed::{Checkpoint, Measured};
-use crate::keys::format_float as fmt;
-use crate::run::{RunDir, write_csv, write_json};
-use crate::scene::{PackingSource, Scene, state_name};
-use crate::{ProbeError, progress};
+use crate::{StageError, progress};
 use bincode::{Decode, Encode};
 use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig, Stage, StageOutcome, Target};
 use dem_core::pack::random_loose;
@@ -13,14 +10,12 @@ use dem_core::{
     ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, critical_time_step,
 };
 use plasticity::Sym2;
+use run_folder::{FolderError, RunDir, write_csv, write_json};
+use scene::keys::format_float as fmt;
+use scene::{PackingSource, Scene, state_name};
 use serde::{Deserialize, Serialize};
 
-/// Name of the compacted (isotropic) state.
-pub const ISOTROPIC: &str = "iso";
-
-/// Name of the state an imported packing is relaxed into
-/// (`packing.source = "imported-state"`).
-pub const IMPORTED: &str = "imported";
+use scene::{IMPORTED, ISOTROPIC};
 
 /// One row of the loading curve. Strains from the compacted state, stresses
 /// tension positive; `axial_strain = −ε_yy` and `volumetric_strain =
@@ -160,7 +155,7 @@ fn checkpoint<'a>(scene: &Scene, run: &'a RunDir) -> Checkpoint<'a, Progress> {
         run.loading_checkpoint(),
         Box::new(move |p: &Progress| {
             write_csv(&run.loading_csv(), &p.rows)?;
-            write_json(&run.states_json(), &p.records)
+            Ok(write_json(&run.states_json(), &p.records)?)
         }),
         scene.loading.checkpoint_interval,
     )
@@ -201,10 +196,10 @@ pub fn stress_controls(sigma: &Sym2) -> [Control; 3] {
 
 /// The loose packing of the scene, at rest, with compaction friction and
 /// an isotropic target.
-pub fn loose_assembly(scene: &Scene) -> Result<Assembly, ProbeError> {
+pub fn loose_assembly(scene: &Scene) -> Result<Assembly, StageError> {
     let p = &scene.packing;
     let loose = random_loose(p.n, p.r_min, p.r_max, p.loose_fraction, scene.seed)
-        .map_err(|e| ProbeError::Scene(format!("packing: {e}")))?;
+        .map_err(|e| StageError::Scene(format!("packing: {e}")))?;
     let discs = Discs::at_rest(&loose.centres, &loose.radii, p.density);
     Ok(assembly_of(
         scene,
@@ -253,8 +248,8 @@ pub fn assembly_of(scene: &Scene, discs: Discs, cell: Cell) -> Assembly {
 pub fn imported_assembly(
     scene: &Scene,
     run: &RunDir,
-) -> Result<(Assembly, Option<Sym2>), ProbeError> {
-    let path = run.require(crate::run::File::Import, &[])?;
+) -> Result<(Assembly, Option<Sym2>), StageError> {
+    let path = run.require(run_folder::File::Import, &[])?;
     let imported = Assembly::load(&path)?;
     let target = fixed_stress(&imported.servo.controls);
     let mut a = assembly_of(scene, imported.state.discs, imported.cell);
@@ -277,7 +272,7 @@ fn fixed_stress(controls: &[Control; 3]) -> Option<Sym2> {
 
 /// The start of the compaction: the random loose packing, or the imported
 /// one (`packing.source = "imported-packing"`).
-fn initial_assembly(scene: &Scene, run: &RunDir) -> Result<Assembly, ProbeError> {
+fn initial_assembly(scene: &Scene, run: &RunDir) -> Result<Assembly, StageError> {
     match scene.packing.source {
         PackingSource::Random => loose_assembly(scene),
         PackingSource::ImportedPacking | PackingSource::ImportedState => {
@@ -295,7 +290,7 @@ fn friction(f: Option<Friction>) -> Friction {
 pub fn compacted(
     scene: &Scene,
     stepper: &mut Stepper,
-) -> Result<(Assembly, StageOutcome), ProbeError> {
+) -> Result<(Assembly, StageOutcome), StageError> {
     compact(scene, loose_assembly(scene)?, stepper)
 }
 
@@ -307,12 +302,12 @@ fn relaxed_import(
     scene: &Scene,
     run: &RunDir,
     stepper: &mut Stepper,
-) -> Result<(Assembly, StageOutcome), ProbeError> {
+) -> Result<(Assembly, StageOutcome), StageError> {
     let (mut a, target) = imported_assembly(scene, run)?;
     let l = &scene.loading;
     let sigma = target.unwrap_or_else(|| a.stress().0);
     if sigma.pressure().is_nan() || sigma.pressure() <= 0.0 {
-        return Err(ProbeError::Scene(format!(
+        return Err(StageError::Scene(format!(
             "the imported packing carries no compressive stress (p = {}): it has no stress of its own to relax at; import it with `--as packing` to compact it",
             fmt(sigma.pressure())
         )));
@@ -335,7 +330,7 @@ fn relaxed_import(
     })?;
     bar.finish_and_clear();
     if !out.converged {
-        return Err(ProbeError::NotConverged {
+        return Err(StageError::NotConverged {
             stage: "relaxation of the imported state".into(),
             detail: format!(
                 "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
@@ -354,7 +349,7 @@ fn compact(
     scene: &Scene,
     mut a: Assembly,
     stepper: &mut Stepper,
-) -> Result<(Assembly, StageOutcome), ProbeError> {
+) -> Result<(Assembly, StageOutcome), StageError> {
     let p0 = scene.p0();
     let c = &scene.compaction;
     let stage = Stage {
@@ -377,7 +372,7 @@ fn compact(
     })?;
     bar.finish_and_clear();
     if !out.converged {
-        return Err(ProbeError::NotConverged {
+        return Err(StageError::NotConverged {
             stage: "compaction".into(),
             detail: format!(
                 "it {out}, against compaction.unbalanced_tol = {} and compaction.stress_tol = {}; raise compaction.max_steps ({}) or loosen those tolerances",
@@ -456,14 +451,14 @@ pub struct Prepared {
 /// Run the loading programme of `scene` into `run`, resuming from its last
 /// checkpoint if the folder holds one. Writes `scene.toml`, `loading.csv`,
 /// `states.json` and `states/<name>.bin`.
-pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, ProbeError> {
-    crate::memory::check(scene, 1, "to prepare", crate::memory::total())?;
-    std::fs::create_dir_all(run.root()).map_err(|source| ProbeError::Io {
+pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, StageError> {
+    scene::memory::check(scene, 1, "to prepare", scene::memory::total())?;
+    std::fs::create_dir_all(run.root()).map_err(|source| FolderError::Io {
         path: run.root().to_owned(),
         error: source,
     })?;
     crate::check_scene_matches(scene, run)?;
-    crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    run_folder::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let p0 = scene.p0();
     let mut ck = checkpoint(scene, run);
@@ -528,7 +523,7 @@ fn loading_controls(scene: &Scene, eta: f64, next: Option<f64>) -> [Control; 3] 
 
 /// Whether the loading at stress ratio `eta`, heading for the stored ratio
 /// `next`, is far enough below it for `loading.fast_inertial_number`.
-fn fast_at(l: &crate::scene::Loading, eta: f64, next: Option<f64>) -> bool {
+fn fast_at(l: &scene::Loading, eta: f64, next: Option<f64>) -> bool {
     l.fast_inertial_number > 0.0 && next.is_some_and(|r| eta < r - l.slow_window)
 }
 
@@ -548,7 +543,7 @@ fn load_and_store(
     stepper: &mut Stepper,
     prog: &mut Progress,
     ck: &mut Checkpoint<'_, Progress>,
-) -> Result<(), ProbeError> {
+) -> Result<(), StageError> {
     let l = &scene.loading;
     let p0 = scene.p0();
     let ratios = &l.stored_ratios;
@@ -625,7 +620,7 @@ fn load_and_store(
             bar.set_message(format!("storing {name}"));
             let out = a.run_stage(stepper, &stage, |_, _| true)?;
             if !out.converged {
-                return Err(ProbeError::NotConverged {
+                return Err(StageError::NotConverged {
                     stage: format!("stored state {name}"),
                     detail: format!(
                         "it {out}, against loading.unbalanced_tol = {} and loading.stress_tol = {}; raise loading.max_steps ({}) or loosen those tolerances",
@@ -651,7 +646,7 @@ fn load_and_store(
                 break;
             }
             let peak = prog.rows.iter().map(|r| r.eta).fold(eta, f64::max);
-            return Err(ProbeError::PeakBelowTarget {
+            return Err(StageError::PeakBelowTarget {
                 peak,
                 target: ratios[prog.next],
                 strain: axial,
@@ -665,7 +660,7 @@ fn load_and_store(
 
 /// The stored ratio the loading is heading for after `next` states are
 /// stored, if it stores states and has one left.
-fn storing_next(l: &crate::scene::Loading, next: usize) -> Option<f64> {
+fn storing_next(l: &scene::Loading, next: usize) -> Option<f64> {
     (!l.curve_only)
         .then(|| l.stored_ratios.get(next).copied())
         .flatten()
@@ -704,23 +699,23 @@ fn prepared_files(run: &RunDir, states: &[StateRecord]) -> Vec<std::path::PathBu
 /// complete. A sweep of probe settings thus probes the very same states
 /// without loading them again. Returns false, changing nothing, where `run`
 /// already holds a loading of its own.
-pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bool, ProbeError> {
+pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bool, StageError> {
     let path = source.scene();
-    let text = std::fs::read_to_string(&path).map_err(|error| ProbeError::Io {
+    let text = std::fs::read_to_string(&path).map_err(|error| FolderError::Io {
         path: path.clone(),
         error,
     })?;
     let theirs = Scene::from_toml(&text, &path.display().to_string())?;
     if prepare_part(&theirs) != prepare_part(scene) {
         let detail = crate::first_difference(&prepare_part(&theirs), &prepare_part(scene));
-        return Err(ProbeError::Scene(format!(
+        return Err(StageError::Scene(format!(
             "the states of {} were prepared differently ({detail}): they cannot be shared",
             source.root().display()
         )));
     }
     let done = Checkpoint::<Progress>::read(&source.loading_checkpoint())?.is_some_and(|p| p.done);
     if !done {
-        return Err(ProbeError::Scene(format!(
+        return Err(StageError::Scene(format!(
             "{} has not finished preparing: run `noncoax prepare` there first",
             source.root().display()
         )));
@@ -729,14 +724,14 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
         return Ok(false);
     }
     crate::check_scene_matches(scene, run)?;
-    let records: Vec<StateRecord> = crate::run::read_json(&source.states_json())?;
+    let records: Vec<StateRecord> = run_folder::read_json(&source.states_json())?;
     let states_dir = run.state(ISOTROPIC);
     let states_dir = states_dir.parent().expect("a state file lies in a folder");
-    std::fs::create_dir_all(states_dir).map_err(|error| ProbeError::Io {
+    std::fs::create_dir_all(states_dir).map_err(|error| FolderError::Io {
         path: states_dir.to_owned(),
         error,
     })?;
-    crate::run::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
+    run_folder::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
     // The checkpoint of the loading last: its presence marks the share done.
     let mut files: Vec<_> = prepared_files(source, &records)
         .into_iter()
@@ -745,7 +740,7 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
     files.sort_by_key(|(from, _)| *from == source.loading_checkpoint());
     for (from, to) in files {
         if std::fs::hard_link(&from, &to).is_err() {
-            std::fs::copy(&from, &to).map_err(|error| ProbeError::Io { path: to, error })?;
+            std::fs::copy(&from, &to).map_err(|error| FolderError::Io { path: to, error })?;
         }
     }
     Ok(true)

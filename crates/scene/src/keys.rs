@@ -324,7 +324,7 @@ pub const KEYS: &[Key] = &[
         "loading.continue_dt_safety",
         "time step of that continuation as a fraction of the critical step `sqrt(m_min/k_max)`; the states are stored before it, so it changes the curve past them alone",
         "",
-        OrIntegration(1e-4, crate::scene::PROBE_DT_SAFETY_MAX),
+        OrIntegration(1e-4, crate::schema::PROBE_DT_SAFETY_MAX),
     ),
     key(
         "loading.fast_inertial_number",
@@ -392,7 +392,7 @@ pub const KEYS: &[Key] = &[
         "probes.dt_safety",
         "time step of the probe runs as a fraction of the critical step `sqrt(m_min/k_max)`; the stored states are the same whatever it is, so runs that differ in it can share them (`--states-from`)",
         "",
-        OrIntegration(1e-4, crate::scene::PROBE_DT_SAFETY_MAX),
+        OrIntegration(1e-4, crate::schema::PROBE_DT_SAFETY_MAX),
     ),
     key(
         "probes.damping",
@@ -1147,7 +1147,7 @@ impl<'de> de::VariantAccess<'de> for Walker<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Scene, SceneError};
+    use crate::schema::{Scene, SceneError};
 
     #[test]
     fn every_field_of_the_scene_structs_is_in_the_table_and_every_entry_is_a_field() {
@@ -1285,7 +1285,7 @@ mod tests {
 
     #[test]
     fn the_listing_reads_back_to_the_same_scene() {
-        for (name, _) in crate::scene::EMBEDDED {
+        for (name, _) in crate::schema::EMBEDDED {
             let scene = Scene::resolve(name).unwrap();
             let text = documented(&scene.to_table(), &[format!("scene {name}")]);
             assert!(text.starts_with(&format!("# scene {name}\n")));

@@ -1,5 +1,5 @@
 //! The static solves' integration tests, one module per subject.
-//! (One test binary: `cargo test -p elastic --test elastic MODULE::`.)
+//! (One test binary: `cargo test -p statics --test statics MODULE::`.)
 
 mod builders;
 mod increment;

@@ -10,8 +10,7 @@
 //! checkpoint. `prepare` holds one assembly; the probe stage one per probe
 //! run in flight.
 
-use crate::ProbeError;
-use crate::scene::Scene;
+use crate::{Scene, SceneError};
 
 /// Peak memory per disc of one assembly in memory. Measured as the slope
 /// of the peak resident size of `prepare` between 400 and 4,000 discs
@@ -77,7 +76,7 @@ pub fn check(
     copies: usize,
     stage: &str,
     total: Option<u64>,
-) -> Result<(), ProbeError> {
+) -> Result<(), SceneError> {
     let Some(total) = total else {
         return Ok(());
     };
@@ -90,7 +89,7 @@ pub fn check(
     } else {
         String::new()
     };
-    Err(ProbeError::TooLarge(format!(
+    Err(SceneError::TooLarge(format!(
         "scene `{}` would need about {} {stage} ({} discs × {BYTES_PER_DISC} bytes{copies}, plus {}), more than this machine's {} of memory: lower packing.n{}",
         scene.name,
         human(need),
@@ -142,24 +141,5 @@ mod tests {
         // Sizes never overflow.
         scene.packing.n = usize::MAX;
         assert_eq!(need(&scene, 4), u64::MAX);
-    }
-
-    #[test]
-    fn prepare_refuses_before_allocating() {
-        let Some(total) = total() else {
-            eprintln!("no /proc/meminfo here: the check is skipped, so is this test");
-            return;
-        };
-        let mut scene = Scene::resolve("quick").unwrap();
-        // Far beyond any machine: allocating it would fail or swap for
-        // hours, so an answer at once shows that nothing was allocated.
-        scene.packing.n = (total / BYTES_PER_DISC * 1000) as usize;
-        let dir = tempfile::tempdir().unwrap();
-        let run = crate::RunDir::new(dir.path().join("run"));
-        let t = std::time::Instant::now();
-        let err = crate::prepare(&scene, &run).unwrap_err().to_string();
-        assert!(err.contains("more than this machine's"), "{err}");
-        assert!(t.elapsed().as_secs_f64() < 1.0);
-        assert!(!run.root().exists(), "the run folder was made");
     }
 }

@@ -4,14 +4,14 @@
 //! isotropic one included, and gives the elastic strain of the probes when
 //! the scene asks for `probes.elastic = "static"`.
 
-use crate::ProbeError;
-use crate::programme::StateRecord;
-use crate::run::{RunDir, read_json, write_json};
 use dem_cell::Assembly;
-use elastic::ElasticTensor;
+use loading::StageError;
+use loading::programme::StateRecord;
 use plasticity::flow::Compliance;
 use rayon::prelude::*;
+use run_folder::{RunDir, read_json, write_json};
 use serde::{Deserialize, Serialize};
+use statics::ElasticTensor;
 
 /// One state's entry of `RUN/elastic.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,7 +51,7 @@ pub fn wave_crossing_steps(a: &Assembly, t: &ElasticTensor) -> Option<f64> {
 pub fn state_tensor(
     run: &RunDir,
     name: &str,
-) -> Result<Result<ElasticTensor, elastic::StaticError>, ProbeError> {
+) -> Result<Result<ElasticTensor, statics::StaticError>, StageError> {
     Ok(state_elastic(run, name)?.map(|(t, _)| t))
 }
 
@@ -59,10 +59,10 @@ pub fn state_tensor(
 fn state_elastic(
     run: &RunDir,
     name: &str,
-) -> Result<Result<(ElasticTensor, Option<f64>), elastic::StaticError>, ProbeError> {
+) -> Result<Result<(ElasticTensor, Option<f64>), statics::StaticError>, StageError> {
     let a = Assembly::load(&run.state(name))?;
     Ok(
-        elastic::elastic_tensor(&a.state, &a.cell.h, a.kbar()).map(|t| {
+        statics::elastic_tensor(&a.state, &a.cell.h, a.kbar()).map(|t| {
             let crossing = wave_crossing_steps(&a, &t);
             (t, crossing)
         }),
@@ -74,7 +74,7 @@ fn state_elastic(
 pub fn elastic_tensors(
     run: &RunDir,
     records: &[StateRecord],
-) -> Result<Vec<StateElastic>, ProbeError> {
+) -> Result<Vec<StateElastic>, StageError> {
     let path = run.elastic_json();
     if path.exists() {
         let old: Vec<StateElastic> = read_json(&path)?;
@@ -100,7 +100,7 @@ pub fn elastic_tensors(
                 tensor: t.ok().map(|(t, _)| t),
             })
         })
-        .collect::<Result<Vec<_>, ProbeError>>()?;
+        .collect::<Result<Vec<_>, StageError>>()?;
     write_json(&path, &all)?;
     Ok(all)
 }
@@ -110,13 +110,13 @@ pub fn elastic_tensors(
 pub fn compliance_of<'a>(
     tensors: &'a [StateElastic],
     state: &str,
-) -> Result<&'a Compliance, ProbeError> {
+) -> Result<&'a Compliance, StageError> {
     let e = tensors
         .iter()
         .find(|t| t.state == state)
-        .ok_or_else(|| ProbeError::Scene(format!("no static elastic tensor of state {state}")))?;
+        .ok_or_else(|| StageError::Scene(format!("no static elastic tensor of state {state}")))?;
     e.tensor.as_ref().map(|t| &t.compliance).ok_or_else(|| {
-        ProbeError::Scene(format!(
+        StageError::Scene(format!(
             "probes.elastic = \"static\" needs the elastic tensor of state {state}, which has none: {}",
             e.error.as_deref().unwrap_or("unknown")
         ))

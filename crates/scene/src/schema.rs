@@ -54,6 +54,9 @@ pub enum SceneError {
     /// No embedded scene of that name and no such file.
     #[error("no scene named `{0}`: give one of {names} or a path to a .toml file", names = embedded_names())]
     Unknown(String),
+    /// The scene needs more memory than this machine has.
+    #[error("{0}")]
+    TooLarge(String),
 }
 
 fn embedded_names() -> String {
@@ -285,7 +288,7 @@ pub enum PackingSource {
     ImportedPacking,
     /// The imported packing as a state: relaxed at its own stress with the
     /// shearing friction and stored as the state
-    /// [`IMPORTED`](crate::programme::IMPORTED), with no compaction and no
+    /// [`IMPORTED`](IMPORTED), with no compaction and no
     /// loading.
     ImportedState,
 }
@@ -831,6 +834,13 @@ impl Default for Probes {
     }
 }
 
+/// Name of the compacted (isotropic) state.
+pub const ISOTROPIC: &str = "iso";
+
+/// Name of the state an imported packing is relaxed into
+/// (`packing.source = "imported-state"`).
+pub const IMPORTED: &str = "imported";
+
 impl Scene {
     /// Parse and validate a scene from TOML text; `origin` names it in
     /// errors, which give the line and column of the value at fault.
@@ -1142,7 +1152,7 @@ impl Scene {
             ));
         }
         let mut names = self.state_names();
-        names.push(crate::programme::ISOTROPIC.to_owned());
+        names.push(ISOTROPIC.to_owned());
         for st in &pr.states {
             if !names.contains(st) {
                 return Err(bad(
@@ -1222,11 +1232,11 @@ impl Scene {
     }
 
     /// Names of the stored states: `eta015` for η = 0.15, and so on; the
-    /// one state [`IMPORTED`](crate::programme::IMPORTED) of an imported
+    /// one state [`IMPORTED`](IMPORTED) of an imported
     /// state (`packing.source = "imported-state"`).
     pub fn state_names(&self) -> Vec<String> {
         if self.packing.source == PackingSource::ImportedState {
-            return vec![crate::programme::IMPORTED.to_owned()];
+            return vec![IMPORTED.to_owned()];
         }
         self.loading
             .stored_ratios

@@ -1,3 +1,5 @@
+//! # run-folder
+//!
 //! The run folder: where every stage reads and writes.
 //!
 //! Every file of a run folder is one entry of [`FILES`]: its path (a
@@ -8,10 +10,38 @@
 //! `docs/report.md` are generated from it ([`listing`], [`markdown`]) and
 //! checked against it by a test.
 
-use crate::ProbeError;
 use serde::{Serialize, de::DeserializeOwned};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Why a file of a run folder could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum FolderError {
+    /// A file could not be read or written.
+    #[error("{path}: {error}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        error: std::io::Error,
+    },
+    /// A file of the run folder is missing.
+    #[error("{path} missing: run `{run}`")]
+    Missing {
+        /// The file.
+        path: PathBuf,
+        /// The command that makes it.
+        run: String,
+    },
+    /// A file has the wrong format.
+    #[error("{path}: {detail}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        detail: String,
+    },
+}
 
 /// A stage of a run folder: the command of `noncoax` that writes or reads
 /// its files. (Sweeps and ensembles read run folders as any reader does;
@@ -23,10 +53,10 @@ pub enum Stage {
     /// `noncoax probe`: the stress probes, the static elastic tensors, the
     /// self-checks.
     Probe,
-    /// `noncoax rotate`: the rotation of the principal stress axes.
-    Rotate,
     /// `noncoax fit`: the calibration and the baselines.
     Fit,
+    /// `noncoax rotate`: the rotation of the principal stress axes.
+    Rotate,
     /// `noncoax report`: figures, tables, VTK files, `report.md`.
     Report,
     /// `noncoax export`: a stored state for another DEM code.
@@ -44,8 +74,8 @@ impl Stage {
         match self {
             Stage::Prepare => "prepare",
             Stage::Probe => "probe",
-            Stage::Rotate => "rotate",
             Stage::Fit => "fit",
+            Stage::Rotate => "rotate",
             Stage::Report => "report",
             Stage::Export => "export",
             Stage::Import => "import",
@@ -483,14 +513,14 @@ impl RunDir {
     }
     /// The error for a missing `path` of `file`: it names the file and the
     /// stage that makes it.
-    pub fn missing(&self, file: File, path: &Path) -> ProbeError {
-        ProbeError::Missing {
+    pub fn missing(&self, file: File, path: &Path) -> FolderError {
+        FolderError::Missing {
             path: path.to_owned(),
             run: entry(file).written_by[0].invocation(&self.root),
         }
     }
     /// The path of `file` if it exists, else [`RunDir::missing`].
-    pub fn require(&self, file: File, args: &[&str]) -> Result<PathBuf, ProbeError> {
+    pub fn require(&self, file: File, args: &[&str]) -> Result<PathBuf, FolderError> {
         let path = self.path(file, args);
         if path.exists() {
             Ok(path)
@@ -504,7 +534,7 @@ impl RunDir {
         &self,
         file: File,
         args: &[&str],
-    ) -> Result<T, ProbeError> {
+    ) -> Result<T, FolderError> {
         read_json(&self.require(file, args)?)
     }
     /// Read the CSV file `file`, naming the stage that makes it when it is
@@ -513,7 +543,7 @@ impl RunDir {
         &self,
         file: File,
         args: &[&str],
-    ) -> Result<Vec<T>, ProbeError> {
+    ) -> Result<Vec<T>, FolderError> {
         read_csv(&self.require(file, args)?)
     }
     /// `RUN/scene.toml`.
@@ -658,7 +688,7 @@ impl RunDir {
 pub type Timings = std::collections::BTreeMap<String, f64>;
 
 /// Record that `stage` took `seconds` in `RUN/timings.json`.
-pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<(), ProbeError> {
+pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<(), FolderError> {
     let path = run.timings_json();
     let mut t: Timings = if path.exists() {
         read_json(&path)?
@@ -699,8 +729,8 @@ impl Drop for StageTimer<'_> {
 
 /// Write `bytes` to `path` atomically (temporary file, then rename), making
 /// the folder if needed.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProbeError> {
-    let io = |source| ProbeError::Io {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FolderError> {
+    let io = |source| FolderError::Io {
         path: path.to_owned(),
         error: source,
     };
@@ -716,8 +746,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProbeError> {
 }
 
 /// Write `value` as pretty JSON, atomically.
-pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), ProbeError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|e| ProbeError::Format {
+pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), FolderError> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|e| FolderError::Format {
         path: path.to_owned(),
         detail: e.to_string(),
     })?;
@@ -726,27 +756,27 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), P
 }
 
 /// Read JSON from `path`; errors name the file.
-pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, ProbeError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ProbeError::Io {
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, FolderError> {
+    let text = std::fs::read_to_string(path).map_err(|source| FolderError::Io {
         path: path.to_owned(),
         error: source,
     })?;
-    serde_json::from_str(&text).map_err(|e| ProbeError::Format {
+    serde_json::from_str(&text).map_err(|e| FolderError::Format {
         path: path.to_owned(),
         detail: e.to_string(),
     })
 }
 
 /// Write rows as CSV, atomically.
-pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), ProbeError> {
+pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), FolderError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).map_err(|e| ProbeError::Format {
+        w.serialize(r).map_err(|e| FolderError::Format {
             path: path.to_owned(),
             detail: e.to_string(),
         })?;
     }
-    let bytes = w.into_inner().map_err(|e| ProbeError::Format {
+    let bytes = w.into_inner().map_err(|e| FolderError::Format {
         path: path.to_owned(),
         detail: e.to_string(),
     })?;
@@ -754,15 +784,15 @@ pub fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), ProbeError
 }
 
 /// Read CSV rows; errors name the file and row.
-pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ProbeError> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| ProbeError::Format {
+pub fn read_csv<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, FolderError> {
+    let mut r = csv::Reader::from_path(path).map_err(|e| FolderError::Format {
         path: path.to_owned(),
         detail: e.to_string(),
     })?;
     r.deserialize()
         .enumerate()
         .map(|(i, row)| {
-            row.map_err(|e| ProbeError::Format {
+            row.map_err(|e| FolderError::Format {
                 path: path.to_owned(),
                 detail: format!("row {}: {e}", i + 1),
             })

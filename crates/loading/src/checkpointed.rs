@@ -5,7 +5,7 @@
 //! starts it, counts its units of work (steps, rows), saves every so many
 //! and at the end, and a run stopped anywhere resumes from the last save.
 
-use crate::ProbeError;
+use crate::StageError;
 use bincode::{Decode, Encode};
 use std::path::{Path, PathBuf};
 
@@ -20,7 +20,7 @@ pub trait Progress: Encode + Decode<()> {
 }
 
 /// The tables a programme writes with each save, before the checkpoint.
-pub type Tables<'a, P> = Box<dyn Fn(&P) -> Result<(), ProbeError> + 'a>;
+pub type Tables<'a, P> = Box<dyn Fn(&P) -> Result<(), StageError> + 'a>;
 
 /// The checkpoint of one programme: its file, the tables saved with it,
 /// how many units of work pass between saves and how many have passed
@@ -45,7 +45,7 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
     }
 
     /// The progress saved at `path`, where the file exists.
-    pub fn read(path: &Path) -> Result<Option<P>, ProbeError> {
+    pub fn read(path: &Path) -> Result<Option<P>, StageError> {
         if !path.exists() {
             return Ok(None);
         }
@@ -63,8 +63,8 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
     /// (not saved: the caller saves where its programme wants).
     pub fn load_or_start(
         &self,
-        start: impl FnOnce() -> Result<P, ProbeError>,
-    ) -> Result<P, ProbeError> {
+        start: impl FnOnce() -> Result<P, StageError>,
+    ) -> Result<P, StageError> {
         match Self::read(&self.path)? {
             Some(p) => Ok(p),
             None => start(),
@@ -72,7 +72,7 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
     }
 
     /// Save `progress` now: its tables, then the checkpoint.
-    pub fn save(&mut self, progress: &P) -> Result<(), ProbeError> {
+    pub fn save(&mut self, progress: &P) -> Result<(), StageError> {
         (self.tables)(progress)?;
         dem_core::checkpoint::save(&self.path, P::KIND, P::VERSION, progress)?;
         self.since = 0;
@@ -90,7 +90,7 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
     }
 
     /// Save where it is due.
-    pub fn save_if_due(&mut self, progress: &P) -> Result<(), ProbeError> {
+    pub fn save_if_due(&mut self, progress: &P) -> Result<(), StageError> {
         if self.due() {
             self.save(progress)?;
         }
@@ -98,7 +98,7 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
     }
 
     /// The final save, where any work was done since the last.
-    pub fn finish(&mut self, progress: &P) -> Result<(), ProbeError> {
+    pub fn finish(&mut self, progress: &P) -> Result<(), StageError> {
         if self.since > 0 {
             self.save(progress)?;
         }

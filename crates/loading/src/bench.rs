@@ -5,11 +5,11 @@
 //! then timed with the shearing friction in a fixed cell — the setting of the
 //! LAMMPS granular reference runs.
 
-use crate::ProbeError;
+use crate::StageError;
 use crate::programme::{compacted, execution_for};
-use crate::scene::Scene;
 use dem_cell::{Assembly, Control};
 use dem_core::{Execution, Request, Stepper};
+use scene::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,7 +31,7 @@ pub fn cache_dir() -> PathBuf {
 
 /// The compacted benchmark packing of `n` discs, made once and cached in
 /// `dir`.
-pub fn packing(n: usize, dir: &Path) -> Result<Assembly, ProbeError> {
+pub fn packing(n: usize, dir: &Path) -> Result<Assembly, StageError> {
     // The file name carries the checkpoint format, so that a packing of an
     // older format is made again rather than misread.
     let path = dir.join(format!(
@@ -85,7 +85,7 @@ pub fn time_steps(
     steps: u64,
     threads: usize,
     request: Request,
-) -> Result<Throughput, ProbeError> {
+) -> Result<Throughput, StageError> {
     let mut a = a.clone();
     let exec = if threads <= 1 {
         Execution::Serial
@@ -95,7 +95,7 @@ pub fn time_steps(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .map_err(|e| ProbeError::Scene(format!("thread pool: {e}")))?;
+        .map_err(|e| StageError::Scene(format!("thread pool: {e}")))?;
     let n = a.state.discs.len();
     pool.install(|| {
         let mut stepper = Stepper::new(exec);

@@ -18,7 +18,7 @@ use std::time::Instant;
 
 fn main() {
     let mut files = Vec::new();
-    let mut opts = elastic::IncrementOptions::default();
+    let mut opts = statics::IncrementOptions::default();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = |name: &str| -> f64 {
@@ -52,7 +52,7 @@ fn main() {
         };
         let (target, stored) = (triple("target"), triple("deps"));
         let start = Instant::now();
-        let r = elastic::stress_increment(&a.state, &a.cell.h, target, &opts).expect("a network");
+        let r = statics::stress_increment(&a.state, &a.cell.h, target, &opts).expect("a network");
         let s = start.elapsed().as_secs_f64();
         total += s;
         passes += r.passes;
