@@ -96,7 +96,7 @@ fn main() -> Result<()> {
     let run = RunDir::new(&root);
     let fits: Vec<FitRow> = read_json(&run.root().join("fits.json"))
         .with_context(|| format!("{root}/fits.json: run `noncoax fit {root}` first"))?;
-    let states = study::stages::states(&run)?;
+    let states = loading::stored_states(&run)?;
     for row in &fits {
         let Some(rec) = states.iter().find(|s| s.name == row.state) else {
             bail!(
@@ -105,7 +105,7 @@ fn main() -> Result<()> {
             );
         };
         let rows: Vec<ProbeRow> = read_csv(&run.probe_csv(&rec.name))?;
-        let set = study::probe_set(rec, &rows)?;
+        let set = results::probe_set(rec, &rows)?;
         let sel = set.selection(false)?;
         let kbar = rec.kbar;
         let n1 = fit_flow_direction(&sel.deps_p)?.n1;

@@ -2,10 +2,12 @@
 //! an ensemble (the `study` crate), with the report drawn by the `report`
 //! crate.
 
-use report::{export, import};
+use interchange::probe_table as external;
+use interchange::{export, import};
+use scene::Loaded;
+use scene::sweep::{DEFAULT_PLAN, Plan};
 use study::set::{self, Done, RunSet};
-use study::{Loaded, slurm, sweep};
-use study::{ensemble, external};
+use study::{ensemble, slurm, sweep};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
@@ -330,7 +332,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Slurm { command } => slurm(command),
         Command::Fit { run, table } => {
             if let Some(probes) = &table.probes {
-                let loaded = study::load_scene(&table.scene)?;
+                let loaded = scene::load_scene(&table.scene)?;
                 let convention = external::Convention {
                     stress: table.stress_sign,
                     strain: table.strain_sign,
@@ -361,7 +363,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Report { run } => {
             let set = RunSet::open(&run)?;
-            let r = set::report(&set, &report::Renderer)?;
+            let r = set::report(&set)?;
             print_ensemble(&set)?;
             print_report(&r);
             Ok(())
@@ -412,7 +414,7 @@ fn run(cli: Cli) -> Result<()> {
                 Some(f) => f,
                 None => import::Format::of_path(&file)?,
             };
-            let loaded = study::load_scene(&scene)?;
+            let loaded = scene::load_scene(&scene)?;
             let stress = stress.as_deref().map(stress_option).transpose()?;
             let tol = import::Tolerances {
                 overlap: overlap_tol,
@@ -471,11 +473,11 @@ fn run(cli: Cli) -> Result<()> {
                 Some(p) => {
                     let text = std::fs::read_to_string(&p)
                         .with_context(|| format!("reading {}", p.display()))?;
-                    sweep::Plan::from_toml(&text, &p.display().to_string())?
+                    Plan::from_toml(&text, &p.display().to_string())?
                 }
-                None => sweep::Plan::from_toml(sweep::DEFAULT_PLAN, "(embedded)")?,
+                None => Plan::from_toml(DEFAULT_PLAN, "(embedded)")?,
             };
-            let rows = sweep::tradeoff(&plan, &out, &report::Renderer)?;
+            let rows = sweep::tradeoff(&plan, &out)?;
             println!(
                 "{} settings; table in {}",
                 rows.len(),
@@ -489,11 +491,11 @@ fn run(cli: Cli) -> Result<()> {
             markdown,
         } => {
             if let Some(name) = print {
-                print!("{}", study::loaded::scene_listing(&name)?);
+                print!("{}", scene::loaded::scene_listing(&name)?);
             } else if list {
-                print!("{}", study::loaded::scene_list()?);
+                print!("{}", scene::loaded::scene_list()?);
             } else if markdown {
-                print!("{}", study::loaded::scene_reference()?);
+                print!("{}", scene::loaded::scene_reference()?);
             }
             Ok(())
         }
@@ -659,7 +661,7 @@ fn warn_loading_rate(loaded: &Loaded) {
 /// `runs/<name>-ensemble`), else the single run (in `--out`, default
 /// `runs/<name>`), with the states of `--states-from` linked in.
 fn open_set(args: &SceneArgs) -> Result<(Loaded, RunSet)> {
-    let loaded = study::load_scene(args.scene())?;
+    let loaded = scene::load_scene(args.scene())?;
     if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
         let root = args.out.clone().unwrap_or_else(|| {
             PathBuf::from("runs").join(format!("{}-ensemble", loaded.scene.name))
@@ -894,14 +896,15 @@ fn print_ensemble(set: &RunSet) -> Result<()> {
     if !set.is_ensemble() {
         return Ok(());
     }
-    let r: ensemble::EnsembleResult = set.root.read_json(run_folder::File::EnsembleResult, &[])?;
-    let f = |s: Option<&study::stats::Stat>| match s {
-        Some(study::stats::Stat {
+    let r: results::ensemble::EnsembleResult =
+        set.root.read_json(run_folder::File::EnsembleResult, &[])?;
+    let f = |s: Option<&results::stats::Stat>| match s {
+        Some(results::stats::Stat {
             mean: Some(m),
             std: Some(sd),
             ..
         }) => format!("{m:.4} ± {sd:.4}"),
-        Some(study::stats::Stat { mean: Some(m), .. }) => format!("{m:.4}"),
+        Some(results::stats::Stat { mean: Some(m), .. }) => format!("{m:.4}"),
         _ => "-".into(),
     };
     for s in r.states.iter().filter(|s| !s.fitted.is_empty()) {
@@ -948,7 +951,7 @@ fn study(args: &SceneArgs) -> Result<()> {
         Done::Skipped(why) => println!("{why}"),
     };
     let options = set::StudyOptions {
-        report: Some(&report::Renderer),
+        report: true,
         on_stage: Some(&show),
     };
     let outcome = set::study(&set, &options)?;

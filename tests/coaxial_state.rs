@@ -41,12 +41,12 @@ fn fixture() -> &'static Fixture {
         let _ = std::fs::remove_dir_all(&root);
         std::fs::create_dir_all(&root).unwrap();
         let file = common::write_scene(&root, &scene);
-        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = scene::load_scene(file.to_str().unwrap()).unwrap();
         let run = RunDir::new(root.join("run"));
         study::stages::prepare(&loaded, &run).unwrap();
         common::probe(&run).unwrap();
         let (fits, _) = study::stages::fit(&run).unwrap();
-        let states = study::stages::states(&run).unwrap();
+        let states = loading::stored_states(&run).unwrap();
         let state = states.iter().find(|s| s.name == "eta030").unwrap();
         let sigma = probes::sym(&state.sigma);
         assert!(sigma.xy.abs() < 1e-6 * sigma.norm(), "coaxial: {sigma:?}");

@@ -4,7 +4,7 @@
 //! solve, the question the command answers for YADE's probes) the figures
 //! are those of the two runs' own files.
 
-use report::compare::Comparison;
+use results::compare::Comparison;
 use run_folder::RunDir;
 use scene::ElasticMethod;
 
@@ -80,8 +80,9 @@ fn two_runs_compare_probe_by_probe_and_fit_by_fit() {
     assert_eq!(s.k1_ratio, fb[0].k1_kbar / fa[0].k1_kbar);
     assert_eq!(s.rule_b.m1, fb[0].m1);
     // The compliance of the static run is the static tensor on the probes.
-    assert!(s.compliance_b[0][0] > 0.0 && s.compliance_b[2][2] > 0.0);
-    let rel = (s.compliance_a[0][0] - s.compliance_b[0][0]).abs() / s.compliance_b[0][0];
+    let (ca, cb) = (s.compliance_a.unwrap(), s.compliance_b.unwrap());
+    assert!(cb[0][0] > 0.0 && cb[2][2] > 0.0);
+    let rel = (ca[0][0] - cb[0][0]).abs() / cb[0][0];
     assert!(rel < 0.05, "C_dd of twins and static differ by {rel}");
     for f in [
         "comparison.md",

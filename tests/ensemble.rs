@@ -3,10 +3,11 @@
 //! the job array covers every seed's probes, and a seed whose fit fails is
 //! reported without stopping the others.
 
+use results::ensemble::EnsembleResult;
 use run_folder::read_json;
 use scene::Scene;
 use std::path::{Path, PathBuf};
-use study::ensemble::{self, EnsembleResult};
+use study::ensemble;
 use study::set::SetTask;
 
 use crate::common;

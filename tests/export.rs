@@ -5,7 +5,7 @@
 
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use report::export::{self, Format, LammpsBox};
+use interchange::export::{self, Format, LammpsBox};
 use run_folder::RunDir;
 use scene::Scene;
 use std::collections::BTreeMap;
@@ -26,7 +26,7 @@ fn run() -> &'static RunDir {
         let file = root.with_extension("toml");
         std::fs::create_dir_all(&root).unwrap();
         std::fs::write(&file, s.to_toml()).unwrap();
-        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = scene::load_scene(file.to_str().unwrap()).unwrap();
         let run = RunDir::new(&root);
         study::stages::prepare(&loaded, &run).unwrap();
         run
@@ -34,7 +34,7 @@ fn run() -> &'static RunDir {
 }
 
 fn density(run: &RunDir) -> f64 {
-    study::run_scene(run).unwrap().scene.packing.density
+    scene::run_scene(run).unwrap().scene.packing.density
 }
 
 /// The packing of `a` mapped by `g` (positions, cell), with fluctuation
@@ -455,7 +455,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     );
     // The plan: every direction with its elastic twin, then the doubled
     // directions and the null probe, as the scene runs them.
-    let scene = study::run_scene(run).unwrap().scene;
+    let scene = scene::run_scene(run).unwrap().scene;
     let dirs = scene::directions::selected(&scene.probes).len();
     let twins = y
         .probes
@@ -466,7 +466,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     let added = if scene.runs_twins() { 0 } else { dirs };
     assert_eq!(
         y.probes.len(),
-        probe::probes::runs_per_state(&scene.probes) + added
+        scene::directions::runs_per_state(&scene.probes) + added
     );
     assert!(
         y.probes

@@ -5,13 +5,13 @@
 //! report of such a folder.
 
 use crate::common::{failed, noncoax, ok, small_scene, write_scene};
+use interchange::probe_table::{self, ComplianceRow, Convention, Shear, Sign, TableRow};
 use plasticity::Sym2;
 use plasticity::flow::Compliance;
 use run_folder::RunDir;
 use run_folder::{read_csv, write_csv};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
-use study::external::{self, ComplianceRow, Convention, Shear, Sign, TableRow};
 
 fn tmp(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
@@ -30,7 +30,7 @@ fn run() -> &'static RunDir {
         let dir = tmp("source");
         let scene = small_scene("external-source", 200, &[0.3]);
         let file = write_scene(&dir, &scene);
-        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = scene::load_scene(file.to_str().unwrap()).unwrap();
         let run = RunDir::new(dir.join("run"));
         study::stages::prepare(&loaded, &run).unwrap();
         crate::common::probe(&run).unwrap();
@@ -50,15 +50,15 @@ fn fitted(name: &str, rows: &[TableRow], convention: &Convention) -> anyhow::Res
     let table = dir.join("probes.csv");
     write_csv(&table, rows).unwrap();
     let out = RunDir::new(dir.join("run"));
-    let loaded = study::run_scene(run()).unwrap();
-    external::write_run(&table, None, convention, &loaded, &out)?;
+    let loaded = scene::run_scene(run()).unwrap();
+    probe_table::write_run(&table, None, convention, &loaded, &out)?;
     study::stages::fit(&out)?;
     Ok(out)
 }
 
 #[test]
 fn our_own_probe_table_gives_our_fit_exactly() {
-    let rows = external::table_of_run(run()).unwrap();
+    let rows = probe_table::table_of_run(run()).unwrap();
     assert_eq!(rows.len(), 9);
     let out = fitted("ours", &rows, &Convention::OURS).unwrap();
     assert_eq!(json(&out.fits_json()), json(&run().fits_json()));
@@ -117,7 +117,7 @@ fn close(a: f64, b: f64) -> bool {
 
 #[test]
 fn another_codes_units_and_conventions_give_the_same_fit() {
-    let rows = soil_mechanics(&external::table_of_run(run()).unwrap());
+    let rows = soil_mechanics(&probe_table::table_of_run(run()).unwrap());
     let out = fitted("soil", &rows, &SOIL).unwrap();
     let ours: Vec<calib::FitRow> = run_folder::read_json(&run().fits_json()).unwrap();
     let theirs: Vec<calib::FitRow> = run_folder::read_json(&out.fits_json()).unwrap();
@@ -161,7 +161,7 @@ fn another_codes_units_and_conventions_give_the_same_fit() {
 
 #[test]
 fn a_wrong_convention_is_caught() {
-    let rows = soil_mechanics(&external::table_of_run(run()).unwrap());
+    let rows = soil_mechanics(&probe_table::table_of_run(run()).unwrap());
     // Compression-positive stresses read as tension positive: a state in
     // tension.
     let err = format!(
@@ -208,7 +208,7 @@ fn a_wrong_convention_is_caught() {
 
 #[test]
 fn elastic_strains_from_a_compliance() {
-    let mut rows = external::table_of_run(run()).unwrap();
+    let mut rows = probe_table::table_of_run(run()).unwrap();
     // The constant compliance of the twins, given in place of their strains.
     let ds: Vec<Sym2> = rows
         .iter()
@@ -246,14 +246,14 @@ fn elastic_strains_from_a_compliance() {
     write_csv(&table, &rows).unwrap();
     write_csv(&cfile, &[crow]).unwrap();
     let out = RunDir::new(dir.join("run"));
-    let loaded = study::run_scene(run()).unwrap();
+    let loaded = scene::run_scene(run()).unwrap();
     // Without the compliance there is no elastic response.
     let err = format!(
         "{:#}",
-        external::write_run(&table, None, &Convention::OURS, &loaded, &out).unwrap_err()
+        probe_table::write_run(&table, None, &Convention::OURS, &loaded, &out).unwrap_err()
     );
     assert!(err.contains("line 2: no elastic response"), "{err}");
-    external::write_run(&table, Some(&cfile), &Convention::OURS, &loaded, &out).unwrap();
+    probe_table::write_run(&table, Some(&cfile), &Convention::OURS, &loaded, &out).unwrap();
     let got: Vec<probe::probes::ProbeRow> = read_csv(&out.probe_csv("eta030")).unwrap();
     for (r, d) in got.iter().zip(&ds) {
         let e = c.apply(d);
@@ -267,7 +267,7 @@ fn elastic_strains_from_a_compliance() {
 
 #[test]
 fn the_report_of_another_codes_probes() {
-    let rows = external::table_of_run(run()).unwrap();
+    let rows = probe_table::table_of_run(run()).unwrap();
     let out = fitted("report", &rows, &Convention::OURS).unwrap();
     let r = report::report(&out).unwrap();
     let text = std::fs::read_to_string(&r.markdown).unwrap();

@@ -8,8 +8,8 @@ use probe::probes::Checks;
 use probe::probes::ProbeRow;
 use run_folder::RunDir;
 use run_folder::read_csv;
+use scene::Loaded;
 use scene::Scene;
-use study::Loaded;
 
 use crate::common;
 

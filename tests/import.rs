@@ -8,9 +8,9 @@
 use crate::common::{self, failed, noncoax, ok, small_scene, write_scene};
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
+use interchange::export;
+use interchange::import::{self, Format, ImportAs, Tolerances};
 use loading::StateRecord;
-use report::export;
-use report::import::{self, Format, ImportAs, Tolerances};
 use run_folder::RunDir;
 use scene::Scene;
 use std::fmt::Write as _;
@@ -33,7 +33,7 @@ fn run() -> &'static (RunDir, Scene) {
         let dir = tmp("source");
         let scene = small_scene("import-source", 200, &[0.3]);
         let file = write_scene(&dir, &scene);
-        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = scene::load_scene(file.to_str().unwrap()).unwrap();
         let run = RunDir::new(dir.join("run"));
         study::stages::prepare(&loaded, &run).unwrap();
         (run, scene)
@@ -45,7 +45,7 @@ fn state(name: &str) -> Assembly {
 }
 
 fn records(run: &RunDir) -> Vec<StateRecord> {
-    study::stages::states(run).unwrap()
+    loading::stored_states(run).unwrap()
 }
 
 /// Import `file` under the source run's scene into `dir/run`.
@@ -356,7 +356,7 @@ fn an_imported_state_relaxes_close_to_its_source_and_is_probed_and_fitted() {
     let file = dir.join("eta030.csv");
     export::export(&run().0, "eta030", export::Format::Csv, &file).unwrap();
     let run_dir = import_into(&dir, &file, Format::Csv, ImportAs::State);
-    let loaded = study::run_scene(&run_dir).unwrap();
+    let loaded = scene::run_scene(&run_dir).unwrap();
     let prepared = study::stages::prepare(&loaded, &run_dir).unwrap();
     let [relaxed] = prepared.states.as_slice() else {
         panic!("{:?}", prepared.states)
@@ -398,7 +398,7 @@ fn an_imported_packing_is_compacted_and_loaded() {
     let file = dir.join("iso.csv");
     export::export(&run().0, "iso", export::Format::Csv, &file).unwrap();
     let run_dir = import_into(&dir, &file, Format::Csv, ImportAs::Packing);
-    let loaded = study::run_scene(&run_dir).unwrap();
+    let loaded = scene::run_scene(&run_dir).unwrap();
     let prepared = study::stages::prepare(&loaded, &run_dir).unwrap();
     let names: Vec<&str> = prepared.states.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["iso", "eta030"]);

@@ -17,7 +17,7 @@ fn the_wave_crossing_grows_as_the_width_of_the_cell() {
         let scene = common::small_scene(&format!("w{n}"), n, &[0.2]);
         let run = RunDir::new(tmp.path().join(format!("w{n}")));
         loading::prepare(&scene, &run).unwrap();
-        let records = study::stages::states(&run).unwrap();
+        let records = loading::stored_states(&run).unwrap();
         let t = probe::elastic::elastic_tensors(&run, &records).unwrap();
         t[0].wave_crossing_steps
             .expect("the isotropic state has a tensor")
@@ -108,7 +108,7 @@ fn the_probes_own_time_step_and_damping_share_the_states() {
     // The setup: the state's own numbers by default, the asked-for ones
     // otherwise.
     let a = dem_cell::Assembly::load(&base.state("eta030")).unwrap();
-    let tasks = probe::probes::tasks(&scene, &[&study::stages::states(&base).unwrap()[1]]);
+    let tasks = probe::probes::tasks(&scene, &[&loading::stored_states(&base).unwrap()[1]]);
     let own = probe::probes::setup(&scene, &tasks[0], &a).unwrap();
     assert_eq!(own.dt.to_bits(), a.state.params.dt.to_bits());
     assert_eq!(own.damping, a.state.params.damping);

@@ -35,7 +35,7 @@ fn frame_columns_are_the_tensor_columns_on_the_states_frame() {
     let run = RunDir::new(tmp.path().join("run"));
     loading::prepare(&scene, &run).unwrap();
     common::probe(&run).unwrap();
-    let state = study::stages::states(&run)
+    let state = loading::stored_states(&run)
         .unwrap()
         .into_iter()
         .find(|s| s.name == "eta030")

@@ -7,7 +7,7 @@ use baselines::{BaselineRow, Model};
 use calib::FitRow;
 use dem_cell::Assembly;
 use loading::StateRecord;
-use report::RunData;
+use results::RunData;
 use run_folder::RunDir;
 use scene::Scene;
 use std::collections::BTreeSet;
@@ -37,7 +37,7 @@ fn fixture() -> &'static Fixture {
         std::fs::create_dir_all(&root).unwrap();
         let file = root.with_extension("toml");
         std::fs::write(&file, scene.to_toml()).unwrap();
-        let loaded = study::load_scene(file.to_str().unwrap()).unwrap();
+        let loaded = scene::load_scene(file.to_str().unwrap()).unwrap();
         study::stages::prepare(&loaded, &run).unwrap();
         common::probe(&run).unwrap();
         study::stages::fit(&run).unwrap();
@@ -413,7 +413,7 @@ fn the_reports_numbers_are_those_of_fits_json() {
 /// compare.
 #[test]
 fn the_comparison_with_the_source_matches_states_by_eta() {
-    use report::reference::{Comparison, PARAMETERS, Published};
+    use results::reference::{Comparison, PARAMETERS, Published};
     let f = fixture();
     let c: Comparison = read_json(&f.run.comparison_json());
     let published = Published::embedded().unwrap();

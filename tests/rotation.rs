@@ -207,8 +207,8 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     // `docs/conventions.md` written out here: in the frame of the step's
     // midpoint stress, `dε_p = K1·<m1_d·dσ_d + m1_s·dσ_s + m1_q·|dσ_q|>·N̂1
     // + K2·dσ_q·q̂` (K2 clamped at 0, as the fit does).
-    let d = report::RunData::load(&run).unwrap();
-    let states = report::rotation::load(&d).unwrap();
+    let d = results::RunData::load(&run).unwrap();
+    let states = results::rotation::load(&d).unwrap();
     assert_eq!(states.len(), 1);
     let st = &states[0];
     let fit = &d.probed[0].fit;
@@ -229,7 +229,7 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     let (k1, k2) = (fit.k1_kbar / kbar, fit.k2_kbar.max(0.0) / kbar);
     let (n1, m1) = (unit(fit.n1), unit(fit.m1));
     let state = &st.predictions[0];
-    assert_eq!(state.model, report::rotation::PathModel::State);
+    assert_eq!(state.model, results::rotation::PathModel::State);
     let mut acc = [0.0; 3];
     for i in 1..st.rows.len() {
         let (a, b) = (st.rows[i - 1].sigma(), st.rows[i].sigma());
@@ -264,15 +264,15 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
         (r.eps_xx, r.eps_yy, r.eps_xy) = (e.xx, e.yy, e.xy);
     }
     for i in 1..own.rows.len() {
-        assert_eq!(report::rotation::strain_error(&own, state, i), Some(0.0));
+        assert_eq!(results::rotation::strain_error(&own, state, i), Some(0.0));
     }
-    assert_eq!(report::rotation::holds_up_to(&own, state), (20.0, true));
+    assert_eq!(results::rotation::holds_up_to(&own, state), (20.0, true));
 
     // The CSV twin: 5° and 15° reached, 45° and 90° not; a coaxial rule
     // predicts (nearly) no plastic strain on this path.
     let rows: Vec<std::collections::HashMap<String, String>> =
         read_csv(&run.root().join("tables/rotation.csv")).unwrap();
-    assert_eq!(rows.len(), report::rotation::PathModel::ALL.len());
+    assert_eq!(rows.len(), results::rotation::PathModel::ALL.len());
     for r in &rows {
         assert!(!r["error_5deg"].is_empty() && !r["error_15deg"].is_empty());
         assert!(r["error_45deg"].is_empty() && r["error_90deg"].is_empty());
@@ -294,7 +294,7 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
     let ds = st
         .predictions
         .iter()
-        .find(|p| p.model == report::rotation::PathModel::DoubleShearing)
+        .find(|p| p.model == results::rotation::PathModel::DoubleShearing)
         .expect("double shearing on the path");
     for i in 1..st.rows.len() {
         let (s0, s1) = (st.rows[i - 1].sigma(), st.rows[i].sigma());
@@ -311,11 +311,11 @@ fn a_study_with_the_rotation_stage_reports_it_against_every_model() {
             "step {i}: {p:?} against {m:?}"
         );
     }
-    let metrics = report::rotation::metrics(st);
+    let metrics = results::rotation::metrics(st);
     let dsm = metrics
         .models
         .iter()
-        .find(|m| m.model == report::rotation::PathModel::DoubleShearing)
+        .find(|m| m.model == results::rotation::PathModel::DoubleShearing)
         .unwrap();
     for e in dsm.psi_error_deg.iter().flatten() {
         assert!(e.abs() < 1e-6, "double shearing's angle error {e}°");
@@ -374,18 +374,18 @@ fn the_rule_s_two_mechanisms_on_an_exact_rotation_are_its_hand_values() {
             }
         })
         .collect();
-    let state = report::rotation::RotatedState {
+    let state = results::rotation::RotatedState {
         name: "eta030".into(),
         eta: q / p,
         rows,
-        predictions: vec![report::rotation::Prediction {
-            model: report::rotation::PathModel::State,
+        predictions: vec![results::rotation::Prediction {
+            model: results::rotation::PathModel::State,
             points,
         }],
         elastic,
         kbar,
     };
-    let m = report::rotation::metrics(&state);
+    let m = results::rotation::metrics(&state);
     assert_eq!(m.spans.len(), 4);
     // The rule holds unit vectors.
     let (n1, m1) = (n1 * (1.0 / n1.norm()), m1 * (1.0 / m1.norm()));
@@ -506,7 +506,7 @@ fn a_rotation_reprobed_along_the_way_keeps_its_rows_and_fits_each_angle() {
 }
 
 fn rotation_models() -> Vec<&'static str> {
-    report::rotation::PathModel::ALL
+    results::rotation::PathModel::ALL
         .iter()
         .map(|m| m.name())
         .collect()

@@ -18,7 +18,7 @@ fn noncoax(args: &[&str]) -> std::process::Output {
 fn the_scene_reference_page_is_the_output_of_the_code() {
     let page = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene.md"))
         .unwrap();
-    let generated = study::loaded::scene_reference().unwrap();
+    let generated = scene::loaded::scene_reference().unwrap();
     assert!(
         page == generated,
         "docs/scene.md is out of date: regenerate it with `cargo run --release -- scene --markdown > docs/scene.md`"
@@ -62,7 +62,7 @@ fn the_fit_keys_of_the_table_are_the_fitting_options() {
         let scene = format!("name = \"x\"\n[fit]\n{text}\n");
         let err = format!(
             "{:#}",
-            study::load_scene_text(&scene, "f.toml").err().unwrap()
+            scene::load_scene_text(&scene, "f.toml").err().unwrap()
         );
         assert!(
             err.contains(&format!("`{field}`")) && err.contains("line 3, column"),
@@ -80,9 +80,9 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
     std::fs::write(&file, "name = \"mine\"\n[fit]\nbootstrap = 17\n").unwrap();
     let file = file.to_str().unwrap().to_owned();
     for name in ["quick", "default", "paper", file.as_str()] {
-        let loaded = study::load_scene(name).unwrap();
-        let text = study::loaded::scene_listing(name).unwrap();
-        let again = study::load_scene_text(&text, "listing").unwrap();
+        let loaded = scene::load_scene(name).unwrap();
+        let text = scene::loaded::scene_listing(name).unwrap();
+        let again = scene::load_scene_text(&text, "listing").unwrap();
         assert_eq!(again.fit, loaded.fit, "{name}");
         let mut scene = again.scene.clone();
         scene.fit = loaded.scene.fit.clone();
@@ -109,12 +109,12 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
         }
     }
     assert!(
-        study::loaded::scene_listing("default")
+        scene::loaded::scene_listing("default")
             .unwrap()
             .contains("\nbootstrap = 200\n")
     );
     assert!(
-        study::loaded::scene_listing(&file)
+        scene::loaded::scene_listing(&file)
             .unwrap()
             .contains("\nbootstrap = 17\n")
     );
@@ -123,7 +123,7 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
     assert!(out.status.success());
     assert_eq!(
         String::from_utf8(out.stdout).unwrap(),
-        study::loaded::scene_listing("quick").unwrap()
+        scene::loaded::scene_listing("quick").unwrap()
     );
 }
 
@@ -168,7 +168,7 @@ fn a_bad_value_is_reported_at_its_line_and_column_as_written() {
     let text = "name = \"x\"\n\n[friction]\nshearing = 0.5\ncompaction = -1e-308\n";
     let err = format!(
         "{:#}",
-        study::load_scene_text(text, "my.toml").err().unwrap()
+        scene::load_scene_text(text, "my.toml").err().unwrap()
     );
     assert!(
         err.contains("my.toml (line 5, column 14)")
@@ -181,7 +181,7 @@ fn a_bad_value_is_reported_at_its_line_and_column_as_written() {
     let text = "name = \"x\"\n[probes]\nsize = 1e-5\nunbalanced_tol = 1e-7\n";
     let err = format!(
         "{:#}",
-        study::load_scene_text(text, "my.toml").err().unwrap()
+        scene::load_scene_text(text, "my.toml").err().unwrap()
     );
     assert!(
         err.contains("(line 3, column 8)")
@@ -206,7 +206,7 @@ fn a_bad_value_is_reported_at_its_line_and_column_as_written() {
     ] {
         let err = format!(
             "{:#}",
-            study::load_scene_text(text, "my.toml").err().unwrap()
+            scene::load_scene_text(text, "my.toml").err().unwrap()
         );
         assert!(err.contains(&format!("my.toml {at}")), "{text}: {err}");
     }

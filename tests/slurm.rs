@@ -66,7 +66,7 @@ fn a_planned_array_run_task_by_task_gives_the_local_tables() {
         "2",
     ]));
     let run = RunDir::new(&array);
-    let records = study::stages::states(&run).unwrap();
+    let records = loading::stored_states(&run).unwrap();
     let tasks = probes::tasks(&scene, &probes::probed_states(&scene, &records));
     assert_eq!(
         tasks.len(),

@@ -259,7 +259,7 @@ fn bad_scene_files_name_the_field() {
     for (text, needle) in cases {
         let path = tmp.path().join("bad.toml");
         std::fs::write(&path, text).unwrap();
-        let err = match study::load_scene(path.to_str().unwrap()) {
+        let err = match scene::load_scene(path.to_str().unwrap()) {
             Ok(_) => panic!("accepted: {text}"),
             Err(e) => format!("{e:#}"),
         };
@@ -276,12 +276,12 @@ fn bad_scene_files_name_the_field() {
     .unwrap();
     let err = format!(
         "{:#}",
-        study::load_scene(tmp.path().join("typo.toml").to_str().unwrap())
+        scene::load_scene(tmp.path().join("typo.toml").to_str().unwrap())
             .err()
             .unwrap()
     );
     assert!(err.contains("line 5") && err.contains("densty"), "{err}");
-    let missing = format!("{:#}", study::load_scene("no-such-scene").err().unwrap());
+    let missing = format!("{:#}", scene::load_scene("no-such-scene").err().unwrap());
     assert!(missing.contains("no-such-scene"), "{missing}");
 }
 
@@ -435,7 +435,7 @@ fn a_curve_only_scene_runs_the_loading_and_reports_it_alone() {
         "{}",
         last.axial_strain
     );
-    let states = study::stages::states(&run).unwrap();
+    let states = loading::stored_states(&run).unwrap();
     assert_eq!(states.len(), 1, "{states:?}");
     for absent in ["probes", "fits.json", "checks.json", "baselines.json"] {
         assert!(!out.join(absent).exists(), "{absent} written");
@@ -544,7 +544,7 @@ fn the_study_runs_the_stages_its_scene_asks_for() {
         ),
     ];
     for (scene, stages, events) in cases {
-        let loaded = study::load_scene_text(&scene.to_toml(), &scene.name).unwrap();
+        let loaded = scene::load_scene_text(&scene.to_toml(), &scene.name).unwrap();
         let run = RunDir::new(tmp.path().join(&scene.name));
         let seen = std::cell::RefCell::new(Vec::new());
         let record = |d: &study::Done<'_>| {
@@ -558,7 +558,7 @@ fn the_study_runs_the_stages_its_scene_asks_for() {
             })
         };
         let options = study::StudyOptions {
-            report: None,
+            report: false,
             on_stage: Some(&record),
         };
         let set = study::RunSet::single(&loaded, &run).unwrap();

@@ -1,6 +1,8 @@
 //! The trade sweep on a tiny plan: it runs, resumes, and measures.
 
-use study::sweep::{Plan, RunOutcome, TradeRow, state_rows, tradeoff};
+use results::sweep::{RunOutcome, TradeRow, state_rows};
+use scene::sweep::Plan;
+use study::sweep::tradeoff;
 
 use crate::common;
 
@@ -33,7 +35,7 @@ seeds = [2]
     );
     let plan = Plan::from_toml(&text, "test").unwrap();
     let out = tmp.path().join("sweep");
-    let rows = tradeoff(&plan, &out, &report::Renderer).unwrap();
+    let rows = tradeoff(&plan, &out).unwrap();
     assert_eq!(rows.len(), 3);
     // A setting with its own seeds runs those only, and is paired with the
     // reference on them.
@@ -94,7 +96,7 @@ seeds = [2]
         stamps
     };
     let stamps = fitted(&out);
-    let again = tradeoff(&plan, &out, &report::Renderer).unwrap();
+    let again = tradeoff(&plan, &out).unwrap();
     assert_eq!(fitted(&out), stamps, "a finished run was run again");
     let strip = |v: &[TradeRow]| {
         v.iter()
@@ -156,7 +158,7 @@ fn bad_plans_are_refused_with_the_reason() {
     let e = format!("{:#}", plan.scene(&plan.setting[0], 1).unwrap_err());
     assert!(e.contains("packing.r_min"), "{e}");
     // The embedded plan parses and each of its scenes is valid.
-    let plan = Plan::from_toml(study::sweep::DEFAULT_PLAN, "embedded").unwrap();
+    let plan = Plan::from_toml(scene::sweep::DEFAULT_PLAN, "embedded").unwrap();
     for s in &plan.setting {
         plan.scene(s, 1).unwrap();
     }

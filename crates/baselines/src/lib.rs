@@ -395,6 +395,14 @@ pub struct BaselineRow {
 }
 
 impl BaselineRow {
+    /// The flow rule of a rule model's row (the coaxial rule's `K2` is 0),
+    /// its moduli divided by the stiffness scale `kbar` it was written with
+    /// ([`NonCoaxialRule::from_scaled`]); `None` for double shearing, which
+    /// is not a flow rule, or a row that makes no valid rule.
+    pub fn rule(&self, kbar: f64) -> Option<NonCoaxialRule> {
+        NonCoaxialRule::from_scaled(kbar, self.k1_kbar?, self.k2_kbar?, self.n1?, self.m1?).ok()
+    }
+
     fn new(set: &ProbeSet, model: Model, score: Score) -> BaselineRow {
         BaselineRow {
             state: set.state.clone(),

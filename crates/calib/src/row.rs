@@ -1,5 +1,6 @@
 //! The rows of `fits.json`.
 
+use plasticity::{FlowError, NonCoaxialRule};
 use serde::{Deserialize, Serialize};
 
 use crate::FitError;
@@ -93,6 +94,12 @@ pub struct K2BinRow {
 }
 
 impl FitRow {
+    /// The flow rule this row stores, its moduli divided by the stiffness
+    /// scale `kbar` it was written with ([`NonCoaxialRule::from_scaled`]).
+    pub fn rule(&self, kbar: f64) -> Result<NonCoaxialRule, FlowError> {
+        NonCoaxialRule::from_scaled(kbar, self.k1_kbar, self.k2_kbar, self.n1, self.m1)
+    }
+
     /// The row of a state fit, compliances scaled by `kbar = E·r̄` (finite,
     /// `> 0`, else [`FitError::InvalidOption`]). A value that comes out
     /// non-finite is [`FitError::NonFiniteResult`], so that a row always

@@ -15,7 +15,9 @@ pub mod programme;
 pub mod progress;
 pub mod rotation;
 
-pub use programme::{LoadingRow, Prepared, StateRecord, prepare, prepare_part, share_prepared};
+pub use programme::{
+    LoadingRow, Prepared, StateRecord, prepare, prepare_part, share_prepared, stored_states,
+};
 
 use run_folder::{FolderError, RunDir};
 use scene::{Scene, SceneError};

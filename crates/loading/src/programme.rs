@@ -724,7 +724,7 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
         return Ok(false);
     }
     crate::check_scene_matches(scene, run)?;
-    let records: Vec<StateRecord> = run_folder::read_json(&source.states_json())?;
+    let records = stored_states(source)?;
     let states_dir = run.state(ISOTROPIC);
     let states_dir = states_dir.parent().expect("a state file lies in a folder");
     std::fs::create_dir_all(states_dir).map_err(|error| FolderError::Io {
@@ -744,6 +744,11 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
         }
     }
     Ok(true)
+}
+
+/// The stored states of a run folder, as `RUN/states.json` lists them.
+pub fn stored_states(run: &RunDir) -> Result<Vec<StateRecord>, StageError> {
+    Ok(run_folder::read_json(&run.states_json())?)
 }
 
 #[cfg(test)]

@@ -575,7 +575,7 @@ pub fn reprobe_runs(
     let mut out = vec![(0.0, at0)];
     out.extend(r.reprobe_deg.iter().map(|&a| (a, run.rotated_run(a))));
     for (angle, dir) in &out {
-        let have: Vec<StateRecord> = read_json(&dir.states_json())?;
+        let have = crate::stored_states(dir)?;
         if let Some(m) = rotated
             .iter()
             .find(|rec| !have.iter().any(|h| h.name == rec.name))

@@ -196,20 +196,6 @@ pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
     out
 }
 
-/// Probe runs per probed state: each selected direction (twice with
-/// elastic twins), the doubled directions and the null probe, as
-/// [`tasks`] lists them.
-pub fn runs_per_state(p: &scene::Probes) -> usize {
-    let twins = if p.elastic_twin && p.elastic == scene::ElasticMethod::Dynamic {
-        2
-    } else {
-        1
-    };
-    directions::selected(p).len() * twins
-        + directions::homogeneity(p).len()
-        + usize::from(p.null_probe)
-}
-
 /// Steps of a null probe: the ramp and three times as long again, the span
 /// of a typical probe.
 pub fn null_steps(scene: &Scene) -> u64 {
@@ -614,7 +600,7 @@ pub fn gather_state(
 ) -> Result<Vec<ProbeRow>, StageError> {
     // The frame of the state's stress as `states.json` records it: the one
     // the fits and the report use.
-    let records: Vec<StateRecord> = read_json(&run.states_json())?;
+    let records = loading::stored_states(run)?;
     let record = records
         .iter()
         .find(|r| r.name == state)

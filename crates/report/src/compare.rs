@@ -16,234 +16,14 @@
 //! `figures/strains-<state>.{png,svg}` (B against A for each strain, with
 //! the 1:1 line).
 
-use crate::data::{Probe, RunData, StateData};
 use crate::plot::{Figure, Item, Legend, Marker, Panel, palette};
-use anyhow::{Context, Result, bail};
-use nalgebra::{Matrix3, Vector3};
+use anyhow::{Context, Result};
 use plasticity::Components;
+use results::compare::*;
+use results::data::{Probe, RunData};
 use run_folder::RunDir;
-use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// One strain of a probe in both runs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Agreement {
-    /// `‖B − A‖/‖A‖` summed over the paired probes: `sqrt(Σ|B−A|²/Σ|A|²)`.
-    pub relative_rms: f64,
-    /// The median of the probes' own `|B − A|/|A|`.
-    pub median: f64,
-    /// Their largest.
-    pub max: f64,
-    /// Slope of B on A through the origin, all components together.
-    pub slope: f64,
-}
-
-impl Agreement {
-    fn of(pairs: &[(Components, Components)]) -> Agreement {
-        let (mut num, mut den, mut ab) = (0.0, 0.0, 0.0);
-        let mut rel: Vec<f64> = Vec::with_capacity(pairs.len());
-        for (a, b) in pairs {
-            let (a, b) = (a.to_array(), b.to_array());
-            let d2: f64 = a.iter().zip(&b).map(|(x, y)| (y - x) * (y - x)).sum();
-            let a2: f64 = a.iter().map(|x| x * x).sum();
-            num += d2;
-            den += a2;
-            ab += a.iter().zip(&b).map(|(x, y)| x * y).sum::<f64>();
-            rel.push((d2 / a2).sqrt());
-        }
-        rel.sort_by(f64::total_cmp);
-        let median = match rel.len() {
-            0 => f64::NAN,
-            n if n % 2 == 1 => rel[n / 2],
-            n => 0.5 * (rel[n / 2 - 1] + rel[n / 2]),
-        };
-        Agreement {
-            relative_rms: (num / den).sqrt(),
-            median,
-            max: rel.last().copied().unwrap_or(f64::NAN),
-            slope: ab / den,
-        }
-    }
-}
-
-/// The fitted rule of one run at one state.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Rule {
-    /// `K1·k̄`.
-    pub k1_kbar: f64,
-    /// `K2·k̄`.
-    pub k2_kbar: f64,
-    /// `M̂1` on `(d̂, ŝ, q̂)`.
-    pub m1: [f64; 3],
-    /// `N̂1` on `(d̂, ŝ, q̂)`.
-    pub n1: [f64; 3],
-}
-
-/// One state in both runs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StateComparison {
-    /// Its name.
-    pub state: String,
-    /// Its stress ratio.
-    pub eta: f64,
-    /// Probes paired (the same direction in both, converged in both).
-    pub paired: usize,
-    /// Total strain increments.
-    pub total: Agreement,
-    /// Elastic strain increments.
-    pub elastic: Agreement,
-    /// Plastic strain increments.
-    pub plastic: Agreement,
-    /// The fit of A.
-    pub rule_a: Rule,
-    /// The fit of B.
-    pub rule_b: Rule,
-    /// `K1_B/K1_A`.
-    pub k1_ratio: f64,
-    /// `K2_B/K2_A`.
-    pub k2_ratio: f64,
-    /// Largest component of `|M̂1_B − M̂1_A|`.
-    pub m1_difference: f64,
-    /// Largest component of `|N̂1_B − N̂1_A|`.
-    pub n1_difference: f64,
-    /// The elastic compliance of A's elastic responses, `k̄·C` on
-    /// `(d̂, ŝ, q̂)`, least squares over its probes.
-    pub compliance_a: [[f64; 3]; 3],
-    /// The same of B.
-    pub compliance_b: [[f64; 3]; 3],
-}
-
-/// The whole comparison.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Comparison {
-    /// Name of run A.
-    pub label_a: String,
-    /// Name of run B.
-    pub label_b: String,
-    /// Per state.
-    pub states: Vec<StateComparison>,
-}
-
-fn rule(s: &StateData) -> Rule {
-    Rule {
-        k1_kbar: s.fit.k1_kbar,
-        k2_kbar: s.fit.k2_kbar,
-        m1: s.fit.m1,
-        n1: s.fit.n1,
-    }
-}
-
-/// `k̄·C` fitted to `dε_e = C·dσ_e` over the probes, on `(d̂, ŝ, q̂)`; the
-/// probes' strains are already `dε·k̄/Δσ` and stresses `dσ/Δσ`.
-fn compliance(probes: &[&Probe]) -> [[f64; 3]; 3] {
-    let v = |c: &Components| Vector3::new(c.d, c.s, c.q);
-    let mut ss = Matrix3::zeros();
-    let mut es = Matrix3::zeros();
-    for p in probes {
-        let (s, e) = (v(&p.dsigma), v(&p.deps_e));
-        ss += s * s.transpose();
-        es += e * s.transpose();
-    }
-    let c = ss
-        .try_inverse()
-        .map(|inv| es * inv)
-        .unwrap_or_else(|| Matrix3::from_element(f64::NAN));
-    let mut out = [[0.0; 3]; 3];
-    for (i, row) in out.iter_mut().enumerate() {
-        for (j, x) in row.iter_mut().enumerate() {
-            *x = c[(i, j)];
-        }
-    }
-    out
-}
-
-fn max_diff(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
-/// Compare the probed states the two runs share.
-pub fn compare(
-    a: &RunData,
-    b: &RunData,
-    labels: (&str, &str),
-) -> Result<(Comparison, Vec<Paired>)> {
-    let mut states = Vec::new();
-    let mut paired_all = Vec::new();
-    for sa in &a.probed {
-        let Some(sb) = b.probed.iter().find(|s| s.name() == sa.name()) else {
-            continue;
-        };
-        let pa = sa.probes();
-        let pb = sb.probes();
-        let mut pairs = Vec::new();
-        for (ra, qa) in sa.rows.iter().zip(&pa) {
-            let Some(k) = sb.rows.iter().position(|r| r.index == ra.index) else {
-                continue;
-            };
-            let qb = &pb[k];
-            if qa.converged && qb.converged {
-                pairs.push((ra.index, ra.elevation_deg, ra.azimuth_deg, *qa, *qb));
-            }
-        }
-        if pairs.is_empty() {
-            bail!(
-                "state {} has no probe direction converged in both runs",
-                sa.name()
-            );
-        }
-        let take = |f: fn(&Probe) -> Components| -> Vec<(Components, Components)> {
-            pairs.iter().map(|(_, _, _, x, y)| (f(x), f(y))).collect()
-        };
-        let (ra, rb) = (rule(sa), rule(sb));
-        let qa: Vec<&Probe> = pairs.iter().map(|p| &p.3).collect();
-        let qb: Vec<&Probe> = pairs.iter().map(|p| &p.4).collect();
-        states.push(StateComparison {
-            state: sa.name().to_owned(),
-            eta: sa.record.eta,
-            paired: pairs.len(),
-            total: Agreement::of(&take(|p| p.deps)),
-            elastic: Agreement::of(&take(|p| p.deps_e)),
-            plastic: Agreement::of(&take(|p| p.deps_p)),
-            k1_ratio: rb.k1_kbar / ra.k1_kbar,
-            k2_ratio: rb.k2_kbar / ra.k2_kbar,
-            m1_difference: max_diff(&ra.m1, &rb.m1),
-            n1_difference: max_diff(&ra.n1, &rb.n1),
-            rule_a: ra,
-            rule_b: rb,
-            compliance_a: compliance(&qa),
-            compliance_b: compliance(&qb),
-        });
-        paired_all.push(Paired {
-            state: sa.name().to_owned(),
-            probes: pairs,
-        });
-    }
-    if states.is_empty() {
-        bail!("the two runs share no fitted state");
-    }
-    Ok((
-        Comparison {
-            label_a: labels.0.to_owned(),
-            label_b: labels.1.to_owned(),
-            states,
-        },
-        paired_all,
-    ))
-}
-
-/// The paired probes of one state: direction index, elevation, azimuth,
-/// and the probe in A and in B.
-#[derive(Debug, Clone)]
-pub struct Paired {
-    /// The state.
-    pub state: String,
-    /// Its probes.
-    pub probes: Vec<(usize, f64, f64, Probe, Probe)>,
-}
 
 fn table(c: &Comparison) -> String {
     let (la, lb) = (&c.label_a, &c.label_b);
@@ -307,12 +87,15 @@ fn table(c: &Comparison) -> String {
     );
     o.push_str("|---|---|---|---|---|---|---|---|---|\n");
     for s in &c.states {
+        let entry = |c: &Option<[[f64; 3]; 3]>, i: usize, j: usize| {
+            c.map_or_else(|| "—".to_owned(), |c| format!("{:.4}", c[i][j]))
+        };
         let (a, b) = (&s.compliance_a, &s.compliance_b);
-        let _ = writeln!(
-            o,
-            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} |",
-            s.state, a[0][0], b[0][0], a[1][1], b[1][1], a[2][2], b[2][2], a[0][1], b[0][1]
-        );
+        let cells: Vec<String> = [(0, 0), (1, 1), (2, 2), (0, 1)]
+            .iter()
+            .flat_map(|&(i, j)| [entry(a, i, j), entry(b, i, j)])
+            .collect();
+        let _ = writeln!(o, "| {} | {} |", s.state, cells.join(" | "));
     }
     o
 }
@@ -411,71 +194,4 @@ pub fn write(a: &RunDir, b: &RunDir, labels: (&str, &str), out: &Path) -> Result
         figure(p, labels).write(&figures)?;
     }
     Ok(c)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn agreement_of_a_scaled_copy() {
-        let a = [
-            Components::new(1.0, 0.0, 0.0),
-            Components::new(0.0, 2.0, 0.0),
-            Components::new(0.0, 0.0, -1.0),
-        ];
-        let pairs: Vec<_> = a.iter().map(|&x| (x, x * 1.1)).collect();
-        let g = Agreement::of(&pairs);
-        assert!((g.relative_rms - 0.1).abs() < 1e-12);
-        assert!((g.median - 0.1).abs() < 1e-12);
-        assert!((g.max - 0.1).abs() < 1e-12);
-        assert!((g.slope - 1.1).abs() < 1e-12);
-        // One probe off by its own size: the median does not see it, the
-        // largest does.
-        let mut pairs: Vec<_> = a.iter().map(|&x| (x, x)).collect();
-        pairs[1].1 = Components::new(0.0, 4.0, 0.0);
-        let g = Agreement::of(&pairs);
-        assert_eq!(g.median, 0.0);
-        assert!((g.max - 1.0).abs() < 1e-12);
-        assert!((g.relative_rms - (4.0f64 / 6.0).sqrt()).abs() < 1e-12);
-    }
-
-    #[test]
-    fn compliance_recovers_a_linear_response() {
-        let c = Matrix3::new(1.0, -0.3, 0.05, -0.3, 0.8, 0.0, 0.05, 0.0, 2.0);
-        let dirs = [
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.6, 0.8, 0.0],
-            [0.0, -0.6, 0.8],
-        ];
-        let probes: Vec<Probe> = dirs
-            .iter()
-            .map(|d| {
-                let s = Vector3::new(d[0], d[1], d[2]);
-                let e = c * s;
-                let z = Components::new(0.0, 0.0, 0.0);
-                Probe {
-                    ring: 0,
-                    elevation: 0.0,
-                    dsigma: Components::new(s[0], s[1], s[2]),
-                    deps: z,
-                    deps_e: Components::new(e[0], e[1], e[2]),
-                    deps_p: z,
-                    converged: true,
-                    used: true,
-                    tensors: (plasticity::Sym2::ZERO, plasticity::Sym2::ZERO),
-                    pole: false,
-                }
-            })
-            .collect();
-        let refs: Vec<&Probe> = probes.iter().collect();
-        let got = compliance(&refs);
-        for i in 0..3 {
-            for j in 0..3 {
-                assert!((got[i][j] - c[(i, j)]).abs() < 1e-12, "{i}{j}");
-            }
-        }
-    }
 }

@@ -2,10 +2,10 @@
 //! static elastic tensor (`RUN/elastic.json`) and how close its contacts
 //! are to sliding (the mobilised friction of `states.json`).
 
-use super::data::RunData;
 use super::tables::{Pair, Table, full, num, opt};
 use anyhow::Result;
 use probe::elastic::StateElastic;
+use results::data::RunData;
 use run_folder::read_json;
 
 /// The static elastic tensor of each state, where the probe stage computed

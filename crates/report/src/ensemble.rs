@@ -17,13 +17,13 @@ use crate::plot::{Figure, GREY, Item, Legend, Marker, Panel, palette};
 use crate::tables::{Pair, Table, full, num, opt};
 use crate::{Report, csv_link, make_dir, table};
 use anyhow::Result;
+use results::ensemble::{EnsembleResult, EnsembleState};
+use results::stats::Stat;
 use run_folder::RunDir;
 use run_folder::{read_json, write_atomic};
+use scene::Scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use study::RunSet;
-use study::ensemble::{EnsembleResult, EnsembleState, member_dir};
-use study::stats::Stat;
 
 /// `mean ± std (se)`, or what of it is defined.
 fn cell(s: Option<&Stat>) -> String {
@@ -115,7 +115,7 @@ pub fn z_score(stat: &Stat, discs: usize, published_discs: usize, published: f64
 /// and parameter, ours (mean ± std, standard error), the published value,
 /// the ratio and the z-score of [`z_score`]. `None` where no state matches.
 fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
-    let published = crate::reference::Published::embedded()?;
+    let published = results::reference::Published::embedded()?;
     let mut md = Table::new(&["state", "parameter", "ours", "published", "ratio", "z"]);
     let mut csv = Table::new(&[
         "state",
@@ -134,14 +134,14 @@ fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
         let Some(p) = published
             .state
             .iter()
-            .find(|p| (p.eta - eta).abs() <= crate::reference::ETA_TOLERANCE)
+            .find(|p| (p.eta - eta).abs() <= results::reference::ETA_TOLERANCE)
         else {
             continue;
         };
         for name in COMPARED {
             let Some(stat) = st.get(name) else { continue };
             let Some(mean) = stat.mean else { continue };
-            let value = crate::reference::published_value(p, name);
+            let value = results::reference::published_value(p, name);
             let z = z_score(stat, r.discs, published.source.discs as usize, value);
             let ratio = (value != 0.0).then(|| mean / value);
             md.push(vec![
@@ -519,7 +519,7 @@ fn rotation_section(
         crate::input(r.final_angle_deg),
         crate::input(r.inertial_number),
         join(&rot.seeds),
-        crate::input(crate::rotation::RATE_WINDOW_DEG)
+        crate::input(results::rotation::RATE_WINDOW_DEG)
     );
     table(o, run, &rot.errors);
     if scene.report.figures {
@@ -539,12 +539,16 @@ fn rotation_section(
     }
 }
 
-/// Write the ensemble's tables, figures and `RUN/report.md` from
-/// `result` (as written to `RUN/ensemble.json`).
-pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
+/// Write the ensemble's tables, figures and `RUN/report.md` in its root
+/// folder `run` from `result` (as written to `RUN/ensemble.json`); `scene`
+/// is the ensemble's scene and `members` its seeds' run folders.
+pub fn report(
+    run: &RunDir,
+    scene: &Scene,
+    members: &[(u64, RunDir)],
+    r: &EnsembleResult,
+) -> Result<Report> {
     let start = std::time::Instant::now();
-    let run = &ens.root;
-    let scene = &ens.loaded.scene;
     let (fig_dir, tab_dir) = (run.figures_dir(), run.tables_dir());
     make_dir(&fig_dir)?;
     make_dir(&tab_dir)?;
@@ -582,7 +586,7 @@ pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
         .seeds
         .iter()
         .map(|&s| {
-            let rel = member_dir(std::path::Path::new(""), s).join("report.md");
+            let rel = RunDir::new("").seed_run(s).root().join("report.md");
             if !run.root().join(&rel).exists() {
                 return format!("{s} (none: no state fitted)");
             }
@@ -635,11 +639,10 @@ pub fn report(ens: &RunSet, r: &EnsembleResult) -> Result<Report> {
         o.push_str("![The state measures against η over the seeds](figures/ensemble-states.png)\n\n*The state measures against η* ([SVG](figures/ensemble-states.svg))\n\n");
     }
     if scene.rotation.enabled {
-        let members: Vec<(u64, crate::data::RunData)> = ens
-            .members
+        let members: Vec<(u64, results::data::RunData)> = members
             .iter()
-            .filter(|m| m.run.fits_json().exists())
-            .map(|m| Ok((m.seed, crate::data::RunData::load(&m.run)?)))
+            .filter(|(_, run)| run.fits_json().exists())
+            .map(|(seed, run)| Ok((*seed, results::data::RunData::load(run)?)))
             .collect::<Result<_>>()?;
         if let Some(rot) = crate::rotation::ensemble(&members)? {
             rotation_section(&mut o, run, scene, &rot);
@@ -685,7 +688,7 @@ mod tests {
         let seeds = values
             .iter()
             .enumerate()
-            .map(|(i, &value)| study::stats::SeedValue {
+            .map(|(i, &value)| results::stats::SeedValue {
                 seed: i as u64 + 1,
                 value,
             })

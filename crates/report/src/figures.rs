@@ -7,14 +7,14 @@
 //! (`dε·k̄/Δσ`, so that a slope reads directly as a compliance times `k̄`),
 //! components in the `(d̂, ŝ, q̂)` frame of the state's stress.
 
-use super::data::{Probe, RunData, StateData};
 use super::plot::{
     ColourBar, ColourMap, Figure, GREY, INK, Item, Legend, Marker, Panel, padded, palette,
 };
-use super::reference;
 use super::tables::num;
 use baselines::Model;
 use plasticity::{Components, axis_angle_between};
+use results::data::{Probe, RunData, StateData};
+use results::reference;
 
 /// Colour of ring `r`.
 fn ring_colour(r: usize) -> super::plot::Colour {

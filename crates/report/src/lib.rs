@@ -18,18 +18,13 @@
 //! stage that the study's one order of stages runs (`study::Reporter`).
 
 pub mod compare;
-pub mod data;
 mod elastic;
 pub mod ensemble;
-pub mod export;
 pub mod figures;
-pub mod import;
 pub mod plot;
-pub mod reference;
 pub mod rotation;
 pub mod sweep;
 pub mod tables;
-pub mod vtk;
 
 use anyhow::{Context, Result};
 use rayon::prelude::*;
@@ -39,39 +34,19 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-pub use data::RunData;
+use interchange::vtk;
+pub use results::RunData;
+use results::reference;
 
-/// What [`report`] wrote.
-pub use study::Report;
-
-/// The report stage of a study: a run's report ([`report`]), an
-/// ensemble's ([`ensemble::report`]) and a sweep's tables and figures
-/// ([`sweep::write`]).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Renderer;
-
-impl study::Reporter for Renderer {
-    fn run(&self, run: &RunDir) -> Result<Report> {
-        report(run)
-    }
-
-    fn ensemble(
-        &self,
-        set: &study::RunSet,
-        result: &study::ensemble::EnsembleResult,
-    ) -> Result<Report> {
-        ensemble::report(set, result)
-    }
-
-    fn sweep(
-        &self,
-        plan: &study::sweep::Plan,
-        rows: &[study::sweep::TradeRow],
-        states: &[study::sweep::StateRow],
-        dir: &Path,
-    ) -> Result<()> {
-        sweep::write(plan, rows, states, dir)
-    }
+/// A report as written: its `report.md`, every file and the time taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// `RUN/report.md`.
+    pub markdown: PathBuf,
+    /// Every file written, `report.md` last.
+    pub files: Vec<PathBuf>,
+    /// Wall time (s).
+    pub seconds: f64,
 }
 
 /// Create a folder and its parents.
@@ -92,7 +67,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
 
     // Figures, in parallel (each is independent), unless the scene turns
     // them off.
-    let rotated = rotation::load(&d)?;
+    let rotated = results::rotation::load(&d)?;
     let figs = if d.scene.report.figures {
         let mut f = figures::all(&d);
         f.extend(rotated.iter().map(rotation::figure));
@@ -115,11 +90,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
         .collect::<Result<_>>()?;
     let vtk: Vec<vtk::StateFiles> = checkpoints
         .par_iter()
-        .map(|(name, path)| {
-            let a = dem_cell::Assembly::load(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            vtk::write_state(&a, name, &vtk_dir)
-        })
+        .map(|(name, path)| vtk::write_checkpoint(path, name, &vtk_dir))
         .collect::<Result<_>>()?;
     for v in &vtk {
         files.extend([v.discs.clone(), v.contacts.clone(), v.cell.clone()]);
@@ -152,12 +123,12 @@ pub fn report(run: &RunDir) -> Result<Report> {
         run_folder::write_json(&path, &comparison)?;
         files.push(path);
     }
-    let rotation_metrics: Vec<rotation::StateMetrics> =
-        rotated.iter().map(rotation::metrics).collect();
+    let rotation_metrics: Vec<results::rotation::StateMetrics> =
+        rotated.iter().map(results::rotation::metrics).collect();
     let rotation_tables = rotation::errors(&rotated, &rotation_metrics);
     let rotation_dem = rotation::dem_table(&rotation_metrics);
     let rotation_mechanisms = rotation::mechanisms_table(&rotation_metrics);
-    let reprobed = rotation::reprobed(&d)?;
+    let reprobed = results::rotation::reprobed(&d)?;
     let rotation_reprobe = rotation::reprobe_table(&reprobed);
     if !rotated.is_empty() {
         written.extend([&rotation_tables.total, &rotation_dem, &rotation_mechanisms]);

@@ -5,9 +5,10 @@
 
 use crate::plot::{Figure, GREY, INK, Item, Legend, Marker, Panel, palette};
 use anyhow::Result;
+use results::sweep::{StateRow, TradeRow};
 use run_folder::write_atomic;
+use scene::sweep::Plan;
 use std::path::Path;
-use study::sweep::{Plan, StateRow, TradeRow};
 
 /// Write `tradeoff.md`, the Pareto plot and, where the settings have `x`
 /// values, the convergence figure into `dir`.

@@ -2,10 +2,10 @@
 //! to four significant digits) and as a CSV file under `RUN/tables/` (the
 //! same values at full precision).
 
-use super::data::RunData;
-use super::reference::{self, Comparison, Row};
 use anyhow::{Context, Result};
 use baselines::Model;
+use results::data::RunData;
+use results::reference::{self, Comparison, Row};
 use std::path::{Path, PathBuf};
 
 /// A number to four significant digits (plain notation from 1e-3 to 1e5,

@@ -30,3 +30,15 @@ pub fn homogeneity(p: &Probes) -> Vec<ProbeDirection> {
     let k = p.homogeneity_directions.min(sel.len());
     (0..k).map(|i| sel[i * sel.len() / k.max(1)]).collect()
 }
+
+/// Probe runs per probed state: each selected direction (twice with
+/// elastic twins), the doubled directions and the null probe, as
+/// `probe::probes::tasks` lists them.
+pub fn runs_per_state(p: &Probes) -> usize {
+    let twins = if p.elastic_twin && p.elastic == crate::ElasticMethod::Dynamic {
+        2
+    } else {
+        1
+    };
+    selected(p).len() * twins + homogeneity(p).len() + usize::from(p.null_probe)
+}

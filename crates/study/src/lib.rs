@@ -16,13 +16,9 @@
 //! of the stages is written here once and no dependency runs back up.
 
 pub mod ensemble;
-pub mod external;
-pub mod loaded;
 pub mod set;
 pub mod slurm;
 pub mod stages;
-pub mod stats;
 pub mod sweep;
 
-pub use loaded::{Loaded, load_scene, load_scene_text, probe_set, run_scene};
-pub use set::{Done, Report, Reporter, RunSet, StudyOptions, StudyOutcome, study};
+pub use set::{Done, RunSet, StudyOptions, StudyOutcome, study};

@@ -11,15 +11,16 @@
 //! ([`crate::sweep`]) is a plan of sets.
 
 use crate::ensemble::{self, Ensemble};
-use crate::loaded::{Loaded, run_scene};
 use crate::stages;
 use anyhow::{Context, Result, bail};
 use calib::{FitFailure, FitRow};
 use probe::probes::{self, Checks, Task};
 use rayon::prelude::*;
+use report::Report;
 use run_folder::RunDir;
 use run_folder::{read_json, write_json};
 use scene::Scene;
+use scene::{Loaded, run_scene};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -255,44 +256,14 @@ pub fn rotate(set: &RunSet) -> Result<Vec<(u64, Vec<loading::rotation::Outcome>)
     Ok(out)
 }
 
-/// A report as written: its `report.md`, every file and the time taken.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Report {
-    /// `RUN/report.md`.
-    pub markdown: PathBuf,
-    /// Every file written, `report.md` last.
-    pub files: Vec<PathBuf>,
-    /// Wall time (s).
-    pub seconds: f64,
-}
-
-/// The report stage, drawn by the crate that draws (`report`, above this
-/// one): the study runs it in its place in the order of the stages without
-/// depending on it.
-pub trait Reporter: Sync {
-    /// The report of one run folder, from its files.
-    fn run(&self, run: &RunDir) -> Result<Report>;
-    /// The report of an ensemble from its combined result (as written to
-    /// `RUN/ensemble.json`).
-    fn ensemble(&self, set: &RunSet, result: &ensemble::EnsembleResult) -> Result<Report>;
-    /// The tables and figures of a sweep beside its CSV files in `dir`.
-    fn sweep(
-        &self,
-        plan: &crate::sweep::Plan,
-        rows: &[crate::sweep::TradeRow],
-        states: &[crate::sweep::StateRow],
-        dir: &Path,
-    ) -> Result<()>;
-}
-
 /// The report of the set: each member's; for an ensemble also
 /// `RUN/ensemble.json` and the ensemble's report, which is the one returned.
-pub fn report(set: &RunSet, reporter: &dyn Reporter) -> Result<Report> {
+pub fn report(set: &RunSet) -> Result<Report> {
     if !set.ensemble {
-        return reporter.run(&set.root);
+        return report::report(&set.root);
     }
     let t = Instant::now();
-    set.each(|m| match reporter.run(&m.run) {
+    set.each(|m| match report::report(&m.run) {
         Ok(r) => Ok(Some(r)),
         // A seed none of whose states was fitted has no report of its own;
         // the ensemble's report says why.
@@ -304,7 +275,12 @@ pub fn report(set: &RunSet, reporter: &dyn Reporter) -> Result<Report> {
     })?;
     let result = ensemble::aggregate_set(set)?;
     write_json(&set.root.ensemble_json(), &result)?;
-    let mut r = reporter.ensemble(set, &result)?;
+    let members: Vec<(u64, RunDir)> = set
+        .members
+        .iter()
+        .map(|m| (m.seed, m.run.clone()))
+        .collect();
+    let mut r = report::ensemble::report(&set.root, &set.loaded.scene, &members, &result)?;
     r.seconds = t.elapsed().as_secs_f64();
     set.record_time("report", t)?;
     Ok(r)
@@ -427,8 +403,8 @@ pub enum Done<'a> {
 /// How [`study`] runs.
 #[derive(Clone, Copy, Default)]
 pub struct StudyOptions<'a> {
-    /// The report stage; none: no report.
-    pub report: Option<&'a dyn Reporter>,
+    /// Whether the study ends with the report stage.
+    pub report: bool,
     /// Called as each stage finishes.
     pub on_stage: Option<&'a dyn Fn(&Done<'_>)>,
 }
@@ -464,7 +440,7 @@ pub fn study(set: &RunSet, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
     };
     let mut out = StudyOutcome::default();
     for stage in ORDER {
-        if !stage.asked(scene, options.report.is_some()) {
+        if !stage.asked(scene, options.report) {
             if let Some(why) = stage.skipped(scene) {
                 tell(Done::Skipped(why));
             }
@@ -489,8 +465,7 @@ pub fn study(set: &RunSet, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
                 tell(Done::Rotated(&out.rotations));
             }
             Stage::Report => {
-                let reporter = options.report.expect("asked for");
-                let r = report(set, reporter)?;
+                let r = report(set)?;
                 out.times.push((stage.name(), r.seconds));
                 tell(Done::Reported(&r));
                 out.report = Some(r);

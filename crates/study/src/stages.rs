@@ -13,21 +13,17 @@ use plasticity::flow::Compliance;
 use probe::probes::Checks;
 use probe::probes::{self, ProbeRow};
 use run_folder::RunDir;
-use run_folder::{File, StageTimer, read_json, record_time, write_json};
+use run_folder::{File, StageTimer, record_time, write_json};
 use std::time::Instant;
 
-use crate::loaded::{Loaded, probe_set, run_scene};
-
-/// The states recorded in `RUN/states.json`.
-pub fn states(run: &RunDir) -> Result<Vec<StateRecord>> {
-    Ok(read_json(&run.states_json())?)
-}
+use results::probe_set;
+use scene::{Loaded, run_scene};
 
 /// The probe tasks of a run, in the order `noncoax probe` runs them; an
 /// error where the run stores no state to probe.
 pub fn tasks(loaded: &Loaded, run: &RunDir) -> Result<Vec<probes::Task>> {
     let scene = &loaded.scene;
-    let records = states(run)?;
+    let records = loading::stored_states(run)?;
     let probed = probes::probed_states(scene, &records);
     if probed.is_empty() {
         bail!(
@@ -44,7 +40,7 @@ pub fn tasks(loaded: &Loaded, run: &RunDir) -> Result<Vec<probes::Task>> {
 /// the probe tables and the engine self-checks (`RUN/checks.json`).
 pub fn gather(run: &RunDir) -> Result<Vec<Checks>> {
     let Loaded { scene, .. } = run_scene(run)?;
-    let records = states(run)?;
+    let records = loading::stored_states(run)?;
     let probed = probes::probed_states(&scene, &records);
     let t1 = Instant::now();
     let tensors = probe::elastic::elastic_tensors(run, &records)?;
@@ -135,7 +131,7 @@ pub fn rotate(run: &RunDir) -> Result<Vec<loading::rotation::Outcome>> {
             run.root().display()
         );
     }
-    let records = states(run)?;
+    let records = loading::stored_states(run)?;
     let t0 = Instant::now();
     let out = loading::rotation::rotate(&scene, run, &records)?;
     if out.iter().any(|o| o.ran > 0) {
@@ -221,7 +217,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
         );
     }
     let _time = StageTimer::new(run, "fit");
-    let records = states(run)?;
+    let records = loading::stored_states(run)?;
     // A folder made from another code's probe table fits every state it
     // records; ours, the states the scene probes.
     let fitted: Vec<&StateRecord> = if run.imported_probes().exists() {

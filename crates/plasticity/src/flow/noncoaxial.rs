@@ -125,6 +125,26 @@ impl NonCoaxialRule {
         })
     }
 
+    /// The rule of moduli made dimensionless by the stiffness scale
+    /// `kbar = E·r̄` (as the fit's rows store them): `K1 = k1_kbar/kbar`,
+    /// `K2 = max(k2_kbar, 0)/kbar` (a negative fitted slope is no
+    /// mechanism), `N̂1` in the plane (its `q` dropped) and `M̂1` as given,
+    /// both `[d, s, q]`.
+    pub fn from_scaled(
+        kbar: f64,
+        k1_kbar: f64,
+        k2_kbar: f64,
+        n1: [f64; 3],
+        m1: [f64; 3],
+    ) -> Result<NonCoaxialRule, FlowError> {
+        NonCoaxialRule::new(
+            k1_kbar / kbar,
+            k2_kbar.max(0.0) / kbar,
+            Components::new(n1[0], n1[1], 0.0),
+            Components::new(m1[0], m1[1], m1[2]),
+        )
+    }
+
     /// The modulus `K1` of the in-plane loading mechanism.
     pub fn k1(&self) -> f64 {
         self.k1

@@ -99,7 +99,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
     }
     let path = run.require(File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = study::run_scene(run)?.scene;
+    let scene = scene::run_scene(run)?.scene;
     let title = format!(
         "noncoax state {state} of run {} (scene {})",
         run.root().display(),

@@ -28,7 +28,8 @@ use run_folder::{File, read_csv, write_csv, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::loaded::{Loaded, probe_set};
+use results::probe_set;
+use scene::Loaded;
 
 /// Which sign of a stress or strain component is positive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

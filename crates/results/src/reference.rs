@@ -9,7 +9,7 @@
 use anyhow::{Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 
-use super::data::{RunData, StateData};
+use crate::data::{RunData, StateData};
 
 /// Where the published values live in the repository.
 pub const PUBLISHED_FILE: &str = "data/reference/pouragha2021.toml";

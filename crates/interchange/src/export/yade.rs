@@ -357,7 +357,7 @@ pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
     };
     let path = run.require(run_folder::File::StateCheckpoint, &[state])?;
     let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = study::run_scene(run)?.scene;
+    let scene = scene::run_scene(run)?.scene;
     let title = format!("noncoax state {state} of scene {}", scene.name);
     to_text(&yade_state(&a, &scene, record, &title, twins)?)
 }

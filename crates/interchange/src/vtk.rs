@@ -24,7 +24,7 @@
 //! Tensors are written as 9 components (row-major 3×3, z row and column 0),
 //! vectors as 3 (z = 0).
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use dem_cell::Assembly;
 use dem_core::{Friction, Mat2, Vec2};
 use run_folder::File;
@@ -113,6 +113,14 @@ pub fn write_state(a: &Assembly, name: &str, dir: &Path) -> Result<StateFiles> {
     run_folder::write_atomic(&files.contacts, contacts_vtu(a, &f).as_bytes())?;
     run_folder::write_atomic(&files.cell, cell_vtu(a).as_bytes())?;
     Ok(files)
+}
+
+/// Write the VTK files of the stored state checkpointed at `checkpoint`
+/// (named `name`) into `dir`.
+pub fn write_checkpoint(checkpoint: &Path, name: &str, dir: &Path) -> Result<StateFiles> {
+    let a =
+        Assembly::load(checkpoint).with_context(|| format!("reading {}", checkpoint.display()))?;
+    write_state(&a, name, dir)
 }
 
 /// A data array of `components` per tuple.

@@ -1,16 +1,12 @@
-//! The loaded run: a scene with its fit options checked once
-//! ([`Loaded`]), from an embedded name, a file, TOML text or a run folder,
-//! and a run's probe tables as calibration sets. Every stage, the sweeps
-//! and the report read scenes through it; the scene listings of `noncoax
-//! scene` are built from it.
+//! The loaded scene: a scene with its fit options checked once
+//! ([`Loaded`]), from an embedded name, a file, TOML text or a run folder.
+//! Every stage, the sweeps and the report read scenes through it; the
+//! scene listings of `noncoax scene` are built from it.
 
+use crate::Scene;
 use anyhow::{Context, Result, bail};
-use calib::{FitOptions, ProbeSample, ProbeSet};
-use loading::StateRecord;
-use plasticity::Sym2;
-use probe::probes::{self, ProbeRow};
+use calib::FitOptions;
 use run_folder::RunDir;
-use scene::Scene;
 
 /// A scene with its fit options checked.
 #[derive(Clone)]
@@ -64,34 +60,6 @@ pub fn run_scene(run: &RunDir) -> Result<Loaded> {
     load_scene_text(&text, &path.display().to_string())
 }
 
-/// The probe table of a state as a calibration set; an error where a probe
-/// has no elastic twin (plastic strains unknown).
-pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
-    let samples = rows
-        .iter()
-        .map(|r| {
-            let [xx, yy, xy] = r.elastic_strain().ok_or_else(|| no_twins(&record.name))?;
-            Ok(ProbeSample::new(
-                Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
-                Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
-                Sym2::new(xx, yy, xy),
-                r.converged_all(),
-            ))
-        })
-        .collect::<Result<_>>()?;
-    Ok(ProbeSet::new(
-        record.name.clone(),
-        probes::sym(&record.sigma),
-        samples,
-    ))
-}
-
-fn no_twins(state: &str) -> anyhow::Error {
-    anyhow::anyhow!(
-        "the probes of {state} have no elastic twins (probes.elastic_twin = false): their plastic strains, and so the fit, are unknown; the probe table holds the total response"
-    )
-}
-
 /// A loaded scene as one table: every key with its value, the `[fit]`
 /// options with their defaults filled in.
 pub fn scene_table(loaded: &Loaded) -> Result<toml::Table> {
@@ -122,7 +90,7 @@ pub fn scene_listing(name_or_path: &str) -> Result<String> {
         loaded.scene.name
     ));
     header.push("Each key's meaning, unit and accepted values: docs/scene.md.".into());
-    Ok(scene::keys::documented(&scene_table(&loaded)?, &header))
+    Ok(crate::keys::documented(&scene_table(&loaded)?, &header))
 }
 
 /// The embedded scenes, one line each: name, discs, directions, stored
@@ -130,7 +98,7 @@ pub fn scene_listing(name_or_path: &str) -> Result<String> {
 /// --list`).
 pub fn scene_list() -> Result<String> {
     let mut out = String::new();
-    for (name, text) in scene::EMBEDDED {
+    for (name, text) in crate::EMBEDDED {
         let scene = Scene::resolve(name)?;
         let states = if scene.has_probes() {
             if scene.probes.states.is_empty() {
@@ -150,9 +118,9 @@ pub fn scene_list() -> Result<String> {
         out.push_str(&format!(
             "{name:<8} {} discs, {} directions, {} states, {} probe runs  {about}\n",
             scene.packing.n,
-            scene::directions::selected(&scene.probes).len(),
+            crate::directions::selected(&scene.probes).len(),
             states,
-            states * probes::runs_per_state(&scene.probes),
+            states * crate::directions::runs_per_state(&scene.probes),
         ));
     }
     Ok(out)
@@ -167,9 +135,9 @@ pub fn scene_reference() -> Result<String> {
     };
     let mut defaults = scene_table(&default_scene)?;
     defaults.remove("name");
-    let scenes = scene::EMBEDDED
+    let scenes = crate::EMBEDDED
         .iter()
         .map(|(name, _)| Ok((*name, scene_table(&load_scene(name)?)?)))
         .collect::<Result<Vec<_>>>()?;
-    Ok(scene::keys::reference(&defaults, &scenes))
+    Ok(crate::keys::reference(&defaults, &scenes))
 }

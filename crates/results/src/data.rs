@@ -5,7 +5,7 @@
 
 use anyhow::{Context, Result, anyhow, bail};
 use baselines::{BaselineRow, DoubleShearing, Model};
-use calib::{FitOptions, FitRow, LinearFit, ProbeSet};
+use calib::{FitOptions, FitRow, LinearFit, ProbeSample, ProbeSet};
 use loading::{LoadingRow, StateRecord};
 use plasticity::{Components, NonCoaxialRule, StressBasis, Sym2};
 use probe::probes::ProbeRow;
@@ -14,7 +14,7 @@ use run_folder::read_json;
 use scene::Scene;
 use std::path::PathBuf;
 
-use super::reference::Published;
+use crate::reference::Published;
 
 use calib::FitFailure;
 use probe::probes::Checks;
@@ -121,16 +121,7 @@ impl StateData {
     /// shearing, which is not a flow rule, or a row that makes no valid
     /// rule.
     pub fn model_rule(&self, model: Model) -> Option<NonCoaxialRule> {
-        let b = self.baseline(model)?;
-        let kbar = self.record.kbar;
-        let (m1, n1) = (b.m1?, b.n1?);
-        NonCoaxialRule::new(
-            b.k1_kbar? / kbar,
-            b.k2_kbar.unwrap_or(0.0).max(0.0) / kbar,
-            Components::new(n1[0], n1[1], 0.0),
-            Components::new(m1[0], m1[1], m1[2]),
-        )
-        .ok()
+        self.baseline(model)?.rule(self.record.kbar)
     }
 }
 
@@ -164,7 +155,7 @@ pub struct RunData {
 impl RunData {
     /// Read the run folder.
     pub fn load(run: &RunDir) -> Result<RunData> {
-        let loaded = study::run_scene(run)?;
+        let loaded = scene::run_scene(run)?;
         let states: Vec<StateRecord> = run.read_json(File::States, &[])?;
         let loading: Vec<LoadingRow> = run.read_csv(File::LoadingCsv, &[])?;
         // A scene that asks for just the loading curve has no probe stages;
@@ -257,18 +248,12 @@ fn state_data(
     baselines: &[BaselineRow],
     checks: &[Checks],
 ) -> Result<StateData> {
-    let set = study::probe_set(&record, &rows)?;
+    let set = crate::probe_set(&record, &rows)?;
     let sel = set
         .selection(opts.use_unconverged)
         .with_context(|| format!("probes of state {}", record.name))?;
     let kbar = record.kbar;
-    let rule = NonCoaxialRule::new(
-        fit.k1_kbar / kbar,
-        fit.k2_kbar.max(0.0) / kbar,
-        Components::new(fit.n1[0], fit.n1[1], 0.0),
-        Components::new(fit.m1[0], fit.m1[1], fit.m1[2]),
-    )
-    .ok();
+    let rule = fit.rule(kbar).ok();
     let samples: Vec<_> = sel.indices.iter().map(|&i| set.samples[i]).collect();
     let ds: Vec<Sym2> = samples.iter().map(|s| s.dsigma).collect();
     let dp: Vec<Sym2> = samples.iter().map(|s| s.deps_p()).collect();
@@ -297,4 +282,31 @@ fn state_data(
         double_shearing,
         baselines: own,
     })
+}
+
+/// The probe table of a state as a calibration set; an error where a probe
+/// has no elastic twin (plastic strains unknown).
+pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
+    let samples = rows
+        .iter()
+        .map(|r| {
+            let [xx, yy, xy] = r.elastic_strain().ok_or_else(|| no_twins(&record.name))?;
+            Ok(ProbeSample::new(
+                Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy),
+                Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy),
+                Sym2::new(xx, yy, xy),
+                r.converged_all(),
+            ))
+        })
+        .collect::<Result<_>>()?;
+    Ok(ProbeSet::new(
+        record.name.clone(),
+        probe::probes::sym(&record.sigma),
+        samples,
+    ))
+}
+fn no_twins(state: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "the probes of {state} have no elastic twins (probes.elastic_twin = false): their plastic strains, and so the fit, are unknown; the probe table holds the total response"
+    )
 }
