@@ -167,8 +167,8 @@ enum Command {
         /// The state (as in RUN/states.json: iso, eta015, …).
         state: String,
         /// File format.
-        #[arg(long, value_enum, default_value_t = export::Format::Csv)]
-        format: export::Format,
+        #[arg(long, value_enum, default_value_t = interchange::Format::Csv)]
+        format: interchange::Format,
         /// Output file (default RUN/export/<state>.csv or .data).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -184,7 +184,7 @@ enum Command {
         /// Its format (default: from the extension, .csv, .data or .lmp,
         /// .txt).
         #[arg(long, value_enum)]
-        format: Option<import::Format>,
+        format: Option<interchange::Format>,
         /// What the packing becomes.
         #[arg(long = "as", value_enum, default_value_t = import::ImportAs::State)]
         as_: import::ImportAs,
@@ -412,7 +412,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let format = match format {
                 Some(f) => f,
-                None => import::Format::of_path(&file)?,
+                None => interchange::Format::of_path(&file)?,
             };
             let loaded = scene::load_scene(&scene)?;
             let stress = stress.as_deref().map(stress_option).transpose()?;
@@ -1024,7 +1024,7 @@ mod tests {
         assert!(matches!(
             cli.command,
             Command::Export {
-                format: export::Format::Lammps,
+                format: interchange::Format::Lammps,
                 ..
             }
         ));

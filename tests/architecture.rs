@@ -205,10 +205,13 @@ fn architecture() -> String {
 #[test]
 fn the_stage_order_is_written_once() {
     let doc = architecture();
-    let order: Vec<&str> = study::set::ORDER.iter().map(|s| s.name()).collect();
+    let order: Vec<&str> = run_folder::Stage::STUDY
+        .iter()
+        .map(|s| s.command())
+        .collect();
     let arrow = order.join(" → ");
     assert!(doc.contains(&arrow), "docs/ARCHITECTURE.md lacks `{arrow}`");
-    assert!(doc.contains("`study::set::ORDER`"));
+    assert!(doc.contains("`run_folder::Stage::STUDY`"));
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/study/src");
     for rel in rust_sources(&dir) {
         if rel == Path::new("set.rs") {

@@ -5,7 +5,8 @@
 
 use dem_cell::Assembly;
 use dem_core::{Mat2, Vec2};
-use interchange::export::{self, Format, LammpsBox};
+use interchange::export::{self, Format};
+use interchange::lammps::LammpsBox;
 use run_folder::RunDir;
 use scene::Scene;
 use std::collections::BTreeMap;
@@ -277,9 +278,9 @@ fn stored(run: &RunDir) -> Assembly {
 fn the_csv_export_reads_back_disc_by_disc() {
     let run = run();
     let a = stored(run);
-    check_csv(&a, &export::csv(&a, "t", density(run)));
+    check_csv(&a, &interchange::csv::write(&a, "t", density(run)));
     let m = moved(&a, rotated_shear(0.7, 0.35));
-    check_csv(&m, &export::csv(&m, "t", density(run)));
+    check_csv(&m, &interchange::csv::write(&m, "t", density(run)));
 }
 
 #[test]
@@ -288,14 +289,24 @@ fn the_lammps_export_reads_back_disc_by_disc() {
     let rho = density(run);
     let a = stored(run);
     let ortho = a.cell.h.xy == 0.0 && a.cell.h.yx == 0.0;
-    check_lammps(&a, &export::lammps(&a, "t", rho).unwrap(), rho, !ortho);
+    check_lammps(
+        &a,
+        &interchange::lammps::write(&a, "t", rho).unwrap(),
+        rho,
+        !ortho,
+    );
     // A rotated, strongly sheared, moving cell: restricted triclinic form
     // with a reduced tilt.
     for (t, gamma) in [(0.7, 0.35), (-2.5, 1.4), (0.0, -0.8)] {
         let m = moved(&a, rotated_shear(t, gamma));
         let bx = LammpsBox::of(&m.cell.h).unwrap();
         assert!(bx.xy.abs() <= 0.5 * bx.lx + 1e-12);
-        check_lammps(&m, &export::lammps(&m, "t", rho).unwrap(), rho, true);
+        check_lammps(
+            &m,
+            &interchange::lammps::write(&m, "t", rho).unwrap(),
+            rho,
+            true,
+        );
     }
 }
 
@@ -353,7 +364,7 @@ fn the_export_command_writes_both_formats() {
 /// The YADE file of `a`, read back: every disc bit for bit, every pair in
 /// contact at these positions with its spring force, and the stress and
 /// unbalanced-force ratio recomputed from the file alone.
-fn check_yade(a: &Assembly, y: &export::yade::YadeState, dense: bool) {
+fn check_yade(a: &Assembly, y: &interchange::yade::YadeState, dense: bool) {
     let d = &a.state.discs;
     let yd = &y.discs;
     assert_eq!(yd.x.len(), d.len());
@@ -437,8 +448,8 @@ fn check_yade(a: &Assembly, y: &export::yade::YadeState, dense: bool) {
 fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     let run = run();
     let a = stored(run);
-    let text = export::yade::export(run, "eta030", true).unwrap();
-    let y = export::yade::from_text(&text).unwrap();
+    let text = interchange::yade::export(run, "eta030", true).unwrap();
+    let y = interchange::yade::from_text(&text).unwrap();
     assert_eq!(y.state, "eta030");
     check_yade(&a, &y, true);
     // A state at rest: its contact forces at the stored positions carry the
@@ -501,12 +512,12 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     m.cell.h = g.mul_mat(&a.cell.h);
     m.cell.l = Mat2::new(1e-4, 3e-4, -2e-4, -5e-5);
     let record = pipeline_record(run);
-    let ym = export::yade::yade_state(&m, &scene, &record, "t", false).unwrap();
+    let ym = interchange::yade::yade_state(&m, &scene, &record, "t", false).unwrap();
     check_yade(&m, &ym, true);
     assert_eq!(ym.contacts.a.len(), y.contacts.a.len());
     // Not a YADE state file.
     let bad = text.replacen("noncoax-yade", "other", 1);
-    let err = export::yade::from_text(&bad).unwrap_err().to_string();
+    let err = interchange::yade::from_text(&bad).unwrap_err().to_string();
     assert!(err.contains("noncoax-yade"), "{err}");
 }
 

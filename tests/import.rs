@@ -71,7 +71,7 @@ fn cell_bits(h: &Mat2) -> [u64; 4] {
 fn a_csv_export_imports_to_the_same_discs_and_cell_bit_for_bit() {
     let dir = tmp("csv");
     let file = dir.join("eta030.csv");
-    export::export(&run().0, "eta030", export::Format::Csv, &file).unwrap();
+    export::export(&run().0, "eta030", interchange::Format::Csv, &file).unwrap();
     let b = imported(&import_into(&dir, &file, Format::Csv, ImportAs::State));
     let a = state("eta030");
     assert_eq!(cell_bits(&b.cell.h), cell_bits(&a.cell.h));
@@ -128,16 +128,16 @@ fn a_lammps_export_imports_and_exports_again_to_the_same_file() {
     ] {
         let dir = tmp(&format!("lammps-{case}"));
         let file = dir.join("state.data");
-        let text = export::lammps(&a, "state", rho).unwrap();
+        let text = interchange::lammps::write(&a, "state", rho).unwrap();
         std::fs::write(&file, &text).unwrap();
         let b = imported(&import_into(&dir, &file, Format::Lammps, ImportAs::State));
-        let bx = export::LammpsBox::of(&a.cell.h).unwrap();
+        let bx = interchange::lammps::LammpsBox::of(&a.cell.h).unwrap();
         assert_eq!(
             cell_bits(&b.cell.h),
             cell_bits(&Mat2::new(bx.lx, bx.xy, 0.0, bx.ly)),
             "{case}"
         );
-        let again = export::lammps(&b, "state", rho).unwrap();
+        let again = interchange::lammps::write(&b, "state", rho).unwrap();
         assert_eq!(data_lines(&again), data_lines(&text), "{case}");
         if case == "triclinic" {
             assert!(text.contains("xy xz yz") && bx.theta != 0.0);
@@ -250,7 +250,7 @@ fn bad_files_are_refused_naming_the_file_and_the_line() {
         *x = *x * 0.95;
     }
     shrunk.cell.h = shrunk.cell.h * 0.95;
-    let text = export::csv(&shrunk, "shrunk", run().1.packing.density);
+    let text = interchange::csv::write(&shrunk, "shrunk", run().1.packing.density);
     let err = refused("units", &text, Format::Csv);
     assert!(
         err.contains("more than 10.0 times the scene's p0 = 0.005·k̄")
@@ -354,7 +354,7 @@ fn bad_files_are_refused_naming_the_file_and_the_line() {
 fn an_imported_state_relaxes_close_to_its_source_and_is_probed_and_fitted() {
     let dir = tmp("state");
     let file = dir.join("eta030.csv");
-    export::export(&run().0, "eta030", export::Format::Csv, &file).unwrap();
+    export::export(&run().0, "eta030", interchange::Format::Csv, &file).unwrap();
     let run_dir = import_into(&dir, &file, Format::Csv, ImportAs::State);
     let loaded = scene::run_scene(&run_dir).unwrap();
     let prepared = study::stages::prepare(&loaded, &run_dir).unwrap();
@@ -396,7 +396,7 @@ fn an_imported_state_relaxes_close_to_its_source_and_is_probed_and_fitted() {
 fn an_imported_packing_is_compacted_and_loaded() {
     let dir = tmp("packing");
     let file = dir.join("iso.csv");
-    export::export(&run().0, "iso", export::Format::Csv, &file).unwrap();
+    export::export(&run().0, "iso", interchange::Format::Csv, &file).unwrap();
     let run_dir = import_into(&dir, &file, Format::Csv, ImportAs::Packing);
     let loaded = scene::run_scene(&run_dir).unwrap();
     let prepared = study::stages::prepare(&loaded, &run_dir).unwrap();

@@ -434,7 +434,7 @@ fn the_comparison_with_the_source_matches_states_by_eta() {
         .unwrap();
     let theirs = published.state[1];
     let names: Vec<&str> = st.rows.iter().map(|r| r.parameter.as_str()).collect();
-    assert_eq!(names, PARAMETERS.map(|p| p.0));
+    assert_eq!(names, PARAMETERS.map(|p| p.key()));
     let row = |name: &str| st.rows.iter().find(|r| r.parameter == name).unwrap();
     assert_eq!(row("k1_kbar").ours, fit.k1_kbar);
     assert_eq!(row("k1_kbar").ours_ci, fit.k1_kbar_ci);

@@ -40,9 +40,21 @@ fn the_servo_follows_the_rotation_and_an_interrupted_rotation_resumes_bit_for_bi
     // a: interrupted after 4 ramps, then resumed; b: in one go on 2 threads.
     let part = rotation::rotate_state(&scene, &a, record, Some(4)).unwrap();
     assert_eq!((part.ran, part.rows.len(), part.complete()), (4, 5, false));
+    // Its table is on disk, yet the rotation stage is not done: a study
+    // would resume it, not take it as finished.
+    let mut rotating = scene.clone();
+    rotating.rotation.enabled = true;
+    let loaded = scene::Loaded::new(rotating, "tiny-rotation").unwrap();
+    let set = study::RunSet::single(&loaded, &a).unwrap();
+    assert!(a.rotation_csv("eta030").exists());
+    assert!(!study::set::complete(&set, false));
     let done = rotation::rotate_state(&scene, &a, record, None).unwrap();
     assert_eq!(done.ran, 16);
     assert!(done.complete());
+    // The stage resumes nothing more and marks itself done.
+    let stage = study::stages::rotate(&a).unwrap();
+    assert_eq!(stage.iter().map(|o| o.ran).sum::<usize>(), 0);
+    assert!(study::set::complete(&set, false));
     common::on_pool(2, || {
         rotation::rotate(&scene, &b, &prepared.states).unwrap()
     });

@@ -46,7 +46,7 @@ pub use fits::{DirectionFit, LinearFit, SlopeFit, fit_flow_direction, fit_linear
 pub use hinge::{HingeFit, HingeStatus, fit_hinge, fit_hinge_exhaustive, fit_hinge_from};
 pub use lstsq::RANK_TOLERANCE;
 pub use probe::{ProbeSample, ProbeSet, Selection};
-pub use row::{FitFailure, FitRow, K2BinRow};
+pub use row::{FitFailure, FitRow, K2BinRow, Parameter};
 pub use state::{
     Bootstrap, FitOptions, Intervals, K2Bin, MIN_PROBES, NEGLIGIBLE_STRAIN, RuleFit, RuleForm,
     StateFit, Zone, fit_in_plane_ring, fit_rule, fit_state,

@@ -76,6 +76,101 @@ pub struct FitRow {
     pub k2_bins: Vec<K2BinRow>,
 }
 
+/// A fitted parameter of a [`FitRow`], addressed by name: its key in
+/// `fits.json` and the tables derived from it, its label, its value and its
+/// bootstrap interval in a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Parameter {
+    /// `K1·k̄`.
+    K1,
+    /// `K2·k̄`.
+    K2,
+    /// `K2/K1`.
+    K2OverK1,
+    /// `M̂1·d̂`.
+    M1D,
+    /// `M̂1·ŝ`.
+    M1S,
+    /// `M̂1·q̂`.
+    M1Q,
+    /// `N̂1·d̂`.
+    N1D,
+    /// `N̂1·ŝ`.
+    N1S,
+}
+
+impl Parameter {
+    /// Every parameter, in the order of the tables.
+    pub const ALL: [Parameter; 8] = [
+        Parameter::K1,
+        Parameter::K2,
+        Parameter::K2OverK1,
+        Parameter::M1D,
+        Parameter::M1S,
+        Parameter::M1Q,
+        Parameter::N1D,
+        Parameter::N1S,
+    ];
+
+    /// Its key: the field of [`FitRow`] (`k1_kbar`, …) or the component of
+    /// a direction (`m1_d`, …).
+    pub const fn key(self) -> &'static str {
+        match self {
+            Parameter::K1 => "k1_kbar",
+            Parameter::K2 => "k2_kbar",
+            Parameter::K2OverK1 => "k2_over_k1",
+            Parameter::M1D => "m1_d",
+            Parameter::M1S => "m1_s",
+            Parameter::M1Q => "m1_q",
+            Parameter::N1D => "n1_d",
+            Parameter::N1S => "n1_s",
+        }
+    }
+
+    /// Its label in tables and figures.
+    pub const fn label(self) -> &'static str {
+        match self {
+            Parameter::K1 => "K1·k̄",
+            Parameter::K2 => "K2·k̄",
+            Parameter::K2OverK1 => "K2/K1",
+            Parameter::M1D => "M̂1 d̂",
+            Parameter::M1S => "M̂1 ŝ",
+            Parameter::M1Q => "M̂1 q̂",
+            Parameter::N1D => "N̂1 d̂",
+            Parameter::N1S => "N̂1 ŝ",
+        }
+    }
+
+    /// Its value in `row`.
+    pub fn value(self, row: &FitRow) -> f64 {
+        match self {
+            Parameter::K1 => row.k1_kbar,
+            Parameter::K2 => row.k2_kbar,
+            Parameter::K2OverK1 => row.k2_over_k1,
+            Parameter::M1D => row.m1[0],
+            Parameter::M1S => row.m1[1],
+            Parameter::M1Q => row.m1[2],
+            Parameter::N1D => row.n1[0],
+            Parameter::N1S => row.n1[1],
+        }
+    }
+
+    /// Its bootstrap interval in `row` (none without a bootstrap).
+    pub fn interval(self, row: &FitRow) -> Option<[f64; 2]> {
+        let part = |ci: Option<[[f64; 2]; 3]>, k: usize| ci.map(|c| c[k]);
+        match self {
+            Parameter::K1 => row.k1_kbar_ci,
+            Parameter::K2 => row.k2_kbar_ci,
+            Parameter::K2OverK1 => row.k2_over_k1_ci,
+            Parameter::M1D => part(row.m1_ci, 0),
+            Parameter::M1S => part(row.m1_ci, 1),
+            Parameter::M1Q => part(row.m1_ci, 2),
+            Parameter::N1D => part(row.n1_ci, 0),
+            Parameter::N1S => part(row.n1_ci, 1),
+        }
+    }
+}
+
 /// `K2·k̄` in one bin of loading (see [`crate::K2Bin`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct K2BinRow {

@@ -1,9 +1,9 @@
 //! Import of another code's packing as the packing of a run folder
 //! (`noncoax import FILE --scene SCENE --out RUN --as packing|state`,
 //! `docs/import.md`): the discs and the periodic cell of a LAMMPS data file
-//! (the `atom_style sphere` file [`export::lammps`](crate::export::lammps)
+//! (the `atom_style sphere` file [`lammps::write`](crate::lammps::write)
 //! writes, triclinic included), of a plain CSV (the columns of
-//! [`export::csv`](crate::export::csv)) or of the text a short YADE snippet
+//! [`csv::write`](crate::csv::write)) or of the text a short YADE snippet
 //! writes, checked, put under the scene's contact law and stored as
 //! `RUN/import.bin` beside the scene (`RUN/scene.toml`, with
 //! `packing.source`, `packing.n`, `packing.r_min` and `packing.r_max` set
@@ -31,39 +31,7 @@ use scene::keys::format_float as fmt;
 use scene::{PackingSource, Scene};
 use std::path::{Path, PathBuf};
 
-/// The file formats `noncoax import` reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum Format {
-    /// A CSV with a header line (`x,y,radius` and optionally `vx,vy,omega,
-    /// angle`; `id` and `mass` are ignored) and the cell in the comment
-    /// lines `# cell vector a: ax ay` and `# cell vector b: bx by`, as
-    /// `noncoax export --format csv` writes it.
-    Csv,
-    /// A LAMMPS data file, `atom_style sphere`, 2D, orthogonal or triclinic,
-    /// with an optional `Velocities` section.
-    Lammps,
-    /// The text of the YADE snippet of `docs/import.md`: a line `cell hxx
-    /// hxy hyx hyy` (YADE's `O.cell.hSize` in the xy plane), then `x y r`
-    /// and optionally `vx vy wz` per sphere.
-    Yade,
-}
-
-impl Format {
-    /// The format of a file from its extension: `.csv`, `.data` or `.lmp`
-    /// (LAMMPS), `.txt` (the YADE snippet's text).
-    pub fn of_path(path: &Path) -> Result<Format> {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("csv") => Ok(Format::Csv),
-            Some("data" | "lmp") => Ok(Format::Lammps),
-            Some("txt") => Ok(Format::Yade),
-            _ => bail!(
-                "{}: the format cannot be told from the extension (.csv, .data or .lmp, .txt): give --format csv|lammps|yade",
-                path.display()
-            ),
-        }
-    }
-}
+pub use crate::Format;
 
 /// What the imported packing becomes: the `packing.source` of the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -145,7 +113,15 @@ pub struct FilePacking {
 }
 
 impl FilePacking {
-    fn push(&mut self, line: u64, pos: Vec2, radius: f64, vel: Vec2, spin: f64, angle: f64) {
+    pub(crate) fn push(
+        &mut self,
+        line: u64,
+        pos: Vec2,
+        radius: f64,
+        vel: Vec2,
+        spin: f64,
+        angle: f64,
+    ) {
         self.line.push(line);
         self.pos.push(pos);
         self.radius.push(radius);
@@ -155,13 +131,13 @@ impl FilePacking {
     }
 
     /// `file, line N` of disc `i`.
-    fn at(&self, i: usize) -> String {
+    pub(crate) fn at(&self, i: usize) -> String {
         format!("{}, line {}", self.path.display(), self.line[i])
     }
 }
 
 /// A number of `file` at `line`; the error names both and the field.
-fn number(path: &Path, line: u64, field: &str, text: &str) -> Result<f64> {
+pub(crate) fn number(path: &Path, line: u64, field: &str, text: &str) -> Result<f64> {
     let v: f64 = text.trim().parse().map_err(|_| {
         anyhow::anyhow!(
             "{}, line {line}: {field} `{text}` is not a number",
@@ -182,312 +158,10 @@ pub fn read(path: &Path, format: Format) -> Result<FilePacking> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     match format {
-        Format::Csv => read_csv(&text, path),
-        Format::Lammps => read_lammps(&text, path),
-        Format::Yade => read_yade(&text, path),
+        Format::Csv => crate::csv::read(&text, path),
+        Format::Lammps => crate::lammps::read(&text, path),
+        Format::Yade => crate::yade::read(&text, path),
     }
-}
-
-/// The numbers after `key:` on a comment line of the CSV, with its line.
-fn comment_numbers(text: &str, path: &Path, key: &str) -> Result<Option<(u64, Vec<f64>)>> {
-    for (i, line) in text.lines().enumerate() {
-        let Some(rest) = line.trim_start().strip_prefix('#') else {
-            continue;
-        };
-        if let Some(values) = rest.trim_start().strip_prefix(key) {
-            let line_no = i as u64 + 1;
-            let nums = values
-                .split_whitespace()
-                .map(|v| number(path, line_no, key, v))
-                .collect::<Result<Vec<f64>>>()?;
-            return Ok(Some((line_no, nums)));
-        }
-    }
-    Ok(None)
-}
-
-/// The CSV columns the import reads; `id` and `mass` are accepted and
-/// ignored (masses are the scene's `ρπr²`).
-const CSV_COLUMNS: &[&str] = &[
-    "id", "x", "y", "radius", "r", "vx", "vy", "omega", "mass", "angle",
-];
-
-fn read_csv(text: &str, path: &Path) -> Result<FilePacking> {
-    let mut vectors = [Vec2::ZERO; 2];
-    for (k, key) in crate::export::CSV_CELL.iter().enumerate() {
-        match comment_numbers(text, path, key)? {
-            Some((_, v)) if v.len() == 2 => vectors[k] = Vec2::new(v[0], v[1]),
-            Some((line, v)) => bail!(
-                "{}, line {line}: `# {key}` needs two numbers, found {}",
-                path.display(),
-                v.len()
-            ),
-            None => bail!(
-                "{}: no cell: the CSV needs the comment lines `# cell vector a: ax ay` and `# cell vector b: bx by` (the columns of the periodic cell H)",
-                path.display()
-            ),
-        }
-    }
-    let mut r = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let headers = r
-        .headers()
-        .with_context(|| format!("{}: reading the header line", path.display()))?
-        .clone();
-    let column = |name: &str| headers.iter().position(|h| h == name);
-    for h in headers.iter() {
-        if !CSV_COLUMNS.contains(&h) {
-            bail!(
-                "{}: unknown column `{h}`; the import reads {}",
-                path.display(),
-                CSV_COLUMNS.join(", ")
-            );
-        }
-    }
-    let need = |name: &str, alt: Option<&str>| {
-        column(name)
-            .or_else(|| alt.and_then(column))
-            .ok_or_else(|| anyhow::anyhow!("{}: no column `{name}`", path.display()))
-    };
-    let (cx, cy, cr) = (
-        need("x", None)?,
-        need("y", None)?,
-        need("radius", Some("r"))?,
-    );
-    let optional = ["vx", "vy", "omega", "angle"].map(column);
-    let stress = match comment_numbers(text, path, crate::export::CSV_STRESS)? {
-        Some((_, v)) if v.len() == 3 => Some(Sym2::new(v[0], v[1], v[2])),
-        Some((line, v)) => bail!(
-            "{}, line {line}: `# {}` needs three numbers (xx yy xy), found {}",
-            path.display(),
-            crate::export::CSV_STRESS,
-            v.len()
-        ),
-        None => None,
-    };
-    let mut p = FilePacking {
-        path: path.to_owned(),
-        cell: Mat2::from_columns(vectors[0], vectors[1]),
-        stress,
-        ..FilePacking::default()
-    };
-    for record in r.records() {
-        let record = record.with_context(|| format!("{}: reading a row", path.display()))?;
-        let line = record.position().map_or(0, |q| q.line());
-        let field = |c: usize, name: &str| -> Result<f64> {
-            let text = record.get(c).ok_or_else(|| {
-                anyhow::anyhow!("{}, line {line}: no value of `{name}`", path.display())
-            })?;
-            number(path, line, name, text)
-        };
-        let or_zero = |c: Option<usize>, name: &str| c.map_or(Ok(0.0), |c| field(c, name));
-        p.push(
-            line,
-            Vec2::new(field(cx, "x")?, field(cy, "y")?),
-            field(cr, "radius")?,
-            Vec2::new(or_zero(optional[0], "vx")?, or_zero(optional[1], "vy")?),
-            or_zero(optional[2], "omega")?,
-            or_zero(optional[3], "angle")?,
-        );
-    }
-    Ok(p)
-}
-
-/// A line of a LAMMPS data file without its comment, split in words.
-fn words(line: &str) -> Vec<&str> {
-    line.split('#')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect()
-}
-
-fn read_lammps(text: &str, path: &Path) -> Result<FilePacking> {
-    let at = |line: usize| format!("{}, line {}", path.display(), line + 1);
-    let lines: Vec<&str> = text.lines().collect();
-    let mut atoms: Option<usize> = None;
-    let (mut x, mut y, mut tilt) = (None, None, 0.0);
-    // A section starts at a line whose first word is a word (`Atoms`,
-    // `Velocities`, `Masses`, …); the header runs from the second line to
-    // the first of them.
-    let is_section = |line: &str| {
-        words(line)
-            .first()
-            .is_some_and(|w| w.chars().next().is_some_and(char::is_alphabetic))
-    };
-    let sections: Vec<usize> = (1..lines.len()).filter(|&i| is_section(lines[i])).collect();
-    let end = sections.first().copied().unwrap_or(lines.len());
-    for (i, line) in lines.iter().enumerate().take(end).skip(1) {
-        let w = words(line);
-        let num = |k: usize, field: &str| number(path, i as u64 + 1, field, w[k]);
-        match w.as_slice() {
-            [] => {}
-            [n, "atoms"] => {
-                atoms =
-                    Some(n.parse().map_err(|_| {
-                        anyhow::anyhow!("{}: atom count `{n}` is not a count", at(i))
-                    })?);
-            }
-            [_, "atom", "types"] => {}
-            [_, _, "xlo", "xhi"] => x = Some((num(0, "xlo")?, num(1, "xhi")?)),
-            [_, _, "ylo", "yhi"] => y = Some((num(0, "ylo")?, num(1, "yhi")?)),
-            [_, _, "zlo", "zhi"] => {}
-            [_, _, _, "xy", "xz", "yz"] => tilt = num(0, "xy")?,
-            _ => bail!("{}: not a line of a LAMMPS data file header", at(i)),
-        }
-    }
-    let Some(n) = atoms else {
-        bail!("{}: no `N atoms` line in the header", path.display())
-    };
-    let (Some((xlo, xhi)), Some((ylo, yhi))) = (x, y) else {
-        bail!(
-            "{}: the header needs the box lines `xlo xhi` and `ylo yhi`",
-            path.display()
-        )
-    };
-    let origin = Vec2::new(xlo, ylo);
-    let mut p = FilePacking {
-        path: path.to_owned(),
-        cell: Mat2::from_columns(Vec2::new(xhi - xlo, 0.0), Vec2::new(tilt, yhi - ylo)),
-        ..FilePacking::default()
-    };
-    // The sections: `Atoms # sphere` (id type diameter density x y z
-    // [ix iy iz]) and `Velocities` (id vx vy vz wx wy wz).
-    let body = |start: usize| {
-        lines[start + 1..]
-            .iter()
-            .enumerate()
-            .map(move |(k, l)| (start + 1 + k, l))
-            .skip_while(|(_, l)| words(l).is_empty())
-            .take_while(|(_, l)| !words(l).is_empty())
-    };
-    let mut ids = std::collections::HashMap::new();
-    let mut velocities = None;
-    for &s in &sections {
-        let head = lines[s].trim();
-        if head.starts_with("Atoms") {
-            let style = head.split('#').nth(1).map(str::trim);
-            if style.is_some_and(|st| st != "sphere") {
-                bail!(
-                    "{}: atom style `{}`; the import reads `atom_style sphere` (id type diameter density x y z)",
-                    at(s),
-                    style.unwrap_or_default()
-                );
-            }
-            for (i, line) in body(s) {
-                let w = words(line);
-                if !(w.len() == 7 || w.len() == 10) {
-                    bail!(
-                        "{}: an `Atoms # sphere` line has 7 or 10 values (id type diameter density x y z [ix iy iz]), found {}",
-                        at(i),
-                        w.len()
-                    );
-                }
-                let line_no = i as u64 + 1;
-                let num = |k: usize, field: &str| number(path, line_no, field, w[k]);
-                if ids.insert(w[0].to_owned(), p.pos.len()).is_some() {
-                    bail!("{}: atom id {} appears twice", at(i), w[0]);
-                }
-                let pos = Vec2::new(num(4, "x")?, num(5, "y")?) - origin;
-                p.push(
-                    line_no,
-                    pos,
-                    0.5 * num(2, "diameter")?,
-                    Vec2::ZERO,
-                    0.0,
-                    0.0,
-                );
-            }
-        } else if head.starts_with("Velocities") {
-            velocities = Some(s);
-        }
-    }
-    if p.pos.len() != n {
-        bail!(
-            "{}: the header says {n} atoms, the `Atoms` section has {}",
-            path.display(),
-            p.pos.len()
-        );
-    }
-    if let Some(s) = velocities {
-        for (i, line) in body(s) {
-            let w = words(line);
-            if w.len() != 7 {
-                bail!(
-                    "{}: a `Velocities` line has 7 values (id vx vy vz wx wy wz), found {}",
-                    at(i),
-                    w.len()
-                );
-            }
-            let Some(&k) = ids.get(w[0]) else {
-                bail!("{}: atom id {} is not in the `Atoms` section", at(i), w[0]);
-            };
-            let num = |k: usize, field: &str| number(path, i as u64 + 1, field, w[k]);
-            p.vel[k] = Vec2::new(num(1, "vx")?, num(2, "vy")?);
-            p.spin[k] = num(6, "wz")?;
-        }
-    }
-    Ok(p)
-}
-
-fn read_yade(text: &str, path: &Path) -> Result<FilePacking> {
-    let mut p = FilePacking {
-        path: path.to_owned(),
-        wrap: true,
-        ..FilePacking::default()
-    };
-    let mut cell = None;
-    for (i, line) in text.lines().enumerate() {
-        let line_no = i as u64 + 1;
-        let w: Vec<&str> = line
-            .split('#')
-            .next()
-            .unwrap_or("")
-            .split_whitespace()
-            .collect();
-        let num = |k: usize, field: &str| number(path, line_no, field, w[k]);
-        match w.as_slice() {
-            [] => {}
-            ["cell", _, _, _, _] => {
-                cell = Some(Mat2::new(
-                    num(1, "hxx")?,
-                    num(2, "hxy")?,
-                    num(3, "hyx")?,
-                    num(4, "hyy")?,
-                ));
-            }
-            [_, _, _] | [_, _, _, _, _, _] => {
-                let (vel, spin) = if w.len() == 6 {
-                    (Vec2::new(num(3, "vx")?, num(4, "vy")?), num(5, "wz")?)
-                } else {
-                    (Vec2::ZERO, 0.0)
-                };
-                p.push(
-                    line_no,
-                    Vec2::new(num(0, "x")?, num(1, "y")?),
-                    num(2, "r")?,
-                    vel,
-                    spin,
-                    0.0,
-                );
-            }
-            _ => bail!(
-                "{}, line {line_no}: expected `cell hxx hxy hyx hyy` or `x y r [vx vy wz]`, found {} values",
-                path.display(),
-                w.len()
-            ),
-        }
-    }
-    let Some(cell) = cell else {
-        bail!(
-            "{}: no `cell hxx hxy hyx hyy` line (O.cell.hSize)",
-            path.display()
-        )
-    };
-    p.cell = cell;
-    Ok(p)
 }
 
 /// What the checks of an imported packing found.

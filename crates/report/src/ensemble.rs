@@ -86,19 +86,6 @@ fn fits_table(r: &EnsembleResult) -> Table {
     t
 }
 
-/// The parameters set beside the published ones.
-const COMPARED: [&str; 9] = [
-    "k1_kbar",
-    "k2_kbar",
-    "k2_over_k1",
-    "m1_d",
-    "m1_s",
-    "m1_q",
-    "n1_d",
-    "n1_s",
-    "anisotropy",
-];
-
 /// How far the ensemble's mean is from a published value of one packing of
 /// `published_discs`, in units of its uncertainty: `(mean − published) /
 /// √(SE² + σ_pub²)`, with `SE` the standard error of the mean and
@@ -138,10 +125,11 @@ fn comparison_table(r: &EnsembleResult) -> Result<Option<Pair>> {
         else {
             continue;
         };
-        for name in COMPARED {
+        for quantity in results::reference::PARAMETERS {
+            let name = quantity.key();
             let Some(stat) = st.get(name) else { continue };
             let Some(mean) = stat.mean else { continue };
-            let value = results::reference::published_value(p, name);
+            let value = results::reference::published_value(p, quantity);
             let z = z_score(stat, r.discs, published.source.discs as usize, value);
             let ratio = (value != 0.0).then(|| mean / value);
             md.push(vec![

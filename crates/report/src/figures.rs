@@ -789,12 +789,13 @@ pub fn ratio(d: &RunData) -> Figure {
 pub fn source(d: &RunData) -> Figure {
     let published = &d.published;
     let mut panels = Vec::new();
-    for (k, (name, label)) in reference::PARAMETERS.into_iter().enumerate() {
+    for (k, quantity) in reference::PARAMETERS.into_iter().enumerate() {
+        let label = quantity.label();
         let ours: Vec<(f64, f64, f64, f64)> = d
             .probed
             .iter()
             .map(|s| {
-                let (v, ci) = reference::ours(s, name);
+                let (v, ci) = reference::ours(s, quantity);
                 let [lo, hi] = ci.unwrap_or([v, v]);
                 (s.record.eta, v, lo, hi)
             })
@@ -802,7 +803,7 @@ pub fn source(d: &RunData) -> Figure {
         let theirs: Vec<(f64, f64)> = published
             .state
             .iter()
-            .map(|p| (p.eta, reference::published_value(p, name)))
+            .map(|p| (p.eta, reference::published_value(p, quantity)))
             .collect();
         // One legend, in the first panel (K1 grows with η: its upper left
         // is empty).
@@ -825,7 +826,7 @@ pub fn source(d: &RunData) -> Figure {
             .flat_map(|p| [p.1, p.2, p.3])
             .chain(theirs.iter().map(|p| p.1));
         // Moduli from zero; directions and the anisotropy over their range.
-        let from_zero = name.starts_with('k');
+        let from_zero = quantity.key().starts_with('k');
         panels.push(Panel {
             x: padded(etas, false),
             y: padded(values, from_zero),
@@ -842,7 +843,8 @@ pub fn source(d: &RunData) -> Figure {
     );
     let mut all = vec![1.0];
     let mut etas = Vec::new();
-    for (k, (name, label)) in reference::PARAMETERS[..3].iter().enumerate() {
+    for (k, &quantity) in reference::PARAMETERS[..3].iter().enumerate() {
+        let label = quantity.label();
         let pts: Vec<(f64, f64, f64, f64)> = d
             .probed
             .iter()
@@ -856,8 +858,8 @@ pub fn source(d: &RunData) -> Figure {
                             .abs()
                             .total_cmp(&(b.eta - s.record.eta).abs())
                     })?;
-                let theirs = reference::published_value(p, name);
-                let (v, ci) = reference::ours(s, name);
+                let theirs = reference::published_value(p, quantity);
+                let (v, ci) = reference::ours(s, quantity);
                 let [lo, hi] = ci.unwrap_or([v, v]);
                 // Side by side, 0.006 apart in η.
                 let x = s.record.eta + 0.006 * (k as f64 - 1.0);

@@ -176,7 +176,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
     run_folder::write_atomic(&markdown, md.as_bytes())?;
     files.push(markdown.clone());
     let seconds = start.elapsed().as_secs_f64();
-    run_folder::record_time(run, "report", seconds)?;
+    run_folder::record_time(run, run_folder::Stage::Report, seconds)?;
     Ok(Report {
         markdown,
         files,

@@ -585,8 +585,8 @@ pub fn comparison(c: &Comparison) -> Pair {
     let label = |p: &str| {
         reference::PARAMETERS
             .iter()
-            .find(|(n, _)| *n == p)
-            .map_or(p.to_owned(), |(_, l)| (*l).to_owned())
+            .find(|q| q.key() == p)
+            .map_or(p.to_owned(), |q| q.label().to_owned())
     };
     let yes_no = |v: Option<bool>| match v {
         Some(true) => "yes".to_owned(),

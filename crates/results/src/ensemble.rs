@@ -19,8 +19,7 @@
 //! by seeds) like a study.
 use crate::stats::{self, DirectionStat, SeedValue, SeedVector, Stat};
 use anyhow::{Context, Result};
-use calib::FitFailure;
-use calib::FitRow;
+use calib::{FitFailure, FitRow, Parameter};
 use loading::StateRecord;
 use run_folder::RunDir;
 use run_folder::read_json;
@@ -137,7 +136,13 @@ pub struct EnsembleResult {
 }
 /// The names of the scatter summary: relative for the moduli, degrees for
 /// the directions.
-pub const SCATTER: [&str; 5] = ["k1_kbar", "k2_kbar", "k2_over_k1", "m1", "n1"];
+pub const SCATTER: [&str; 5] = [
+    Parameter::K1.key(),
+    Parameter::K2.key(),
+    Parameter::K2OverK1.key(),
+    "m1",
+    "n1",
+];
 /// Combine the seeds: per state (in the order the seeds stored them), the
 /// statistics of every measure over the seeds that stored it and of every
 /// fitted parameter over the seeds that fitted it. A fit that failed for a
@@ -253,15 +258,11 @@ fn state_stats(name: &str, seeds: &[SeedData]) -> EnsembleState {
     let fit = if fits.is_empty() {
         Vec::new()
     } else {
-        vec![
-            param("k1_kbar", false, &|f| Some(f.k1_kbar)),
-            param("k2_kbar", false, &|f| Some(f.k2_kbar)),
-            param("k2_over_k1", false, &|f| Some(f.k2_over_k1)),
-            param("m1_d", false, &|f| Some(f.m1[0])),
-            param("m1_s", false, &|f| Some(f.m1[1])),
-            param("m1_q", false, &|f| Some(f.m1[2])),
-            param("n1_d", false, &|f| Some(f.n1[0])),
-            param("n1_s", false, &|f| Some(f.n1[1])),
+        let mut stats: Vec<Stat> = Parameter::ALL
+            .into_iter()
+            .map(|p| param(p.key(), false, &|f| Some(p.value(f))))
+            .collect();
+        stats.extend([
             param("m1_angle_deg", true, &|f| {
                 Some(f.m1[1].atan2(f.m1[0]).to_degrees())
             }),
@@ -277,7 +278,8 @@ fn state_stats(name: &str, seeds: &[SeedData]) -> EnsembleState {
             }),
             param("r2_in_plane", false, &|f| f.r2_in_plane),
             param("r2_out_of_plane", false, &|f| f.r2_out_of_plane),
-        ]
+        ]);
+        stats
     };
     let direction = |q: &str, f: &dyn Fn(&FitRow) -> [f64; 3]| {
         let values: Vec<SeedVector> = fits

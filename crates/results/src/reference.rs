@@ -10,6 +10,7 @@ use anyhow::{Result, anyhow, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::data::{RunData, StateData};
+use calib::Parameter;
 
 /// Where the published values live in the repository.
 pub const PUBLISHED_FILE: &str = "data/reference/pouragha2021.toml";
@@ -177,18 +178,45 @@ pub struct StateComparison {
     pub in_plane_ring: Vec<Row>,
 }
 
-/// The parameters compared per state, with their labels in the report.
-pub const PARAMETERS: [(&str, &str); 9] = [
-    ("k1_kbar", "K1·k̄"),
-    ("k2_kbar", "K2·k̄"),
-    ("k2_over_k1", "K2/K1"),
-    ("m1_d", "M̂1 d̂"),
-    ("m1_s", "M̂1 ŝ"),
-    ("m1_q", "M̂1 q̂"),
-    ("n1_d", "N̂1 d̂"),
-    ("n1_s", "N̂1 ŝ"),
-    ("anisotropy", "anisotropy a"),
-];
+/// A quantity of a state set beside its published value: a fitted
+/// parameter, or the fabric anisotropy (a state measure).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Compared {
+    /// A fitted parameter.
+    Fit(Parameter),
+    /// The fabric anisotropy `a`.
+    Anisotropy,
+}
+
+impl Compared {
+    /// Its key in `comparison.json` and the tables.
+    pub const fn key(self) -> &'static str {
+        match self {
+            Compared::Fit(p) => p.key(),
+            Compared::Anisotropy => "anisotropy",
+        }
+    }
+
+    /// Its label in the report.
+    pub const fn label(self) -> &'static str {
+        match self {
+            Compared::Fit(p) => p.label(),
+            Compared::Anisotropy => "anisotropy a",
+        }
+    }
+}
+
+/// The quantities compared per state, in the order of the tables: every
+/// fitted parameter, then the anisotropy.
+pub const PARAMETERS: [Compared; 9] = {
+    let mut out = [Compared::Anisotropy; 9];
+    let mut k = 0;
+    while k < Parameter::ALL.len() {
+        out[k] = Compared::Fit(Parameter::ALL[k]);
+        k += 1;
+    }
+    out
+};
 
 /// `RUN/comparison.json`: the run against the published values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -215,42 +243,27 @@ pub struct Comparison {
     pub unmatched_ours: Vec<String>,
 }
 
-fn part(ci: Option<[[f64; 2]; 3]>, k: usize) -> Option<[f64; 2]> {
-    ci.map(|c| c[k])
-}
-
-/// Our value of a parameter of [`PARAMETERS`] at a state, with its
-/// bootstrap interval (none for the anisotropy, a state measure).
-pub fn ours(s: &StateData, parameter: &str) -> (f64, Option<[f64; 2]>) {
-    let f = &s.fit;
-    match parameter {
-        "k1_kbar" => (f.k1_kbar, f.k1_kbar_ci),
-        "k2_kbar" => (f.k2_kbar, f.k2_kbar_ci),
-        "k2_over_k1" => (f.k2_over_k1, f.k2_over_k1_ci),
-        "m1_d" => (f.m1[0], part(f.m1_ci, 0)),
-        "m1_s" => (f.m1[1], part(f.m1_ci, 1)),
-        "m1_q" => (f.m1[2], part(f.m1_ci, 2)),
-        "n1_d" => (f.n1[0], part(f.n1_ci, 0)),
-        "n1_s" => (f.n1[1], part(f.n1_ci, 1)),
-        "anisotropy" => (s.record.anisotropy, None),
-        other => unreachable!("no parameter {other}"),
+/// Our value of a quantity at a state, with its bootstrap interval (none
+/// for the anisotropy, a state measure).
+pub fn ours(s: &StateData, quantity: Compared) -> (f64, Option<[f64; 2]>) {
+    match quantity {
+        Compared::Fit(p) => (p.value(&s.fit), p.interval(&s.fit)),
+        Compared::Anisotropy => (s.record.anisotropy, None),
     }
 }
 
-/// The published value of a parameter of [`PARAMETERS`] (`K2/K1` from the
-/// published moduli).
-pub fn published_value(p: &PublishedState, parameter: &str) -> f64 {
-    match parameter {
-        "k1_kbar" => p.k1_kbar,
-        "k2_kbar" => p.k2_kbar,
-        "k2_over_k1" => p.k2_kbar / p.k1_kbar,
-        "m1_d" => p.m1[0],
-        "m1_s" => p.m1[1],
-        "m1_q" => p.m1[2],
-        "n1_d" => p.n1[0],
-        "n1_s" => p.n1[1],
-        "anisotropy" => p.anisotropy,
-        other => unreachable!("no parameter {other}"),
+/// The published value of a quantity (`K2/K1` from the published moduli).
+pub fn published_value(p: &PublishedState, quantity: Compared) -> f64 {
+    match quantity {
+        Compared::Fit(Parameter::K1) => p.k1_kbar,
+        Compared::Fit(Parameter::K2) => p.k2_kbar,
+        Compared::Fit(Parameter::K2OverK1) => p.k2_kbar / p.k1_kbar,
+        Compared::Fit(Parameter::M1D) => p.m1[0],
+        Compared::Fit(Parameter::M1S) => p.m1[1],
+        Compared::Fit(Parameter::M1Q) => p.m1[2],
+        Compared::Fit(Parameter::N1D) => p.n1[0],
+        Compared::Fit(Parameter::N1S) => p.n1[1],
+        Compared::Anisotropy => p.anisotropy,
     }
 }
 
@@ -268,22 +281,22 @@ fn ring_rows(s: &StateData, p: &PublishedState, use_unconverged: bool) -> Vec<Ro
     let k1 = g.norm();
     let m1 = g * (1.0 / k1);
     [
-        ("k1_kbar", k1 * s.record.kbar),
-        ("m1_d", m1.d),
-        ("m1_s", m1.s),
-        ("m1_q", m1.q),
+        (Parameter::K1, k1 * s.record.kbar),
+        (Parameter::M1D, m1.d),
+        (Parameter::M1S, m1.s),
+        (Parameter::M1Q, m1.q),
     ]
-    .iter()
-    .map(|&(name, v)| Row::new(name, v, None, published_value(p, name)))
+    .into_iter()
+    .map(|(q, v)| Row::new(q.key(), v, None, published_value(p, Compared::Fit(q))))
     .collect()
 }
 
 fn state_rows(s: &StateData, p: &PublishedState) -> Vec<Row> {
     PARAMETERS
-        .iter()
-        .map(|(name, _)| {
-            let (v, ci) = ours(s, name);
-            Row::new(name, v, ci, published_value(p, name))
+        .into_iter()
+        .map(|q| {
+            let (v, ci) = ours(s, q);
+            Row::new(q.key(), v, ci, published_value(p, q))
         })
         .collect()
 }

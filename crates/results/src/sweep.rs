@@ -23,7 +23,7 @@
 //! resumes where it stopped.
 use crate::ensemble::{self, SeedData};
 use crate::stats;
-use calib::FitRow;
+use calib::{FitRow, Parameter};
 use loading::StateRecord;
 use probe::probes::Checks;
 use scene::sweep::Plan;
@@ -358,8 +358,13 @@ pub fn state_rows(plan: &Plan, runs: &[RunOutcome]) -> Vec<StateRow> {
                         .collect()
                 })
             };
-            let (k1, k2, ratio) = (values("k1_kbar"), values("k2_kbar"), values("k2_over_k1"));
-            let (mq, nd) = (values("m1_q"), values("n1_d"));
+            let value_of = |p: Parameter| values(p.key());
+            let (k1, k2, ratio) = (
+                value_of(Parameter::K1),
+                value_of(Parameter::K2),
+                value_of(Parameter::K2OverK1),
+            );
+            let (mq, nd) = (value_of(Parameter::M1Q), value_of(Parameter::N1D));
             let (mut k1r, mut k2r, mut mqr, mut n1r) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             let (mut homog, mut drift, mut cross, mut steps) =

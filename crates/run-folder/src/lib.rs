@@ -69,6 +69,15 @@ pub enum Stage {
 }
 
 impl Stage {
+    /// The stages of a study, in the order it runs them (`noncoax study`).
+    pub const STUDY: [Stage; 5] = [
+        Stage::Prepare,
+        Stage::Probe,
+        Stage::Fit,
+        Stage::Rotate,
+        Stage::Report,
+    ];
+
     /// The subcommand, as typed.
     pub const fn command(self) -> &'static str {
         match self {
@@ -112,6 +121,7 @@ pub enum File {
     Checks,
     RotationTable,
     RotationCheckpoint,
+    RotationDone,
     RotatedRun,
     ImportedProbes,
     Fits,
@@ -238,6 +248,13 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Rotate],
         read_by: &[Rotate],
         meaning: "rolling checkpoint of the rotation, its resume point",
+    },
+    RunFile {
+        file: File::RotationDone,
+        path: "rotation/done.json",
+        written_by: &[Rotate],
+        read_by: &[Rotate],
+        meaning: "the rotated states and their rows, written once every rotation (and its re-probing) is finished: the rotation stage is done",
     },
     RunFile {
         file: File::RotatedRun,
@@ -599,6 +616,10 @@ impl RunDir {
     pub fn rotation_csv(&self, state: &str) -> PathBuf {
         self.path(File::RotationTable, &[state])
     }
+    /// `RUN/rotation/done.json`.
+    pub fn rotation_done(&self) -> PathBuf {
+        self.path(File::RotationDone, &[])
+    }
     /// `RUN/rotation/<state>.bin`.
     pub fn rotation_checkpoint(&self, state: &str) -> PathBuf {
         self.path(File::RotationCheckpoint, &[state])
@@ -682,33 +703,68 @@ impl RunDir {
     }
 }
 
-/// Wall time of each stage of a run, `RUN/timings.json`: the stage's name
-/// and the seconds of its last invocation that computed something (a stage
-/// found complete is not timed again).
+/// What `RUN/timings.json` times: each stage, and two parts of the stages
+/// timed on their own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Timed {
+    /// A stage, under its command's name.
+    Stage(Stage),
+    /// The static solves of the probe stage (`elastic`).
+    StaticSolves,
+    /// The probes and fits of the states stored along a rotation
+    /// (`reprobe`).
+    Reprobe,
+}
+
+impl Timed {
+    /// Its key in `RUN/timings.json`.
+    pub const fn key(self) -> &'static str {
+        match self {
+            Timed::Stage(s) => s.command(),
+            Timed::StaticSolves => "elastic",
+            Timed::Reprobe => "reprobe",
+        }
+    }
+}
+
+impl From<Stage> for Timed {
+    fn from(s: Stage) -> Timed {
+        Timed::Stage(s)
+    }
+}
+
+/// Wall time of each stage of a run, `RUN/timings.json`: the key of what
+/// was timed ([`Timed::key`]) and the seconds of its last invocation that
+/// computed something (a stage found complete is not timed again).
 pub type Timings = std::collections::BTreeMap<String, f64>;
 
-/// Record that `stage` took `seconds` in `RUN/timings.json`.
-pub fn record_time(run: &RunDir, stage: &str, seconds: f64) -> Result<(), FolderError> {
+/// The seconds of `part` in `timings`, where it was timed.
+pub fn seconds_of(timings: &Timings, part: impl Into<Timed>) -> Option<f64> {
+    timings.get(part.into().key()).copied()
+}
+
+/// Record that `part` took `seconds` in `RUN/timings.json`.
+pub fn record_time(run: &RunDir, part: impl Into<Timed>, seconds: f64) -> Result<(), FolderError> {
     let path = run.timings_json();
     let mut t: Timings = if path.exists() {
         read_json(&path)?
     } else {
         Timings::new()
     };
-    t.insert(stage.to_owned(), seconds);
+    t.insert(part.into().key().to_owned(), seconds);
     write_json(&path, &t)
 }
 
 /// Records the wall time of a stage in `RUN/timings.json` when dropped.
 pub struct StageTimer<'a> {
     run: &'a RunDir,
-    stage: &'static str,
+    stage: Stage,
     start: Instant,
 }
 
 impl<'a> StageTimer<'a> {
     /// Start timing `stage`.
-    pub fn new(run: &'a RunDir, stage: &'static str) -> StageTimer<'a> {
+    pub fn new(run: &'a RunDir, stage: Stage) -> StageTimer<'a> {
         StageTimer {
             run,
             stage,
@@ -837,6 +893,7 @@ mod tests {
             (run.elastic_json(), "elastic.json"),
             (run.checks_json(), "checks.json"),
             (run.rotation_csv("eta030"), "rotation/eta030.csv"),
+            (run.rotation_done(), "rotation/done.json"),
             (run.rotation_checkpoint("eta030"), "rotation/eta030.bin"),
             (run.imported_probes(), "imported-probes.csv"),
             (run.fits_json(), "fits.json"),

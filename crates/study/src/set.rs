@@ -17,7 +17,7 @@ use calib::{FitFailure, FitRow};
 use probe::probes::{self, Checks, Task};
 use rayon::prelude::*;
 use report::Report;
-use run_folder::RunDir;
+use run_folder::{RunDir, Stage};
 use run_folder::{read_json, write_json};
 use scene::Scene;
 use scene::{Loaded, run_scene};
@@ -131,7 +131,7 @@ impl RunSet {
     /// Record the set's own time of `stage`: an ensemble's root keeps the
     /// times of its stages on all seeds at once; a single run's stages
     /// record their own.
-    fn record_time(&self, stage: &str, start: Instant) -> Result<()> {
+    fn record_time(&self, stage: Stage, start: Instant) -> Result<()> {
         if self.ensemble {
             run_folder::record_time(&self.root, stage, start.elapsed().as_secs_f64())?;
         }
@@ -144,7 +144,7 @@ pub fn prepare(set: &RunSet) -> Result<Vec<(u64, loading::Prepared)>> {
     let t = Instant::now();
     let out = set.each(|m| stages::prepare(&m.loaded, &m.run))?;
     if out.iter().any(|(_, p)| !p.resumed_complete) {
-        set.record_time("prepare", t)?;
+        set.record_time(Stage::Prepare, t)?;
     }
     Ok(out)
 }
@@ -211,7 +211,7 @@ pub fn probe(set: &RunSet) -> Result<Vec<(u64, Vec<Checks>)>> {
     let ran = run_tasks(set, &all)?;
     if ran > 0 {
         let seconds = t.elapsed().as_secs_f64();
-        run_folder::record_time(&set.root, "probe", seconds)?;
+        run_folder::record_time(&set.root, Stage::Probe, seconds)?;
         eprintln!(
             "ran {ran} probe runs of {} run folders in {seconds:.1} s ({} already done)",
             set.members.len(),
@@ -241,7 +241,7 @@ pub fn fit(set: &RunSet) -> Result<Vec<(u64, Vec<FitRow>)>> {
         }
         Err(e) => Err(e),
     })?;
-    set.record_time("fit", t)?;
+    set.record_time(Stage::Fit, t)?;
     Ok(out)
 }
 
@@ -251,7 +251,7 @@ pub fn rotate(set: &RunSet) -> Result<Vec<(u64, Vec<loading::rotation::Outcome>)
     let t = Instant::now();
     let out = set.each(|m| stages::rotate(&m.run))?;
     if out.iter().any(|(_, o)| o.iter().any(|o| o.ran > 0)) {
-        set.record_time("rotate", t)?;
+        set.record_time(Stage::Rotate, t)?;
     }
     Ok(out)
 }
@@ -282,87 +282,49 @@ pub fn report(set: &RunSet) -> Result<Report> {
         .collect();
     let mut r = report::ensemble::report(&set.root, &set.loaded.scene, &members, &result)?;
     r.seconds = t.elapsed().as_secs_f64();
-    set.record_time("report", t)?;
+    set.record_time(Stage::Report, t)?;
     Ok(r)
 }
 
-/// A stage of a study, in their one order ([`ORDER`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stage {
-    /// The loading programme: packing, compaction, loading, stored states.
-    Prepare,
-    /// The stress probes, their tables and the engine self-checks.
-    Probe,
-    /// The calibration and the baselines.
-    Fit,
-    /// The rotation of the principal stress axes.
-    Rotate,
-    /// The report.
-    Report,
+/// Whether a study of `scene` runs `stage` (`report`: whether a report is
+/// asked for): no probes for `loading.curve_only`, no fit without elastic
+/// twins, the rotation with `rotation.enabled`; never the stages outside a
+/// study ([`Stage::STUDY`]).
+pub fn asked(stage: Stage, scene: &Scene, report: bool) -> bool {
+    match stage {
+        Stage::Prepare => true,
+        Stage::Probe => scene.has_probes(),
+        Stage::Fit => scene.has_fits(),
+        Stage::Rotate => scene.rotation.enabled,
+        Stage::Report => report,
+        Stage::Export | Stage::Import | Stage::JobArray => false,
+    }
 }
 
-/// The order of the stages of a study, written once: [`study`] runs them
-/// in it, and a run is complete when the last one it asks for is done
-/// ([`complete`]).
-pub const ORDER: [Stage; 5] = [
-    Stage::Prepare,
-    Stage::Probe,
-    Stage::Fit,
-    Stage::Rotate,
-    Stage::Report,
-];
-
-impl Stage {
-    /// Its name, as in `RUN/timings.json` and the study's wall times.
-    pub const fn name(self) -> &'static str {
-        match self {
-            Stage::Prepare => "prepare",
-            Stage::Probe => "probe",
-            Stage::Fit => "fit",
-            Stage::Rotate => "rotate",
-            Stage::Report => "report",
+/// Why a study of `scene` skips `stage`, where the caller is told.
+fn skipped(stage: Stage, scene: &Scene) -> Option<&'static str> {
+    match stage {
+        Stage::Probe => {
+            Some("loading.curve_only = true: no probes or fits; the report holds the loading curve")
         }
+        Stage::Fit if scene.has_probes() => Some(
+            "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
+        ),
+        _ => None,
     }
+}
 
-    /// Whether a study of `scene` runs it (`report`: whether a report is
-    /// asked for): no probes for `loading.curve_only`, no fit without
-    /// elastic twins, the rotation with `rotation.enabled`.
-    pub fn asked(self, scene: &Scene, report: bool) -> bool {
-        match self {
-            Stage::Prepare => true,
-            Stage::Probe => scene.has_probes(),
-            Stage::Fit => scene.has_fits(),
-            Stage::Rotate => scene.rotation.enabled,
-            Stage::Report => report,
-        }
-    }
-
-    /// Why a study of `scene` skips it, where the caller is told.
-    fn skipped(self, scene: &Scene) -> Option<&'static str> {
-        match self {
-            Stage::Probe => Some(
-                "loading.curve_only = true: no probes or fits; the report holds the loading curve",
-            ),
-            Stage::Fit if scene.has_probes() => Some(
-                "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
-            ),
-            _ => None,
-        }
-    }
-
-    /// The file of a member that says the stage is done (for the rotation,
-    /// the last state's table).
-    fn done_file(self, scene: &Scene, run: &RunDir) -> PathBuf {
-        match self {
-            Stage::Prepare => run.states_json(),
-            Stage::Probe => run.checks_json(),
-            Stage::Fit => run.fits_json(),
-            Stage::Rotate => scene
-                .rotation
-                .states
-                .last()
-                .map_or_else(|| run.states_json(), |s| run.rotation_csv(s)),
-            Stage::Report => run.report_md(),
+/// The file of a run folder that exists only once `stage` of a study is
+/// done there.
+fn done_file(stage: Stage, run: &RunDir) -> PathBuf {
+    match stage {
+        Stage::Prepare => run.states_json(),
+        Stage::Probe => run.checks_json(),
+        Stage::Fit => run.fits_json(),
+        Stage::Rotate => run.rotation_done(),
+        Stage::Report => run.report_md(),
+        Stage::Export | Stage::Import | Stage::JobArray => {
+            unreachable!("{stage:?} is no stage of a study")
         }
     }
 }
@@ -371,15 +333,12 @@ impl Stage {
 /// set asks for (`report`: whether it asks for the report).
 pub fn complete(set: &RunSet, report: bool) -> bool {
     let scene = &set.loaded.scene;
-    let last = ORDER
-        .iter()
+    let last = Stage::STUDY
+        .into_iter()
         .rev()
-        .find(|s| s.asked(scene, report))
-        .copied()
+        .find(|&s| asked(s, scene, report))
         .unwrap_or(Stage::Prepare);
-    set.members
-        .iter()
-        .all(|m| last.done_file(&m.loaded.scene, &m.run).exists())
+    set.members.iter().all(|m| done_file(last, &m.run).exists())
 }
 
 /// A stage of [`study`] as it finishes, for callers that show progress:
@@ -426,7 +385,7 @@ pub struct StudyOutcome {
     pub times: Vec<(&'static str, f64)>,
 }
 
-/// The study of `set`, its stages in their one order ([`ORDER`]): prepare →
+/// The study of `set`, its stages in their one order ([`Stage::STUDY`]): prepare →
 /// probe (if the scene has probes) → fit (if they have elastic twins) →
 /// rotate (if `rotation.enabled`) → report (if `options.report`). Every
 /// stage resumes, so calling it again on a finished set recomputes nothing
@@ -439,9 +398,9 @@ pub fn study(set: &RunSet, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
         }
     };
     let mut out = StudyOutcome::default();
-    for stage in ORDER {
-        if !stage.asked(scene, options.report) {
-            if let Some(why) = stage.skipped(scene) {
+    for stage in Stage::STUDY {
+        if !asked(stage, scene, options.report) {
+            if let Some(why) = skipped(stage, scene) {
                 tell(Done::Skipped(why));
             }
             continue;
@@ -466,13 +425,14 @@ pub fn study(set: &RunSet, options: &StudyOptions<'_>) -> Result<StudyOutcome> {
             }
             Stage::Report => {
                 let r = report(set)?;
-                out.times.push((stage.name(), r.seconds));
+                out.times.push((stage.command(), r.seconds));
                 tell(Done::Reported(&r));
                 out.report = Some(r);
                 continue;
             }
+            Stage::Export | Stage::Import | Stage::JobArray => continue,
         }
-        out.times.push((stage.name(), t.elapsed().as_secs_f64()));
+        out.times.push((stage.command(), t.elapsed().as_secs_f64()));
     }
     Ok(out)
 }

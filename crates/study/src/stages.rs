@@ -13,7 +13,8 @@ use plasticity::flow::Compliance;
 use probe::probes::Checks;
 use probe::probes::{self, ProbeRow};
 use run_folder::RunDir;
-use run_folder::{File, StageTimer, record_time, write_json};
+use run_folder::{File, Stage, StageTimer, Timed, record_time, write_json};
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 use results::probe_set;
@@ -45,7 +46,7 @@ pub fn gather(run: &RunDir) -> Result<Vec<Checks>> {
     let t1 = Instant::now();
     let tensors = probe::elastic::elastic_tensors(run, &records)?;
     if t1.elapsed().as_secs_f64() > 0.05 {
-        record_time(run, "elastic", t1.elapsed().as_secs_f64())?;
+        record_time(run, Timed::StaticSolves, t1.elapsed().as_secs_f64())?;
     }
     let stat = scene.probes.elastic_twin && scene.probes.elastic == scene::ElasticMethod::Static;
     let mut all = Vec::new();
@@ -135,12 +136,30 @@ pub fn rotate(run: &RunDir) -> Result<Vec<loading::rotation::Outcome>> {
     let t0 = Instant::now();
     let out = loading::rotation::rotate(&scene, run, &records)?;
     if out.iter().any(|o| o.ran > 0) {
-        record_time(run, "rotate", t0.elapsed().as_secs_f64())?;
+        record_time(run, Stage::Rotate, t0.elapsed().as_secs_f64())?;
     }
     if out.iter().all(|o| o.complete()) {
         reprobe(run, &scene, &records)?;
+        let done: Vec<RotatedState> = out
+            .iter()
+            .map(|o| RotatedState {
+                state: o.state.clone(),
+                rows: o.rows.len(),
+            })
+            .collect();
+        write_json(&run.rotation_done(), &done)?;
     }
     Ok(out)
+}
+
+/// A state of `RUN/rotation/done.json`: the rotation stage is done once it
+/// exists, and it lists the states rotated to the end of their plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RotatedState {
+    /// The stored state.
+    pub state: String,
+    /// The rows of its rotation table.
+    pub rows: usize,
 }
 
 /// With `rotation.reprobe_deg`: probe and fit the states stored along the
@@ -183,7 +202,7 @@ pub fn reprobe(run: &RunDir, scene: &scene::Scene, records: &[StateRecord]) -> R
         }
     }
     if ran > 0 {
-        record_time(run, "reprobe", t0.elapsed().as_secs_f64())?;
+        record_time(run, Timed::Reprobe, t0.elapsed().as_secs_f64())?;
     }
     Ok(())
 }
@@ -193,7 +212,7 @@ pub fn prepare(loaded: &Loaded, run: &RunDir) -> Result<loading::Prepared> {
     let start = Instant::now();
     let prepared = loading::prepare(&loaded.scene, run)?;
     if !prepared.resumed_complete {
-        record_time(run, "prepare", start.elapsed().as_secs_f64())?;
+        record_time(run, Stage::Prepare, start.elapsed().as_secs_f64())?;
     }
     Ok(prepared)
 }
@@ -216,7 +235,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
             run.root().display()
         );
     }
-    let _time = StageTimer::new(run, "fit");
+    let _time = StageTimer::new(run, Stage::Fit);
     let records = loading::stored_states(run)?;
     // A folder made from another code's probe table fits every state it
     // records; ours, the states the scene probes.

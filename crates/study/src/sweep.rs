@@ -27,7 +27,7 @@ use anyhow::{Context, Result};
 use loading::StateRecord;
 use probe::probes;
 use results::sweep::{RunOutcome, TradeRow, state_rows, summarise};
-use run_folder::RunDir;
+use run_folder::{RunDir, Stage, Timed, seconds_of};
 use run_folder::{read_json, write_csv};
 use scene::sweep::{Plan, Setting};
 use scene::{Loaded, run_scene};
@@ -60,16 +60,22 @@ fn run_one(
         set::study(&set, &set::StudyOptions::default())?;
     }
     let mut timings: run_folder::Timings = read_json(&run.timings_json())?;
-    if let (None, Some(source)) = (timings.get("prepare"), shared) {
+    let prepare = Timed::Stage(Stage::Prepare);
+    if let (None, Some(source)) = (seconds_of(&timings, prepare), shared) {
         let theirs: run_folder::Timings = read_json(&source.timings_json())?;
-        if let Some(t) = theirs.get("prepare") {
-            timings.insert("prepare".into(), *t);
+        if let Some(t) = seconds_of(&theirs, prepare) {
+            timings.insert(prepare.key().into(), t);
         }
     }
-    let wall_s = ["prepare", "elastic", "probe", "fit"]
-        .iter()
-        .filter_map(|k| timings.get(*k))
-        .sum();
+    let wall_s = [
+        prepare,
+        Timed::StaticSolves,
+        Stage::Probe.into(),
+        Stage::Fit.into(),
+    ]
+    .into_iter()
+    .filter_map(|k| seconds_of(&timings, k))
+    .sum();
     let records: Vec<StateRecord> = loading::stored_states(&run)?;
     let loading_steps = records.iter().map(|r| r.step).max().unwrap_or(0);
     let probed: Vec<StateRecord> = probes::probed_states(&scene, &records)

@@ -1,4 +1,5 @@
-//! A stored state and its probe plan for YADE (`noncoax export RUN STATE
+//! YADE: the text of the snippet of `docs/import.md` read as a packing
+//! ([`read`]), and, written, a stored state and its probe plan for YADE (`noncoax export RUN STATE
 //! --format yade`): one JSON file that `tools/yade/noncoax_probe.py`
 //! rebuilds in YADE, contact by contact, and probes with this engine's
 //! procedure, so that the same state can be put through both engines.
@@ -22,6 +23,7 @@
 //!   step and damping, all from
 //!   [`probe::probes::setup`], the function this engine's probes run.
 
+use crate::import::{FilePacking, number};
 use anyhow::{Context, Result, bail};
 use dem_cell::{Assembly, Control, Target, love_weber};
 use dem_core::{Friction, Mat2, Vec2};
@@ -30,6 +32,7 @@ use probe::probes::{self, Kind, ProbeSetup, Task, Twin};
 use run_folder::RunDir;
 use scene::Scene;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// The `format` field of the file.
 pub const FORMAT: &str = "noncoax-yade";
@@ -360,4 +363,64 @@ pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
     let scene = scene::run_scene(run)?.scene;
     let title = format!("noncoax state {state} of scene {}", scene.name);
     to_text(&yade_state(&a, &scene, record, &title, twins)?)
+}
+
+/// Read the text the YADE snippet of `docs/import.md` writes, of file
+/// `path`.
+pub fn read(text: &str, path: &Path) -> Result<FilePacking> {
+    let mut p = FilePacking {
+        path: path.to_owned(),
+        wrap: true,
+        ..FilePacking::default()
+    };
+    let mut cell = None;
+    for (i, line) in text.lines().enumerate() {
+        let line_no = i as u64 + 1;
+        let w: Vec<&str> = line
+            .split('#')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .collect();
+        let num = |k: usize, field: &str| number(path, line_no, field, w[k]);
+        match w.as_slice() {
+            [] => {}
+            ["cell", _, _, _, _] => {
+                cell = Some(Mat2::new(
+                    num(1, "hxx")?,
+                    num(2, "hxy")?,
+                    num(3, "hyx")?,
+                    num(4, "hyy")?,
+                ));
+            }
+            [_, _, _] | [_, _, _, _, _, _] => {
+                let (vel, spin) = if w.len() == 6 {
+                    (Vec2::new(num(3, "vx")?, num(4, "vy")?), num(5, "wz")?)
+                } else {
+                    (Vec2::ZERO, 0.0)
+                };
+                p.push(
+                    line_no,
+                    Vec2::new(num(0, "x")?, num(1, "y")?),
+                    num(2, "r")?,
+                    vel,
+                    spin,
+                    0.0,
+                );
+            }
+            _ => bail!(
+                "{}, line {line_no}: expected `cell hxx hxy hyx hyy` or `x y r [vx vy wz]`, found {} values",
+                path.display(),
+                w.len()
+            ),
+        }
+    }
+    let Some(cell) = cell else {
+        bail!(
+            "{}: no `cell hxx hxy hyx hyy` line (O.cell.hSize)",
+            path.display()
+        )
+    };
+    p.cell = cell;
+    Ok(p)
 }
