@@ -48,14 +48,14 @@ fn fixture() -> &'static Fixture {
         let (fits, _) = study::stages::fit(&run).unwrap();
         let states = loading::stored_states(&run).unwrap();
         let state = states.iter().find(|s| s.name == "eta030").unwrap();
-        let sigma = probes::sym(&state.sigma);
+        let sigma = Sym2::from_array(state.sigma);
         assert!(sigma.xy.abs() < 1e-6 * sigma.norm(), "coaxial: {sigma:?}");
         let null = probes::read_result(&run, &task(Kind::Null, 0, Twin::Total)).unwrap();
         Fixture {
             basis: StressBasis::of(&sigma).unwrap(),
             rows: read_csv(&run.probe_csv("eta030")).unwrap(),
             fit: fits.into_iter().next().unwrap(),
-            drift: probes::sym(&null.deps).norm(),
+            drift: Sym2::from_array(null.deps).norm(),
             scene: loaded.scene,
             run,
         }
@@ -82,7 +82,7 @@ impl Fixture {
     /// Plastic strain of a probe in the frame `(d̂, ŝ, q̂)`.
     fn plastic(&self, r: &ProbeRow) -> Components {
         self.basis
-            .components(&probes::sym(&r.plastic_strain().unwrap()))
+            .components(&plasticity::Sym2::from_array(r.plastic_strain().unwrap()))
     }
 
     /// The probes that load (plastic strain above a tenth of the largest),
@@ -353,7 +353,7 @@ fn the_mirror_image_of_a_state_answers_with_the_mirror_image() {
             let m = probes::run_task(&f.scene, &b, &task(Kind::Direction, down, twin)).unwrap();
             assert_eq!((r.steps, r.converged), (m.steps, m.converged));
             for (x, y) in [(r.deps, m.deps), (r.dsigma, m.dsigma)] {
-                let (x, y) = (probes::sym(&x), probes::sym(&y).mirrored());
+                let (x, y) = (Sym2::from_array(x), Sym2::from_array(y).mirrored());
                 assert!(
                     (x - y).norm() <= 1e-12 * x.norm(),
                     "direction {up} ({twin:?}): {x:?} vs mirrored {y:?}"
@@ -374,7 +374,10 @@ fn the_mirror_image_of_a_state_answers_with_the_mirror_image() {
         &task(Kind::Direction, index(90.0, 0.0), Twin::Total),
     )
     .unwrap();
-    let (x, y) = (probes::sym(&r.deps), probes::sym(&same.deps).mirrored());
+    let (x, y) = (
+        Sym2::from_array(r.deps),
+        Sym2::from_array(same.deps).mirrored(),
+    );
     assert!((x - y).norm() > 1e-3 * x.norm(), "{x:?} vs {y:?}");
 }
 
@@ -463,7 +466,7 @@ fn the_rotated_state_answers_with_the_rotated_response() {
     let run = |run: &RunDir, k: usize, twin: Twin| {
         let r = probes::run_task(&scene, run, &task(Kind::Direction, k, twin)).unwrap();
         assert!(r.converged);
-        [probes::sym(&r.deps), probes::sym(&r.dsigma)]
+        [Sym2::from_array(r.deps), Sym2::from_array(r.dsigma)]
     };
     let mut report = Vec::new();
     let mut ok = true;

@@ -52,7 +52,7 @@ fn all_finite(rows: &[ProbeRow]) -> bool {
 
 fn compliance(r: &ProbeRow, elastic: bool) -> f64 {
     let de = if elastic {
-        probe::probes::sym(&r.elastic_strain().expect("an elastic twin"))
+        plasticity::Sym2::from_array(r.elastic_strain().expect("an elastic twin"))
     } else {
         Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy)
     };
@@ -205,7 +205,7 @@ fn in_plane(rows: &[ProbeRow], az: f64) -> &ProbeRow {
 }
 
 fn norm(a: [f64; 3]) -> f64 {
-    probe::probes::sym(&a).norm()
+    Sym2::from_array(a).norm()
 }
 
 #[test]

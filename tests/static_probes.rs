@@ -23,7 +23,7 @@ fn direction_result(run: &RunDir, index: usize) -> ProbeResult {
 }
 
 fn norm(a: &[f64; 3]) -> f64 {
-    plasticity::Sym2::new(a[0], a[1], a[2]).norm()
+    plasticity::Sym2::from_array(*a).norm()
 }
 
 #[test]

@@ -121,7 +121,7 @@ fn tiny_study_end_to_end() {
     let doubled = scene::directions::homogeneity(&scene.probes);
     assert_eq!(doubled.len(), 1);
     let r = rows.iter().find(|r| r.index == doubled[0].index).unwrap();
-    let share = probe::probes::sym(&r.plastic_strain().unwrap()).norm()
+    let share = plasticity::Sym2::from_array(r.plastic_strain().unwrap()).norm()
         / Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy).norm();
     assert!(
         (h - 1.0).abs() < share,

@@ -107,7 +107,7 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
         .iter()
         .filter(|&&k| !rattler[c.a()[k] as usize] && !rattler[c.b()[k] as usize])
         .count();
-    let fabric = Sym2::new(phi[0], phi[1], phi[2]);
+    let fabric = Sym2::from_array(phi);
     let (f1, f2) = fabric.principal_values();
     Summary {
         porosity: 1.0 - state.discs.solid_area() / h.det(),

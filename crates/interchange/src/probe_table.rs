@@ -22,7 +22,7 @@ use anyhow::{Context, Result, bail};
 use loading::StateRecord;
 use plasticity::flow::Compliance;
 use plasticity::{StressBasis, Sym2};
-use probe::probes::{self, Checks, ProbeRow};
+use probe::probes::{self, Checks, ProbeRow, RowParts};
 use run_folder::RunDir;
 use run_folder::{File, read_csv, write_csv, write_json};
 use serde::{Deserialize, Serialize};
@@ -257,51 +257,25 @@ fn probe_row(
     deps_e: Sym2,
     converged: bool,
 ) -> ProbeRow {
-    let a = |s: &Sym2| [s.xx, s.yy, s.xy];
-    let (ds, de, dee) = (a(&dsig), a(&deps), a(&deps_e));
-    let dp = [0, 1, 2].map(|k| de[k] - dee[k]);
     let c = basis.components(&dsig);
     let size = (c.d * c.d + c.s * c.s + c.q * c.q).sqrt();
-    let elevation = (c.q / size).clamp(-1.0, 1.0).asin().to_degrees();
-    let azimuth = c.s.atan2(c.d).to_degrees().rem_euclid(360.0);
-    let (fd, fp) = (basis.components(&deps), basis.components(&probes::sym(&dp)));
-    ProbeRow {
-        index,
-        ring: 0,
-        elevation_deg: elevation,
-        azimuth_deg: azimuth,
-        target_dsig_xx: ds[0],
-        target_dsig_yy: ds[1],
-        target_dsig_xy: ds[2],
-        dsig_xx: ds[0],
-        dsig_yy: ds[1],
-        dsig_xy: ds[2],
-        deps_xx: de[0],
-        deps_yy: de[1],
-        deps_xy: de[2],
-        deps_e_xx: Some(dee[0]),
-        deps_e_yy: Some(dee[1]),
-        deps_e_xy: Some(dee[2]),
-        deps_p_xx: Some(dp[0]),
-        deps_p_yy: Some(dp[1]),
-        deps_p_xy: Some(dp[2]),
-        dsig_e_xx: None,
-        dsig_e_yy: None,
-        dsig_e_xy: None,
-        steps: 0,
-        steps_elastic: None,
-        converged,
-        converged_elastic: None,
-        dsig_d: Some(c.d),
-        dsig_s: Some(c.s),
-        dsig_q: Some(c.q),
-        deps_d: Some(fd.d),
-        deps_s: Some(fd.s),
-        deps_q: Some(fd.q),
-        deps_p_d: Some(fp.d),
-        deps_p_s: Some(fp.s),
-        deps_p_q: Some(fp.q),
-    }
+    let ds = dsig.to_array();
+    ProbeRow::new(
+        RowParts {
+            index,
+            ring: 0,
+            elevation_deg: (c.q / size).clamp(-1.0, 1.0).asin().to_degrees(),
+            azimuth_deg: c.s.atan2(c.d).to_degrees().rem_euclid(360.0),
+            target: ds,
+            dsigma: ds,
+            deps: deps.to_array(),
+            deps_e: Some(deps_e.to_array()),
+            twin: None,
+            steps: 0,
+            converged,
+        },
+        basis,
+    )
 }
 
 /// The states and probe tables of `rows` (read from `path`) in our

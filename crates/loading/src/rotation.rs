@@ -206,19 +206,14 @@ impl Outcome {
 /// The states a scene rotates: those of `records` named by
 /// `rotation.states`, or every stored state (never the isotropic one).
 pub fn rotated_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
-    let names = if scene.rotation.states.is_empty() {
-        scene.state_names()
-    } else {
-        scene.rotation.states.clone()
-    };
+    let names = scene.named_or_all(&scene.rotation.states);
     records.iter().filter(|r| names.contains(&r.name)).collect()
 }
 
 /// `angle` (radians) as degrees within ±90° of `near_deg` (principal axes
 /// are lines: an angle is defined modulo 180°).
 fn axis_near(angle: f64, near_deg: f64) -> f64 {
-    let d = (angle.to_degrees() - near_deg).rem_euclid(180.0);
-    near_deg + if d > 90.0 { d - 180.0 } else { d }
+    near_deg + plasticity::tensor::axial_difference_deg(angle.to_degrees(), near_deg)
 }
 
 fn row(
@@ -500,11 +495,7 @@ pub fn rotate(
         return Err(StageError::MissingState(format!(
             "{} holds none of the states to rotate ({:?}): run `noncoax prepare` first",
             run.root().display(),
-            if scene.rotation.states.is_empty() {
-                scene.state_names()
-            } else {
-                scene.rotation.states.clone()
-            }
+            scene.named_or_all(&scene.rotation.states)
         )));
     }
     let total = states.len() * (angles(&scene.rotation).0.len() - 1);

@@ -79,6 +79,16 @@ impl Sym2 {
         Sym2 { xx, yy, xy }
     }
 
+    /// The tensor of `[xx, yy, xy]`, as the run folder's files store it.
+    pub const fn from_array(a: [f64; 3]) -> Sym2 {
+        Sym2::new(a[0], a[1], a[2])
+    }
+
+    /// `[xx, yy, xy]`, as the run folder's files store it.
+    pub const fn to_array(&self) -> [f64; 3] {
+        [self.xx, self.yy, self.xy]
+    }
+
     /// From a Mandel vector `[A11, A22, √2·A12]`.
     pub fn from_mandel(m: Mandel) -> Sym2 {
         Sym2::new(m.0[0], m.0[1], m.0[2] / SQRT_2)
@@ -274,6 +284,20 @@ pub fn axis_angle_between(a: &Sym2, b: &Sym2) -> Option<f64> {
     } else {
         d
     })
+}
+
+/// `a − b` for angles of axes in degrees (an axis is a line: its angle is
+/// defined modulo 180°), in `(−90°, 90°]`.
+///
+/// ```
+/// use plasticity::tensor::axial_difference_deg;
+/// assert_eq!(axial_difference_deg(89.0, -89.0), -2.0);
+/// assert_eq!(axial_difference_deg(10.0, 190.0), 0.0);
+/// assert_eq!(axial_difference_deg(0.0, 90.0), 90.0);
+/// ```
+pub fn axial_difference_deg(a: f64, b: f64) -> f64 {
+    let w = (a - b).rem_euclid(180.0);
+    if w > 90.0 { w - 180.0 } else { w }
 }
 
 impl From<Sym2> for nalgebra::Matrix2<f64> {

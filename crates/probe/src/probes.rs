@@ -131,29 +131,11 @@ pub struct StaticProbe {
     pub fell_back: bool,
 }
 
-fn arr(a: &Sym2) -> [f64; 3] {
-    [a.xx, a.yy, a.xy]
-}
-
-/// Tensor of `[xx, yy, xy]`.
-pub fn sym(a: &[f64; 3]) -> Sym2 {
-    Sym2::new(a[0], a[1], a[2])
-}
-
 /// The states a scene probes: those of `records` named by `probes.states`
 /// (which may include the compacted state `iso`), or all stored ones.
 pub fn probed_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
-    let names = scene.state_names();
-    records
-        .iter()
-        .filter(|r| {
-            if scene.probes.states.is_empty() {
-                names.contains(&r.name)
-            } else {
-                scene.probes.states.contains(&r.name)
-            }
-        })
-        .collect()
+    let names = scene.named_or_all(&scene.probes.states);
+    records.iter().filter(|r| names.contains(&r.name)).collect()
 }
 
 /// Every probe run of the scene for the given states, in a fixed order.
@@ -338,9 +320,9 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, S
         substeps: scene.probes.static_substeps,
         ..Default::default()
     };
-    let r = statics::stress_increment(&a.state, &a.cell.h, arr(&target), &opts)
+    let r = statics::stress_increment(&a.state, &a.cell.h, target.to_array(), &opts)
         .map_err(|e| StageError::Scene(format!("state {} has no static probe: {e}", task.state)))?;
-    let dsigma = sym(&r.dsigma);
+    let dsigma = Sym2::from_array(r.dsigma);
     let pressure = sigma0.pressure().abs();
     let miss = dsigma - target;
     let stress_error = [miss.xx, miss.yy, miss.xy]
@@ -350,8 +332,8 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, S
         / pressure;
     Ok(ProbeResult {
         task: task.clone(),
-        sigma0: arr(&sigma0),
-        target: arr(&target),
+        sigma0: sigma0.to_array(),
+        target: target.to_array(),
         dsigma: r.dsigma,
         deps: r.deps,
         steps: 0,
@@ -393,10 +375,10 @@ fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, 
     let sigma1 = a.servo.stress().expect("probes are stress controlled");
     Ok(ProbeResult {
         task: task.clone(),
-        sigma0: arr(&sigma0),
-        target: arr(&target),
-        dsigma: arr(&(sigma1 - sigma0)),
-        deps: arr(&a.strain()),
+        sigma0: sigma0.to_array(),
+        target: target.to_array(),
+        dsigma: (sigma1 - sigma0).to_array(),
+        deps: a.strain().to_array(),
         steps: out.steps,
         // A null probe runs for its fixed duration by design.
         converged: out.converged || task.kind == Kind::Null,
@@ -570,7 +552,92 @@ pub struct ProbeRow {
     pub deps_p_q: Option<f64>,
 }
 
+/// What a row of the probe table is made of; [`ProbeRow::new`] derives the
+/// plastic strain and the frame columns from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowParts {
+    /// Direction index.
+    pub index: usize,
+    /// Ring number.
+    pub ring: usize,
+    /// Elevation `φ` (degrees).
+    pub elevation_deg: f64,
+    /// Azimuth `θ` (degrees).
+    pub azimuth_deg: f64,
+    /// Target `dσ`, `[xx, yy, xy]`.
+    pub target: [f64; 3],
+    /// Achieved `dσ` of the total run.
+    pub dsigma: [f64; 3],
+    /// Total strain `dε`.
+    pub deps: [f64; 3],
+    /// Elastic strain `dε_e`, where known.
+    pub deps_e: Option<[f64; 3]>,
+    /// The elastic twin's achieved `dσ`, steps and convergence, where run.
+    pub twin: Option<([f64; 3], u64, bool)>,
+    /// Steps of the total run.
+    pub steps: u64,
+    /// The total run reached equilibrium.
+    pub converged: bool,
+}
+
 impl ProbeRow {
+    /// The row of `parts`: the plastic strain `dε − dε_e` where the elastic
+    /// strain is known, and the achieved `dσ`, `dε` and `dε_p` on the frame
+    /// `basis` of the state's stress.
+    pub fn new(parts: RowParts, basis: &StressBasis) -> ProbeRow {
+        let RowParts {
+            target,
+            dsigma,
+            deps,
+            deps_e,
+            twin,
+            ..
+        } = parts;
+        let frame = |a: &[f64; 3]| basis.components(&Sym2::from_array(*a));
+        let de_p = deps_e.map(|de| [0, 1, 2].map(|k| deps[k] - de[k]));
+        let ds_e = twin.map(|t| t.0);
+        let ds_f = frame(&dsigma);
+        let de_f = frame(&deps);
+        let dp_f = de_p.map(|p| frame(&p));
+        ProbeRow {
+            index: parts.index,
+            ring: parts.ring,
+            elevation_deg: parts.elevation_deg,
+            azimuth_deg: parts.azimuth_deg,
+            target_dsig_xx: target[0],
+            target_dsig_yy: target[1],
+            target_dsig_xy: target[2],
+            dsig_xx: dsigma[0],
+            dsig_yy: dsigma[1],
+            dsig_xy: dsigma[2],
+            deps_xx: deps[0],
+            deps_yy: deps[1],
+            deps_xy: deps[2],
+            deps_e_xx: deps_e.map(|v| v[0]),
+            deps_e_yy: deps_e.map(|v| v[1]),
+            deps_e_xy: deps_e.map(|v| v[2]),
+            deps_p_xx: de_p.map(|v| v[0]),
+            deps_p_yy: de_p.map(|v| v[1]),
+            deps_p_xy: de_p.map(|v| v[2]),
+            dsig_e_xx: ds_e.map(|v| v[0]),
+            dsig_e_yy: ds_e.map(|v| v[1]),
+            dsig_e_xy: ds_e.map(|v| v[2]),
+            steps: parts.steps,
+            steps_elastic: twin.map(|t| t.1),
+            converged: parts.converged,
+            converged_elastic: twin.map(|t| t.2),
+            dsig_d: Some(ds_f.d),
+            dsig_s: Some(ds_f.s),
+            dsig_q: Some(ds_f.q),
+            deps_d: Some(de_f.d),
+            deps_s: Some(de_f.s),
+            deps_q: Some(de_f.q),
+            deps_p_d: dp_f.map(|c| c.d),
+            deps_p_s: dp_f.map(|c| c.s),
+            deps_p_q: dp_f.map(|c| c.q),
+        }
+    }
+
     /// The elastic strain `[xx, yy, xy]`, if the probe has an elastic twin.
     pub fn elastic_strain(&self) -> Option<[f64; 3]> {
         Some([self.deps_e_xx?, self.deps_e_yy?, self.deps_e_xy?])
@@ -605,9 +672,8 @@ pub fn gather_state(
         .iter()
         .find(|r| r.name == state)
         .ok_or_else(|| StageError::MissingState(format!("no state {state} in states.json")))?;
-    let basis = probe_basis(&sym(&record.sigma), scene)
+    let basis = probe_basis(&Sym2::from_array(record.sigma), scene)
         .map_err(|e| StageError::Scene(format!("state {state} has no probe frame: {e}")))?;
-    let frame = |a: &[f64; 3]| basis.components(&sym(a));
     let mut rows = Vec::new();
     for d in directions::selected(&scene.probes) {
         let task = |twin| Task {
@@ -623,51 +689,25 @@ pub fn gather_state(
             None
         };
         let de_e = match elastic {
-            Some(c) => Some(arr(&c.apply(&sym(&t.dsigma)))),
+            Some(c) => Some(c.apply(&Sym2::from_array(t.dsigma)).to_array()),
             None => e.as_ref().map(|e| e.deps),
         };
-        let ds_e = e.as_ref().map(|e| e.dsigma);
-        let de_p = de_e.map(|de| [0, 1, 2].map(|k| t.deps[k] - de[k]));
-        let ds_f = frame(&t.dsigma);
-        let de_f = frame(&t.deps);
-        let dp_f = de_p.map(|p| frame(&p));
-        rows.push(ProbeRow {
-            index: d.index,
-            ring: d.ring,
-            elevation_deg: d.elevation_deg,
-            azimuth_deg: d.azimuth_deg,
-            target_dsig_xx: t.target[0],
-            target_dsig_yy: t.target[1],
-            target_dsig_xy: t.target[2],
-            dsig_xx: t.dsigma[0],
-            dsig_yy: t.dsigma[1],
-            dsig_xy: t.dsigma[2],
-            deps_xx: t.deps[0],
-            deps_yy: t.deps[1],
-            deps_xy: t.deps[2],
-            deps_e_xx: de_e.map(|v| v[0]),
-            deps_e_yy: de_e.map(|v| v[1]),
-            deps_e_xy: de_e.map(|v| v[2]),
-            deps_p_xx: de_p.map(|v| v[0]),
-            deps_p_yy: de_p.map(|v| v[1]),
-            deps_p_xy: de_p.map(|v| v[2]),
-            dsig_e_xx: ds_e.map(|v| v[0]),
-            dsig_e_yy: ds_e.map(|v| v[1]),
-            dsig_e_xy: ds_e.map(|v| v[2]),
-            steps: t.steps,
-            steps_elastic: e.as_ref().map(|e| e.steps),
-            converged: t.converged,
-            converged_elastic: e.as_ref().map(|e| e.converged),
-            dsig_d: Some(ds_f.d),
-            dsig_s: Some(ds_f.s),
-            dsig_q: Some(ds_f.q),
-            deps_d: Some(de_f.d),
-            deps_s: Some(de_f.s),
-            deps_q: Some(de_f.q),
-            deps_p_d: dp_f.map(|c| c.d),
-            deps_p_s: dp_f.map(|c| c.s),
-            deps_p_q: dp_f.map(|c| c.q),
-        });
+        rows.push(ProbeRow::new(
+            RowParts {
+                index: d.index,
+                ring: d.ring,
+                elevation_deg: d.elevation_deg,
+                azimuth_deg: d.azimuth_deg,
+                target: t.target,
+                dsigma: t.dsigma,
+                deps: t.deps,
+                deps_e: de_e,
+                twin: e.as_ref().map(|e| (e.dsigma, e.steps, e.converged)),
+                steps: t.steps,
+                converged: t.converged,
+            },
+            &basis,
+        ));
     }
     write_csv(&run.probe_csv(state), &rows)?;
     Ok(rows)
@@ -736,7 +776,7 @@ pub fn basic_checks(
     state: &str,
     rows: &[ProbeRow],
 ) -> Result<BasicChecks, StageError> {
-    let norm = |a: &[f64; 3]| sym(a).norm();
+    let norm = |a: &[f64; 3]| Sym2::from_array(*a).norm();
     let mut ratios = Vec::new();
     for d in directions::homogeneity(&scene.probes) {
         let single = rows.iter().find(|r| r.index == d.index);

@@ -365,7 +365,7 @@ fn relative(a: &[f64; 3], b: &[f64; 3]) -> f64 {
 
 /// The stress `a + b` of two tensors as `[xx, yy, xy]`.
 fn sum(a: &[f64; 3], b: &[f64; 3]) -> Sym2 {
-    probes::sym(a) + probes::sym(b)
+    Sym2::from_array(*a) + Sym2::from_array(*b)
 }
 
 #[test]

@@ -197,7 +197,7 @@ pub fn unloading(d: &RunData) -> Result<Option<Pair>> {
             total += de.norm();
             stat += (de - c.apply(&ds)).norm();
             match (r.steps_elastic, r.plastic_strain()) {
-                (Some(_), Some(p)) => twins += plasticity::Sym2::new(p[0], p[1], p[2]).norm(),
+                (Some(_), Some(p)) => twins += plasticity::Sym2::from_array(p).norm(),
                 _ => have_twins = false,
             }
         }

@@ -301,7 +301,7 @@ pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {
         .collect::<Result<_>>()?;
     Ok(ProbeSet::new(
         record.name.clone(),
-        probe::probes::sym(&record.sigma),
+        Sym2::from_array(record.sigma),
         samples,
     ))
 }

@@ -27,6 +27,7 @@ use baselines::DoubleShearing;
 use baselines::Model;
 use loading::rotation::RotationRow;
 use plasticity::path::{EtaTable, MaterialAt, PathPoint, integrate, step_non_coaxiality};
+use plasticity::tensor::axial_difference_deg;
 use plasticity::{
     Components, ElasticCompliance, ElastoPlastic, NonCoaxialRule, StrainIncrement, StressBasis,
     Sym2,
@@ -356,12 +357,6 @@ pub fn window_psi(s: &RotatedState, i: usize, deps: impl Fn(usize) -> Sym2) -> O
     let sum = (start + 1..=i).map(deps).fold(Sym2::ZERO, |a, b| a + b);
     step_non_coaxiality(&sum, &s.rows[start].sigma(), &s.rows[i].sigma()).map(|p| -p.to_degrees())
 }
-/// `a − b` for angles of axes (degrees, defined modulo 180°), in
-/// `(−90°, 90°]`.
-pub fn axial_difference(a: f64, b: f64) -> f64 {
-    let w = (a - b).rem_euclid(180.0);
-    if w > 90.0 { w - 180.0 } else { w }
-}
 /// Mean and standard deviation of angles of axes (degrees, modulo 180°):
 /// those of the doubled angles, halved, so that −89° and 89° average to
 /// 90°, not 0°.
@@ -474,7 +469,7 @@ pub fn metrics(s: &RotatedState) -> StateMetrics {
                 .zip(&dem_psi)
                 .map(|(i, d)| {
                     let m = i.and_then(|i| window_psi(s, i, |j| p.points[j].deps.plastic))?;
-                    Some(axial_difference(m, (*d)?))
+                    Some(axial_difference_deg(m, (*d)?))
                 })
                 .collect(),
         })

@@ -1244,6 +1244,17 @@ impl Scene {
             .map(|&eta| state_name(eta))
             .collect()
     }
+
+    /// The states a stage names (`probes.states`, `rotation.states`), or,
+    /// where it names none, every state the scene stores
+    /// ([`Scene::state_names`]).
+    pub fn named_or_all(&self, names: &[String]) -> Vec<String> {
+        if names.is_empty() {
+            self.state_names()
+        } else {
+            names.to_vec()
+        }
+    }
 }
 
 /// The name of the state stored at ratio `eta`: `eta` and the ratio in

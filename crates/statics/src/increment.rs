@@ -433,9 +433,7 @@ pub fn stress_increment(
     let accept = opts.accept * mean(&|l| l.f_n);
     drop(start);
     let m = opts.substeps.max(1);
-    let target = plasticity::Sym2::new(dsigma[0], dsigma[1], dsigma[2])
-        .mandel()
-        .0;
+    let target = plasticity::Sym2::from_array(dsigma).mandel().0;
 
     let mut outcome = Outcome::Converged;
     let mut failed = None;

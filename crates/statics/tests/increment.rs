@@ -581,7 +581,7 @@ fn the_response_is_linear_where_no_branch_changes() {
     forces_from_geometry(&mut a);
     let t = elastic_tensor(&a.state, &a.cell.h, 1.0).unwrap();
     let ds = [2.0e-7, -1.1e-7, 1.3e-7];
-    let elastic = t.compliance.apply(&Sym2::new(ds[0], ds[1], ds[2]));
+    let elastic = t.compliance.apply(&Sym2::from_array(ds));
     let want = [elastic.xx, elastic.yy, elastic.xy];
     let o = opts(f64::INFINITY, 4, true);
     let r1 = run(&a, ds, o);

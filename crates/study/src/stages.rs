@@ -114,7 +114,7 @@ fn twin_distance(c: &Compliance, rows: &[probe::probes::ProbeRow]) -> Option<f64
             let e = r.elastic_strain()?;
             Some((
                 Sym2::new(r.dsig_e_xx?, r.dsig_e_yy?, r.dsig_e_xy?),
-                Sym2::new(e[0], e[1], e[2]),
+                Sym2::from_array(e),
             ))
         })
         .unzip();
