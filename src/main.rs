@@ -5,14 +5,14 @@
 use interchange::probe_table as external;
 use interchange::{export, import};
 use scene::Loaded;
-use scene::sweep::{DEFAULT_PLAN, Plan};
+use scene::sweep::Plan;
 use study::set::{self, Done, RunSet};
-use study::{ensemble, slurm, sweep};
+use study::{slurm, sweep};
 
 use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, CommandFactory, Parser, Subcommand, ValueEnum};
 use run_folder::RunDir;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
 #[command(
@@ -61,6 +61,67 @@ impl SceneArgs {
     fn scene(&self) -> &str {
         self.scene_positional.as_deref().unwrap_or(&self.scene)
     }
+}
+
+/// `noncoax import`'s arguments.
+#[derive(Args)]
+struct ImportArgs {
+    /// The file.
+    file: PathBuf,
+    /// Its format (default: from the extension, .csv, .data or .lmp,
+    /// .txt).
+    #[arg(long, value_enum)]
+    format: Option<interchange::Format>,
+    /// What the packing becomes.
+    #[arg(long = "as", value_enum, default_value_t = import::ImportAs::State)]
+    as_: import::ImportAs,
+    /// The scene whose contact law, friction and stages the run takes
+    /// (embedded name or TOML file); its disc count and radius range are
+    /// replaced by the file's.
+    #[arg(long, value_name = "SCENE", default_value = "default")]
+    scene: String,
+    /// The new run folder.
+    #[arg(long, value_name = "RUN")]
+    out: PathBuf,
+    /// The largest overlap accepted, as a fraction of the smaller radius
+    /// of the pair.
+    #[arg(long, default_value_t = import::Tolerances::default().overlap)]
+    overlap_tol: f64,
+    /// The largest pressure of the imported overlaps accepted, as a
+    /// multiple of the scene's p0 at its k̄ (above it the units differ).
+    #[arg(long, default_value_t = import::Tolerances::default().pressure)]
+    pressure_tol: f64,
+    /// The stress the imported state relaxes at, `XX,YY,XY` (tension
+    /// positive, the file's frame, the scene's units); default: the
+    /// file's (the CSV export's `# stress` line), else that of the
+    /// imported contact forces.
+    #[arg(long, value_name = "XX,YY,XY", allow_hyphen_values = true)]
+    stress: Option<String>,
+}
+
+/// `noncoax bench`'s arguments.
+#[derive(Args)]
+struct BenchArgs {
+    /// Discs.
+    #[arg(long, default_value_t = 16000)]
+    n: usize,
+    /// Steps to time.
+    #[arg(long, default_value_t = 2000)]
+    steps: u64,
+    /// Also time one thread in the same process and report the ratio.
+    #[arg(long)]
+    baseline: bool,
+    /// Print one JSON line.
+    #[arg(long)]
+    json: bool,
+    /// What each step measures.
+    #[arg(long, value_enum, default_value_t = Measure::Plain)]
+    request: Measure,
+    /// Time the static elastic solve of the packing (the network's
+    /// tangent, its factorizations and the condensation, on one core)
+    /// instead of steps.
+    #[arg(long)]
+    elastic: bool,
 }
 
 /// Another code's probe table for `fit --probes` (docs/import.md).
@@ -178,39 +239,7 @@ enum Command {
     /// RUN/scene.toml and RUN/import.bin, which `prepare` compacts and
     /// loads (`--as packing`) or relaxes at its own stress as the state
     /// `imported` (`--as state`).
-    Import {
-        /// The file.
-        file: PathBuf,
-        /// Its format (default: from the extension, .csv, .data or .lmp,
-        /// .txt).
-        #[arg(long, value_enum)]
-        format: Option<interchange::Format>,
-        /// What the packing becomes.
-        #[arg(long = "as", value_enum, default_value_t = import::ImportAs::State)]
-        as_: import::ImportAs,
-        /// The scene whose contact law, friction and stages the run takes
-        /// (embedded name or TOML file); its disc count and radius range are
-        /// replaced by the file's.
-        #[arg(long, value_name = "SCENE", default_value = "default")]
-        scene: String,
-        /// The new run folder.
-        #[arg(long, value_name = "RUN")]
-        out: PathBuf,
-        /// The largest overlap accepted, as a fraction of the smaller radius
-        /// of the pair.
-        #[arg(long, default_value_t = import::Tolerances::default().overlap)]
-        overlap_tol: f64,
-        /// The largest pressure of the imported overlaps accepted, as a
-        /// multiple of the scene's p0 at its k̄ (above it the units differ).
-        #[arg(long, default_value_t = import::Tolerances::default().pressure)]
-        pressure_tol: f64,
-        /// The stress the imported state relaxes at, `XX,YY,XY` (tension
-        /// positive, the file's frame, the scene's units); default: the
-        /// file's (the CSV export's `# stress` line), else that of the
-        /// imported contact forces.
-        #[arg(long, value_name = "XX,YY,XY", allow_hyphen_values = true)]
-        stress: Option<String>,
-    },
+    Import(ImportArgs),
     /// Compare two runs probed on the same states, probe by probe and fit
     /// by fit (total, elastic and plastic strains; K1, K2, M̂1, N̂1; the
     /// elastic compliance): DIR/comparison.md, comparison.json,
@@ -229,28 +258,7 @@ enum Command {
     },
     /// Measure engine throughput on a dense packing (particle-steps per
     /// second), on `--threads` threads (default 1: the serial engine).
-    Bench {
-        /// Discs.
-        #[arg(long, default_value_t = 16000)]
-        n: usize,
-        /// Steps to time.
-        #[arg(long, default_value_t = 2000)]
-        steps: u64,
-        /// Also time one thread in the same process and report the ratio.
-        #[arg(long)]
-        baseline: bool,
-        /// Print one JSON line.
-        #[arg(long)]
-        json: bool,
-        /// What each step measures.
-        #[arg(long, value_enum, default_value_t = Measure::Plain)]
-        request: Measure,
-        /// Time the static elastic solve of the packing (the network's
-        /// tangent, its factorizations and the condensation, on one core)
-        /// instead of steps.
-        #[arg(long)]
-        elastic: bool,
-    },
+    Bench(BenchArgs),
     /// Sweep the accuracy knobs of a scene over several seeds and tabulate
     /// cost against accuracy (resumes).
     Tradeoff {
@@ -303,227 +311,6 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
-    if let Some(n) = cli.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .context("setting up the thread pool")?;
-    }
-    match cli.command {
-        Command::Study(args) => study(&args),
-        Command::Prepare(args) => {
-            let (loaded, set) = open_set(&args)?;
-            warn_loading_rate(&loaded);
-            let prepared = set::prepare(&set).context("prepare")?;
-            print_prepared(&set, &prepared);
-            Ok(())
-        }
-        Command::Probe { run, task: None } => {
-            let set = RunSet::open(&run)?;
-            for_each(&set, &set::probe(&set)?, |c| print_checks(c));
-            Ok(())
-        }
-        Command::Probe { run, task: Some(i) } => {
-            let ran = slurm::run_batch(&RunSet::open(&run)?, i)?;
-            println!("task {i}: ran {ran} probe runs");
-            Ok(())
-        }
-        Command::Slurm { command } => slurm(command),
-        Command::Fit { run, table } => {
-            if let Some(probes) = &table.probes {
-                let loaded = scene::load_scene(&table.scene)?;
-                let convention = external::Convention {
-                    stress: table.stress_sign,
-                    strain: table.strain_sign,
-                    shear: table.shear,
-                };
-                let states = external::write_run(
-                    probes,
-                    table.compliance.as_deref(),
-                    &convention,
-                    &loaded,
-                    &RunDir::new(&run),
-                )?;
-                println!(
-                    "{}: {} states from {}",
-                    run.display(),
-                    states.len(),
-                    probes.display()
-                );
-            }
-            let set = RunSet::open(&run)?;
-            for_each(&set, &set::fit(&set)?, |f| print_fits(f));
-            Ok(())
-        }
-        Command::Rotate { run } => {
-            let set = RunSet::open(&run)?;
-            for_each(&set, &set::rotate(&set)?, |r| print_rotations(r));
-            Ok(())
-        }
-        Command::Report { run } => {
-            let set = RunSet::open(&run)?;
-            let r = set::report(&set)?;
-            print_ensemble(&set)?;
-            print_report(&r);
-            Ok(())
-        }
-        Command::Compare { a, b, out, labels } => {
-            let Some((la, lb)) = labels.split_once(',') else {
-                anyhow::bail!("--labels {labels}: give two names as A,B");
-            };
-            let c = report::compare::write(&RunDir::new(a), &RunDir::new(b), (la, lb), &out)?;
-            for s in &c.states {
-                println!(
-                    "{:>8}  {} probes  K1 {lb}/{la} {:.3}  K2 {:.3}  M1 Δ {:.3}  plastic strain rms {:.3}  elastic {:.3}",
-                    s.state,
-                    s.paired,
-                    s.k1_ratio,
-                    s.k2_ratio,
-                    s.m1_difference,
-                    s.plastic.relative_rms,
-                    s.elastic.relative_rms
-                );
-            }
-            println!("{}", out.join("comparison.md").display());
-            Ok(())
-        }
-        Command::Export {
-            run,
-            state,
-            format,
-            out,
-        } => {
-            let run = RunDir::new(run);
-            let out = out.unwrap_or_else(|| export::default_path(&run, &state, format));
-            export::export(&run, &state, format, &out)?;
-            println!("{}", out.display());
-            Ok(())
-        }
-        Command::Import {
-            file,
-            format,
-            as_,
-            scene,
-            out,
-            overlap_tol,
-            pressure_tol,
-            stress,
-        } => {
-            let format = match format {
-                Some(f) => f,
-                None => interchange::Format::of_path(&file)?,
-            };
-            let loaded = scene::load_scene(&scene)?;
-            let stress = stress.as_deref().map(stress_option).transpose()?;
-            let tol = import::Tolerances {
-                overlap: overlap_tol,
-                pressure: pressure_tol,
-                stress,
-                ..import::Tolerances::default()
-            };
-            let run = RunDir::new(&out);
-            let done = import::import(&file, format, &loaded.scene, as_, &run, &tol)?;
-            let c = &done.checked;
-            println!(
-                "{}: {} discs, {} contacts, largest overlap {:.3e} of a radius, p = {:.3e}·k̄ (tangential forces start at zero)",
-                file.display(),
-                done.scene.packing.n,
-                c.contacts,
-                c.max_overlap,
-                c.p_over_kbar
-            );
-            if as_ == import::ImportAs::State {
-                let t = c.target;
-                println!(
-                    "relaxes at {} stress [{:.6e}, {:.6e}, {:.6e}] (xx, yy, xy)",
-                    c.target_from, t.xx, t.yy, t.xy
-                );
-            }
-            println!(
-                "{}: next `noncoax prepare {} --out {}`",
-                run.root().display(),
-                run.scene().display(),
-                run.root().display()
-            );
-            Ok(())
-        }
-        Command::Bench {
-            n,
-            steps,
-            baseline,
-            json,
-            request,
-            elastic,
-        } => {
-            if elastic {
-                return bench_elastic(n, json);
-            }
-            bench(
-                n,
-                steps,
-                cli.threads.unwrap_or(1),
-                baseline,
-                json,
-                request.request(),
-            )
-        }
-        Command::Tradeoff { plan, out } => {
-            let plan = match plan {
-                Some(p) => {
-                    let text = std::fs::read_to_string(&p)
-                        .with_context(|| format!("reading {}", p.display()))?;
-                    Plan::from_toml(&text, &p.display().to_string())?
-                }
-                None => Plan::from_toml(DEFAULT_PLAN, "(embedded)")?,
-            };
-            let rows = sweep::tradeoff(&plan, &out)?;
-            println!(
-                "{} settings; table in {}",
-                rows.len(),
-                out.join("tradeoff.md").display()
-            );
-            Ok(())
-        }
-        Command::Scene {
-            print,
-            list,
-            markdown,
-        } => {
-            if let Some(name) = print {
-                print!("{}", scene::loaded::scene_listing(&name)?);
-            } else if list {
-                print!("{}", scene::loaded::scene_list()?);
-            } else if markdown {
-                print!("{}", scene::loaded::scene_reference()?);
-            }
-            Ok(())
-        }
-        Command::Completions { shell } => {
-            clap_complete::generate(
-                shell,
-                &mut Cli::command(),
-                "noncoax",
-                &mut std::io::stdout(),
-            );
-            Ok(())
-        }
-        Command::Man { out: None } => {
-            clap_mangen::Man::new(Cli::command())
-                .render(&mut std::io::stdout())
-                .context("writing the man page")?;
-            Ok(())
-        }
-        Command::Man { out: Some(dir) } => {
-            std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-            clap_mangen::generate_to(Cli::command(), &dir)
-                .with_context(|| format!("writing the man pages into {}", dir.display()))?;
-            println!("{}", dir.display());
-            Ok(())
-        }
-    }
-}
-
 #[derive(Subcommand)]
 enum SlurmCommand {
     /// Write the job-array plan and sbatch script of a prepared run.
@@ -566,132 +353,10 @@ enum SlurmCommand {
     },
 }
 
-fn slurm(command: SlurmCommand) -> Result<()> {
-    match command {
-        SlurmCommand::Plan {
-            run,
-            batch,
-            partition,
-            time,
-            max_parallel,
-            submit,
-            core_rate,
-            steps_per_run,
-        } => {
-            let set = RunSet::open(&run)?;
-            {
-                let p = slurm::predict(&set, batch, core_rate, steps_per_run)?;
-                println!(
-                    "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
-                    p.runs,
-                    p.tasks,
-                    p.steps_per_run,
-                    p.steps_from,
-                    p.discs,
-                    p.particle_steps,
-                    p.core_hours,
-                    p.core_rate / 1e6,
-                    p.task_hours
-                );
-            }
-            let script = slurm::plan(
-                &set,
-                &slurm::ScriptOptions {
-                    batch,
-                    partition,
-                    time,
-                    max_parallel,
-                },
-            )?;
-            println!("wrote {}", script.display());
-            if submit {
-                let out = std::process::Command::new("sbatch")
-                    .arg(&script)
-                    .output()
-                    .context("running sbatch (is Slurm installed?)")?;
-                if !out.status.success() {
-                    anyhow::bail!("sbatch failed: {}", String::from_utf8_lossy(&out.stderr));
-                }
-                print!("{}", String::from_utf8_lossy(&out.stdout));
-            } else {
-                println!("submit with: sbatch {}", script.display());
-            }
-            Ok(())
-        }
-        SlurmCommand::Status { run, json } => {
-            let s = slurm::status(&RunSet::open(&run)?)?;
-            if json {
-                println!("{}", serde_json::to_string(&s)?);
-                return Ok(());
-            }
-            println!(
-                "{}/{} array tasks done, {}/{} probe runs",
-                s.tasks_done, s.tasks, s.runs_done, s.runs
-            );
-            Ok(())
-        }
-    }
-}
-
-/// `--stress XX,YY,XY` as a tensor.
-fn stress_option(text: &str) -> Result<plasticity::Sym2> {
-    let v: Vec<f64> = text
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| anyhow::anyhow!("--stress {text}: give three numbers, XX,YY,XY"))?;
-    let [xx, yy, xy] = v[..] else {
-        anyhow::bail!("--stress {text}: give three numbers, XX,YY,XY");
-    };
-    Ok(plasticity::Sym2::new(xx, yy, xy))
-}
-
-fn run_dir(scene: &scene::Scene, out: Option<PathBuf>) -> RunDir {
-    RunDir::new(out.unwrap_or_else(|| PathBuf::from("runs").join(&scene.name)))
-}
-
 fn warn_loading_rate(loaded: &Loaded) {
     if let Some(w) = loaded.scene.loading_rate_warning() {
         eprintln!("warning: {w}");
     }
-}
-
-/// The run set of `study` and `prepare`: the ensemble of the seeds of
-/// `--seeds` or the scene's `seeds` (in `--out`, default
-/// `runs/<name>-ensemble`), else the single run (in `--out`, default
-/// `runs/<name>`), with the states of `--states-from` linked in.
-fn open_set(args: &SceneArgs) -> Result<(Loaded, RunSet)> {
-    let loaded = scene::load_scene(args.scene())?;
-    if let Some(seeds) = ensemble::seeds_of(&loaded.scene, args.seeds.as_deref())? {
-        let root = args.out.clone().unwrap_or_else(|| {
-            PathBuf::from("runs").join(format!("{}-ensemble", loaded.scene.name))
-        });
-        let ens = ensemble::Ensemble::create(&loaded, &seeds, &root)?;
-        return Ok((loaded, RunSet::of_ensemble(&ens)));
-    }
-    let run = run_dir(&loaded.scene, args.out.clone());
-    let set = RunSet::single(&loaded, &run)?;
-    share_states(&loaded, args, &run)?;
-    Ok((loaded, set))
-}
-
-/// `--states-from`: link the prepared states of another run into the run
-/// folder, where its scene allows.
-fn share_states(loaded: &Loaded, args: &SceneArgs, run: &RunDir) -> Result<()> {
-    let Some(from) = &args.states_from else {
-        return Ok(());
-    };
-    let source = RunDir::new(from);
-    if loading::share_prepared(&loaded.scene, &source, run)
-        .with_context(|| format!("--states-from {}", from.display()))?
-    {
-        println!(
-            "{}: the states of {} (linked)",
-            run.root().display(),
-            from.display()
-        );
-    }
-    Ok(())
 }
 
 /// Print each member's outcome of a stage, under its seed for an ensemble.
@@ -801,96 +466,6 @@ fn print_report(r: &report::Report) {
     );
 }
 
-/// Time the static elastic solve of the benchmark packing of `n` discs.
-fn bench_elastic(n: usize, json: bool) -> Result<()> {
-    let a = loading::bench::packing(n, &loading::bench::cache_dir())?;
-    let t0 = std::time::Instant::now();
-    let net = statics::Network::build(&a.state, &a.cell.h, statics::NetworkOptions::default())?;
-    let build_s = t0.elapsed().as_secs_f64();
-    let t1 = std::time::Instant::now();
-    let e = statics::elastic_tensor(&a.state, &a.cell.h, a.kbar())?;
-    let total_s = t1.elapsed().as_secs_f64();
-    let solve_s = (total_s - build_s).max(0.0);
-    if json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "n": n,
-                "unknowns": net.n_dof,
-                "contacts": net.contacts,
-                "rattlers": net.rattlers,
-                "build_s": build_s,
-                "solve_s": solve_s,
-                "total_s": total_s,
-                "condition": e.condition,
-                "residual": e.residual,
-                "symmetry_defect": e.symmetry_defect,
-            })
-        );
-    } else {
-        println!(
-            "{n} discs: {} unknowns, {} contacts, {} rattlers; tangent {:.3} s, factorizations and condensation {:.3} s, total {:.3} s (one core); condition {:.1e}, residual {:.1e}",
-            net.n_dof,
-            net.contacts,
-            net.rattlers,
-            build_s,
-            solve_s,
-            total_s,
-            e.condition,
-            e.residual
-        );
-    }
-    Ok(())
-}
-
-fn bench(
-    n: usize,
-    steps: u64,
-    threads: usize,
-    baseline: bool,
-    json: bool,
-    request: dem_core::Request,
-) -> Result<()> {
-    let dir = loading::bench::cache_dir();
-    let a = loading::bench::packing(n, &dir)?;
-    let t = loading::bench::time_steps(&a, steps, threads, request)?;
-    let base = if baseline && threads > 1 {
-        Some(loading::bench::time_steps(&a, steps, 1, request)?)
-    } else {
-        None
-    };
-    let mut v = serde_json::to_value(&t)?;
-    if let Some(b) = &base {
-        v["baseline_particle_steps_per_s"] = b.particle_steps_per_s.into();
-        v["speedup"] = (t.particle_steps_per_s / b.particle_steps_per_s).into();
-    }
-    if json {
-        println!("{}", serde_json::to_string(&v)?);
-    } else {
-        println!(
-            "n {}  threads {}  {:.2} M particle-steps/s  ({} steps in {:.2} s, coordination {:.2}, {} rebuilds; forces {:.0} %, integrate {:.0} %, neighbours {:.0} %)",
-            t.n,
-            t.threads,
-            t.particle_steps_per_s / 1e6,
-            t.steps,
-            t.wall_s,
-            t.coordination,
-            t.rebuilds,
-            100.0 * t.forces_share,
-            100.0 * t.integrate_share,
-            100.0 * t.neighbours_share
-        );
-        if let Some(b) = base {
-            println!(
-                "one thread: {:.2} M particle-steps/s; speedup {:.2}",
-                b.particle_steps_per_s / 1e6,
-                t.particle_steps_per_s / b.particle_steps_per_s
-            );
-        }
-    }
-    Ok(())
-}
-
 /// An ensemble's combined statistics (nothing for a single run).
 fn print_ensemble(set: &RunSet) -> Result<()> {
     if !set.is_ensemble() {
@@ -925,22 +500,66 @@ fn print_ensemble(set: &RunSet) -> Result<()> {
     Ok(())
 }
 
+fn run(cli: Cli) -> Result<()> {
+    if let Some(n) = cli.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("setting up the thread pool")?;
+    }
+    match cli.command {
+        Command::Study(args) => study(&args),
+        Command::Prepare(args) => prepare(&args),
+        Command::Probe { run, task } => probe(&run, task),
+        Command::Slurm { command } => slurm(command),
+        Command::Fit { run, table } => fit(&run, &table),
+        Command::Rotate { run } => rotate(&run),
+        Command::Report { run } => report(&run),
+        Command::Compare { a, b, out, labels } => compare(a, b, &out, &labels),
+        Command::Export {
+            run,
+            state,
+            format,
+            out,
+        } => export_state(RunDir::new(run), &state, format, out),
+        Command::Import(args) => import_packing(&args),
+        Command::Bench(args) => bench(&args, cli.threads.unwrap_or(1)),
+        Command::Tradeoff { plan, out } => tradeoff(plan.as_deref(), &out),
+        Command::Scene {
+            print,
+            list,
+            markdown,
+        } => {
+            let text = match (print, list, markdown) {
+                (Some(name), _, _) => scene::loaded::scene_listing(&name)?,
+                (None, true, _) => scene::loaded::scene_list()?,
+                (None, false, true) => scene::loaded::scene_reference()?,
+                (None, false, false) => String::new(),
+            };
+            print!("{text}");
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            let out = &mut std::io::stdout();
+            clap_complete::generate(shell, &mut Cli::command(), "noncoax", out);
+            Ok(())
+        }
+        Command::Man { out } => man(out),
+    }
+}
+
+/// `noncoax study`.
 fn study(args: &SceneArgs) -> Result<()> {
     let (loaded, set) = open_set(args)?;
-    if set.is_ensemble() {
-        println!(
-            "ensemble of scene `{}` over seeds {:?} in {}",
-            loaded.scene.name,
-            set.loaded.scene.seeds,
-            set.root.root().display()
-        );
+    let what = if set.is_ensemble() {
+        format!(
+            "ensemble of scene `{}` over seeds {:?}",
+            loaded.scene.name, set.loaded.scene.seeds
+        )
     } else {
-        println!(
-            "study of scene `{}` in {}",
-            loaded.scene.name,
-            set.root.root().display()
-        );
-    }
+        format!("study of scene `{}`", loaded.scene.name)
+    };
+    println!("{what} in {}", set.root.root().display());
     warn_loading_rate(&loaded);
     let show = |d: &Done<'_>| match d {
         Done::Prepared(p) => print_prepared(&set, p),
@@ -968,10 +587,312 @@ fn study(args: &SceneArgs) -> Result<()> {
     Ok(())
 }
 
+/// `noncoax prepare`.
+fn prepare(args: &SceneArgs) -> Result<()> {
+    let (loaded, set) = open_set(args)?;
+    warn_loading_rate(&loaded);
+    let prepared = set::prepare(&set).context("prepare")?;
+    print_prepared(&set, &prepared);
+    Ok(())
+}
+
+/// `noncoax probe`: every probe of the run, or one job-array task's.
+fn probe(run: &Path, task: Option<usize>) -> Result<()> {
+    let set = RunSet::open(run)?;
+    match task {
+        None => for_each(&set, &set::probe(&set)?, |c| print_checks(c)),
+        Some(i) => println!("task {i}: ran {} probe runs", slurm::run_batch(&set, i)?),
+    }
+    Ok(())
+}
+
+/// `noncoax fit`, with `--probes` from another code's probe table first.
+fn fit(run: &Path, table: &ProbeTableArgs) -> Result<()> {
+    if let Some(probes) = &table.probes {
+        let loaded = scene::load_scene(&table.scene)?;
+        let convention = external::Convention {
+            stress: table.stress_sign,
+            strain: table.strain_sign,
+            shear: table.shear,
+        };
+        let compliance = table.compliance.as_deref();
+        let out = RunDir::new(run);
+        let states = external::write_run(probes, compliance, &convention, &loaded, &out)?;
+        println!(
+            "{}: {} states from {}",
+            run.display(),
+            states.len(),
+            probes.display()
+        );
+    }
+    let set = RunSet::open(run)?;
+    for_each(&set, &set::fit(&set)?, |f| print_fits(f));
+    Ok(())
+}
+
+/// `noncoax rotate`.
+fn rotate(run: &Path) -> Result<()> {
+    let set = RunSet::open(run)?;
+    for_each(&set, &set::rotate(&set)?, |r| print_rotations(r));
+    Ok(())
+}
+
+/// `noncoax report`.
+fn report(run: &Path) -> Result<()> {
+    let set = RunSet::open(run)?;
+    let r = set::report(&set)?;
+    print_ensemble(&set)?;
+    print_report(&r);
+    Ok(())
+}
+
+/// `noncoax export`.
+fn export_state(
+    run: RunDir,
+    state: &str,
+    format: interchange::Format,
+    out: Option<PathBuf>,
+) -> Result<()> {
+    let out = out.unwrap_or_else(|| export::default_path(&run, state, format));
+    export::export(&run, state, format, &out)?;
+    println!("{}", out.display());
+    Ok(())
+}
+
+/// `noncoax tradeoff`.
+fn tradeoff(plan: Option<&Path>, out: &Path) -> Result<()> {
+    let rows = sweep::tradeoff(&Plan::read(plan)?, out)?;
+    println!(
+        "{} settings; table in {}",
+        rows.len(),
+        out.join("tradeoff.md").display()
+    );
+    Ok(())
+}
+
+/// `noncoax compare`.
+fn compare(a: PathBuf, b: PathBuf, out: &Path, labels: &str) -> Result<()> {
+    let Some((la, lb)) = labels.split_once(',') else {
+        anyhow::bail!("--labels {labels}: give two names as A,B");
+    };
+    let c = report::compare::write(&RunDir::new(a), &RunDir::new(b), (la, lb), out)?;
+    for s in &c.states {
+        println!(
+            "{:>8}  {} probes  K1 {lb}/{la} {:.3}  K2 {:.3}  M1 Δ {:.3}  plastic strain rms {:.3}  elastic {:.3}",
+            s.state,
+            s.paired,
+            s.k1_ratio,
+            s.k2_ratio,
+            s.m1_difference,
+            s.plastic.relative_rms,
+            s.elastic.relative_rms
+        );
+    }
+    println!("{}", out.join("comparison.md").display());
+    Ok(())
+}
+
+/// `noncoax import`.
+fn import_packing(args: &ImportArgs) -> Result<()> {
+    let file = &args.file;
+    let format = match args.format {
+        Some(f) => f,
+        None => interchange::Format::of_path(file)?,
+    };
+    let loaded = scene::load_scene(&args.scene)?;
+    let stress = args
+        .stress
+        .as_deref()
+        .map(|t| t.parse().map_err(|e| anyhow::anyhow!("--stress {t}: {e}")))
+        .transpose()?;
+    let tol = import::Tolerances {
+        overlap: args.overlap_tol,
+        pressure: args.pressure_tol,
+        stress,
+        ..import::Tolerances::default()
+    };
+    let run = RunDir::new(&args.out);
+    let done = import::import(file, format, &loaded.scene, args.as_, &run, &tol)?;
+    let c = &done.checked;
+    println!(
+        "{}: {} discs, {} contacts, largest overlap {:.3e} of a radius, p = {:.3e}·k̄ (tangential forces start at zero)",
+        file.display(),
+        done.scene.packing.n,
+        c.contacts,
+        c.max_overlap,
+        c.p_over_kbar
+    );
+    if args.as_ == import::ImportAs::State {
+        let t = c.target;
+        println!(
+            "relaxes at {} stress [{:.6e}, {:.6e}, {:.6e}] (xx, yy, xy)",
+            c.target_from, t.xx, t.yy, t.xy
+        );
+    }
+    println!(
+        "{}: next `noncoax prepare {} --out {}`",
+        run.root().display(),
+        run.scene().display(),
+        run.root().display()
+    );
+    Ok(())
+}
+
+/// `noncoax man`: the page on standard output, or one page per command
+/// into a folder.
+fn man(out: Option<PathBuf>) -> Result<()> {
+    let Some(dir) = out else {
+        return clap_mangen::Man::new(Cli::command())
+            .render(&mut std::io::stdout())
+            .context("writing the man page");
+    };
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    clap_mangen::generate_to(Cli::command(), &dir)
+        .with_context(|| format!("writing the man pages into {}", dir.display()))?;
+    println!("{}", dir.display());
+    Ok(())
+}
+
+/// `noncoax slurm`.
+fn slurm(command: SlurmCommand) -> Result<()> {
+    match command {
+        SlurmCommand::Plan {
+            run,
+            batch,
+            partition,
+            time,
+            max_parallel,
+            submit,
+            core_rate,
+            steps_per_run,
+        } => {
+            let set = RunSet::open(&run)?;
+            let p = slurm::predict(&set, batch, core_rate, steps_per_run)?;
+            println!(
+                "predicted: {} probe runs in {} tasks, {:.0} steps per run ({}) × {} discs = {:.2e} particle-steps: {:.1} core-hours at {:.1} M per second per core; the longest task {:.2} h",
+                p.runs,
+                p.tasks,
+                p.steps_per_run,
+                p.steps_from,
+                p.discs,
+                p.particle_steps,
+                p.core_hours,
+                p.core_rate / 1e6,
+                p.task_hours
+            );
+            let options = slurm::ScriptOptions {
+                batch,
+                partition,
+                time,
+                max_parallel,
+            };
+            let script = slurm::plan(&set, &options)?;
+            println!("wrote {}", script.display());
+            if submit {
+                print!("{}", slurm::submit(&script)?);
+            } else {
+                println!("submit with: sbatch {}", script.display());
+            }
+            Ok(())
+        }
+        SlurmCommand::Status { run, json } => {
+            let s = slurm::status(&RunSet::open(&run)?)?;
+            if json {
+                println!("{}", serde_json::to_string(&s)?);
+            } else {
+                println!(
+                    "{}/{} array tasks done, {}/{} probe runs",
+                    s.tasks_done, s.tasks, s.runs_done, s.runs
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+/// The run set of `study` and `prepare` ([`set::open_study`]).
+fn open_set(args: &SceneArgs) -> Result<(Loaded, RunSet)> {
+    let loaded = scene::load_scene(args.scene())?;
+    let (set, linked) = set::open_study(
+        &loaded,
+        args.seeds.as_deref(),
+        args.out.as_deref(),
+        args.states_from.as_deref(),
+    )?;
+    if let (true, Some(from)) = (linked, &args.states_from) {
+        println!(
+            "{}: the states of {} (linked)",
+            set.root.root().display(),
+            from.display()
+        );
+    }
+    Ok((loaded, set))
+}
+
+/// `noncoax bench`: the engine's throughput, or with `--elastic` the
+/// static solve's time.
+fn bench(args: &BenchArgs, threads: usize) -> Result<()> {
+    if args.elastic {
+        return bench_static(args.n, args.json);
+    }
+    let m = loading::bench::measure(
+        args.n,
+        args.steps,
+        threads,
+        args.baseline,
+        args.request.request(),
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string(&serde_json::to_value(&m)?)?);
+        return Ok(());
+    }
+    let t = &m.throughput;
+    println!(
+        "n {}  threads {}  {:.2} M particle-steps/s  ({} steps in {:.2} s, coordination {:.2}, {} rebuilds; forces {:.0} %, integrate {:.0} %, neighbours {:.0} %)",
+        t.n,
+        t.threads,
+        t.particle_steps_per_s / 1e6,
+        t.steps,
+        t.wall_s,
+        t.coordination,
+        t.rebuilds,
+        100.0 * t.forces_share,
+        100.0 * t.integrate_share,
+        100.0 * t.neighbours_share
+    );
+    if let (Some(b), Some(x)) = (m.baseline_particle_steps_per_s, m.speedup) {
+        println!(
+            "one thread: {:.2} M particle-steps/s; speedup {x:.2}",
+            b / 1e6
+        );
+    }
+    Ok(())
+}
+
+/// `noncoax bench --elastic`.
+fn bench_static(n: usize, json: bool) -> Result<()> {
+    let t = probe::elastic::time_static(n)?;
+    if json {
+        println!("{}", serde_json::to_string(&serde_json::to_value(t)?)?);
+        return Ok(());
+    }
+    println!(
+        "{n} discs: {} unknowns, {} contacts, {} rattlers; tangent {:.3} s, factorizations and condensation {:.3} s, total {:.3} s (one core); condition {:.1e}, residual {:.1e}",
+        t.unknowns,
+        t.contacts,
+        t.rattlers,
+        t.build_s,
+        t.solve_s,
+        t.total_s,
+        t.condition,
+        t.residual
+    );
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     #[test]
     fn the_command_line_definitions_are_consistent() {

@@ -10,6 +10,7 @@ use crate::programme::{compacted, execution_for};
 use dem_cell::{Assembly, Control};
 use dem_core::{Execution, Request, Stepper};
 use scene::Scene;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -123,5 +124,43 @@ pub fn time_steps(
             integrate_share: share(t1.integrate, t0.integrate),
             neighbours_share: share(t1.neighbours, t0.neighbours),
         })
+    })
+}
+
+/// A throughput measurement with, where asked, its one-thread baseline of
+/// the same sitting (`noncoax bench --baseline`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Measurement {
+    /// The measurement on the threads asked for.
+    #[serde(flatten)]
+    pub throughput: Throughput,
+    /// The one-thread baseline's particle-steps per second.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline_particle_steps_per_s: Option<f64>,
+    /// `particle_steps_per_s` over the baseline's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speedup: Option<f64>,
+}
+
+/// Time `steps` steps of the benchmark packing of `n` discs on `threads`
+/// threads and, with `baseline` and more than one thread, on one thread.
+pub fn measure(
+    n: usize,
+    steps: u64,
+    threads: usize,
+    baseline: bool,
+    request: Request,
+) -> Result<Measurement, StageError> {
+    let a = packing(n, &cache_dir())?;
+    let t = time_steps(&a, steps, threads, request)?;
+    let base = if baseline && threads > 1 {
+        Some(time_steps(&a, steps, 1, request)?.particle_steps_per_s)
+    } else {
+        None
+    };
+    Ok(Measurement {
+        speedup: base.map(|b| t.particle_steps_per_s / b),
+        baseline_particle_steps_per_s: base,
+        throughput: t,
     })
 }

@@ -300,6 +300,29 @@ pub fn axial_difference_deg(a: f64, b: f64) -> f64 {
     if w > 90.0 { w - 180.0 } else { w }
 }
 
+/// A tensor written `XX,YY,XY` (three numbers, commas between).
+///
+/// ```
+/// use plasticity::Sym2;
+/// assert_eq!("-1, -2.5,0.1".parse::<Sym2>(), Ok(Sym2::new(-1.0, -2.5, 0.1)));
+/// assert!("1,2".parse::<Sym2>().is_err());
+/// ```
+impl std::str::FromStr for Sym2 {
+    type Err = String;
+    fn from_str(text: &str) -> Result<Sym2, String> {
+        let bad = || "give three numbers, XX,YY,XY".to_owned();
+        let v: Vec<f64> = text
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        let [xx, yy, xy] = v[..] else {
+            return Err(bad());
+        };
+        Ok(Sym2::new(xx, yy, xy))
+    }
+}
+
 impl From<Sym2> for nalgebra::Matrix2<f64> {
     fn from(a: Sym2) -> nalgebra::Matrix2<f64> {
         a.to_matrix()

@@ -122,3 +122,57 @@ pub fn compliance_of<'a>(
         ))
     })
 }
+
+/// The static elastic solve of the benchmark packing of `n` discs, timed
+/// (`noncoax bench --elastic`): the network's size, the wall times of
+/// building its tangent and of the factorizations and condensation, and the
+/// solve's quality.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StaticTiming {
+    /// Discs.
+    pub n: usize,
+    /// Unknowns of the network.
+    pub unknowns: usize,
+    /// Contacts.
+    pub contacts: usize,
+    /// Rattlers (discs left out).
+    pub rattlers: usize,
+    /// Wall time of the tangent (s).
+    pub build_s: f64,
+    /// Wall time of the factorizations and condensation (s).
+    pub solve_s: f64,
+    /// Wall time of the whole solve (s).
+    pub total_s: f64,
+    /// Condition number of the condensed stiffness.
+    pub condition: f64,
+    /// Relative residual.
+    pub residual: f64,
+    /// Relative asymmetry of the tensor.
+    pub symmetry_defect: f64,
+}
+
+/// Time the static elastic solve of the benchmark packing of `n` discs
+/// ([`loading::bench::packing`]), on the calling thread.
+pub fn time_static(n: usize) -> Result<StaticTiming, StageError> {
+    let a = loading::bench::packing(n, &loading::bench::cache_dir())?;
+    let t0 = std::time::Instant::now();
+    let net = statics::Network::build(&a.state, &a.cell.h, statics::NetworkOptions::default())
+        .map_err(|e| StageError::Scene(format!("static network: {e}")))?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let e = statics::elastic_tensor(&a.state, &a.cell.h, a.kbar())
+        .map_err(|e| StageError::Scene(format!("static solve: {e}")))?;
+    let total_s = t1.elapsed().as_secs_f64();
+    Ok(StaticTiming {
+        n,
+        unknowns: net.n_dof,
+        contacts: net.contacts,
+        rattlers: net.rattlers,
+        build_s,
+        solve_s: (total_s - build_s).max(0.0),
+        total_s,
+        condition: e.condition,
+        residual: e.residual,
+        symmetry_defect: e.symmetry_defect,
+    })
+}

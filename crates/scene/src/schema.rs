@@ -1245,6 +1245,17 @@ impl Scene {
             .collect()
     }
 
+    /// The run folder a study of the scene writes by default:
+    /// `runs/<name>`, or `runs/<name>-ensemble` for an ensemble.
+    pub fn default_run_folder(&self, ensemble: bool) -> std::path::PathBuf {
+        let name = if ensemble {
+            format!("{}-ensemble", self.name)
+        } else {
+            self.name.clone()
+        };
+        std::path::Path::new("runs").join(name)
+    }
+
     /// The states a stage names (`probes.states`, `rotation.states`), or,
     /// where it names none, every state the scene stores
     /// ([`Scene::state_names`]).

@@ -68,6 +68,18 @@ pub struct Setting {
     pub seeds: Option<Vec<u64>>,
 }
 impl Plan {
+    /// The plan in `path`, or the embedded [`DEFAULT_PLAN`] without one.
+    pub fn read(path: Option<&std::path::Path>) -> anyhow::Result<Plan> {
+        match path {
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .map_err(|e| anyhow::anyhow!("reading {}: {e}", p.display()))?;
+                Plan::from_toml(&text, &p.display().to_string())
+            }
+            None => Plan::from_toml(DEFAULT_PLAN, "(embedded)"),
+        }
+    }
+
     /// Parse and check a plan.
     pub fn from_toml(text: &str, origin: &str) -> Result<Plan> {
         let plan: Plan = toml::from_str(text).map_err(|e| anyhow::anyhow!("plan {origin}: {e}"))?;

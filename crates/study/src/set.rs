@@ -139,6 +139,34 @@ impl RunSet {
     }
 }
 
+/// The run set a study of `loaded` makes: the ensemble of the seeds of
+/// `seeds` (a count or a list, as `--seeds` takes it) or of the scene's
+/// `seeds`, else the single run, in `out` (default
+/// [`Scene::default_run_folder`]), with the prepared states of
+/// `states_from` linked into a single run where its scene allows. Returns
+/// the set and whether states were linked.
+pub fn open_study(
+    loaded: &Loaded,
+    seeds: Option<&str>,
+    out: Option<&Path>,
+    states_from: Option<&Path>,
+) -> Result<(RunSet, bool)> {
+    let scene = &loaded.scene;
+    if let Some(seeds) = ensemble::seeds_of(scene, seeds)? {
+        let root = out.map_or_else(|| scene.default_run_folder(true), Path::to_path_buf);
+        let ens = Ensemble::create(loaded, &seeds, &root)?;
+        return Ok((RunSet::of_ensemble(&ens), false));
+    }
+    let run = RunDir::new(out.map_or_else(|| scene.default_run_folder(false), Path::to_path_buf));
+    let set = RunSet::single(loaded, &run)?;
+    let linked = match states_from {
+        Some(from) => loading::share_prepared(scene, &RunDir::new(from), &run)
+            .with_context(|| format!("--states-from {}", from.display()))?,
+        None => false,
+    };
+    Ok((set, linked))
+}
+
 /// Run the loading programme of every member (resuming), in parallel.
 pub fn prepare(set: &RunSet) -> Result<Vec<(u64, loading::Prepared)>> {
     let t = Instant::now();

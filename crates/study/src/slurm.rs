@@ -243,3 +243,15 @@ pub fn count<T>(plan: &Plan<T>, done: impl Fn(&T) -> bool) -> Status {
         runs_done: plan.batches.iter().flatten().filter(|t| done(t)).count(),
     }
 }
+
+/// Submit the job-array script `script` with `sbatch`; its output.
+pub fn submit(script: &Path) -> Result<String> {
+    let out = std::process::Command::new("sbatch")
+        .arg(script)
+        .output()
+        .context("running sbatch (is Slurm installed?)")?;
+    if !out.status.success() {
+        anyhow::bail!("sbatch failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
