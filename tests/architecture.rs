@@ -24,19 +24,49 @@ fn deps(krate: &str) -> BTreeSet<String> {
         .unwrap_or_default()
 }
 
+/// Every crate of the workspace with its layer: a crate depends only on
+/// crates of lower layers (docs/ARCHITECTURE.md, "The layers").
+const LAYERS: &[(&str, u32)] = &[
+    ("plasticity", 0),
+    ("dem-core", 0),
+    ("run-folder", 0),
+    ("dem-cell", 1),
+    ("calib", 1),
+    ("statics", 2),
+    ("scene", 2),
+    ("baselines", 2),
+    ("loading", 3),
+    ("probe", 4),
+    ("results", 5),
+    ("interchange", 6),
+    ("report", 7),
+    ("study", 8),
+    ("noncoax-python", 9),
+    ("plasticity-c", 9),
+];
+
 const WORKSPACE: &[&str] = &[
-    "dem-core",
-    "dem-cell",
-    "probe",
     "plasticity",
+    "dem-core",
+    "run-folder",
+    "dem-cell",
     "calib",
+    "statics",
+    "scene",
     "baselines",
-    "elastic",
-    "study",
+    "loading",
+    "probe",
+    "results",
+    "interchange",
     "report",
+    "study",
     "noncoax-python",
     "plasticity-c",
 ];
+
+fn layer(krate: &str) -> u32 {
+    LAYERS.iter().find(|(k, _)| *k == krate).unwrap().1
+}
 
 /// Every member of the workspace is one of [`WORKSPACE`] (or the root), so
 /// that no crate escapes the rules below.
@@ -73,40 +103,32 @@ fn set(names: &[&str]) -> BTreeSet<String> {
 
 #[test]
 fn each_crate_depends_only_on_the_layers_below_it() {
-    assert_eq!(internal("plasticity"), set(&[]));
-    assert_eq!(internal("dem-core"), set(&[]));
-    assert_eq!(internal("dem-cell"), set(&["dem-core", "plasticity"]));
     assert_eq!(
-        internal("elastic"),
-        set(&["dem-core", "dem-cell", "plasticity"])
+        LAYERS.iter().map(|(k, _)| *k).collect::<Vec<_>>(),
+        WORKSPACE,
+        "every crate has its layer"
     );
-    assert_eq!(
-        internal("probe"),
-        set(&["dem-core", "dem-cell", "elastic", "plasticity"])
-    );
-    assert_eq!(internal("calib"), set(&["plasticity"]));
-    assert_eq!(internal("baselines"), set(&["plasticity", "calib"]));
-    // The study joins the stages; it never draws.
-    assert_eq!(
-        internal("study"),
-        set(&["probe", "calib", "baselines", "plasticity"])
-    );
-    // The report reads runs through the study, the stages' files (probe,
-    // calib, baselines), the constitutive side (plasticity) and the stored
-    // states for its VTK files and exports (dem-core, dem-cell); no stage
-    // depends on it.
-    assert_eq!(
-        internal("report"),
-        set(&[
-            "study",
-            "dem-core",
-            "dem-cell",
-            "probe",
-            "plasticity",
-            "calib",
-            "baselines"
-        ])
-    );
+    for k in WORKSPACE {
+        for d in internal(k) {
+            assert!(
+                layer(&d) < layer(k),
+                "{k} (layer {}) depends on {d} (layer {})",
+                layer(k),
+                layer(&d)
+            );
+        }
+    }
+    // Rendering only: the report reads results, not the orchestrator nor
+    // the engine.
+    for d in ["study", "dem-core", "dem-cell", "statics"] {
+        assert!(!internal("report").contains(d), "report depends on {d}");
+    }
+    // The constitutive side and the fit know nothing of the DEM.
+    for k in ["plasticity", "calib", "baselines"] {
+        for d in ["dem-core", "dem-cell", "statics", "loading", "probe"] {
+            assert!(!internal(k).contains(d), "{k} depends on {d}");
+        }
+    }
     // The Python package's native half: the constitutive side, the fit and
     // the comparison models, nothing of the DEM.
     assert_eq!(
@@ -116,33 +138,12 @@ fn each_crate_depends_only_on_the_layers_below_it() {
     // The C library: the constitutive side alone.
     assert_eq!(internal("plasticity-c"), set(&["plasticity"]));
     for k in WORKSPACE {
-        assert!(!internal(k).contains("report"), "{k} depends on report");
-        assert!(
-            !internal(k).contains("plasticity-c"),
-            "{k} depends on plasticity-c"
-        );
-        assert!(
-            !internal(k).contains("noncoax-python"),
-            "{k} depends on noncoax-python"
-        );
+        for top in ["study", "plasticity-c", "noncoax-python"] {
+            if *k != "study" || top != "study" {
+                assert!(!internal(k).contains(top), "{k} depends on {top}");
+            }
+        }
     }
-    let root: BTreeSet<String> = root_deps()
-        .into_iter()
-        .filter(|d| WORKSPACE.contains(&d.as_str()))
-        .collect();
-    assert_eq!(
-        root,
-        set(&[
-            "report",
-            "study",
-            "probe",
-            "calib",
-            "baselines",
-            "elastic",
-            "plasticity",
-            "dem-core"
-        ])
-    );
 }
 
 /// The exact dependency list of docs/ARCHITECTURE.md (the block of
@@ -189,7 +190,7 @@ fn the_documented_dependency_list_is_the_manifests() {
         "noncoax in docs/ARCHITECTURE.md"
     );
     assert!(
-        doc.contains("dem-core, plasticity: no crate of the workspace"),
+        doc.contains("dem-core, plasticity, run-folder: no crate of the workspace"),
         "the crates without workspace dependencies"
     );
 }
@@ -274,14 +275,15 @@ fn figures_are_drawn_in_the_report_alone() {
 }
 
 #[test]
-fn only_calib_and_elastic_depend_on_faer() {
+fn only_calib_and_statics_depend_on_faer() {
     for k in WORKSPACE {
         assert_eq!(
             deps(k).contains("faer"),
-            *k == "calib" || *k == "elastic",
+            *k == "calib" || *k == "statics",
             "{k}"
         );
     }
+    assert!(!root_deps().contains("faer"));
 }
 
 /// Every `.rs` file under `dir`, found recursively, as paths relative to it.
@@ -302,14 +304,14 @@ fn rust_sources(dir: &Path) -> Vec<std::path::PathBuf> {
     out
 }
 
-/// Within `calib` only the least squares and within `elastic` only the
+/// Within `calib` only the least squares and within `statics` only the
 /// solve touch faer, and no other crate does: every source file of every
 /// crate is found by walking its `src/`, so a new module cannot escape the
 /// check.
 #[test]
 fn faer_is_spoken_to_in_one_file_per_crate() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let owners = [("calib", "lstsq.rs"), ("elastic", "solve.rs")];
+    let owners = [("calib", "lstsq.rs"), ("statics", "solve.rs")];
     let mut crates: Vec<(String, std::path::PathBuf)> = WORKSPACE
         .iter()
         .map(|k| (k.to_string(), manifest(k).parent().unwrap().join("src")))
@@ -345,17 +347,41 @@ fn plasticity_pulls_in_almost_nothing() {
     assert!(!d.contains("rayon"));
 }
 
-/// anyhow is for the application level: the binary, the study and the
-/// report, which sit above every stage; no library crate below them uses it.
+/// anyhow is for the crates that read files a user writes and the
+/// application above them; the engine, the cell, the solves, the fit, the
+/// loading and the probes have typed errors.
 #[test]
-fn anyhow_stays_in_the_binary_the_study_and_the_report() {
+fn anyhow_stays_above_the_stages() {
+    let allowed = ["scene", "results", "interchange", "report", "study"];
     for k in WORKSPACE {
         assert_eq!(
             deps(k).contains("anyhow"),
-            *k == "report" || *k == "study",
+            allowed.contains(k),
             "{k} and anyhow"
         );
     }
+}
+
+/// A thin binary: no function of `src/main.rs` is longer than 60 lines
+/// (each command calls the libraries and prints).
+#[test]
+fn the_binary_has_no_long_function() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/main.rs");
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut start: Option<(usize, &str)> = None;
+    let mut functions = 0;
+    for (i, line) in text.lines().enumerate() {
+        if let Some(rest) = line.strip_prefix("fn ") {
+            start = Some((i, rest.split('(').next().unwrap_or(rest)));
+        } else if line == "}" {
+            if let Some((s, name)) = start.take() {
+                functions += 1;
+                let lines = i - s + 1;
+                assert!(lines <= 60, "src/main.rs: fn {name} has {lines} lines");
+            }
+        }
+    }
+    assert!(functions > 10, "{functions} functions found");
 }
 
 #[test]
