@@ -210,7 +210,7 @@ enum Command {
         table: ProbeTableArgs,
     },
     /// Rotate the principal stress axes of the stored states at constant p
-    /// and q (the scene's [rotation]), resuming: RUN/rotation/<state>.csv.
+    /// and q (the scene's `[rotation]`), resuming: RUN/rotation/<state>.csv.
     Rotate {
         /// The run folder.
         run: PathBuf,

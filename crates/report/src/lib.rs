@@ -6,16 +6,15 @@
 //! and per probed state: envelopes, flow, alpha, in-plane, k1, k2,
 //! double-shearing, linearity, predicted; per rotated state: rotation.
 //!
-//! The fitted rule is rebuilt from `fits.json` (the rule's `K1`, `K2`, `M̂1`,
-//! `N̂1` in the `(d̂, ŝ, q̂)` frame of the state's stress from `states.json`),
-//! the constant compliance refitted on the probe table with
-//! [`calib::fit_linear`] (a closed-form least-squares fit, not a rerun), and
-//! double shearing built from the `A` of `baselines.json`. `docs/report.md`
-//! describes each file.
+//! It renders: the numbers it draws come from the `results` crate (the
+//! rules rebuilt from `fits.json` and `baselines.json`, the constant
+//! compliances refitted on the probe tables, the comparison with the
+//! source, the rotation's predictions), the VTK files from `interchange`.
+//! `docs/report.md` describes each file.
 //!
-//! The report of a seed ensemble ([`ensemble`]) and the tables and figures
-//! of a sweep ([`sweep`]) are drawn here too; [`Renderer`] is the report
-//! stage that the study's one order of stages runs (`study::Reporter`).
+//! The report of a seed ensemble ([`ensemble`]), of the comparison of two
+//! runs ([`compare`]) and the tables and figures of a sweep ([`sweep`]) are
+//! drawn here too.
 
 pub mod compare;
 mod elastic;

@@ -13,10 +13,12 @@
 //! RUN/slurm/               the job array over every seed's probes
 //! ```
 //!
-//! The stages run over the seeds as over the members of any run set
-//! ([`crate::set`]). Each member is the run folder a study of that seed
+//! This module combines the seeds' run folders ([`aggregate`]); the
+//! study runs the stages over them as over the members of any run set
+//! (`study::set`). Each member is the run folder a study of that seed
 //! alone would make, with the same bytes, so an ensemble resumes (and grows
 //! by seeds) like a study.
+
 use crate::stats::{self, DirectionStat, SeedValue, SeedVector, Stat};
 use anyhow::{Context, Result};
 use calib::{FitFailure, FitRow, Parameter};

@@ -4,7 +4,7 @@
 //! run's files read back as one value ([`data::RunData`]: its scene,
 //! states, probe tables, fits and baselines, with the rules rebuilt from
 //! them), the comparison with the source's published values
-//! ([`reference`]), two runs on the same states side by side ([`compare`]),
+//! ([`mod@reference`]), two runs on the same states side by side ([`compare`]),
 //! the models along the rotation of the principal axes and their errors
 //! ([`rotation`]), the statistics over seeds of an ensemble ([`stats`],
 //! [`ensemble`]) and the tables of a sweep as numbers ([`sweep`]). The

@@ -2,7 +2,7 @@
 //! paired measurement of the solve's options on the same probes:
 //!
 //! ```sh
-//! cargo run --release -p elastic --example replay_static -- \
+//! cargo run --release -p statics --example replay_static -- \
 //!     RUN/states/eta030.bin RUN/probes/eta030/d0001-total.json … \
 //!     [--mu 0.577] [--substeps 4] [--updates 256]
 //! ```

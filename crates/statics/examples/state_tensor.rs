@@ -1,6 +1,6 @@
 //! The static elastic tensor of a stored state's checkpoint, with and
 //! without the terms of the carried forces:
-//! `cargo run --release -p elastic --example state_tensor -- RUN/states/eta030.bin`.
+//! `cargo run --release -p statics --example state_tensor -- RUN/states/eta030.bin`.
 
 use statics::{NetworkOptions, elastic_tensor_with};
 
