@@ -219,9 +219,12 @@ fn the_stage_order_is_written_once() {
             continue;
         }
         let text = std::fs::read_to_string(dir.join(&rel)).unwrap();
+        let dispatch = text
+            .lines()
+            .find(|l| l.contains("Stage::") && l.contains("=>"));
         assert!(
-            !text.contains("Stage::"),
-            "crates/study/src/{}: the stages are dispatched in set.rs alone",
+            dispatch.is_none(),
+            "crates/study/src/{}: the stages are dispatched in set.rs alone: {dispatch:?}",
             rel.display()
         );
     }

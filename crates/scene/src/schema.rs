@@ -509,11 +509,11 @@ pub struct Probes {
     /// Steps the target is held after the ramp before the equilibrium test
     /// may end a probe.
     pub hold_steps: u64,
-    /// Time step of the probe runs as a fraction of the critical step, or
-    /// `"integration"` (that of the preparation, the default).
+    /// Time step of the probe runs as a fraction of the critical step (0.5
+    /// by default), or `"integration"` (that of the preparation).
     pub dt_safety: Inherited,
-    /// Cundall damping of the probe runs, or `"integration"` (that of the
-    /// preparation, the default).
+    /// Cundall damping of the probe runs (0.4 by default), or
+    /// `"integration"` (that of the preparation).
     pub damping: Inherited,
     /// Step cap of one probe.
     pub max_steps: u64,
@@ -812,11 +812,13 @@ impl Default for Probes {
             pole: true,
             full_sphere: false,
             size: 1e-2,
-            ramp_steps: 2000,
+            // The recommended probe numerics, those of every embedded scene
+            // (docs/tradeoff.md, "The probes' time step and damping").
+            ramp_steps: 1500,
             ramp_shape: RampShape::Linear,
             hold_steps: 0,
-            dt_safety: Inherited::INTEGRATION,
-            damping: Inherited::INTEGRATION,
+            dt_safety: Inherited::Value(0.5),
+            damping: Inherited::Value(0.4),
             max_steps: 100_000,
             check_interval: 100,
             unbalanced_tol: 1e-4,
