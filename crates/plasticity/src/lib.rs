@@ -19,6 +19,11 @@
 //!   invariants, direction angles `α`.
 //! - [`basis`]: the frame `(d̂, ŝ, q̂)` of a stress ([`StressBasis`]), the split
 //!   `A = A_p + A_q`, [`Components`] `(A_d, A_s, A_q)`.
+//! - [`tensor3`], [`basis3`]: the same in three dimensions — [`Sym3`] and
+//!   [`Mandel6`] (`[A11, A22, A33, √2·A23, √2·A13, √2·A12]`), the principal
+//!   frame of a stress ([`StressBasis3`]: `d̂, ŝ`, the Lode direction `ŵ`
+//!   and the shears of the three principal planes), its split into coaxial
+//!   and non-coaxial parts, with coinciding principal values handled.
 //! - [`flow`]: the [`FlowRule`] trait, [`Compliance`], the general
 //!   [`MultiMechanism`] rule and the calibrated [`NonCoaxialRule`]
 //!   `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`.
@@ -55,14 +60,17 @@
 //! ```
 
 pub mod basis;
+pub mod basis3;
 pub mod directions;
 pub mod docs;
 pub mod flow;
 pub mod material;
 pub mod path;
 pub mod tensor;
+pub mod tensor3;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
+pub use basis3::{COINCIDENCE_THRESHOLD, Components3, Plane, StressBasis3};
 pub use directions::{ProbeDirection, probe_directions};
 pub use flow::{
     Compliance, FlowError, FlowRule, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule,
@@ -73,3 +81,4 @@ pub use material::{
     StrainIncrement, StressUpdate, Zone,
 };
 pub use tensor::{Mandel, SQRT_2, Sym2, axis_angle_between};
+pub use tensor3::{Mandel6, Sym3};

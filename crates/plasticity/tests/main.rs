@@ -2,6 +2,7 @@
 //! (One test binary: `cargo test -p plasticity --test plasticity MODULE::`.)
 
 mod decomposition;
+mod decomposition3;
 mod edges;
 mod flow_rule;
 mod footprint;
