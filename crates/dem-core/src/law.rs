@@ -12,6 +12,7 @@
 //!   tangential part `f_t·t`; `a` receives the opposite.
 
 use crate::geom::Vec2;
+use crate::geom3::Vec3;
 use bincode::{Decode, Encode};
 use serde::{Deserialize, Serialize};
 
@@ -173,6 +174,153 @@ impl ContactLaw {
             arm_a,
             arm_b,
         })
+    }
+}
+
+impl ContactLaw {
+    /// The law of one sphere–sphere pair over one time step: spheres of
+    /// radii `ra` and `rb`, branch vector `branch` from the centre of `a`
+    /// to (the image of) `b`, tangential spring force `ft` carried from the
+    /// last step, time step `dt`. `None` for an open pair (no force, the
+    /// history is lost). The same law as [`ContactLaw::disc_disc`], its
+    /// tangential spring a vector of the contact's tangent plane.
+    ///
+    /// The carried spring is first brought into the tangent plane of the
+    /// new normal: its normal component (what the normal's turn since the
+    /// last step left) is removed and its length restored, which turns it
+    /// with the normal to first order; then it turns about the normal by
+    /// the contact's spin about it, `dt·(ω_a + ω_b)/2·n`. This is the
+    /// scheme of YADE's `ScGeom` (LAMMPS's `gran/hooke/history` makes the
+    /// first correction and not the second); without the second, two
+    /// spheres spinning together about their line of centres would leave
+    /// their spring behind. It is then loaded by the sliding velocity at the
+    /// contact point, `v_c = v_b − v_a − (r'_a·ω_a + r'_b·ω_b) × n` with the
+    /// lever arms `r' = r − δ/2`, in the tangent plane, as
+    /// `f_t ← f_t − k_t·v_t·dt`, and capped at `|f_t| ≤ μ·f_n` along its
+    /// own direction. A rigid motion of the pair loads nothing.
+    #[inline(always)]
+    pub fn sphere_sphere(
+        &self,
+        ra: f64,
+        rb: f64,
+        branch: Vec3,
+        ft: Vec3,
+        dt: f64,
+        motion: impl FnOnce() -> SphereMotion,
+    ) -> Option<SphereContact> {
+        let d2 = branch.norm2();
+        let rs = ra + rb;
+        if d2 >= rs * rs {
+            return None;
+        }
+        let dist = d2.sqrt();
+        let normal = branch * (1.0 / dist);
+        let k_n = self.normal_stiffness(ra, rb);
+        let overlap = rs - dist;
+        let f_n = k_n * overlap;
+        let h = 0.5 * overlap;
+        let (arm_a, arm_b) = (ra - h, rb - h);
+        let k_t = k_n * self.stiffness_ratio;
+        let f_t = match self.friction {
+            Friction::Frictionless => Vec3::ZERO,
+            friction => {
+                let m = motion();
+                let turned = transport(ft, normal, (m.spin_a + m.spin_b).dot(normal) * 0.5 * dt);
+                let vc = m.vrel - (m.spin_a * arm_a + m.spin_b * arm_b).cross(normal);
+                let vt = vc - normal * vc.dot(normal);
+                let trial = turned - vt * (k_t * dt);
+                match friction {
+                    Friction::Coulomb(mu) => {
+                        let cap = mu * f_n;
+                        let size = trial.norm();
+                        if size > cap {
+                            trial * (cap / size)
+                        } else {
+                            trial
+                        }
+                    }
+                    _ => trial,
+                }
+            }
+        };
+        Some(SphereContact {
+            normal,
+            f_n,
+            f_t,
+            k_n,
+            k_t,
+            arm_a,
+            arm_b,
+        })
+    }
+}
+
+/// The carried spring `ft` in the tangent plane of `n`, its length kept,
+/// then turned about `n` by `angle` (radians).
+#[inline(always)]
+fn transport(ft: Vec3, n: Vec3, angle: f64) -> Vec3 {
+    let size = ft.norm();
+    if size == 0.0 {
+        return ft;
+    }
+    let inplane = ft - n * ft.dot(n);
+    let left = inplane.norm();
+    if left == 0.0 {
+        // The spring lay along the new normal: no tangential direction is
+        // left to carry it in.
+        return Vec3::ZERO;
+    }
+    let kept = inplane * (size / left);
+    let (s, c) = angle.sin_cos();
+    kept * c + n.cross(kept) * s
+}
+
+/// The motion of a sphere pair that the tangential update reads: the
+/// relative velocity of the centres (`b` minus `a`, the background flow
+/// included) and the two spins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereMotion {
+    /// `v_b − v_a (+ L·l)`.
+    pub vrel: Vec3,
+    /// Spin of `a`.
+    pub spin_a: Vec3,
+    /// Spin of `b`.
+    pub spin_b: Vec3,
+}
+
+/// One pair in contact after [`ContactLaw::sphere_sphere`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SphereContact {
+    /// Unit normal `n`, from `a` to `b`.
+    pub normal: Vec3,
+    /// Normal force `f_n = k_n·δ ≥ 0`.
+    pub f_n: f64,
+    /// Tangential force, in the tangent plane, transported, updated and
+    /// capped.
+    pub f_t: Vec3,
+    /// Normal stiffness.
+    pub k_n: f64,
+    /// Tangential stiffness.
+    pub k_t: f64,
+    /// Lever arm of `a`, `r_a − δ/2`.
+    pub arm_a: f64,
+    /// Lever arm of `b`, `r_b − δ/2`.
+    pub arm_b: f64,
+}
+
+impl SphereContact {
+    /// The force of `a` on `b`, `f_n·n + f_t`.
+    #[inline(always)]
+    pub fn force(&self) -> Vec3 {
+        self.normal * self.f_n + self.f_t
+    }
+
+    /// The torques on `a` and on `b`: the force `∓f` at the contact point,
+    /// `r'_a·n` from `a` and `−r'_b·n` from `b`.
+    #[inline(always)]
+    pub fn torques(&self) -> (Vec3, Vec3) {
+        let t = self.normal.cross(self.f_t);
+        (t * -self.arm_a, t * -self.arm_b)
     }
 }
 

@@ -29,6 +29,7 @@ pub mod checkpoint;
 pub mod contacts;
 pub mod discs;
 pub mod geom;
+pub mod geom3;
 pub mod law;
 pub mod pack;
 pub mod space;
@@ -38,8 +39,10 @@ pub use checkpoint::CheckpointError;
 pub use contacts::{Contacts, Image, TrackedPair};
 pub use discs::{DiscSpec, Discs};
 pub use geom::{Mat2, Vec2};
+pub use geom3::Vec3;
 pub use law::{
-    ContactLaw, DiscContact, Friction, PairFrame, PairMotion, Params, critical_time_step,
+    ContactLaw, DiscContact, Friction, PairFrame, PairMotion, Params, SphereContact, SphereMotion,
+    critical_time_step,
 };
 pub use space::{Lattice, OpenSpace, Space};
 pub use step::{Execution, Measures, Request, StageTimes, Stepper};

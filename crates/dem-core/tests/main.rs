@@ -7,3 +7,4 @@ mod contact_law;
 mod forces;
 mod neighbours;
 mod packing;
+mod sphere_law;
