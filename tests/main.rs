@@ -3,6 +3,7 @@
 //! (One test binary: `cargo test -p noncoax --test noncoax MODULE::`.)
 
 mod architecture;
+mod browser;
 mod coaxial_state;
 mod common;
 mod compare;

@@ -21,13 +21,13 @@ fn tiny_scene() -> Scene {
     common::small_scene("tiny-report", 300, &[0.2, 0.3])
 }
 
-struct Fixture {
-    run: RunDir,
-    report: report::Report,
+pub(crate) struct Fixture {
+    pub(crate) run: RunDir,
+    pub(crate) report: report::Report,
 }
 
 /// The tiny run with its report, made once per test binary.
-fn fixture() -> &'static Fixture {
+pub(crate) fn fixture() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| {
         let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-tiny");
@@ -119,6 +119,7 @@ fn every_listed_file_is_written() {
     }
     expected.insert("comparison.json".into());
     expected.insert("report.md".into());
+    expected.insert("report.html".into());
     assert_eq!(listed, expected);
     // The report embeds every PNG it lists, with relative links.
     let md = std::fs::read_to_string(&f.report.markdown).unwrap();

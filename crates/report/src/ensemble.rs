@@ -658,8 +658,9 @@ pub fn report(
     }
     o.push_str(&t.markdown());
     o.push_str("\nThe ensemble's stages on all seeds at once (the last time each computed something); each seed's own report gives its stages alone.\n");
-    let markdown = run.root().join("report.md");
+    let markdown = run.report_md();
     write_atomic(&markdown, o.as_bytes())?;
+    files.push(crate::html::write(&markdown)?);
     files.push(markdown.clone());
     Ok(Report {
         markdown,

@@ -14,12 +14,14 @@
 //!
 //! The report of a seed ensemble ([`ensemble`]), of the comparison of two
 //! runs ([`compare`]) and the tables and figures of a sweep ([`sweep`]) are
-//! drawn here too.
+//! drawn here too. Every report is also written as `report.html`, one
+//! self-contained page with its figures inline ([`html`]).
 
 pub mod compare;
 mod elastic;
 pub mod ensemble;
 pub mod figures;
+pub mod html;
 pub mod plot;
 pub mod rotation;
 pub mod sweep;
@@ -42,7 +44,7 @@ use results::reference;
 pub struct Report {
     /// `RUN/report.md`.
     pub markdown: PathBuf,
-    /// Every file written, `report.md` last.
+    /// Every file written, `report.md` last (`report.html` before it).
     pub files: Vec<PathBuf>,
     /// Wall time (s).
     pub seconds: f64,
@@ -173,6 +175,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
     );
     let markdown = run.report_md();
     run_folder::write_atomic(&markdown, md.as_bytes())?;
+    files.push(html::write(&markdown)?);
     files.push(markdown.clone());
     let seconds = start.elapsed().as_secs_f64();
     run_folder::record_time(run, run_folder::Stage::Report, seconds)?;

@@ -129,6 +129,7 @@ pub enum File {
     FitErrors,
     Comparison,
     Report,
+    ReportHtml,
     Figures,
     Tables,
     VtkDiscs,
@@ -304,6 +305,13 @@ pub const FILES: &[RunFile] = &[
         written_by: &[Report],
         read_by: &[],
         meaning: "the report: tables, figures, self-checks, wall time per stage",
+    },
+    RunFile {
+        file: File::ReportHtml,
+        path: "report.html",
+        written_by: &[Report],
+        read_by: &[],
+        meaning: "the same report as one self-contained page for a browser, its figures inline",
     },
     RunFile {
         file: File::Figures,
@@ -650,6 +658,10 @@ impl RunDir {
     pub fn comparison_json(&self) -> PathBuf {
         self.path(File::Comparison, &[])
     }
+    /// `RUN/report.html`.
+    pub fn report_html(&self) -> PathBuf {
+        self.path(File::ReportHtml, &[])
+    }
     /// `RUN/report.md`.
     pub fn report_md(&self) -> PathBuf {
         self.path(File::Report, &[])
@@ -894,6 +906,7 @@ mod tests {
             (run.checks_json(), "checks.json"),
             (run.rotation_csv("eta030"), "rotation/eta030.csv"),
             (run.rotation_done(), "rotation/done.json"),
+            (run.report_html(), "report.html"),
             (run.rotation_checkpoint("eta030"), "rotation/eta030.bin"),
             (run.imported_probes(), "imported-probes.csv"),
             (run.fits_json(), "fits.json"),
