@@ -468,3 +468,88 @@ fn the_testing_page_names_every_test_file() {
     }
     assert!(named > 40, "{named} test files");
 }
+
+/// `x` as the page writes it stands for `value`: they agree to the digits
+/// the page shows.
+fn shows(text: &str, value: f64) -> bool {
+    let decimals = text.split('.').nth(1).map_or(0, str::len) as i32;
+    let x: f64 = text.parse().unwrap();
+    (x - value).abs() <= 0.5 * 10f64.powi(-decimals) * (1.0 + 1e-9)
+}
+
+/// The README's results table and its in-plane-ring ratios are the numbers
+/// of the committed `data/results/paper/comparison.json`, to the digits
+/// shown: a figure quoted on the front page cannot drift from its file.
+#[test]
+fn the_readme_s_results_are_the_committed_comparison() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let c: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("data/results/paper/comparison.json")).unwrap(),
+    )
+    .unwrap();
+    let states = c["states"].as_array().unwrap();
+    let row = |s: &serde_json::Value, name: &str| -> (f64, f64, f64) {
+        let r = s["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["parameter"] == name)
+            .unwrap_or_else(|| panic!("no {name}"));
+        let v = |k: &str| r[k].as_f64().unwrap();
+        (v("ours"), v("published"), v("ratio"))
+    };
+    let mut checked = 0;
+    for (label, name) in [
+        ("K1·k̄", "k1_kbar"),
+        ("K2·k̄", "k2_kbar"),
+        ("K2/K1", "k2_over_k1"),
+    ] {
+        let line = readme
+            .lines()
+            .find(|l| l.starts_with(&format!("| {label} |")))
+            .unwrap_or_else(|| panic!("README has no row {label}"));
+        let cells: Vec<&str> = line
+            .split('|')
+            .map(str::trim)
+            .filter(|c| !c.is_empty())
+            .collect();
+        assert_eq!(cells.len(), 1 + states.len(), "{line}");
+        for (cell, s) in cells[1..].iter().zip(states) {
+            // `ours / published (ratio)`, perhaps with ✓.
+            let cell = cell.trim_end_matches('✓').trim();
+            let (pair, ratio) = cell.split_once(" (").unwrap();
+            let (ours, published) = pair.split_once(" / ").unwrap();
+            let ratio = ratio.trim_end_matches(')');
+            let (o, p, r) = row(s, name);
+            assert!(
+                shows(ours, o) && shows(published, p) && shows(ratio, r),
+                "README {label} at {}: `{cell}` against {o}, {p}, {r}",
+                s["state"]
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3 * states.len());
+    // The K1 of the in-plane ring alone, as a ratio to the published value.
+    let key = "as the source's Fig. 6 reads it: ";
+    let at = readme.find(key).expect("the ring ratios") + key.len();
+    let quoted: Vec<&str> = readme[at..]
+        .split_whitespace()
+        .take(2 * states.len() - 1)
+        .filter(|w| *w != "/")
+        .collect();
+    for (q, s) in quoted.iter().zip(states) {
+        let ring = s["in_plane_ring"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["parameter"] == "k1_kbar")
+            .unwrap();
+        let r = ring["ratio"].as_f64().unwrap();
+        assert!(
+            shows(q, r),
+            "README ring K1 ratio `{q}` against {r} at {}",
+            s["state"]
+        );
+    }
+}
