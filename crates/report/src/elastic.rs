@@ -151,16 +151,11 @@ pub fn mobilisation(d: &RunData) -> Option<Pair> {
     })
 }
 
-/// Spurious plastic strain on unloading: over the probes that clearly
-/// unload mechanism 1 (`M̂1:dσ̂ < −0.5`), the mean `|dε_p|` over the mean
-/// `|dε|`, with the elastic strain of the twins and with that of the static
-/// tensor (`dε − C·dσ`). Elastic unloading should leave next to none.
+/// The table of [`results::unloading::unloading`]: the share of plastic
+/// strain the probes that clearly unload mechanism 1 show, with the twins'
+/// and with the static tensor's elastic strain.
 pub fn unloading(d: &RunData) -> Result<Option<Pair>> {
-    let path = d.run.elastic_json();
-    if !path.exists() || d.probed.is_empty() {
-        return Ok(None);
-    }
-    let tensors: Vec<StateElastic> = read_json(&path)?;
+    let shares = results::unloading::unloading(d)?;
     let mut md = Table::new(&[
         "state",
         "unloading probes",
@@ -173,49 +168,18 @@ pub fn unloading(d: &RunData) -> Result<Option<Pair>> {
         "plastic_share_twins",
         "plastic_share_static",
     ]);
-    for s in &d.probed {
-        let Some(c) = tensors
-            .iter()
-            .find(|t| t.state == s.record.name)
-            .and_then(|t| t.tensor.as_ref())
-            .map(|t| t.compliance)
-        else {
-            continue;
-        };
-        let m1 = s.fit.m1;
-        let (mut n, mut total, mut twins, mut stat) = (0usize, 0.0, 0.0, 0.0);
-        let mut have_twins = true;
-        for r in &s.rows {
-            let ds = plasticity::Sym2::new(r.dsig_xx, r.dsig_yy, r.dsig_xy);
-            let k = s.basis.components(&ds);
-            let load = (m1[0] * k.d + m1[1] * k.s + m1[2] * k.q) / ds.norm().max(f64::MIN_POSITIVE);
-            if load >= -0.5 || !r.converged {
-                continue;
-            }
-            let de = plasticity::Sym2::new(r.deps_xx, r.deps_yy, r.deps_xy);
-            n += 1;
-            total += de.norm();
-            stat += (de - c.apply(&ds)).norm();
-            match (r.steps_elastic, r.plastic_strain()) {
-                (Some(_), Some(p)) => twins += plasticity::Sym2::from_array(p).norm(),
-                _ => have_twins = false,
-            }
-        }
-        if n == 0 {
-            continue;
-        }
-        let twins = have_twins.then(|| twins / total);
+    for u in &shares {
         md.push(vec![
-            s.record.name.clone(),
-            n.to_string(),
-            opt(twins),
-            num(stat / total),
+            u.state.clone(),
+            u.probes.to_string(),
+            opt(u.twins),
+            num(u.static_tensor),
         ]);
         csv.push(vec![
-            s.record.name.clone(),
-            n.to_string(),
-            full(twins),
-            full(Some(stat / total)),
+            u.state.clone(),
+            u.probes.to_string(),
+            full(u.twins),
+            full(Some(u.static_tensor)),
         ]);
     }
     Ok((!md.rows.is_empty()).then_some(Pair {

@@ -7,8 +7,9 @@
 //! ([`mod@reference`]), two runs on the same states side by side ([`compare`]),
 //! the models along the rotation of the principal axes and their errors
 //! ([`rotation`]), the statistics over seeds of an ensemble ([`stats`],
-//! [`ensemble`]) and the tables of a sweep as numbers ([`sweep`]). The
-//! report draws them; it computes nothing of its own.
+//! [`ensemble`]), the tables of a sweep as numbers ([`sweep`]) and the
+//! plastic strain left on unloading ([`unloading`]). The report draws them;
+//! it computes nothing of its own.
 
 pub mod compare;
 pub mod data;
@@ -17,5 +18,6 @@ pub mod reference;
 pub mod rotation;
 pub mod stats;
 pub mod sweep;
+pub mod unloading;
 
 pub use data::{RunData, probe_set};
