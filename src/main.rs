@@ -215,11 +215,17 @@ enum Command {
         /// The run folder.
         run: PathBuf,
     },
-    /// Build the report of a run (figures, tables, VTK files, report.md)
-    /// from its files.
+    /// Build the report of a run (figures, tables, VTK files, report.md,
+    /// report.html) from its files.
     Report {
         /// The run folder.
         run: PathBuf,
+        /// Then write the report's committed form into DIR: the run's JSON,
+        /// TOML and CSV files, the tables, the figures as SVG, report.md
+        /// pointing at them and report.html; no binaries, PNGs, VTK files
+        /// or ensemble members.
+        #[arg(long, value_name = "DIR")]
+        for_commit: Option<PathBuf>,
     },
     /// Write a stored state's discs and cell for another code.
     Export {
@@ -514,7 +520,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Slurm { command } => slurm(command),
         Command::Fit { run, table } => fit(&run, &table),
         Command::Rotate { run } => rotate(&run),
-        Command::Report { run } => report(&run),
+        Command::Report { run, for_commit } => report(&run, for_commit.as_deref()),
         Command::Compare { a, b, out, labels } => compare(a, b, &out, &labels),
         Command::Export {
             run,
@@ -638,11 +644,15 @@ fn rotate(run: &Path) -> Result<()> {
 }
 
 /// `noncoax report`.
-fn report(run: &Path) -> Result<()> {
+fn report(run: &Path, for_commit: Option<&Path>) -> Result<()> {
     let set = RunSet::open(run)?;
     let r = set::report(&set)?;
     print_ensemble(&set)?;
     print_report(&r);
+    if let Some(dir) = for_commit {
+        let files = report::commit::write(&set.root, dir)?;
+        println!("committed form: {} ({} files)", dir.display(), files.len());
+    }
     Ok(())
 }
 

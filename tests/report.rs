@@ -627,3 +627,55 @@ fn the_pole_probe_is_marked_and_the_mechanism_plots_are_coloured() {
         }
     }
 }
+
+/// `noncoax report RUN --for-commit DIR`: the committed form holds no
+/// binary, PNG or VTK file, its report links only to files it holds, and
+/// its page carries its figures as SVG.
+#[test]
+fn the_committed_form_is_small_and_whole() {
+    let f = fixture();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("committed");
+    let files = report::commit::write(&f.run, &out).unwrap();
+    assert!(files.len() > 20, "{} files", files.len());
+    for p in &files {
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        assert!(
+            matches!(ext, "json" | "toml" | "csv" | "svg" | "md" | "html"),
+            "{} in the committed form",
+            p.display()
+        );
+    }
+    for must in [
+        "fits.json",
+        "states.json",
+        "scene.toml",
+        "tables/fits.csv",
+        "report.md",
+    ] {
+        assert!(out.join(must).exists(), "{must} missing");
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(!md.contains(".png"), "a PNG left in report.md");
+    // Every relative link of the report is a file of the committed form.
+    for (_, target) in md.split("](").skip(1).map(|s| ((), s)) {
+        let link = target.split(')').next().unwrap();
+        if link.contains("://") || link.starts_with('#') || link.starts_with("../") {
+            continue;
+        }
+        let path = link.split('#').next().unwrap();
+        if path.is_empty() || !path.contains('.') {
+            continue;
+        }
+        assert!(
+            out.join(path).exists(),
+            "report.md links to {path}, not committed"
+        );
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(
+        html.matches("<img src=\"data:image/svg+xml;base64,")
+            .count(),
+        md.matches("![").count()
+    );
+}

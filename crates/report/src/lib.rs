@@ -15,8 +15,10 @@
 //! The report of a seed ensemble ([`ensemble`]), of the comparison of two
 //! runs ([`compare`]) and the tables and figures of a sweep ([`sweep`]) are
 //! drawn here too. Every report is also written as `report.html`, one
-//! self-contained page with its figures inline ([`html`]).
+//! self-contained page with its figures inline ([`html`]); [`commit`]
+//! writes a report's committed form.
 
+pub mod commit;
 pub mod compare;
 mod elastic;
 pub mod ensemble;
