@@ -343,7 +343,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     if !s.loading.curve_only {
         let _ = writeln!(
             o,
-            "- Probes: {} directions ({} rings × {}{}{}) of size Δσ = {}·p{}; fit with {} bootstrap resamples, {} % intervals.\n",
+            "- Probes: {} directions ({} rings × {}{}{}) of size Δσ = {}·p, each ramped over {} steps at {} × critical with local damping {}{}; fit with {} bootstrap resamples, {} % intervals.\n",
             n_dir,
             s.probes.rings,
             s.probes.per_ring,
@@ -354,6 +354,9 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
                 ", half sphere dσ_q ≥ 0"
             },
             input(s.probes.size),
+            s.probes.ramp_steps,
+            input(s.probes.dt_safety.or(s.integration.dt_safety)),
+            input(s.probes.damping.or(s.integration.damping)),
             elastic_response(&s.probes),
             d.fit_options.bootstrap,
             input(100.0 * d.fit_options.confidence)
