@@ -45,24 +45,16 @@ const LAYERS: &[(&str, u32)] = &[
     ("plasticity-c", 9),
 ];
 
-const WORKSPACE: &[&str] = &[
-    "plasticity",
-    "dem-core",
-    "run-folder",
-    "dem-cell",
-    "calib",
-    "statics",
-    "scene",
-    "baselines",
-    "loading",
-    "probe",
-    "results",
-    "interchange",
-    "report",
-    "study",
-    "noncoax-python",
-    "plasticity-c",
-];
+/// The crates of [`LAYERS`], in its order.
+const WORKSPACE: &[&str] = &{
+    let mut out = [""; LAYERS.len()];
+    let mut k = 0;
+    while k < LAYERS.len() {
+        out[k] = LAYERS[k].0;
+        k += 1;
+    }
+    out
+};
 
 fn layer(krate: &str) -> u32 {
     LAYERS.iter().find(|(k, _)| *k == krate).unwrap().1
@@ -103,11 +95,6 @@ fn set(names: &[&str]) -> BTreeSet<String> {
 
 #[test]
 fn each_crate_depends_only_on_the_layers_below_it() {
-    assert_eq!(
-        LAYERS.iter().map(|(k, _)| *k).collect::<Vec<_>>(),
-        WORKSPACE,
-        "every crate has its layer"
-    );
     for k in WORKSPACE {
         for d in internal(k) {
             assert!(

@@ -98,6 +98,25 @@ impl ContactLaw {
         }
     }
 
+    /// The stiffnesses, the normal force and the lever arms of a pair of
+    /// radii `ra`, `rb` whose centres are `dist < ra + rb` apart: the part
+    /// of the law the disc and the sphere share. Computed, not stored per
+    /// pair: the step kernel is bound by memory traffic more than by
+    /// arithmetic.
+    #[inline(always)]
+    fn springs(&self, ra: f64, rb: f64, dist: f64) -> Springs {
+        let k_n = self.normal_stiffness(ra, rb);
+        let overlap = ra + rb - dist;
+        let h = 0.5 * overlap;
+        Springs {
+            k_n,
+            k_t: k_n * self.stiffness_ratio,
+            f_n: k_n * overlap,
+            arm_a: ra - h,
+            arm_b: rb - h,
+        }
+    }
+
     /// The law of one disc–disc pair over one time step: discs of radii `ra`
     /// and `rb`, branch vector `branch` from the centre of `a` to (the image
     /// of) `b`, tangential force `ft` carried from the last step, time step
@@ -132,14 +151,13 @@ impl ContactLaw {
         let dist = d2.sqrt();
         let normal = branch * (dist * (1.0 / d2));
         let tangent = normal.perp();
-        // Computed, not stored per pair: the step kernel is bound by memory
-        // traffic more than by arithmetic.
-        let k_n = self.normal_stiffness(ra, rb);
-        let overlap = rs - dist;
-        let f_n = k_n * overlap;
-        let h = 0.5 * overlap;
-        let (arm_a, arm_b) = (ra - h, rb - h);
-        let k_t = k_n * self.stiffness_ratio;
+        let Springs {
+            k_n,
+            k_t,
+            f_n,
+            arm_a,
+            arm_b,
+        } = self.springs(ra, rb, dist);
         let f_t = match self.friction {
             Friction::Frictionless => 0.0,
             friction => {
@@ -214,13 +232,14 @@ impl ContactLaw {
             return None;
         }
         let dist = d2.sqrt();
-        let normal = branch * (1.0 / dist);
-        let k_n = self.normal_stiffness(ra, rb);
-        let overlap = rs - dist;
-        let f_n = k_n * overlap;
-        let h = 0.5 * overlap;
-        let (arm_a, arm_b) = (ra - h, rb - h);
-        let k_t = k_n * self.stiffness_ratio;
+        let normal = branch * (dist * (1.0 / d2));
+        let Springs {
+            k_n,
+            k_t,
+            f_n,
+            arm_a,
+            arm_b,
+        } = self.springs(ra, rb, dist);
         let f_t = match self.friction {
             Friction::Frictionless => Vec3::ZERO,
             friction => {
@@ -322,6 +341,15 @@ impl SphereContact {
         let t = self.normal.cross(self.f_t);
         (t * -self.arm_a, t * -self.arm_b)
     }
+}
+
+/// What [`ContactLaw::springs`] gives.
+struct Springs {
+    k_n: f64,
+    k_t: f64,
+    f_n: f64,
+    arm_a: f64,
+    arm_b: f64,
 }
 
 /// The linearised kinematics of a pair ([`ContactLaw::pair_frame`]).
