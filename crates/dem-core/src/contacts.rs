@@ -8,16 +8,17 @@
 //! kept sorted by key, so the order in which discs were found never matters.
 
 use crate::StepError;
-use crate::discs::Discs;
-use crate::geom::{Mat2, Vec2};
+use crate::dim::{Dim, Matrix, Two, Vector};
+use crate::discs::Particles;
 use bincode::de::Decoder;
 use bincode::enc::Encoder;
 use bincode::error::{DecodeError, EncodeError};
 use bincode::{Decode, Encode};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Integer lattice offset of the image of the second disc of a pair: the
-/// branch vector is `x_b + H·image − x_a`.
+/// Integer lattice offset of the image of the second disc of a pair in the
+/// plane: the branch vector is `x_b + H·image − x_a` (`D::Image` in any
+/// dimension).
 pub type Image = [i32; 2];
 
 /// The tracked pairs with their history, sorted by key.
@@ -26,22 +27,23 @@ pub type Image = [i32; 2];
 /// [`Contacts::set_pairs`]; each of these gives the list a new identity,
 /// by which a [`Stepper`](crate::Stepper) knows whether the layout it made
 /// for a list still fits the state it is handed.
-#[derive(Debug, Clone, PartialEq, Default, Encode, Decode)]
-pub struct Contacts {
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contacts<D: Dim = Two> {
     /// First disc of each pair (the smaller index).
     pub(crate) a: Vec<u32>,
     /// Second disc of each pair.
     pub(crate) b: Vec<u32>,
     /// Lattice offset of the image of `b`.
-    pub(crate) image: Vec<Image>,
-    /// Tangential spring force `f_t` along `t = e_z × n` (history); zero for
-    /// a pair not in contact.
-    pub ft: Vec<f64>,
+    pub(crate) image: Vec<D::Image>,
+    /// Tangential spring force (history): `f_t` along `t = e_z × n` in the
+    /// plane, a vector of the tangent plane in space; zero for a pair not in
+    /// contact.
+    pub ft: Vec<D::Spring>,
     /// Normal force `f_n = k_n·δ` at the last force evaluation; positive
     /// exactly for the pairs in contact.
     pub normal_force: Vec<f64>,
     /// Lattice at the last rebuild (identity for open space).
-    pub(crate) ref_lattice: Mat2,
+    pub(crate) ref_lattice: D::Mat,
     /// The skin the list was built with.
     pub(crate) skin: f64,
     /// Largest fluctuation displacement of a disc since the last rebuild.
@@ -56,18 +58,33 @@ pub struct Contacts {
     pub(crate) id: ListId,
 }
 
+crate::codec::codec!(Contacts {
+    a: Vec<u32>,
+    b: Vec<u32>,
+    image: Vec<D::Image>,
+    ft: Vec<D::Spring>,
+    normal_force: Vec<f64>,
+    ref_lattice: D::Mat,
+    skin: f64,
+    max_drift: f64,
+    r_max: f64,
+    stale: bool,
+    rebuilds: u64,
+    id: ListId,
+});
+
 /// A tracked pair and its history, as read with [`Contacts::pair`] and
 /// given to [`Contacts::set_pairs`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackedPair {
+pub struct TrackedPair<D: Dim = Two> {
     /// First disc (the smaller index).
     pub a: u32,
     /// Second disc.
     pub b: u32,
     /// Lattice offset of the image of `b`.
-    pub image: Image,
-    /// Tangential spring force `f_t` along `t = e_z × n`.
-    pub ft: f64,
+    pub image: D::Image,
+    /// Tangential spring force (`f_t` along `t = e_z × n` in the plane).
+    pub ft: D::Spring,
     /// Normal force `f_n` at the last force evaluation.
     pub normal_force: f64,
 }
@@ -116,10 +133,10 @@ impl<Context> Decode<Context> for ListId {
 }
 bincode::impl_borrow_decode!(ListId);
 
-/// Key of a pair, its sort order.
+/// Key of a pair, its sort order (the image's components in order).
 #[inline]
-fn key(a: u32, b: u32, c: Image) -> (u32, u32, i32, i32) {
-    (a, b, c[0], c[1])
+fn key<I: Ord>(a: u32, b: u32, c: I) -> (u32, u32, I) {
+    (a, b, c)
 }
 
 /// Whether a found pair `(i, j, c)` is in its key orientation `i < j`; the
@@ -134,26 +151,57 @@ fn oriented(i: u32, j: u32) -> bool {
 
 /// The branch vector from `a` to the image `image` of `b`.
 #[inline(always)]
-pub fn branch(pos: &[Vec2], lattice: &Mat2, a: u32, b: u32, image: Image) -> Vec2 {
-    let shift = if image == [0, 0] {
-        Vec2::ZERO
+pub fn branch<D: Dim>(pos: &[D::Vec], lattice: &D::Mat, a: u32, b: u32, image: D::Image) -> D::Vec {
+    let shift = if image == D::Image::default() {
+        D::Vec::ZERO
     } else {
-        lattice.apply_image(image)
+        D::shift(lattice, image)
     };
     pos[b as usize] + shift - pos[a as usize]
 }
 
 /// Reusable buffers of the broad phase.
-#[derive(Debug, Default, Clone)]
-pub(crate) struct GridScratch {
+#[derive(Debug, Clone)]
+pub(crate) struct GridScratch<D: Dim> {
     bin_start: Vec<u32>,
     bin_items: Vec<u32>,
-    disc_bin: Vec<(u32, u32)>,
-    wrap: Vec<Image>,
-    new_keys: Vec<(u32, u32, Image)>,
+    disc_bin: Vec<[u32; 3]>,
+    wrap: Vec<[i32; 3]>,
+    new_keys: Vec<(u32, u32, D::Image)>,
 }
 
-impl Contacts {
+impl<D: Dim> Default for GridScratch<D> {
+    fn default() -> GridScratch<D> {
+        GridScratch {
+            bin_start: Vec::new(),
+            bin_items: Vec::new(),
+            disc_bin: Vec::new(),
+            wrap: Vec::new(),
+            new_keys: Vec::new(),
+        }
+    }
+}
+
+impl<D: Dim> Default for Contacts<D> {
+    fn default() -> Contacts<D> {
+        Contacts {
+            a: Vec::new(),
+            b: Vec::new(),
+            image: Vec::new(),
+            ft: Vec::new(),
+            normal_force: Vec::new(),
+            ref_lattice: D::Mat::default(),
+            skin: 0.0,
+            max_drift: 0.0,
+            r_max: 0.0,
+            stale: false,
+            rebuilds: 0,
+            id: ListId::default(),
+        }
+    }
+}
+
+impl<D: Dim> Contacts<D> {
     /// Number of tracked pairs.
     pub fn len(&self) -> usize {
         self.a.len()
@@ -175,12 +223,12 @@ impl Contacts {
     }
 
     /// Lattice offset of the image of `b`, for each pair.
-    pub fn image(&self) -> &[Image] {
+    pub fn image(&self) -> &[D::Image] {
         &self.image
     }
 
     /// Pair `k` and its history.
-    pub fn pair(&self, k: usize) -> TrackedPair {
+    pub fn pair(&self, k: usize) -> TrackedPair<D> {
         TrackedPair {
             a: self.a[k],
             b: self.b[k],
@@ -195,7 +243,7 @@ impl Contacts {
     /// The list is rebuilt at the next step, which keeps the history of the
     /// pairs given that are still within reach and checks nothing else of
     /// them; a list that is never stepped is used as given.
-    pub fn set_pairs(&mut self, mut pairs: Vec<TrackedPair>) {
+    pub fn set_pairs(&mut self, mut pairs: Vec<TrackedPair<D>>) {
         pairs.sort_by_key(|p| key(p.a, p.b, p.image));
         self.a = pairs.iter().map(|p| p.a).collect();
         self.b = pairs.iter().map(|p| p.b).collect();
@@ -217,17 +265,17 @@ impl Contacts {
     }
 
     /// Branch vector of pair `k` from the current positions.
-    pub fn branch(&self, k: usize, pos: &[Vec2], lattice: &Mat2) -> Vec2 {
-        branch(pos, lattice, self.a[k], self.b[k], self.image[k])
+    pub fn branch(&self, k: usize, pos: &[D::Vec], lattice: &D::Mat) -> D::Vec {
+        branch::<D>(pos, lattice, self.a[k], self.b[k], self.image[k])
     }
 
-    /// Force that `a` exerts on `b` in pair `k`, `f_n·n + f_t·t`, with the
-    /// normal of the current positions (the magnitudes are those of the last
-    /// force evaluation).
-    pub fn force_on_b(&self, k: usize, pos: &[Vec2], lattice: &Mat2) -> Vec2 {
+    /// Force that `a` exerts on `b` in pair `k`, `f_n·n + f_t` (`f_t·t` in
+    /// the plane), with the normal of the current positions (the magnitudes
+    /// are those of the last force evaluation).
+    pub fn force_on_b(&self, k: usize, pos: &[D::Vec], lattice: &D::Mat) -> D::Vec {
         let l = self.branch(k, pos, lattice);
-        let n = l * (1.0 / l.norm());
-        n * self.normal_force[k] + n.perp() * self.ft[k]
+        let n = l * (1.0 / l.norm2().sqrt());
+        D::contact_force(n, self.normal_force[k], self.ft[k])
     }
 
     /// The Verlet skin in use.
@@ -241,12 +289,12 @@ impl Contacts {
     /// `g = H·H_ref⁻¹` the lattice deformation since then (identity for open
     /// space). A pair at distance `d0 > r_a + r_b + skin` at the rebuild is now
     /// at least `d0·(1 − |g − I|) − 2·max_drift` apart.
-    pub(crate) fn needs_rebuild(&self, lattice: &Mat2, skin: f64) -> bool {
+    pub(crate) fn needs_rebuild(&self, lattice: &D::Mat, skin: f64) -> bool {
         if self.stale || self.rebuilds == 0 || skin != self.skin {
             return true;
         }
-        let g = lattice.mul_mat(&self.ref_lattice.inverse().unwrap_or(Mat2::IDENTITY));
-        let strain = (g - Mat2::IDENTITY).norm();
+        let g = lattice.mul_mat(&self.ref_lattice.inverse().unwrap_or(D::Mat::IDENTITY));
+        let strain = (g - D::Mat::IDENTITY).norm();
         2.0 * self.max_drift + strain * (2.0 * self.r_max + self.skin) > self.skin
     }
 
@@ -266,10 +314,10 @@ impl Contacts {
     /// history of pairs that stay tracked.
     pub(crate) fn rebuild(
         &mut self,
-        discs: &Discs,
-        lattice: Option<Mat2>,
+        discs: &Particles<D>,
+        lattice: Option<D::Mat>,
         skin: f64,
-        scratch: &mut GridScratch,
+        scratch: &mut GridScratch<D>,
     ) -> Result<(), StepError> {
         let n = discs.len();
         let r_max = discs.max_radius();
@@ -278,67 +326,78 @@ impl Contacts {
         scratch.wrap.clear();
         scratch.disc_bin.clear();
 
-        // Frame of the grid: reduced coordinates s = F⁻¹(x − origin) in [0, 1)².
+        // Frame of the grid: reduced coordinates s = F⁻¹(x − origin) in
+        // [0, 1)^N. The grid has three axes; those the dimension lacks have
+        // one bin and no neighbour across.
+        let axes = D::N;
         let (frame, origin, periodic) = match lattice {
-            Some(h) => (h, Vec2::ZERO, true),
+            Some(h) => (h, D::Vec::ZERO, true),
             None => {
-                let (mut lo, mut hi) = (
-                    Vec2::new(f64::INFINITY, f64::INFINITY),
-                    Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-                );
-                for p in &discs.pos {
-                    lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
-                    hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+                for &p in &discs.pos {
+                    let x = D::components(p);
+                    for a in 0..axes {
+                        lo[a] = lo[a].min(x[a]);
+                        hi[a] = hi[a].max(x[a]);
+                    }
                 }
                 if n == 0 {
-                    lo = Vec2::ZERO;
-                    hi = Vec2::ZERO;
+                    (lo, hi) = ([0.0; 3], [0.0; 3]);
                 }
                 // Pad so that every centre lies strictly inside.
                 let pad = reach;
+                let (mut size, mut start) = ([0.0; 3], [0.0; 3]);
+                for a in 0..axes {
+                    size[a] = hi[a] - lo[a] + 2.0 * pad;
+                    start[a] = lo[a] - pad;
+                }
                 (
-                    Mat2::diag(hi.x - lo.x + 2.0 * pad, hi.y - lo.y + 2.0 * pad),
-                    lo - Vec2::new(pad, pad),
+                    D::Mat::diag(D::from_components(size)),
+                    D::from_components(start),
                     false,
                 )
             }
         };
         let inv = frame.inverse().ok_or(StepError::DegenerateLattice)?;
-        let area = frame.det().abs();
         // Perpendicular heights of the frame along each reduced axis.
-        let heights = [area / frame.column(1).norm(), area / frame.column(0).norm()];
-        if periodic && (heights[0] < reach || heights[1] < reach) {
+        let heights = frame.heights();
+        if periodic && heights[..axes].iter().any(|&h| h < reach) {
             return Err(StepError::LatticeTooSmall {
-                height: heights[0].min(heights[1]),
+                height: heights[..axes]
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min),
                 reach,
             });
         }
         // Bins at least `reach` wide; limit their number to ~4 per disc.
-        let cap = ((4 * n.max(1)) as f64).sqrt().ceil().max(1.0);
-        let nb = [
-            ((heights[0] / reach).floor()).clamp(1.0, cap) as usize,
-            ((heights[1] / reach).floor()).clamp(1.0, cap) as usize,
-        ];
-        let nbins = nb[0] * nb[1];
+        let cap = D::max_bins(n);
+        let mut nb = [1usize; 3];
+        for a in 0..axes {
+            nb[a] = ((heights[a] / reach).floor()).clamp(1.0, cap) as usize;
+        }
+        let nbins = nb[0] * nb[1] * nb[2];
+        let bin_index = |b: [usize; 3]| (b[2] * nb[1] + b[1]) * nb[0] + b[0];
 
-        for p in &discs.pos {
-            let s = inv.apply(*p - origin);
-            let w = if periodic {
-                [s.x.floor() as i32, s.y.floor() as i32]
-            } else {
-                [0, 0]
-            };
-            let (sx, sy) = (s.x - w[0] as f64, s.y - w[1] as f64);
-            let bx = ((sx * nb[0] as f64) as usize).min(nb[0] - 1);
-            let by = ((sy * nb[1] as f64) as usize).min(nb[1] - 1);
+        for &p in &discs.pos {
+            let s = D::components(inv.apply(p - origin));
+            let (mut w, mut bin) = ([0i32; 3], [0u32; 3]);
+            for a in 0..axes {
+                if periodic {
+                    w[a] = s[a].floor() as i32;
+                }
+                let r = s[a] - w[a] as f64;
+                bin[a] = ((r * nb[a] as f64) as usize).min(nb[a] - 1) as u32;
+            }
             scratch.wrap.push(w);
-            scratch.disc_bin.push((bx as u32, by as u32));
+            scratch.disc_bin.push(bin);
         }
         // Counting sort of discs into bins.
+        let bin_of = |b: [u32; 3]| bin_index([b[0] as usize, b[1] as usize, b[2] as usize]);
         scratch.bin_start.clear();
         scratch.bin_start.resize(nbins + 1, 0);
-        for &(bx, by) in &scratch.disc_bin {
-            scratch.bin_start[by as usize * nb[0] + bx as usize + 1] += 1;
+        for &b in &scratch.disc_bin {
+            scratch.bin_start[bin_of(b) + 1] += 1;
         }
         for k in 0..nbins {
             scratch.bin_start[k + 1] += scratch.bin_start[k];
@@ -347,39 +406,48 @@ impl Contacts {
         scratch.bin_items.resize(n, 0);
         {
             let mut fill = scratch.bin_start.clone();
-            for (i, &(bx, by)) in scratch.disc_bin.iter().enumerate() {
-                let k = by as usize * nb[0] + bx as usize;
+            for (i, &b) in scratch.disc_bin.iter().enumerate() {
+                let k = bin_of(b);
                 scratch.bin_items[fill[k] as usize] = i as u32;
                 fill[k] += 1;
             }
         }
-        let h = lattice.unwrap_or(Mat2::IDENTITY);
+        let h = lattice.unwrap_or(D::Mat::IDENTITY);
+        // The neighbouring bins: offsets −1, 0, +1 along each axis the
+        // dimension has. With fewer than three bins along an axis they still
+        // reach distinct (bin, image) pairs, so no pair is found twice.
+        let span = |a: usize| if a < axes { -1i32..=1 } else { 0..=0 };
         for i in 0..n {
-            let (bx, by) = scratch.disc_bin[i];
+            let bi = scratch.disc_bin[i];
             let wi = scratch.wrap[i];
             let ri = discs.radius[i];
-            for oy in -1i32..=1 {
-                let (cy, wy) = neighbour_bin(by as i32 + oy, nb[1], periodic);
-                let Some(cy) = cy else { continue };
-                for ox in -1i32..=1 {
-                    let (cx, wx) = neighbour_bin(bx as i32 + ox, nb[0], periodic);
-                    let Some(cx) = cx else { continue };
-                    // With fewer than three bins along an axis, the offsets
-                    // −1, 0, +1 still reach distinct (bin, image) pairs, so
-                    // no pair is found twice.
-                    let k = cy * nb[0] + cx;
-                    for &j in &scratch.bin_items
-                        [scratch.bin_start[k] as usize..scratch.bin_start[k + 1] as usize]
-                    {
-                        let wj = scratch.wrap[j as usize];
-                        let c = [wx + wi[0] - wj[0], wy + wi[1] - wj[1]];
-                        if !oriented(i as u32, j) {
-                            continue;
-                        }
-                        let d = branch(&discs.pos, &h, i as u32, j, c);
-                        let r = ri + discs.radius[j as usize] + skin;
-                        if d.norm2() < r * r {
-                            scratch.new_keys.push((i as u32, j, c));
+            for oz in span(2) {
+                let (cz, wz) = neighbour_bin(bi[2] as i32 + oz, nb[2], periodic);
+                let Some(cz) = cz else { continue };
+                for oy in span(1) {
+                    let (cy, wy) = neighbour_bin(bi[1] as i32 + oy, nb[1], periodic);
+                    let Some(cy) = cy else { continue };
+                    for ox in span(0) {
+                        let (cx, wx) = neighbour_bin(bi[0] as i32 + ox, nb[0], periodic);
+                        let Some(cx) = cx else { continue };
+                        let k = bin_index([cx, cy, cz]);
+                        for &j in &scratch.bin_items
+                            [scratch.bin_start[k] as usize..scratch.bin_start[k + 1] as usize]
+                        {
+                            if !oriented(i as u32, j) {
+                                continue;
+                            }
+                            let wj = scratch.wrap[j as usize];
+                            let c = D::image([
+                                wx + wi[0] - wj[0],
+                                wy + wi[1] - wj[1],
+                                wz + wi[2] - wj[2],
+                            ]);
+                            let d = branch::<D>(&discs.pos, &h, i as u32, j, c);
+                            let r = ri + discs.radius[j as usize] + skin;
+                            if d.norm2() < r * r {
+                                scratch.new_keys.push((i as u32, j, c));
+                            }
                         }
                     }
                 }
@@ -403,7 +471,7 @@ impl Contacts {
                 ft.push(self.ft[o]);
                 normal_force.push(self.normal_force[o]);
             } else {
-                ft.push(0.0);
+                ft.push(D::Spring::ZERO);
                 normal_force.push(0.0);
             }
         }

@@ -1,66 +1,99 @@
-//! Discs in structure-of-arrays form.
+//! Particles (discs or spheres) in structure-of-arrays form.
 
-use crate::geom::Vec2;
-use bincode::{Decode, Encode};
+use crate::dim::{Dim, Three, Two, Vector};
 
-/// All discs of a simulation, one array per quantity (index `i` is disc `i`).
+/// All particles of a simulation, one array per quantity (index `i` is
+/// particle `i`): discs in the plane ([`Discs`]), spheres in space
+/// ([`Spheres`]).
 ///
-/// Translation is in x and y, rotation about z. Velocities are *fluctuation*
-/// velocities: the velocity of a disc relative to the affine background flow
-/// `L·x` of the space it lives in (zero for an open box). Positions are never
-/// wrapped into a periodic cell; contacts carry the image offset instead.
-#[derive(Debug, Clone, PartialEq, Default, Encode, Decode)]
-pub struct Discs {
+/// Discs translate in x and y and turn about z; spheres translate and spin
+/// in space. Velocities are *fluctuation* velocities: the velocity of a
+/// particle relative to the affine background flow `L·x` of the space it
+/// lives in (zero for an open box). Positions are never wrapped into a
+/// periodic cell; contacts carry the image offset instead.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Particles<D: Dim = Two> {
     /// Centre positions.
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<D::Vec>,
     /// Fluctuation velocities (at the half step, leapfrog).
-    pub vel: Vec<Vec2>,
-    /// Rotation angles (rad, counter-clockwise).
-    pub angle: Vec<f64>,
+    pub vel: Vec<D::Vec>,
+    /// Rotation angles of discs (rad, counter-clockwise); nothing for spheres.
+    pub angle: Vec<D::Angle>,
     /// Angular velocities (rad per time, at the half step).
-    pub spin: Vec<f64>,
+    pub spin: Vec<D::Spin>,
     /// Radii.
     pub radius: Vec<f64>,
-    /// Masses `ρπr²`.
+    /// Masses: `ρπr²` for a disc, `ρ·4/3·πr³` for a sphere.
     pub mass: Vec<f64>,
-    /// Moments of inertia `m r²/2`.
+    /// Moments of inertia: `m r²/2` for a disc, `2/5·m r²` for a sphere.
     pub inertia: Vec<f64>,
     /// Resultant contact force of the last step.
-    pub force: Vec<Vec2>,
+    pub force: Vec<D::Vec>,
     /// Resultant contact moment of the last step.
-    pub torque: Vec<f64>,
+    pub torque: Vec<D::Spin>,
 }
 
-/// A disc given to [`Discs::push`].
+crate::codec::codec!(Particles {
+    pos: Vec<D::Vec>,
+    vel: Vec<D::Vec>,
+    angle: Vec<D::Angle>,
+    spin: Vec<D::Spin>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+    inertia: Vec<f64>,
+    force: Vec<D::Vec>,
+    torque: Vec<D::Spin>,
+});
+
+/// Discs in the plane.
+pub type Discs = Particles<Two>;
+/// Spheres in space.
+pub type Spheres = Particles<Three>;
+
+/// A particle given to [`Particles::push`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DiscSpec {
+pub struct ParticleSpec<D: Dim = Two> {
     /// Centre.
-    pub pos: Vec2,
+    pub pos: D::Vec,
     /// Radius (> 0).
     pub radius: f64,
     /// Fluctuation velocity.
-    pub vel: Vec2,
+    pub vel: D::Vec,
     /// Angular velocity.
-    pub spin: f64,
+    pub spin: D::Spin,
 }
 
-impl Discs {
-    /// No discs.
-    pub fn new() -> Discs {
-        Discs::default()
+/// A disc given to [`Particles::push`].
+pub type DiscSpec = ParticleSpec<Two>;
+
+impl<D: Dim> Particles<D> {
+    /// No particles.
+    pub fn new() -> Particles<D> {
+        Particles {
+            pos: Vec::new(),
+            vel: Vec::new(),
+            angle: Vec::new(),
+            spin: Vec::new(),
+            radius: Vec::new(),
+            mass: Vec::new(),
+            inertia: Vec::new(),
+            force: Vec::new(),
+            torque: Vec::new(),
+        }
     }
 
-    /// Discs at rest with the given centres and radii, of areal density `density`.
-    pub fn at_rest(centres: &[Vec2], radii: &[f64], density: f64) -> Discs {
+    /// Particles at rest with the given centres and radii, of density
+    /// `density` (areal for discs).
+    pub fn at_rest(centres: &[D::Vec], radii: &[f64], density: f64) -> Particles<D> {
         assert_eq!(centres.len(), radii.len(), "one radius per centre");
-        let mut d = Discs::new();
+        let mut d = Particles::new();
         for (&pos, &radius) in centres.iter().zip(radii) {
             d.push(
-                DiscSpec {
+                ParticleSpec {
                     pos,
                     radius,
-                    vel: Vec2::ZERO,
-                    spin: 0.0,
+                    vel: D::Vec::ZERO,
+                    spin: D::Spin::ZERO,
                 },
                 density,
             );
@@ -68,18 +101,19 @@ impl Discs {
         d
     }
 
-    /// Add a disc of areal density `density`: mass `ρπr²`, inertia `mr²/2`.
-    pub fn push(&mut self, s: DiscSpec, density: f64) {
-        let m = density * std::f64::consts::PI * s.radius * s.radius;
+    /// Add a particle of density `density`, with the mass and inertia of
+    /// its dimension.
+    pub fn push(&mut self, s: ParticleSpec<D>, density: f64) {
+        let m = D::mass(density, s.radius);
         self.pos.push(s.pos);
         self.vel.push(s.vel);
-        self.angle.push(0.0);
+        self.angle.push(D::Angle::default());
         self.spin.push(s.spin);
         self.radius.push(s.radius);
         self.mass.push(m);
-        self.inertia.push(0.5 * m * s.radius * s.radius);
-        self.force.push(Vec2::ZERO);
-        self.torque.push(0.0);
+        self.inertia.push(D::inertia(m, s.radius));
+        self.force.push(D::Vec::ZERO);
+        self.torque.push(D::Spin::ZERO);
     }
 
     /// Number of discs.
@@ -112,21 +146,28 @@ impl Discs {
         self.mass.iter().copied().fold(f64::INFINITY, f64::min)
     }
 
-    /// Total area `Σ πr²`.
-    pub fn solid_area(&self) -> f64 {
-        self.radius
-            .iter()
-            .map(|r| std::f64::consts::PI * r * r)
-            .sum()
+    /// Total solid area `Σ πr²` of discs, or volume `Σ 4/3·πr³` of spheres.
+    pub fn solid_measure(&self) -> f64 {
+        self.radius.iter().map(|&r| D::measure(r)).sum()
     }
 
     /// Kinetic energy of the fluctuation motion, translational plus rotational.
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.len())
-            .map(|i| {
-                0.5 * self.mass[i] * self.vel[i].norm2()
-                    + 0.5 * self.inertia[i] * self.spin[i] * self.spin[i]
-            })
+            .map(|i| self.vel[i].kinetic(self.mass[i]) + self.spin[i].kinetic(self.inertia[i]))
             .sum()
+    }
+}
+
+impl<D: Dim> Default for Particles<D> {
+    fn default() -> Particles<D> {
+        Particles::new()
+    }
+}
+
+impl Discs {
+    /// Total area `Σ πr²`.
+    pub fn solid_area(&self) -> f64 {
+        self.solid_measure()
     }
 }

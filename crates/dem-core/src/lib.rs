@@ -26,7 +26,9 @@
 //! ```
 
 pub mod checkpoint;
+mod codec;
 pub mod contacts;
+pub mod dim;
 pub mod discs;
 pub mod geom;
 pub mod geom3;
@@ -37,9 +39,10 @@ pub mod step;
 
 pub use checkpoint::CheckpointError;
 pub use contacts::{Contacts, Image, TrackedPair};
-pub use discs::{DiscSpec, Discs};
+pub use dim::{Contact, Dim, Matrix, Three, Two, Vector};
+pub use discs::{DiscSpec, Discs, ParticleSpec, Particles, Spheres};
 pub use geom::{Mat2, Vec2};
-pub use geom3::Vec3;
+pub use geom3::{Mat3, Vec3};
 pub use law::{
     ContactLaw, DiscContact, Friction, PairFrame, PairMotion, Params, SphereContact, SphereMotion,
     critical_time_step,
@@ -47,17 +50,16 @@ pub use law::{
 pub use space::{Lattice, OpenSpace, Space};
 pub use step::{Execution, Measures, Request, StageTimes, Stepper};
 
-use bincode::{Decode, Encode};
-
-/// The whole dynamic state of a simulation: discs, tracked pairs with their
-/// history, parameters, time and step counter. Saving and loading it
-/// reproduces a run bit for bit.
-#[derive(Debug, Clone, PartialEq, Encode, Decode)]
-pub struct State {
-    /// The discs.
-    pub discs: Discs,
+/// The whole dynamic state of a simulation: particles, tracked pairs with
+/// their history, parameters, time and step counter, of discs in the plane
+/// (`State`, `State<Two>`) or spheres in space (`State<Three>`). Saving and
+/// loading it reproduces a run bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State<D: Dim = Two> {
+    /// The particles.
+    pub discs: Particles<D>,
     /// Tracked pairs and contact history.
-    pub contacts: Contacts,
+    pub contacts: Contacts<D>,
     /// Contact law and integration parameters.
     pub params: Params,
     /// Simulated time.
@@ -66,7 +68,15 @@ pub struct State {
     pub step: u64,
 }
 
-impl State {
+codec::codec!(State {
+    discs: Particles<D>,
+    contacts: Contacts<D>,
+    params: Params,
+    time: f64,
+    step: u64,
+});
+
+impl<D: Dim> State<D> {
     /// The critical time step `sqrt(m_min/k_max)` of these discs under this
     /// contact law, of which every stage's time step is a fraction.
     pub fn critical_time_step(&self) -> f64 {
@@ -78,7 +88,7 @@ impl State {
     }
 
     /// A state at time 0 with no pairs tracked yet.
-    pub fn new(discs: Discs, params: Params) -> State {
+    pub fn new(discs: Particles<D>, params: Params) -> State<D> {
         State {
             discs,
             contacts: Contacts::default(),

@@ -1,17 +1,17 @@
 //! Random loose packings: the starting point of every assembly.
 
-use crate::geom::Vec2;
+use crate::dim::{Dim, Two, Vector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A loose random packing in a square periodic box of side `side`.
+/// A loose random packing in a square (cubic) periodic box of side `side`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LoosePacking {
-    /// Centres, inside `[0, side)²`.
-    pub centres: Vec<Vec2>,
+pub struct LoosePacking<D: Dim = Two> {
+    /// Centres, inside `[0, side)^N`.
+    pub centres: Vec<D::Vec>,
     /// Radii.
     pub radii: Vec<f64>,
-    /// Side of the square periodic box.
+    /// Side of the periodic box.
     pub side: f64,
 }
 
@@ -44,9 +44,7 @@ pub enum PackError {
 
 /// `n` discs with radii uniform in `[r_min, r_max]`, placed without overlap
 /// by random sequential addition (largest first) in a square periodic box
-/// sized for solid fraction `fraction`. The same seed gives the same packing.
-/// Discs are numbered along a Z-order curve across the box, so that
-/// neighbours in space are mostly neighbours in memory.
+/// sized for solid fraction `fraction`: [`loose`] in the plane.
 pub fn random_loose(
     n: usize,
     r_min: f64,
@@ -54,6 +52,22 @@ pub fn random_loose(
     fraction: f64,
     seed: u64,
 ) -> Result<LoosePacking, PackError> {
+    loose::<Two>(n, r_min, r_max, fraction, seed)
+}
+
+/// `n` particles (discs or spheres) with radii uniform in `[r_min, r_max]`,
+/// placed without overlap by random sequential addition (largest first) in
+/// a square (cubic) periodic box sized for solid fraction `fraction`. The
+/// same seed gives the same packing. Particles are numbered along a
+/// Z-order curve across the box, so that neighbours in space are mostly
+/// neighbours in memory.
+pub fn loose<D: Dim>(
+    n: usize,
+    r_min: f64,
+    r_max: f64,
+    fraction: f64,
+    seed: u64,
+) -> Result<LoosePacking<D>, PackError> {
     if n == 0 {
         return Err(PackError::Invalid {
             field: "n",
@@ -89,37 +103,50 @@ pub fn random_loose(
         })
         .collect();
     radii.sort_by(|a, b| b.total_cmp(a));
-    let area: f64 = radii.iter().map(|r| std::f64::consts::PI * r * r).sum();
+    let solid: f64 = radii.iter().map(|&r| D::measure(r)).sum();
     // At least two largest diameters plus room, so that a periodic cell of
     // this side is valid.
-    let side = (area / fraction).sqrt().max(4.0 * r_max + 1e-9);
+    let side = D::root(solid / fraction).max(4.0 * r_max + 1e-9);
     let nb = ((side / (2.0 * r_max)).floor() as usize).max(1);
     let bw = side / nb as f64;
-    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nb * nb];
-    let mut centres: Vec<Vec2> = Vec::with_capacity(n);
+    let axes = D::N;
+    let bin = |p: D::Vec| {
+        let x = D::components(p);
+        let mut c = [0usize; 3];
+        for a in 0..axes {
+            c[a] = ((x[a] / bw) as usize).min(nb - 1);
+        }
+        c
+    };
+    let index = |c: [usize; 3]| (c[2] * nb + c[1]) * nb + c[0];
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nb.pow(axes as u32)];
+    let mut centres: Vec<D::Vec> = Vec::with_capacity(n);
     const ATTEMPTS: usize = 200_000;
     for (i, &ri) in radii.iter().enumerate() {
         let mut placed = false;
         for _ in 0..ATTEMPTS {
-            let p = Vec2::new(rng.random_range(0.0..side), rng.random_range(0.0..side));
-            let (cx, cy) = (
-                ((p.x / bw) as usize).min(nb - 1),
-                ((p.y / bw) as usize).min(nb - 1),
-            );
-            let free = (0..9).all(|k| {
-                let gx = (cx + nb + k % 3 - 1) % nb;
-                let gy = (cy + nb + k / 3 - 1) % nb;
-                grid[gy * nb + gx].iter().all(|&j| {
-                    let q = centres[j as usize];
-                    let mut d = p - q;
-                    d.x -= side * (d.x / side).round();
-                    d.y -= side * (d.y / side).round();
+            let mut x = [0.0; 3];
+            for c in x.iter_mut().take(axes) {
+                *c = rng.random_range(0.0..side);
+            }
+            let p = D::from_components(x);
+            let c = bin(p);
+            let free = (0..3usize.pow(axes as u32)).all(|k| {
+                let mut g = [0usize; 3];
+                for a in 0..axes {
+                    g[a] = (c[a] + nb + (k / 3usize.pow(a as u32)) % 3 - 1) % nb;
+                }
+                grid[index(g)].iter().all(|&j| {
+                    let mut d = D::components(p - centres[j as usize]);
+                    for x in d.iter_mut().take(axes) {
+                        *x -= side * (*x / side).round();
+                    }
                     let r = ri + radii[j as usize];
-                    d.norm2() >= r * r
+                    D::from_components(d).norm2() >= r * r
                 })
             });
             if free {
-                grid[cy * nb + cx].push(i as u32);
+                grid[index(c)].push(i as u32);
                 centres.push(p);
                 placed = true;
                 break;
@@ -134,18 +161,11 @@ pub fn random_loose(
             });
         }
     }
-    // Number along a Z-order (Morton) curve over the grid: discs close in
-    // space are close in memory, and runs of consecutive indices fill
+    // Number along a Z-order (Morton) curve over the grid: particles close
+    // in space are close in memory, and runs of consecutive indices fill
     // compact patches.
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|&i| {
-        let p = centres[i];
-        let (cx, cy) = (
-            ((p.x / bw) as usize).min(nb - 1),
-            ((p.y / bw) as usize).min(nb - 1),
-        );
-        (morton(cx as u32, cy as u32), i)
-    });
+    order.sort_by_key(|&i| (morton(bin(centres[i]), axes), i));
     Ok(LoosePacking {
         centres: order.iter().map(|&i| centres[i]).collect(),
         radii: order.iter().map(|&i| radii[i]).collect(),
@@ -153,18 +173,16 @@ pub fn random_loose(
     })
 }
 
-/// Interleave the bits of `x` and `y` (Z-order curve index).
-fn morton(x: u32, y: u32) -> u64 {
-    fn spread(v: u32) -> u64 {
-        let mut v = u64::from(v);
-        v = (v | (v << 16)) & 0x0000_ffff_0000_ffff;
-        v = (v | (v << 8)) & 0x00ff_00ff_00ff_00ff;
-        v = (v | (v << 4)) & 0x0f0f_0f0f_0f0f_0f0f;
-        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
-        v
+/// Interleave the bits of the first `axes` coordinates of `c` (the Z-order
+/// curve index): bit `i` of axis `a` lands at bit `axes·i + a`.
+fn morton(c: [usize; 3], axes: usize) -> u64 {
+    let mut code = 0u64;
+    for i in 0..64 / axes {
+        for (a, &x) in c.iter().enumerate().take(axes) {
+            code |= ((x as u64 >> i) & 1) << (axes * i + a);
+        }
     }
-    spread(x) | (spread(y) << 1)
+    code
 }
 
 #[cfg(test)]

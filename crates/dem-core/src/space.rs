@@ -6,20 +6,21 @@
 //! the lattice deforms, why `L` has the value it has — belongs to the
 //! implementation (the periodic cell and its servo live elsewhere).
 
+use crate::dim::{Dim, Matrix, Two};
 use crate::geom::Mat2;
 use crate::step::{Measures, Request};
 use crate::{State, StepError};
 
 /// Space as the stepper needs it. Called at fixed points of
 /// [`crate::Stepper::step`]; see there for the order.
-pub trait Space {
+pub trait Space<D: Dim = Two> {
     /// The lattice `H` of periodic images (columns are the lattice vectors),
     /// or `None` for open space.
-    fn lattice(&self) -> Option<Mat2>;
+    fn lattice(&self) -> Option<D::Mat>;
 
     /// The velocity gradient `L` of the background flow during the coming
     /// integration (zero for open space).
-    fn velocity_gradient(&self) -> Mat2;
+    fn velocity_gradient(&self) -> D::Mat;
 
     /// Which measurements the space needs from the force stage of step
     /// `step` (for example the contact moment for stress control). The
@@ -31,7 +32,7 @@ pub trait Space {
     /// Called after the contact forces of a step are known and before the
     /// discs move: the place to choose the velocity gradient of this step
     /// (servo control). `measures` holds what [`Space::request`] asked for.
-    fn control(&mut self, _state: &State, _measures: &Measures) -> Result<(), StepError> {
+    fn control(&mut self, _state: &State<D>, _measures: &Measures<D>) -> Result<(), StepError> {
         Ok(())
     }
 
@@ -46,12 +47,12 @@ pub trait Space {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct OpenSpace;
 
-impl Space for OpenSpace {
-    fn lattice(&self) -> Option<Mat2> {
+impl<D: Dim> Space<D> for OpenSpace {
+    fn lattice(&self) -> Option<D::Mat> {
         None
     }
-    fn velocity_gradient(&self) -> Mat2 {
-        Mat2::ZERO
+    fn velocity_gradient(&self) -> D::Mat {
+        D::Mat::ZERO
     }
     fn advance(&mut self, _dt: f64) {}
 }
@@ -61,18 +62,18 @@ impl Space for OpenSpace {
 /// periodic cell with stress control builds on the same contract; this one is
 /// for engine tests and benchmarks.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Lattice {
+pub struct Lattice<M: Matrix = Mat2> {
     /// Lattice vectors as columns.
-    pub h: Mat2,
+    pub h: M,
     /// Velocity gradient of the background flow.
-    pub l: Mat2,
+    pub l: M,
 }
 
-impl Space for Lattice {
-    fn lattice(&self) -> Option<Mat2> {
+impl<D: Dim> Space<D> for Lattice<D::Mat> {
+    fn lattice(&self) -> Option<D::Mat> {
         Some(self.h)
     }
-    fn velocity_gradient(&self) -> Mat2 {
+    fn velocity_gradient(&self) -> D::Mat {
         self.l
     }
     fn advance(&mut self, dt: f64) {

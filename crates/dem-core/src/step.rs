@@ -22,9 +22,9 @@
 #![allow(unsafe_code)]
 
 use crate::contacts::{Contacts, GridScratch};
-use crate::discs::Discs;
-use crate::geom::{Mat2, Vec2};
-use crate::law::{PairMotion, Params};
+use crate::dim::{Dim, Matrix, Two, Vector};
+use crate::discs::Particles;
+use crate::law::Params;
 use crate::space::Space;
 use crate::{State, StepError};
 use rayon::prelude::*;
@@ -67,11 +67,11 @@ impl Request {
 
 /// What a step measured, for the configuration at the start of the step.
 /// Fields not requested are `None`.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Measures {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measures<D: Dim = Two> {
     /// Contact moment `Σ_c f_c ⊗ l_c` (force of `a` on `b`, branch from `a`
-    /// to `b`); the Love–Weber stress is `−M/A`.
-    pub moment: Option<Mat2>,
+    /// to `b`); the Love–Weber stress is `−M/A` (`−M/V` in space).
+    pub moment: Option<D::Mat>,
     /// `Σ_c |f_c|` over pairs in contact.
     pub contact_force_sum: Option<f64>,
     /// Number of pairs in contact.
@@ -86,7 +86,21 @@ pub struct Measures {
     pub n_discs: usize,
 }
 
-impl Measures {
+impl<D: Dim> Default for Measures<D> {
+    fn default() -> Measures<D> {
+        Measures {
+            moment: None,
+            contact_force_sum: None,
+            n_contacts: None,
+            resultant_sum: None,
+            kinetic: None,
+            elastic: None,
+            n_discs: 0,
+        }
+    }
+}
+
+impl<D: Dim> Measures<D> {
     /// Unbalanced-force ratio: mean resultant force on discs over mean
     /// contact force, where both were measured. A packing with no contact
     /// gives `None` (the ratio is undefined), not NaN.
@@ -131,17 +145,31 @@ pub enum Execution {
 
 /// Runs steps on a [`State`]. Owns only scratch buffers, so a state can be
 /// saved, loaded and handed to any stepper.
-#[derive(Debug, Default)]
-pub struct Stepper {
+#[derive(Debug)]
+pub struct Stepper<D: Dim = Two> {
     exec: Execution,
-    grid: GridScratch,
+    grid: GridScratch<D>,
     layout: Layout,
     /// The identity of the pair list and the number of discs the layout
     /// was made for.
     layout_for: Option<(u64, usize)>,
-    /// Forces of cross-block pairs on their `b` disc, by cross slot.
-    cross: Vec<(Vec2, f64)>,
+    /// Forces and moments of cross-block pairs on their `b` disc, by cross
+    /// slot.
+    cross: Vec<(D::Vec, D::Spin)>,
     times: StageTimes,
+}
+
+impl<D: Dim> Default for Stepper<D> {
+    fn default() -> Stepper<D> {
+        Stepper {
+            exec: Execution::default(),
+            grid: GridScratch::default(),
+            layout: Layout::default(),
+            layout_for: None,
+            cross: Vec::new(),
+            times: StageTimes::default(),
+        }
+    }
 }
 
 /// Discs are split into fixed blocks of [`BLOCK`] consecutive indices. A
@@ -172,7 +200,7 @@ impl Layout {
     /// Checks that the history arrays are as long as the keys: unlike the
     /// keys, they are public, so they may have changed since the layout
     /// was built.
-    fn check_lengths(c: &Contacts) -> Result<(), StepError> {
+    fn check_lengths<D: Dim>(c: &Contacts<D>) -> Result<(), StepError> {
         let lens = [c.b.len(), c.image.len(), c.ft.len(), c.normal_force.len()];
         if lens.iter().any(|&l| l != c.len()) {
             return Err(StepError::InvalidContacts(format!(
@@ -185,7 +213,7 @@ impl Layout {
 
     /// The layout of `c` for `n` discs. Checks that every pair names two
     /// discs that exist, in key order; the force stage relies on it.
-    fn build(c: &Contacts, n: usize) -> Result<Layout, StepError> {
+    fn build<D: Dim>(c: &Contacts<D>, n: usize) -> Result<Layout, StepError> {
         Layout::check_lengths(c)?;
         for k in 0..c.len() {
             let (a, b) = (c.a[k] as usize, c.b[k] as usize);
@@ -249,9 +277,9 @@ impl Layout {
 }
 
 #[derive(Debug, Clone, Copy, Default)]
-struct PairSums {
+struct PairSums<M> {
     finite: f64,
-    moment: Mat2,
+    moment: M,
     fsum: f64,
     count: usize,
     elastic: f64,
@@ -265,9 +293,9 @@ struct DiscSums {
     finite: f64,
 }
 
-impl Stepper {
+impl<D: Dim> Stepper<D> {
     /// A stepper with the given execution.
-    pub fn new(exec: Execution) -> Stepper {
+    pub fn new(exec: Execution) -> Stepper<D> {
         Stepper {
             exec,
             ..Stepper::default()
@@ -281,15 +309,15 @@ impl Stepper {
 
     /// Advance `state` by one time step in `space`, measuring what `request`
     /// (together with the space's own request) asks for.
-    pub fn step<S: Space>(
+    pub fn step<S: Space<D>>(
         &mut self,
-        state: &mut State,
+        state: &mut State<D>,
         space: &mut S,
         request: Request,
-    ) -> Result<Measures, StepError> {
+    ) -> Result<Measures<D>, StepError> {
         let t0 = Instant::now();
         let lattice = space.lattice();
-        let h = lattice.unwrap_or(Mat2::IDENTITY);
+        let h = lattice.unwrap_or(D::Mat::IDENTITY);
         if state.contacts.needs_rebuild(&h, state.params.skin) {
             state
                 .contacts
@@ -301,7 +329,8 @@ impl Stepper {
         } else {
             self.layout = Layout::build(&state.contacts, state.discs.len())?;
             self.cross.clear();
-            self.cross.resize(self.layout.n_slots, (Vec2::ZERO, 0.0));
+            self.cross
+                .resize(self.layout.n_slots, (D::Vec::ZERO, D::Spin::ZERO));
             self.layout_for = Some(key);
         }
         let t1 = Instant::now();
@@ -366,7 +395,13 @@ impl Stepper {
         Ok(measures)
     }
 
-    fn forces(&mut self, state: &mut State, h: &Mat2, l: &Mat2, req: Request) -> PairSums {
+    fn forces(
+        &mut self,
+        state: &mut State<D>,
+        h: &D::Mat,
+        l: &D::Mat,
+        req: Request,
+    ) -> PairSums<D::Mat> {
         let State {
             discs,
             contacts,
@@ -415,7 +450,7 @@ impl Stepper {
             l: *l,
             params: *params,
         };
-        let run = |t: BlockForces<'_>| match (req.moment, req.balance, req.energy) {
+        let run = |t: BlockForces<'_, D>| match (req.moment, req.balance, req.energy) {
             (false, false, false) => ctx.block::<false, false, false>(t),
             (true, false, false) => ctx.block::<true, false, false>(t),
             (false, true, false) => ctx.block::<false, true, false>(t),
@@ -425,11 +460,14 @@ impl Stepper {
             (false, true, true) => ctx.block::<false, true, true>(t),
             (true, true, true) => ctx.block::<true, true, true>(t),
         };
-        let sums: Vec<PairSums> = match self.exec {
+        let sums: Vec<PairSums<D::Mat>> = match self.exec {
             Execution::Serial => tasks.into_iter().map(run).collect(),
             Execution::Parallel => tasks.into_par_iter().map(run).collect(),
         };
-        let mut total = PairSums::default();
+        let mut total = PairSums {
+            moment: D::Mat::ZERO,
+            ..PairSums::default()
+        };
         for s in sums {
             total.finite += s.finite;
             total.moment += s.moment;
@@ -442,8 +480,8 @@ impl Stepper {
 
     fn integrate(
         &mut self,
-        state: &mut State,
-        l: &Mat2,
+        state: &mut State<D>,
+        l: &D::Mat,
         req: Request,
     ) -> Result<DiscSums, StepError> {
         let State { discs, params, .. } = state;
@@ -463,7 +501,7 @@ impl Stepper {
             dt: params.dt,
             damping: params.damping,
         };
-        let chunks: Vec<DiscChunk<'_>> = split_discs(
+        let chunks: Vec<DiscChunk<'_, D>> = split_discs(
             &mut discs.pos,
             &mut discs.vel,
             &mut discs.angle,
@@ -471,7 +509,7 @@ impl Stepper {
             &mut discs.force,
             &mut discs.torque,
         );
-        let run = |c: DiscChunk<'_>| match (req.balance, req.energy) {
+        let run = |c: DiscChunk<'_, D>| match (req.balance, req.energy) {
             (false, false) => ctx.chunk::<false, false>(c),
             (true, false) => ctx.chunk::<true, false>(c),
             (false, true) => ctx.chunk::<false, true>(c),
@@ -497,7 +535,7 @@ impl Stepper {
 
 /// Diagnose a non-finite contact force: a disc that entered the step with a
 /// non-finite value, else the first pair in contact whose discs coincide.
-fn non_finite_input(state: &State) -> StepError {
+fn non_finite_input<D: Dim>(state: &State<D>) -> StepError {
     let d = &state.discs;
     for i in 0..d.len() {
         let checks: [(&'static str, bool); 4] = [
@@ -527,7 +565,7 @@ fn non_finite_input(state: &State) -> StepError {
     }
 }
 
-fn first_non_finite(discs: &Discs, step: u64) -> StepError {
+fn first_non_finite<D: Dim>(discs: &Particles<D>, step: u64) -> StepError {
     for i in 0..discs.len() {
         let checks: [(&'static str, bool); 5] = [
             (
@@ -537,7 +575,7 @@ fn first_non_finite(discs: &Discs, step: u64) -> StepError {
             ("position", discs.pos[i].is_finite()),
             ("velocity", discs.vel[i].is_finite()),
             ("spin", discs.spin[i].is_finite()),
-            ("angle", discs.angle[i].is_finite()),
+            ("angle", D::angle_is_finite(discs.angle[i])),
         ];
         for (what, ok) in checks {
             if !ok {
@@ -557,37 +595,37 @@ fn first_non_finite(discs: &Discs, step: u64) -> StepError {
 }
 
 /// Outputs of the force stage for one block of discs.
-struct BlockForces<'a> {
+struct BlockForces<'a, D: Dim> {
     blk: usize,
-    force: &'a mut [Vec2],
-    torque: &'a mut [f64],
-    ft: &'a mut [f64],
+    force: &'a mut [D::Vec],
+    torque: &'a mut [D::Spin],
+    ft: &'a mut [D::Spring],
     fnorm: &'a mut [f64],
-    cross: &'a mut [(Vec2, f64)],
+    cross: &'a mut [(D::Vec, D::Spin)],
 }
 
 /// Read-only inputs of the force stage.
-struct PairCtx<'a> {
-    discs_pos: &'a [Vec2],
-    discs_vel: &'a [Vec2],
-    discs_spin: &'a [f64],
+struct PairCtx<'a, D: Dim> {
+    discs_pos: &'a [D::Vec],
+    discs_vel: &'a [D::Vec],
+    discs_spin: &'a [D::Spin],
     discs_radius: &'a [f64],
     b: &'a [u32],
-    image: &'a [[i32; 2]],
+    image: &'a [D::Image],
     pair_start: &'a [usize],
     disc_start: &'a [u32],
-    h: Mat2,
-    l: Mat2,
+    h: D::Mat,
+    l: D::Mat,
     params: Params,
 }
 
-impl PairCtx<'_> {
+impl<D: Dim> PairCtx<'_, D> {
     /// Forces of the pairs whose first disc is in block `t.blk`.
     #[inline(never)]
     fn block<const MOMENT: bool, const BALANCE: bool, const ENERGY: bool>(
         &self,
-        t: BlockForces<'_>,
-    ) -> PairSums {
+        t: BlockForces<'_, D>,
+    ) -> PairSums<D::Mat> {
         let BlockForces {
             blk,
             force,
@@ -596,11 +634,14 @@ impl PairCtx<'_> {
             fnorm,
             cross,
         } = t;
-        force.fill(Vec2::ZERO);
-        torque.fill(0.0);
+        force.fill(D::Vec::ZERO);
+        torque.fill(D::Spin::ZERO);
         let nb = force.len();
         let torque = &mut torque[..nb];
-        let mut sums = PairSums::default();
+        let mut sums = PairSums {
+            moment: D::Mat::ZERO,
+            ..PairSums::default()
+        };
         let (pos, vel, spin, rad) = (
             self.discs_pos,
             self.discs_vel,
@@ -617,7 +658,8 @@ impl PairCtx<'_> {
         let n = ft.len();
         let (kb, kc) = (&self.b[k0..k0 + n], &self.image[k0..k0 + n]);
         let (fnorm, kb, kc) = (&mut fnorm[..n], &kb[..n], &kc[..n]);
-        let affine = self.l != Mat2::ZERO;
+        let affine = self.l != D::Mat::ZERO;
+        let home = D::Image::default();
         let mut slot = 0;
         for ia in base..end {
             let (p0, p1) = (
@@ -653,10 +695,10 @@ impl PairCtx<'_> {
                 let (xb, rb) = unsafe { (*pos.get_unchecked(ib), *rad.get_unchecked(ib)) };
                 let internal = ib < end;
                 let c = kc[k];
-                let shift = if c == [0, 0] {
-                    Vec2::ZERO
+                let shift = if c == home {
+                    D::Vec::ZERO
                 } else {
-                    self.h.apply_image(c)
+                    D::shift(&self.h, c)
                 };
                 let sep = xb + shift - xa;
                 let motion = || {
@@ -666,54 +708,48 @@ impl PairCtx<'_> {
                     if affine {
                         vrel += self.l.apply(sep);
                     }
-                    PairMotion {
-                        vrel,
-                        spin_a: wa,
-                        spin_b: wb,
-                    }
+                    D::motion(vrel, wa, wb)
                 };
-                let Some(c) = law.disc_disc(ra, rb, sep, ft[k], dt, motion) else {
+                let Some(c) = D::contact(&law, ra, rb, sep, ft[k], dt, motion) else {
                     // Open: no force, history lost.
-                    ft[k] = 0.0;
+                    ft[k] = D::Spring::ZERO;
                     fnorm[k] = 0.0;
                     if !internal {
-                        cross[slot] = (Vec2::ZERO, 0.0);
+                        cross[slot] = (D::Vec::ZERO, D::Spin::ZERO);
                         slot += 1;
                     }
                     continue;
                 };
-                let (f_n, f_t) = (c.f_n, c.f_t);
-                let f = c.force();
+                let (f_n, f_t) = (c.f_n, c.spring);
+                let f = c.force;
                 ft[k] = f_t;
                 fnorm[k] = f_n;
-                // The moment of the tangential force about each centre has
-                // the same sign for both discs: −arm·f_t.
                 own_f -= f;
-                own_t -= c.arm_a * f_t;
+                own_t -= c.twist_a;
                 if internal {
                     // SAFETY: internal pairs have `base ≤ ib < end`.
                     unsafe {
                         *force.get_unchecked_mut(ib - base) += f;
-                        *torque.get_unchecked_mut(ib - base) -= c.arm_b * f_t;
+                        *torque.get_unchecked_mut(ib - base) -= c.twist_b;
                     }
                 } else {
-                    cross[slot] = (f, -(c.arm_b * f_t));
+                    cross[slot] = (f, -c.twist_b);
                     slot += 1;
                 }
-                sums.finite += f.x + f.y;
+                sums.finite += f.sum();
                 if MOMENT {
-                    sums.moment += f.outer(sep);
+                    sums.moment += D::Mat::outer(f, sep);
                 }
                 if BALANCE {
                     // Plain square root: `hypot`'s overflow guard is slow and
                     // contact forces are far from overflow.
-                    sums.fsum += (f_n * f_n + f_t * f_t).sqrt();
+                    sums.fsum += (f_n * f_n + f_t.norm2()).sqrt();
                     sums.count += 1;
                 }
                 if ENERGY {
                     let (kn, kt) = (c.k_n, c.k_t);
                     sums.elastic +=
-                        0.5 * f_n * f_n / kn + if kt > 0.0 { 0.5 * f_t * f_t / kt } else { 0.0 };
+                        0.5 * f_n * f_n / kn + if kt > 0.0 { f_t.kinetic(1.0) / kt } else { 0.0 };
                 }
             }
             // SAFETY: as above.
@@ -728,24 +764,24 @@ impl PairCtx<'_> {
 }
 
 /// Mutable per-disc arrays of one block.
-struct DiscChunk<'a> {
+struct DiscChunk<'a, D: Dim> {
     i0: usize,
-    pos: &'a mut [Vec2],
-    vel: &'a mut [Vec2],
-    angle: &'a mut [f64],
-    spin: &'a mut [f64],
-    force: &'a mut [Vec2],
-    torque: &'a mut [f64],
+    pos: &'a mut [D::Vec],
+    vel: &'a mut [D::Vec],
+    angle: &'a mut [D::Angle],
+    spin: &'a mut [D::Spin],
+    force: &'a mut [D::Vec],
+    torque: &'a mut [D::Spin],
 }
 
-fn split_discs<'a>(
-    mut pos: &'a mut [Vec2],
-    mut vel: &'a mut [Vec2],
-    mut angle: &'a mut [f64],
-    mut spin: &'a mut [f64],
-    mut force: &'a mut [Vec2],
-    mut torque: &'a mut [f64],
-) -> Vec<DiscChunk<'a>> {
+fn split_discs<'a, D: Dim>(
+    mut pos: &'a mut [D::Vec],
+    mut vel: &'a mut [D::Vec],
+    mut angle: &'a mut [D::Angle],
+    mut spin: &'a mut [D::Spin],
+    mut force: &'a mut [D::Vec],
+    mut torque: &'a mut [D::Spin],
+) -> Vec<DiscChunk<'a, D>> {
     let mut out = Vec::with_capacity(pos.len() / BLOCK + 1);
     let mut i0 = 0;
     while !pos.is_empty() {
@@ -772,13 +808,13 @@ fn split_discs<'a>(
 }
 
 /// Read-only inputs of the integration stage.
-struct DiscCtx<'a> {
-    cross: &'a [(Vec2, f64)],
+struct DiscCtx<'a, D: Dim> {
+    cross: &'a [(D::Vec, D::Spin)],
     cross_in: &'a [(u32, u32)],
     cross_in_start: &'a [usize],
     mass: &'a [f64],
     inertia: &'a [f64],
-    l: Mat2,
+    l: D::Mat,
     dt: f64,
     damping: f64,
 }
@@ -789,7 +825,7 @@ fn sign(x: f64) -> f64 {
     f64::from(i8::from(x > 0.0) - i8::from(x < 0.0))
 }
 
-impl DiscCtx<'_> {
+impl<D: Dim> DiscCtx<'_, D> {
     /// Cundall's local damping of one acceleration component (YADE's
     /// `cundallDamp2nd`): `a ← a·(1 − λ·sgn(a·(v + a·dt/2)))`.
     #[inline(always)]
@@ -798,7 +834,7 @@ impl DiscCtx<'_> {
     }
 
     #[inline(never)]
-    fn chunk<const BALANCE: bool, const ENERGY: bool>(&self, c: DiscChunk<'_>) -> DiscSums {
+    fn chunk<const BALANCE: bool, const ENERGY: bool>(&self, c: DiscChunk<'_, D>) -> DiscSums {
         let i0 = c.i0;
         let m = c.pos.len();
         // Complete the resultants of the force stage with the forces of
@@ -822,25 +858,25 @@ impl DiscCtx<'_> {
             .zip(self.mass[i0..i0 + m].iter().zip(&self.inertia[i0..i0 + m]));
         for (((((x, v), w), angle), (&f, &tq)), (&mass, &inertia)) in it {
             if BALANCE {
-                sums.resultant += f.norm();
+                sums.resultant += f.norm2().sqrt();
             }
             let v0 = *v;
             let w0 = *w;
-            let acc = Vec2::new(self.damp(f.x / mass, v0.x), self.damp(f.y / mass, v0.y));
-            let alpha = self.damp(tq / inertia, w0);
+            let acc = f.map2(v0, |f, v| self.damp(f / mass, v));
+            let alpha = tq.map2(w0, |t, w| self.damp(t / inertia, w));
             let v1 = v0 + acc * dt;
             let w1 = w0 + alpha * dt;
             if ENERGY {
                 let vm = (v0 + v1) * 0.5;
-                let wm = 0.5 * (w0 + w1);
-                sums.kinetic += 0.5 * mass * vm.norm2() + 0.5 * inertia * wm * wm;
+                let wm = (w0 + w1) * 0.5;
+                sums.kinetic += vm.kinetic(mass) + wm.kinetic(inertia);
             }
             let x0 = *x;
             let x1 = x0 + (v1 + self.l.apply(x0)) * dt;
             *v = v1;
             *w = w1;
             *x = x1;
-            *angle += w1 * dt;
+            D::turn(angle, w1, dt);
             let speed = v1.norm2();
             // A plain comparison (not `f64::max`, whose NaN handling makes a
             // long dependency chain); a NaN speed is caught by `finite`.
@@ -849,7 +885,7 @@ impl DiscCtx<'_> {
             }
             // Chokepoint: a non-finite force, velocity or position of this
             // disc makes its new position or spin non-finite.
-            sums.finite += (x1.x + x1.y) + w1;
+            sums.finite += x1.sum() + w1.sum();
         }
         sums
     }
@@ -859,7 +895,7 @@ impl DiscCtx<'_> {
 mod tests {
     use super::*;
     use crate::pack::random_loose;
-    use crate::{ContactLaw, Friction, Lattice};
+    use crate::{ContactLaw, Discs, Friction, Lattice, Mat2};
 
     /// A loose periodic packing whose wide skin tracks many pairs, after
     /// the step that built its list.

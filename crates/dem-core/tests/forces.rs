@@ -198,7 +198,7 @@ fn the_measures_of_a_step_match_plain_sums_over_pairs_and_discs() {
 
 #[test]
 fn the_unbalanced_ratio_is_none_where_it_is_undefined() {
-    let full = dem_core::Measures {
+    let full: dem_core::Measures = dem_core::Measures {
         resultant_sum: Some(2.0),
         contact_force_sum: Some(8.0),
         n_contacts: Some(4),
