@@ -8,3 +8,4 @@ mod forces;
 mod neighbours;
 mod packing;
 mod sphere_law;
+mod spheres;
