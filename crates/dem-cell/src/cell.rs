@@ -1,19 +1,25 @@
 //! The periodic deformable cell: geometry, kinematics and strain.
 
-use bincode::{Decode, Encode};
-use dem_core::{Mat2, Vec2};
+use crate::dim::CellDim;
+use dem_core::{Dim, Mat2, Matrix, Two};
 use plasticity::Sym2;
 
 /// A periodic cell `H` (columns are the cell vectors) deforming with a
 /// homogeneous velocity gradient `L`: `dH/dt = L·H`, integrated as
-/// `H ← (I + dt·L)·H`, the same map the engine applies to the discs.
-#[derive(Debug, Clone, Copy, PartialEq, Encode, Decode)]
-pub struct Cell {
+/// `H ← (I + dt·L)·H`, the same map the engine applies to the particles. In
+/// the plane (`Cell`, `Cell<Two>`) or in space (`Cell<Three>`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell<D: Dim = Two> {
     /// Current cell matrix.
-    pub h: Mat2,
+    pub h: D::Mat,
     /// Velocity gradient of the current step.
-    pub l: Mat2,
+    pub l: D::Mat,
 }
+
+dem_core::codec!([D: Dim] Cell<D> {
+    h: D::Mat,
+    l: D::Mat,
+});
 
 impl Cell {
     /// A rectangular cell `lx × ly` at rest.
@@ -35,61 +41,85 @@ impl Cell {
         let a = self.area().abs();
         [a / self.h.column(1).norm(), a / self.h.column(0).norm()]
     }
+}
+
+impl<D: Dim> Cell<D> {
+    /// A cell of the given lattice at rest.
+    pub fn at_rest(h: D::Mat) -> Cell<D> {
+        Cell { h, l: D::Mat::ZERO }
+    }
+
+    /// Area (volume) `det H`.
+    pub fn volume(&self) -> f64 {
+        self.h.det()
+    }
+
+    /// The smallest distance between opposite faces.
+    pub fn smallest_height(&self) -> f64 {
+        self.h.heights()[..D::N]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
 
     /// Small strain from a reference cell `h0`: `ε = sym(H·H0⁻¹) − I`
     /// (extension positive). `None` for a singular reference.
-    pub fn strain_from(&self, h0: &Mat2) -> Option<Sym2> {
-        let f = self.h.mul_mat(&h0.inverse()?);
-        Some(Sym2::new(f.xx - 1.0, f.yy - 1.0, 0.5 * (f.xy + f.yx)))
+    pub fn strain_from<const K: usize>(&self, h0: &D::Mat) -> Option<D::Sym>
+    where
+        D: CellDim<K>,
+    {
+        Some(D::strain(&self.h.mul_mat(&h0.inverse()?)))
     }
 
     /// The cell after one step of `dt` with the current velocity gradient.
-    pub fn advanced(&self, dt: f64) -> Mat2 {
+    pub fn advanced(&self, dt: f64) -> D::Mat {
         self.h + self.l.mul_mat(&self.h) * dt
     }
 
     /// Wrap a position into the cell: the image `x − H·n` with reduced
-    /// coordinates in `[0, 1)²`.
-    pub fn wrap(&self, x: Vec2) -> Vec2 {
+    /// coordinates in `[0, 1)^N`.
+    pub fn wrap(&self, x: D::Vec) -> D::Vec {
         let Some(inv) = self.h.inverse() else {
             return x;
         };
-        let s = inv.apply(x);
-        let n = [s.x.floor() as i32, s.y.floor() as i32];
-        x - self.h.apply_image(n)
+        let s = D::components(inv.apply(x));
+        let n = D::image(s.map(|c| c.floor() as i32));
+        let shift = D::shift(&self.h, n);
+        x - shift
     }
 }
 
 /// The velocity gradient of a symmetric strain rate `D` (no spin).
 pub fn velocity_gradient(d: &Sym2) -> Mat2 {
-    Mat2::new(d.xx, d.xy, d.xy, d.yy)
+    Two::velocity_gradient(d)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dem_core::Vec2;
 
     #[test]
     fn pure_and_simple_shear_give_the_analytic_strain() {
         let h0 = Mat2::diag(10.0, 20.0);
         // Pure shear: stretch x by (1+e), shorten y by 1/(1+e).
         let e = 1e-3;
-        let c = Cell {
+        let c: Cell = Cell {
             h: Mat2::diag(10.0 * (1.0 + e), 20.0 / (1.0 + e)),
             l: Mat2::ZERO,
         };
-        let eps = c.strain_from(&h0).unwrap();
+        let eps = c.strain_from::<3>(&h0).unwrap();
         assert!((eps.xx - e).abs() < 1e-15);
         assert!((eps.yy - (1.0 / (1.0 + e) - 1.0)).abs() < 1e-15);
         assert_eq!(eps.xy, 0.0);
         // Simple shear γ: x += γ·y, so ε_xy = γ/2 and no normal strain.
         let g = 2e-3;
         let f = Mat2::new(1.0, g, 0.0, 1.0);
-        let c = Cell {
+        let c: Cell = Cell {
             h: f.mul_mat(&h0),
             l: Mat2::ZERO,
         };
-        let eps = c.strain_from(&h0).unwrap();
+        let eps = c.strain_from::<3>(&h0).unwrap();
         assert!(eps.xx.abs() < 1e-16 && eps.yy.abs() < 1e-16);
         assert!((eps.xy - g / 2.0).abs() < 1e-16);
     }
@@ -115,7 +145,7 @@ mod tests {
 
     #[test]
     fn wrap_lands_in_the_cell() {
-        let c = Cell {
+        let c: Cell = Cell {
             h: Mat2::new(10.0, 3.0, 0.0, 8.0),
             l: Mat2::ZERO,
         };

@@ -2,32 +2,38 @@
 //!
 //! The periodic deformable cell of noncoax (`docs/physics.md`): a cell `H` that deforms
 //! with a homogeneous velocity gradient (shear included), the Love–Weber
-//! stress, mixed stress / strain-rate servo control of all three in-plane
-//! components, the equilibrium criterion, and the measurements of a state.
+//! stress, mixed stress / strain-rate servo control of every independent
+//! component (three in the plane, six in space), the equilibrium
+//! criterion, and the measurements of a state. One implementation over the
+//! dimension ([`CellDim`]): `Assembly` holds discs, `Assembly<Three, 6>`
+//! ([`SphereAssembly`]) spheres.
 //!
 //! It builds on `dem-core` (whose engine sees the cell only through the
 //! `Space` trait) and `plasticity` (tensor types); it knows nothing of scenes,
 //! probes or fitting.
 
 pub mod cell;
+pub mod dim;
 pub mod measure;
 pub mod servo;
 pub mod stage;
 
 pub use cell::{Cell, velocity_gradient};
+pub use dim::{CellDim, FabricShape, Stiffness, Tensor};
 pub use measure::{
-    Mobilisation, Summary, affine_stiffness, love_weber, mobilisation, network_discs, summary,
+    Mobilisation, Summary, affine_stiffness, love_weber, love_weber_in, mobilisation,
+    network_discs, summary,
 };
 pub use servo::{Control, Servo, ServoConfig, ServoStatus, Target};
 pub use stage::{Stage, StageOutcome, StopReason};
 
-use bincode::{Decode, Encode};
-use dem_core::{Mat2, Measures, Request, Space, State, StepError, Stepper, checkpoint};
-use plasticity::Sym2;
+use dem_core::{
+    Dim, Matrix, Measures, Request, Space, State, StepError, Stepper, Three, Two, checkpoint,
+};
 use std::path::Path;
 
-/// Checkpoint kind of an [`Assembly`].
-pub const CHECKPOINT_KIND: &str = "noncoax/assembly";
+/// Checkpoint kind of an [`Assembly`] of discs (spheres: `noncoax/assembly3d`).
+pub const CHECKPOINT_KIND: &str = <Two as CellDim<3>>::KIND;
 /// Newest checkpoint format version written and read.
 pub const CHECKPOINT_VERSION: u32 = 2;
 
@@ -60,33 +66,45 @@ struct CellTooSmall {
     limit: f64,
 }
 
-/// Discs in a periodic cell with its servo: everything a run needs to go on,
-/// saved and loaded as one checkpoint.
-#[derive(Debug, Clone, PartialEq, Encode, Decode)]
-pub struct Assembly {
+/// Particles in a periodic cell with its servo: everything a run needs to
+/// go on, saved and loaded as one checkpoint. Discs (`Assembly`) or spheres
+/// ([`SphereAssembly`]); `K` is the number of independent stress
+/// components.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assembly<D: CellDim<K> = Two, const K: usize = 3> {
     /// Engine state.
-    pub state: State,
+    pub state: State<D>,
     /// The cell.
-    pub cell: Cell,
+    pub cell: Cell<D>,
     /// The servo.
-    pub servo: Servo,
+    pub servo: Servo<K>,
     /// Reference cell for strain (`ε = sym(H·H_ref⁻¹) − I`).
-    pub reference: Mat2,
+    pub reference: D::Mat,
 }
 
+/// Spheres in a triply periodic cell.
+pub type SphereAssembly = Assembly<Three, 6>;
+
+dem_core::codec!([D: CellDim<K>, const K: usize] Assembly<D, K> {
+    state: State<D>,
+    cell: Cell<D>,
+    servo: Servo<K>,
+    reference: D::Mat,
+});
+
 /// The space the engine sees: the cell, moved by the servo.
-struct CellSpace<'a> {
-    cell: &'a mut Cell,
-    servo: &'a mut Servo,
+struct CellSpace<'a, D: Dim, const K: usize> {
+    cell: &'a mut Cell<D>,
+    servo: &'a mut Servo<K>,
     min_height: f64,
 }
 
-impl Space for CellSpace<'_> {
-    fn lattice(&self) -> Option<Mat2> {
+impl<D: CellDim<K>, const K: usize> Space<D> for CellSpace<'_, D, K> {
+    fn lattice(&self) -> Option<D::Mat> {
         Some(self.cell.h)
     }
 
-    fn velocity_gradient(&self) -> Mat2 {
+    fn velocity_gradient(&self) -> D::Mat {
         self.cell.l
     }
 
@@ -97,9 +115,11 @@ impl Space for CellSpace<'_> {
         }
     }
 
-    fn control(&mut self, state: &State, measures: &Measures) -> Result<(), StepError> {
+    fn control(&mut self, state: &State<D>, measures: &Measures<D>) -> Result<(), StepError> {
         let sigma = match measures.moment {
-            Some(m) if self.servo.needs_stress() => Some(love_weber(&m, self.cell.area())),
+            Some(m) if self.servo.needs_stress() => {
+                Some(love_weber_in::<D, K>(&m, self.cell.volume()))
+            }
             _ => None,
         };
         if sigma.is_some() && self.servo.stiffness_due(state.step) {
@@ -107,12 +127,12 @@ impl Space for CellSpace<'_> {
             self.servo.set_stiffness(&k, state.step);
         }
         let d = self.servo.update(state.step, sigma, state.params.dt);
-        self.cell.l = velocity_gradient(&d);
-        let next = Cell {
+        self.cell.l = D::velocity_gradient(&d);
+        let next = Cell::<D> {
             h: self.cell.advanced(state.params.dt),
             l: self.cell.l,
         };
-        let height = next.heights()[0].min(next.heights()[1]);
+        let height = next.smallest_height();
         if height < self.min_height {
             return Err(StepError::Space(Box::new(CellTooSmall {
                 height,
@@ -127,10 +147,10 @@ impl Space for CellSpace<'_> {
     }
 }
 
-impl Assembly {
+impl<D: CellDim<K>, const K: usize> Assembly<D, K> {
     /// An assembly of `state` in `cell` with `servo`; the strain reference is
     /// the cell as given.
-    pub fn new(state: State, cell: Cell, servo: Servo) -> Assembly {
+    pub fn new(state: State<D>, cell: Cell<D>, servo: Servo<K>) -> Assembly<D, K> {
         Assembly {
             reference: cell.h,
             state,
@@ -141,7 +161,11 @@ impl Assembly {
 
     /// One step, measuring what `request` asks for (the servo adds the
     /// stress when it needs it).
-    pub fn step(&mut self, stepper: &mut Stepper, request: Request) -> Result<Measures, CellError> {
+    pub fn step(
+        &mut self,
+        stepper: &mut Stepper<D>,
+        request: Request,
+    ) -> Result<Measures<D>, CellError> {
         let r_max = self
             .state
             .contacts
@@ -168,7 +192,7 @@ impl Assembly {
     }
 
     /// Strain of the cell from its reference.
-    pub fn strain(&self) -> Sym2 {
+    pub fn strain(&self) -> D::Sym {
         self.cell
             .strain_from(&self.reference)
             .expect("the reference cell is not singular")
@@ -182,15 +206,15 @@ impl Assembly {
     /// The Love–Weber stress of the contact forces as last evaluated, with
     /// the current branch vectors, and its asymmetry. For a state at rest this
     /// is the stress the servo measures; during a step use the servo's own.
-    pub fn stress(&self) -> (Sym2, f64) {
+    pub fn stress(&self) -> (D::Sym, f64) {
         let c = &self.state.contacts;
-        let mut m = Mat2::ZERO;
+        let mut m = D::Mat::ZERO;
         for k in c.active() {
             let l = c.branch(k, &self.state.discs.pos, &self.cell.h);
             let f = c.force_on_b(k, &self.state.discs.pos, &self.cell.h);
-            m += f.outer(l);
+            m += D::Mat::outer(f, l);
         }
-        love_weber(&m, self.cell.area())
+        love_weber_in::<D, K>(&m, self.cell.volume())
     }
 
     /// Porosity, coordination and fabric.
@@ -206,7 +230,7 @@ impl Assembly {
     /// True when the last step's measures show equilibrium: unbalanced-force
     /// ratio below `tol` and the servo on target. `None` when `measures`
     /// lacks the balance measurement.
-    pub fn in_equilibrium(&self, measures: &Measures, tol: f64) -> Option<bool> {
+    pub fn in_equilibrium(&self, measures: &Measures<D>, tol: f64) -> Option<bool> {
         let unbalanced = measures.unbalanced();
         measures.resultant_sum?;
         let balanced = unbalanced.is_some_and(|u| u < tol);
@@ -215,13 +239,23 @@ impl Assembly {
 
     /// Save to `path` (atomically, versioned, checksummed).
     pub fn save(&self, path: &Path) -> Result<(), CellError> {
-        checkpoint::save(path, CHECKPOINT_KIND, CHECKPOINT_VERSION, self)?;
+        checkpoint::save(path, D::KIND, CHECKPOINT_VERSION, self)?;
         Ok(())
     }
 
-    /// Load from `path`.
-    pub fn load(path: &Path) -> Result<Assembly, CellError> {
-        let (a, _) = checkpoint::load(path, CHECKPOINT_KIND, CHECKPOINT_VERSION)?;
+    /// Load from `path` (the dimension named by the caller's type; see
+    /// [`Assembly::load`]). A file of the other dimension is refused by its
+    /// kind (`noncoax/assembly` or `noncoax/assembly3d`).
+    pub fn open(path: &Path) -> Result<Assembly<D, K>, CellError> {
+        let (a, _) = checkpoint::load(path, D::KIND, CHECKPOINT_VERSION)?;
         Ok(a)
+    }
+}
+
+impl Assembly {
+    /// Load an assembly of discs from `path` (spheres:
+    /// `SphereAssembly::open`).
+    pub fn load(path: &Path) -> Result<Assembly, CellError> {
+        Assembly::open(path)
     }
 }

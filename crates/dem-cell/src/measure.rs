@@ -2,8 +2,9 @@
 //! affine stiffness of the contact network, and the state summary
 //! (porosity, coordination, fabric).
 
-use dem_core::{Mat2, State};
-use plasticity::{Mandel, SQRT_2, Sym2};
+use crate::dim::{CellDim, Stiffness, Tensor};
+use dem_core::{Mat2, Matrix, State, Two, Vector};
+use plasticity::Sym2;
 
 /// Love–Weber stress `σ = −(1/A) Σ_c f_c ⊗ l_c` from a contact moment
 /// `M = Σ f ⊗ l` (force of `a` on `b`, branch from `a` to `b`): tension
@@ -11,52 +12,57 @@ use plasticity::{Mandel, SQRT_2, Sym2};
 /// symmetric part and the asymmetry `|σ12 − σ21|/(2·|σ|)` (zero for a
 /// packing in equilibrium; a diagnostic).
 pub fn love_weber(moment: &Mat2, area: f64) -> (Sym2, f64) {
-    let s = *moment * (-1.0 / area);
-    let sym = Sym2::new(s.xx, s.yy, 0.5 * (s.xy + s.yx));
+    love_weber_in::<Two, 3>(moment, area)
+}
+
+/// [`love_weber`] in any dimension: `σ = −M/V` of a contact moment `M` and
+/// the cell's volume (area) `V`, and its asymmetry `|skew σ|/|sym σ|`.
+pub fn love_weber_in<D: CellDim<K>, const K: usize>(moment: &D::Mat, volume: f64) -> (D::Sym, f64) {
+    let s = *moment * (-1.0 / volume);
+    let (sym, skew) = D::split(&s);
     let norm = sym.norm();
-    let asym = if norm > 0.0 {
-        0.5 * (s.xy - s.yx).abs() / norm
-    } else {
-        0.0
-    };
+    let asym = if norm > 0.0 { skew / norm } else { 0.0 };
     (sym, asym)
 }
 
-/// The affine stiffness of the contact network as a symmetric 3×3 matrix on
-/// Mandel vectors: the stress change `dσ = K·dε` if every contact followed a
-/// homogeneous strain increment `dε`,
-/// `K = (1/A)·Σ_c |l|²·(k_n·N⊗N + k_t·T⊗T)` with `N` the Mandel vector of
-/// `n⊗n` and `T` that of `sym(t⊗n)`; `k_t` counts only where the contact can
-/// resist sliding. Sliding and rearrangement make the real response softer,
-/// so a servo driven by it does not overshoot.
-pub fn affine_stiffness(state: &State, h: &Mat2) -> nalgebra::Matrix3<f64> {
+/// The affine stiffness of the contact network as a symmetric `K×K` matrix
+/// on Mandel vectors (3×3 in the plane, 6×6 in space): the stress change
+/// `dσ = K·dε` if every contact followed a homogeneous strain increment
+/// `dε`, `K = (1/V)·Σ_c |l|²·(k_n·N⊗N + k_t·Σ_t T⊗T)` with `N` the Mandel
+/// vector of `n⊗n` and `T` those of `sym(t⊗n)` over the unit tangents `t`
+/// of the contact plane; `k_t` counts only where the contact can resist
+/// sliding. Sliding and rearrangement make the real response softer, so a
+/// servo driven by it does not overshoot.
+pub fn affine_stiffness<D: CellDim<K>, const K: usize>(
+    state: &State<D>,
+    h: &D::Mat,
+) -> Stiffness<K> {
     let c = &state.contacts;
     let law = state.params.law;
     let frictional = law.friction.mu() > 0.0;
-    let mut k = nalgebra::Matrix3::zeros();
+    let mut k = Stiffness::<K>::zeros();
     for i in c.active() {
-        let frame = law.pair_frame(
+        let (ra, rb) = (
             state.discs.radius[c.a()[i] as usize],
             state.discs.radius[c.b()[i] as usize],
-            c.branch(i, &state.discs.pos, h),
         );
-        let (d2, n, t, kn) = (frame.d2, frame.normal, frame.tangent, frame.k_n);
-        let nv = nalgebra::Vector3::new(n.x * n.x, n.y * n.y, SQRT_2 * n.x * n.y);
+        let branch = c.branch(i, &state.discs.pos, h);
+        let d2 = branch.norm2();
+        let n = branch * (1.0 / d2.sqrt());
+        let kn = law.normal_stiffness(ra, rb);
+        let (nv, tangents) = D::contact_modes(n);
         k += nv * nv.transpose() * (kn * d2);
         if frictional {
-            let tv = nalgebra::Vector3::new(
-                t.x * n.x,
-                t.y * n.y,
-                SQRT_2 * 0.5 * (t.x * n.y + t.y * n.x),
-            );
-            k += tv * tv.transpose() * (frame.k_t * d2);
+            for tv in tangents {
+                k += tv * tv.transpose() * (kn * law.stiffness_ratio * d2);
+            }
         }
     }
     k / h.det()
 }
 
 /// A state's summary: what is measured at every state (`docs/physics.md`).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Solid fraction complement `1 − Σπr²/A`.
     pub porosity: f64,
@@ -69,27 +75,34 @@ pub struct Summary {
     pub coordination_no_rattlers: f64,
     /// Number of rattlers.
     pub rattlers: usize,
-    /// Fabric tensor `Φ = (1/N_c) Σ n⊗n` (tensor components).
-    pub fabric: [f64; 3],
-    /// Rothenburg–Bathurst anisotropy `a = 2(Φ1 − Φ2)`.
+    /// Fabric tensor `Φ = (1/N_c) Σ n⊗n` (tensor components: xx, yy, xy
+    /// in the plane; xx, yy, zz, yz, xz, xy in space).
+    pub fabric: Vec<f64>,
+    /// Anisotropy: Rothenburg–Bathurst's `a = 2(Φ1 − Φ2)` in the plane,
+    /// `15/2·sqrt(3/2·dev Φ:dev Φ)` in space ([`crate::FabricShape`]).
     pub anisotropy: f64,
-    /// Direction of the major principal fabric axis from x (rad).
-    pub fabric_angle: f64,
+    /// Direction of the major principal fabric axis from x (rad), in the
+    /// plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fabric_angle: Option<f64>,
+    /// Principal values of the fabric, largest first, in space.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fabric_principal: Option<[f64; 3]>,
 }
 
 /// Porosity, coordination (with and without rattlers) and fabric of the
 /// contacts of `state` in a cell `h`.
-pub fn summary(state: &State, h: &Mat2) -> Summary {
+pub fn summary<D: CellDim<K>, const K: usize>(state: &State<D>, h: &D::Mat) -> Summary {
     let c = &state.contacts;
     let n = state.discs.len();
-    let mut phi = [0.0f64; 3];
+    let mut phi = [0.0f64; K];
     let active: Vec<usize> = c.active().collect();
     for &k in &active {
         let l = c.branch(k, &state.discs.pos, h);
-        let nn = l * (1.0 / l.norm());
-        phi[0] += nn.x * nn.x;
-        phi[1] += nn.y * nn.y;
-        phi[2] += nn.x * nn.y;
+        let nn = l * (1.0 / l.norm2().sqrt());
+        for (p, d) in phi.iter_mut().zip(D::dyad(nn).components()) {
+            *p += d;
+        }
     }
     let nc = active.len();
     if nc > 0 {
@@ -107,10 +120,9 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
         .iter()
         .filter(|&&k| !rattler[c.a()[k] as usize] && !rattler[c.b()[k] as usize])
         .count();
-    let fabric = Sym2::from_array(phi);
-    let (f1, f2) = fabric.principal_values();
+    let shape = D::fabric_shape(&D::Sym::from_components(phi));
     Summary {
-        porosity: 1.0 - state.discs.solid_area() / h.det(),
+        porosity: 1.0 - state.discs.solid_measure() / h.det(),
         n_contacts: nc,
         coordination: if n > 0 {
             2.0 * nc as f64 / n as f64
@@ -123,9 +135,10 @@ pub fn summary(state: &State, h: &Mat2) -> Summary {
             0.0
         },
         rattlers: n - kept,
-        fabric: phi,
-        anisotropy: if nc > 0 { 2.0 * (f1 - f2) } else { 0.0 },
-        fabric_angle: fabric.principal_angle(),
+        fabric: phi.to_vec(),
+        anisotropy: if nc > 0 { shape.anisotropy } else { 0.0 },
+        fabric_angle: shape.angle,
+        fabric_principal: shape.principal,
     }
 }
 
@@ -163,7 +176,7 @@ pub struct Mobilisation {
 /// The mobilised friction of the contacts of `state` under its current
 /// friction (`None` when the law has no finite positive `μ` or no contact
 /// carries force).
-pub fn mobilisation(state: &State) -> Option<Mobilisation> {
+pub fn mobilisation<D: dem_core::Dim>(state: &State<D>) -> Option<Mobilisation> {
     let mu = state.params.law.friction.mu();
     if !(mu > 0.0 && mu.is_finite()) {
         return None;
@@ -175,7 +188,7 @@ pub fn mobilisation(state: &State) -> Option<Mobilisation> {
         if fnorm <= 0.0 {
             continue;
         }
-        let m = (ft.abs() / (mu * fnorm)).min(1.0);
+        let m = (ft.norm() / (mu * fnorm)).min(1.0);
         n += 1;
         sum += m;
         at_limit += usize::from(m >= 1.0 - 1e-6);
@@ -227,14 +240,4 @@ pub fn network_discs(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
         }
     }
     kept
-}
-
-/// Mandel vector of a tensor as an nalgebra vector.
-pub(crate) fn mvec(a: &Sym2) -> nalgebra::Vector3<f64> {
-    a.mandel().into()
-}
-
-/// Tensor of an nalgebra Mandel vector.
-pub(crate) fn mtensor(v: &nalgebra::Vector3<f64>) -> Sym2 {
-    Sym2::from_mandel(Mandel::from(*v))
 }

@@ -1,9 +1,11 @@
 //! Mixed stress / strain-rate control of the cell.
 //!
-//! Each of the three independent components xx, yy, xy of the cell's strain
-//! rate is either prescribed ([`Control::StrainRate`]) or driven so that the
-//! matching stress component follows a target ([`Control::Stress`]). Values of
-//! the xy component are *tensor* components (`σxy`, `ε̇xy`), not Mandel ones.
+//! Each of the `K` independent components of the cell's strain rate (xx,
+//! yy, xy in the plane; xx, yy, zz, yz, xz, xy in space) is either
+//! prescribed ([`Control::StrainRate`]) or driven so that the matching
+//! stress component follows a target ([`Control::Stress`]). Values of the
+//! shear components are *tensor* components (`σxy`, `ε̇xy`), not Mandel
+//! ones.
 //!
 //! The law, every step: with the stress error `e = τ − σ` of the controlled
 //! components, the affine stiffness `K` of the contact network (Mandel form,
@@ -14,10 +16,10 @@
 //! `±max_rate`. Since affine stiffness bounds the real one from above, the
 //! servo approaches a target from one side, without ringing.
 
-use crate::measure::{mtensor, mvec};
+use crate::dim::{Stiffness, Tensor};
 use bincode::{Decode, Encode};
-use nalgebra::{Matrix3, Vector3};
-use plasticity::Sym2;
+use nalgebra::SVector;
+use plasticity::{Sym2, Sym3};
 
 /// A stress target that may move in time.
 #[derive(Debug, Clone, Copy, PartialEq, Encode, Decode, serde::Serialize, serde::Deserialize)]
@@ -36,8 +38,8 @@ pub enum Target {
         steps: u64,
     },
     /// Hold the mean pressure `p`: the target of this normal component is
-    /// `−2p − σ_other`, the other normal component as measured. Only for xx
-    /// or yy.
+    /// `−N·p` less the other normal components as measured (in the plane
+    /// `−2p − σ_other`). Only for normal components.
     Pressure(f64),
     /// From `from` to `to` along half a cosine period,
     /// `from + (to − from)·(1 − cos πs)/2` with `s = (step − start)/steps`,
@@ -70,7 +72,12 @@ fn ramp_progress(step: u64, start: u64, steps: u64) -> f64 {
 
 impl Target {
     /// The target at `step`, given the measured stress.
-    pub fn value(&self, step: u64, component: usize, sigma: &Sym2) -> f64 {
+    pub fn value<S: Tensor<K>, const K: usize>(
+        &self,
+        step: u64,
+        component: usize,
+        sigma: &S,
+    ) -> f64 {
         match *self {
             Target::Fixed(v) => v,
             Target::Ramp {
@@ -96,15 +103,12 @@ impl Target {
                     from + (to - from) * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
                 }
             }
-            Target::Pressure(p) => {
-                let other = if component == 0 { sigma.yy } else { sigma.xx };
-                -2.0 * p - other
-            }
+            Target::Pressure(p) => -(S::NORMALS as f64) * p - sigma.other_normals(component),
         }
     }
 
     /// The value the target settles at (for tolerances and reports).
-    pub fn final_value(&self, component: usize, sigma: &Sym2) -> f64 {
+    pub fn final_value<S: Tensor<K>, const K: usize>(&self, component: usize, sigma: &S) -> f64 {
         match *self {
             Target::Ramp { to, .. } | Target::CosineRamp { to, .. } => to,
             t => t.value(u64::MAX, component, sigma),
@@ -155,17 +159,18 @@ pub enum ServoStatus {
     Stalled,
 }
 
-/// The servo: controls, configuration and its running estimates.
-#[derive(Debug, Clone, PartialEq, Encode, Decode)]
-pub struct Servo {
-    /// Controls of xx, yy, xy.
-    pub controls: [Control; 3],
+/// The servo of `K` components (3 in the plane, 6 in space): controls,
+/// configuration and its running estimates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Servo<const K: usize = 3> {
+    /// Controls of the components (xx, yy, xy in the plane).
+    pub controls: [Control; K],
     /// Gains, caps, tolerances.
     pub config: ServoConfig,
-    stiffness: [[f64; 3]; 3],
+    stiffness: [[f64; K]; K],
     stiffness_at: Option<u64>,
-    /// Last measured stress (tensor components xx, yy, xy).
-    stress: [f64; 3],
+    /// Last measured stress (tensor components).
+    stress: [f64; K],
     /// Asymmetry of the last measured stress.
     asymmetry: f64,
     /// Largest error of a controlled component relative to the pressure.
@@ -176,15 +181,43 @@ pub struct Servo {
     measured: bool,
 }
 
+dem_core::codec!([const K: usize] Servo<K> {
+    controls: [Control; K],
+    config: ServoConfig,
+    stiffness: [[f64; K]; K],
+    stiffness_at: Option<u64>,
+    stress: [f64; K],
+    asymmetry: f64,
+    error: f64,
+    best_error: f64,
+    best_at: u64,
+    status: ServoStatus,
+    measured: bool,
+});
+
 impl Servo {
+    /// Last measured stress, if the stress has been measured.
+    pub fn stress(&self) -> Option<Sym2> {
+        self.measured_stress()
+    }
+}
+
+impl Servo<6> {
+    /// Last measured stress, if the stress has been measured.
+    pub fn stress(&self) -> Option<Sym3> {
+        self.measured_stress()
+    }
+}
+
+impl<const K: usize> Servo<K> {
     /// A servo with the given controls.
-    pub fn new(controls: [Control; 3], config: ServoConfig) -> Servo {
+    pub fn new(controls: [Control; K], config: ServoConfig) -> Servo<K> {
         Servo {
             controls,
             config,
-            stiffness: [[0.0; 3]; 3],
+            stiffness: [[0.0; K]; K],
             stiffness_at: None,
-            stress: [0.0; 3],
+            stress: [0.0; K],
             asymmetry: 0.0,
             error: f64::INFINITY,
             best_error: f64::INFINITY,
@@ -195,7 +228,7 @@ impl Servo {
     }
 
     /// Replace the controls (a new stage); progress tracking restarts.
-    pub fn set_controls(&mut self, controls: [Control; 3]) {
+    pub fn set_controls(&mut self, controls: [Control; K]) {
         self.controls = controls;
         self.best_error = f64::INFINITY;
         self.error = f64::INFINITY;
@@ -220,9 +253,9 @@ impl Servo {
     }
 
     /// Store a fresh stiffness estimate made at `step`.
-    pub fn set_stiffness(&mut self, k: &Matrix3<f64>, step: u64) {
-        for i in 0..3 {
-            for j in 0..3 {
+    pub fn set_stiffness(&mut self, k: &Stiffness<K>, step: u64) {
+        for i in 0..K {
+            for j in 0..K {
                 self.stiffness[i][j] = k[(i, j)];
             }
         }
@@ -230,9 +263,8 @@ impl Servo {
     }
 
     /// Last measured stress, if the stress has been measured.
-    pub fn stress(&self) -> Option<Sym2> {
-        self.measured
-            .then(|| Sym2::new(self.stress[0], self.stress[1], self.stress[2]))
+    pub fn measured_stress<S: Tensor<K>>(&self) -> Option<S> {
+        self.measured.then(|| S::from_components(self.stress))
     }
 
     /// Asymmetry of the last measured stress.
@@ -252,7 +284,7 @@ impl Servo {
 
     /// The strain rate of this step from the measured stress (or `None`
     /// where nothing is stress controlled), updating status.
-    pub fn update(&mut self, step: u64, sigma: Option<(Sym2, f64)>, dt: f64) -> Sym2 {
+    pub fn update<S: Tensor<K>>(&mut self, step: u64, sigma: Option<(S, f64)>, dt: f64) -> S {
         let rates = |c: &Control| match *c {
             Control::StrainRate(r) => r,
             Control::Stress(_) => 0.0,
@@ -260,66 +292,65 @@ impl Servo {
         let Some((sigma, asym)) = sigma else {
             self.status = ServoStatus::Reached;
             self.error = 0.0;
-            let c = &self.controls;
-            return Sym2::new(rates(&c[0]), rates(&c[1]), rates(&c[2]));
+            return S::from_components(self.controls.map(|c| rates(&c)));
         };
-        self.stress = [sigma.xx, sigma.yy, sigma.xy];
+        let comps = sigma.components();
+        self.stress = comps;
         self.asymmetry = asym;
         self.measured = true;
-        let comps = [sigma.xx, sigma.yy, sigma.xy];
-        let mut err = Sym2::ZERO;
-        let mut prescribed = Sym2::ZERO;
-        let mut controlled = [false; 3];
+        let mut err = [0.0; K];
+        let mut prescribed = [0.0; K];
+        let mut controlled = [false; K];
         let mut scale: f64 = sigma.pressure().abs();
         for (i, c) in self.controls.iter().enumerate() {
             match *c {
-                Control::StrainRate(r) => set(&mut prescribed, i, r),
+                Control::StrainRate(r) => prescribed[i] = r,
                 Control::Stress(t) => {
                     controlled[i] = true;
-                    set(&mut err, i, t.value(step, i, &sigma) - comps[i]);
-                    if i < 2 {
+                    err[i] = t.value(step, i, &sigma) - comps[i];
+                    if i < S::NORMALS {
                         scale = scale.max(0.5 * t.final_value(i, &sigma).abs());
                     }
                 }
             }
         }
         let scale = scale.max(f64::MIN_POSITIVE);
-        let e = mvec(&err);
-        let d_r = mvec(&prescribed);
-        let mut k = Matrix3::from_fn(|i, j| self.stiffness[i][j]);
-        for i in 0..3 {
+        let e = S::from_components(err).to_mandel();
+        let d_r = S::from_components(prescribed).to_mandel();
+        let mut k = Stiffness::<K>::from_fn(|i, j| self.stiffness[i][j]);
+        for i in 0..K {
             k[(i, i)] += self.config.stiffness_floor;
         }
         // Reduced system on the controlled components: rows and columns of
         // the others replaced by identity with a zero right-hand side.
         let rhs_full = e * self.config.gain / dt - k * d_r;
-        let mut a = Matrix3::identity();
-        let mut rhs = Vector3::zeros();
-        for i in 0..3 {
+        let mut a = Stiffness::<K>::identity();
+        let mut rhs = SVector::<f64, K>::zeros();
+        for i in 0..K {
             if controlled[i] {
                 rhs[i] = rhs_full[i];
-                for j in 0..3 {
+                for j in 0..K {
                     a[(i, j)] = if controlled[j] { k[(i, j)] } else { 0.0 };
                 }
             }
         }
-        let d_s = a.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+        let d_s = S::solve(a, &rhs).unwrap_or_else(SVector::zeros);
         let mut d = d_r;
-        for i in 0..3 {
+        for i in 0..K {
             if controlled[i] {
                 d[i] = d_s[i];
             }
         }
-        let mut d = mtensor(&d);
+        let mut d = S::from_mandel(&d).components();
         let cap = self.config.max_rate;
         for (i, &is) in controlled.iter().enumerate() {
             if is {
-                let v = get(&d, i);
-                set(&mut d, i, v.clamp(-cap, cap));
+                d[i] = d[i].clamp(-cap, cap);
             }
         }
+        let d = S::from_components(d);
         // Status.
-        let rel = [err.xx, err.yy, err.xy]
+        let rel = err
             .iter()
             .zip(controlled)
             .filter(|(_, c)| *c)
@@ -341,25 +372,10 @@ impl Servo {
     }
 }
 
-fn set(a: &mut Sym2, i: usize, v: f64) {
-    match i {
-        0 => a.xx = v,
-        1 => a.yy = v,
-        _ => a.xy = v,
-    }
-}
-
-fn get(a: &Sym2, i: usize) -> f64 {
-    match i {
-        0 => a.xx,
-        1 => a.yy,
-        _ => a.xy,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{Matrix3, Vector3};
 
     fn config() -> ServoConfig {
         ServoConfig {
@@ -389,12 +405,12 @@ mod tests {
         let mut eps = Vector3::zeros();
         let dt = 0.01;
         for step in 0..5000 {
-            let sigma = mtensor(&(k * eps));
+            let sigma: Sym2 = Tensor::from_mandel(&(k * eps));
             let d = servo.update(step, Some((sigma, 0.0)), dt);
-            eps += mvec(&d) * dt;
+            eps += d.to_mandel() * dt;
             assert!((d.yy + 1e-3).abs() < 1e-15, "prescribed rate kept");
         }
-        let sigma = mtensor(&(k * eps));
+        let sigma: Sym2 = Tensor::from_mandel(&(k * eps));
         assert!((sigma.xx + 0.5).abs() < 1e-6, "{sigma:?}");
         assert!((sigma.xy - 0.05).abs() < 1e-6, "{sigma:?}");
     }

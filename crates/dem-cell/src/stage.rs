@@ -1,15 +1,15 @@
 //! Running a stage to equilibrium.
 
-use crate::{Assembly, CellError, Control, ServoStatus};
+use crate::{Assembly, CellDim, CellError, Control, ServoStatus};
 use dem_core::{Friction, Measures, Request, Stepper};
 
 /// One stage of a loading programme: friction, controls and when to stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stage {
+pub struct Stage<const K: usize = 3> {
     /// Friction of every contact during the stage.
     pub friction: Friction,
-    /// Controls of xx, yy, xy.
-    pub controls: [Control; 3],
+    /// Controls of the components (xx, yy, xy in the plane).
+    pub controls: [Control; K],
     /// Step cap.
     pub max_steps: u64,
     /// Steps between equilibrium checks.
@@ -76,7 +76,7 @@ impl std::fmt::Display for StageOutcome {
     }
 }
 
-impl Assembly {
+impl<D: CellDim<K>, const K: usize> Assembly<D, K> {
     /// Set the friction of every contact, old and new.
     pub fn set_friction(&mut self, friction: Friction) {
         self.state.params.law.friction = friction;
@@ -87,9 +87,9 @@ impl Assembly {
     /// stage by returning `false`.
     pub fn run_stage(
         &mut self,
-        stepper: &mut Stepper,
-        stage: &Stage,
-        mut on_check: impl FnMut(&Assembly, &Measures) -> bool,
+        stepper: &mut Stepper<D>,
+        stage: &Stage<K>,
+        mut on_check: impl FnMut(&Assembly<D, K>, &Measures<D>) -> bool,
     ) -> Result<StageOutcome, CellError> {
         self.set_friction(stage.friction);
         self.servo.set_controls(stage.controls);

@@ -216,7 +216,9 @@ fn fabric_coordination_and_rattlers_of_a_hand_made_cluster() {
     );
     // Φ = (1/5)·Σ n⊗n: xx = (1 + ¼ + ¼)/5, yy = (¾ + ¾ + 1 + 1)/5, and the
     // two oblique contacts cancel in xy.
-    let [xx, yy, xy] = s.fabric;
+    let [xx, yy, xy] = s.fabric[..] else {
+        panic!("three fabric components in the plane")
+    };
     assert!(
         (xx - 0.3).abs() < 1e-12 && (yy - 0.7).abs() < 1e-12 && xy.abs() < 1e-12,
         "{:?}",
@@ -228,8 +230,8 @@ fn fabric_coordination_and_rattlers_of_a_hand_made_cluster() {
         s.anisotropy
     );
     assert!(
-        (s.fabric_angle - PI / 2.0).abs() < 1e-12,
-        "major axis along y: {}",
+        (s.fabric_angle.unwrap() - PI / 2.0).abs() < 1e-12,
+        "major axis along y: {:?}",
         s.fabric_angle
     );
     assert!((s.porosity - (1.0 - 6.0 * PI / 400.0)).abs() < 1e-15);
@@ -253,14 +255,16 @@ fn fabric_of_an_oblique_pair_and_of_states_without_contacts() {
     );
     let s = a.summary();
     assert_eq!(s.n_contacts, 1);
-    let [xx, yy, xy] = s.fabric;
+    let [xx, yy, xy] = s.fabric[..] else {
+        panic!("three fabric components in the plane")
+    };
     for (got, want) in [(xx, 0.75), (yy, 0.25), (xy, 3f64.sqrt() / 4.0)] {
         assert!((got - want).abs() < 1e-15, "{:?}", s.fabric);
     }
     assert!((s.anisotropy - 2.0).abs() < 1e-12, "{}", s.anisotropy);
     assert!(
-        (s.fabric_angle - PI / 6.0).abs() < 1e-12,
-        "{}",
+        (s.fabric_angle.unwrap() - PI / 6.0).abs() < 1e-12,
+        "{:?}",
         s.fabric_angle
     );
     assert!((s.coordination - 2.0 / 3.0).abs() < 1e-15);

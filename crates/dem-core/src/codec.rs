@@ -1,12 +1,14 @@
-//! The binary encoding of the engine's generic state (bincode 2): each
-//! field in declaration order, exactly as `#[derive(Encode, Decode)]` would
-//! write it, for a type with a dimension parameter (which the derive does
-//! not take with its default).
+//! The binary encoding of types with a dimension parameter (bincode 2):
+//! each field in declaration order, exactly as `#[derive(Encode, Decode)]`
+//! writes it (the derive does not take a parameter with a default).
 
-/// `Encode`, `Decode` and `BorrowDecode` for `$name<D>`, field by field.
+/// `Encode`, `Decode` and `BorrowDecode` for a struct, field by field:
+/// `codec!([generics] Name<args> { field: Type, … })`.
+#[doc(hidden)]
+#[macro_export]
 macro_rules! codec {
-    ($name:ident { $($field:ident: $ty:ty),* $(,)? }) => {
-        impl<D: $crate::dim::Dim> ::bincode::Encode for $name<D> {
+    ([$($gen:tt)*] $name:ident<$($arg:tt),*> { $($field:ident: $ty:ty),* $(,)? }) => {
+        impl<$($gen)*> ::bincode::Encode for $name<$($arg),*> {
             fn encode<E: ::bincode::enc::Encoder>(
                 &self,
                 encoder: &mut E,
@@ -15,11 +17,11 @@ macro_rules! codec {
                 Ok(())
             }
         }
-        impl<C, D: $crate::dim::Dim> ::bincode::Decode<C> for $name<D>
+        impl<__C, $($gen)*> ::bincode::Decode<__C> for $name<$($arg),*>
         where
-            $($ty: ::bincode::Decode<C>,)*
+            $($ty: ::bincode::Decode<__C>,)*
         {
-            fn decode<X: ::bincode::de::Decoder<Context = C>>(
+            fn decode<X: ::bincode::de::Decoder<Context = __C>>(
                 decoder: &mut X,
             ) -> Result<Self, ::bincode::error::DecodeError> {
                 Ok($name {
@@ -27,11 +29,11 @@ macro_rules! codec {
                 })
             }
         }
-        impl<'de, C, D: $crate::dim::Dim> ::bincode::BorrowDecode<'de, C> for $name<D>
+        impl<'de, __C, $($gen)*> ::bincode::BorrowDecode<'de, __C> for $name<$($arg),*>
         where
-            $($ty: ::bincode::Decode<C>,)*
+            $($ty: ::bincode::Decode<__C>,)*
         {
-            fn borrow_decode<X: ::bincode::de::BorrowDecoder<'de, Context = C>>(
+            fn borrow_decode<X: ::bincode::de::BorrowDecoder<'de, Context = __C>>(
                 decoder: &mut X,
             ) -> Result<Self, ::bincode::error::DecodeError> {
                 ::bincode::Decode::decode(decoder)
@@ -39,5 +41,3 @@ macro_rules! codec {
         }
     };
 }
-
-pub(crate) use codec;

@@ -58,7 +58,7 @@ pub struct Contacts<D: Dim = Two> {
     pub(crate) id: ListId,
 }
 
-crate::codec::codec!(Contacts {
+crate::codec!([D: crate::Dim] Contacts<D> {
     a: Vec<u32>,
     b: Vec<u32>,
     image: Vec<D::Image>,

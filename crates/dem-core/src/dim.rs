@@ -13,7 +13,7 @@
 use crate::geom::{Mat2, Vec2};
 use crate::geom3::{Mat3, Vec3};
 use crate::law::{ContactLaw, PairMotion, SphereMotion};
-use bincode::Encode;
+use bincode::{Decode, Encode};
 use std::fmt::Debug;
 use std::hash::Hash;
 use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
@@ -36,11 +36,14 @@ pub trait Vector:
     + AddAssign
     + SubAssign
     + Encode
+    + Decode<()>
 {
     /// Zero.
     const ZERO: Self;
     /// Squared length.
     fn norm2(self) -> f64;
+    /// Length (the absolute value of a scalar).
+    fn norm(self) -> f64;
     /// True when every component is finite.
     fn is_finite(self) -> bool;
     /// The sum of the components, `x + y (+ z)`: the step's check for a
@@ -58,6 +61,10 @@ impl Vector for f64 {
     #[inline(always)]
     fn norm2(self) -> f64 {
         self * self
+    }
+    #[inline(always)]
+    fn norm(self) -> f64 {
+        self.abs()
     }
     #[inline(always)]
     fn is_finite(self) -> bool {
@@ -84,6 +91,10 @@ impl Vector for Vec2 {
         Vec2::norm2(self)
     }
     #[inline(always)]
+    fn norm(self) -> f64 {
+        Vec2::norm(self)
+    }
+    #[inline(always)]
     fn is_finite(self) -> bool {
         Vec2::is_finite(self)
     }
@@ -106,6 +117,10 @@ impl Vector for Vec3 {
     #[inline(always)]
     fn norm2(self) -> f64 {
         Vec3::norm2(self)
+    }
+    #[inline(always)]
+    fn norm(self) -> f64 {
+        Vec3::norm(self)
     }
     #[inline(always)]
     fn is_finite(self) -> bool {
@@ -140,6 +155,7 @@ pub trait Matrix:
     + Mul<f64, Output = Self>
     + AddAssign
     + Encode
+    + Decode<()>
 {
     /// The vectors it maps.
     type Vec: Vector;
@@ -289,7 +305,7 @@ pub trait Dim: Copy + Debug + Default + PartialEq + Eq + Send + Sync + 'static {
     type Spring: Vector;
     /// The orientation of a particle: its angle in the plane; nothing in
     /// space, where it enters no force.
-    type Angle: Copy + Debug + Default + PartialEq + Send + Sync + 'static + Encode;
+    type Angle: Copy + Debug + Default + PartialEq + Send + Sync + 'static + Encode + Decode<()>;
     /// The integer lattice offset of a pair's second particle.
     type Image: Copy
         + Debug
@@ -301,7 +317,8 @@ pub trait Dim: Copy + Debug + Default + PartialEq + Eq + Send + Sync + 'static {
         + Send
         + Sync
         + 'static
-        + Encode;
+        + Encode
+        + Decode<()>;
     /// What the tangential update of a pair reads.
     type Motion;
 

@@ -33,7 +33,7 @@ pub struct Particles<D: Dim = Two> {
     pub torque: Vec<D::Spin>,
 }
 
-crate::codec::codec!(Particles {
+crate::codec!([D: crate::Dim] Particles<D> {
     pos: Vec<D::Vec>,
     vel: Vec<D::Vec>,
     angle: Vec<D::Angle>,

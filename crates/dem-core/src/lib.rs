@@ -68,7 +68,7 @@ pub struct State<D: Dim = Two> {
     pub step: u64,
 }
 
-codec::codec!(State {
+codec!([D: Dim] State<D> {
     discs: Particles<D>,
     contacts: Contacts<D>,
     params: Params,

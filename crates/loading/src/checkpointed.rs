@@ -110,7 +110,7 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
 /// stress (the servo's measure, else the virial), the cell strain, the
 /// state summary and the kinetic energy over `p0` times the cell's area.
 /// The loading curve's and the rotation's rows are built from it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct Measured {
     /// The assembly's step count.
     pub step: u64,

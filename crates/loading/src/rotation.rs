@@ -257,7 +257,10 @@ fn row(
         coordination: s.coordination,
         coordination_no_rattlers: s.coordination_no_rattlers,
         anisotropy: s.anisotropy,
-        fabric_axis_deg: axis_near(s.fabric_angle - std::f64::consts::FRAC_PI_2, theta_deg),
+        fabric_axis_deg: axis_near(
+            s.fabric_angle.expect("a disc state has a fabric axis") - std::f64::consts::FRAC_PI_2,
+            theta_deg,
+        ),
         unbalanced,
         kinetic_ratio: m.kinetic_ratio,
     }
