@@ -7,3 +7,4 @@ mod common;
 mod measure;
 mod mobilisation;
 mod servo;
+mod spheres;
