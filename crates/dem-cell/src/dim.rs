@@ -28,6 +28,13 @@ pub trait Tensor<const K: usize>: Copy + std::fmt::Debug + PartialEq + Default {
     fn pressure(&self) -> f64;
     /// The Frobenius norm.
     fn norm(&self) -> f64;
+    /// The deviatoric invariant `q` (in the plane `sqrt(s:s/2)`, in space
+    /// `sqrt(3/2·s:s)`).
+    fn q(&self) -> f64;
+    /// `η = q/p`, `None` where `p ≤ 0`.
+    fn eta(&self) -> Option<f64>;
+    /// `c·δ`.
+    fn isotropic(c: f64) -> Self;
     /// The sum of the normal components other than component `i`.
     fn other_normals(&self, i: usize) -> f64;
     /// `a⁻¹·b` by LU decomposition, `None` for a singular `a`.
@@ -53,6 +60,15 @@ impl Tensor<3> for Sym2 {
     }
     fn norm(&self) -> f64 {
         Sym2::norm(self)
+    }
+    fn q(&self) -> f64 {
+        Sym2::q(self)
+    }
+    fn eta(&self) -> Option<f64> {
+        Sym2::eta(self)
+    }
+    fn isotropic(c: f64) -> Sym2 {
+        Sym2::isotropic(c)
     }
     fn other_normals(&self, i: usize) -> f64 {
         if i == 0 { self.yy } else { self.xx }
@@ -81,6 +97,15 @@ impl Tensor<6> for Sym3 {
     }
     fn norm(&self) -> f64 {
         Sym3::norm(self)
+    }
+    fn q(&self) -> f64 {
+        Sym3::q(self)
+    }
+    fn eta(&self) -> Option<f64> {
+        Sym3::eta(self)
+    }
+    fn isotropic(c: f64) -> Sym3 {
+        Sym3::isotropic(c)
     }
     fn other_normals(&self, i: usize) -> f64 {
         let n = [self.xx, self.yy, self.zz];

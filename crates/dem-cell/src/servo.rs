@@ -56,6 +56,18 @@ pub enum Target {
         /// Length of the ramp in steps.
         steps: u64,
     },
+    /// Hold the mean pressure `p` and the Lode parameter
+    /// `b = (σ2 − σ3)/(σ1 − σ3)` (compression magnitudes) about the major
+    /// stress `σ1`, the last normal component as measured (`σzz` in space):
+    /// the first normal component is the intermediate stress
+    /// `σ2 = σ3 + b(σ1 − σ3)`, the second the minor one
+    /// `σ3 = (3p − (1 + b)σ1)/(2 − b)`. Only for those two, in space.
+    Lode {
+        /// Mean pressure.
+        p: f64,
+        /// Lode parameter in `[0, 1]`.
+        b: f64,
+    },
 }
 
 /// How far a ramp of `steps` steps from `start` has gone at `step`: 0 up to
@@ -104,6 +116,15 @@ impl Target {
                 }
             }
             Target::Pressure(p) => -(S::NORMALS as f64) * p - sigma.other_normals(component),
+            Target::Lode { p, b } => {
+                let major = -sigma.components()[S::NORMALS - 1];
+                let minor = (3.0 * p - (1.0 + b) * major) / (2.0 - b);
+                if component == 0 {
+                    -(minor + b * (major - minor))
+                } else {
+                    -minor
+                }
+            }
         }
     }
 

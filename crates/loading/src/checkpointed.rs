@@ -7,6 +7,8 @@
 
 use crate::StageError;
 use bincode::{Decode, Encode};
+use dem_cell::{CellDim, Tensor};
+use dem_core::Two;
 use std::path::{Path, PathBuf};
 
 /// The progress of a programme: what its checkpoint holds, and the kind
@@ -108,14 +110,14 @@ impl<'a, P: Progress> Checkpoint<'a, P> {
 
 /// What a programme measures of its assembly at a row of its table: the
 /// stress (the servo's measure, else the virial), the cell strain, the
-/// state summary and the kinetic energy over `p0` times the cell's area.
-/// The loading curve's and the rotation's rows are built from it.
+/// state summary and the kinetic energy over `p0` times the cell's area
+/// (volume). The loading curve's and the rotation's rows are built from it.
 #[derive(Debug, Clone)]
-pub struct Measured {
+pub struct Measured<D: CellDim<K> = Two, const K: usize = 3> {
     /// The assembly's step count.
     pub step: u64,
     /// Stress.
-    pub sigma: plasticity::Sym2,
+    pub sigma: D::Sym,
     /// `p`.
     pub p: f64,
     /// `q`.
@@ -123,17 +125,20 @@ pub struct Measured {
     /// `η = q/p` (0 where undefined).
     pub eta: f64,
     /// Cell strain from the reference.
-    pub eps: plasticity::Sym2,
+    pub eps: D::Sym,
     /// Porosity, coordination, fabric.
     pub summary: dem_cell::Summary,
-    /// Kinetic energy over `p0` times the cell's area.
+    /// Kinetic energy over `p0` times the cell's area (volume).
     pub kinetic_ratio: f64,
 }
 
-impl Measured {
+impl<D: CellDim<K>, const K: usize> Measured<D, K> {
     /// Measure `a` (stresses in units of `p0` for the kinetic ratio).
-    pub fn of(a: &dem_cell::Assembly, p0: f64) -> Measured {
-        let sigma = a.servo.stress().unwrap_or_else(|| a.stress().0);
+    pub fn of(a: &dem_cell::Assembly<D, K>, p0: f64) -> Measured<D, K> {
+        let sigma = a
+            .servo
+            .measured_stress::<D::Sym>()
+            .unwrap_or_else(|| a.stress().0);
         let eps = a.strain();
         let summary = a.summary();
         Measured {
@@ -144,7 +149,7 @@ impl Measured {
             eta: sigma.eta().unwrap_or(0.0),
             eps,
             summary,
-            kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.area()),
+            kinetic_ratio: a.state.discs.kinetic_energy() / (p0 * a.cell.volume()),
         }
     }
 }

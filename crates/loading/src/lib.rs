@@ -13,6 +13,7 @@ pub mod bench;
 pub mod checkpointed;
 pub mod programme;
 pub mod progress;
+pub mod recipe;
 pub mod rotation;
 
 pub use programme::{

@@ -2,12 +2,16 @@
 //! isotropic compaction, isobaric deviatoric loading and stored states.
 
 use crate::checkpointed::{Checkpoint, Measured};
+use crate::recipe::{CurveRow, Recipe};
 use crate::{StageError, progress};
 use bincode::{Decode, Encode};
-use dem_cell::{Assembly, Cell, Control, Servo, ServoConfig, Stage, StageOutcome, Target};
-use dem_core::pack::random_loose;
+use dem_cell::{
+    Assembly, Cell, CellDim, Control, Servo, ServoConfig, Stage, StageOutcome, Target, Tensor,
+};
+use dem_core::pack::loose;
 use dem_core::{
-    ContactLaw, Discs, Execution, Friction, Params, Request, State, Stepper, critical_time_step,
+    ContactLaw, Discs, Execution, Friction, Params, Particles, Request, State, Stepper, Three, Two,
+    critical_time_step,
 };
 use plasticity::Sym2;
 use run_folder::{FolderError, RunDir, write_csv, write_json};
@@ -62,9 +66,10 @@ pub struct LoadingRow {
     pub stored: String,
 }
 
-/// What `states.json` holds for each state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Encode, Decode)]
-pub struct StateRecord {
+/// What `states.json` holds for each state (`C`: the stress components,
+/// three in the plane, six in space).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateRecord<C = [f64; 3]> {
     /// Name (`iso`, `eta015`, …).
     pub name: String,
     /// Stress ratio `q/p`.
@@ -73,15 +78,17 @@ pub struct StateRecord {
     pub p: f64,
     /// `q`.
     pub q: f64,
-    /// Stress, tensor components `[xx, yy, xy]`.
-    pub sigma: [f64; 3],
+    /// Stress, tensor components `[xx, yy, xy]` (in space `[xx, yy, zz,
+    /// yz, xz, xy]`).
+    pub sigma: C,
     /// Porosity.
     pub porosity: f64,
     /// Coordination number.
     pub coordination: f64,
     /// Coordination number without rattlers.
     pub coordination_no_rattlers: f64,
-    /// Fabric anisotropy `a = 2(Φ1 − Φ2)`.
+    /// Fabric anisotropy `a = 2(Φ1 − Φ2)` (in space
+    /// `15/2·sqrt(3/2·dev Φ:dev Φ)`).
     pub anisotropy: f64,
     /// Unbalanced-force ratio at the end of the stage.
     pub unbalanced: f64,
@@ -101,18 +108,48 @@ pub struct StateRecord {
     pub mobilisation: Option<dem_cell::Mobilisation>,
 }
 
+dem_core::codec!([C: ::bincode::Encode] StateRecord<C> {
+    name: String,
+    eta: f64,
+    p: f64,
+    q: f64,
+    sigma: C,
+    porosity: f64,
+    coordination: f64,
+    coordination_no_rattlers: f64,
+    anisotropy: f64,
+    unbalanced: f64,
+    steps: u64,
+    converged: bool,
+    step: u64,
+    axial_strain: f64,
+    kbar: f64,
+    mobilisation: Option<dem_cell::Mobilisation>,
+});
+
 impl StateRecord {
     /// The record of a state known by its stress and `k̄` alone: `η`, `p`,
     /// `q` and `σ` from the stress, a converged state, and the measures of
     /// the packing (porosity, coordination, fabric, steps) zero, for the
     /// caller to fill in where it knows them.
     pub fn of_stress(name: &str, sigma: &Sym2, kbar: f64) -> StateRecord {
+        StateRecord::of_tensor::<Two, 3>(name, sigma, kbar)
+    }
+}
+
+impl<C> StateRecord<C> {
+    /// [`StateRecord::of_stress`] in any dimension.
+    pub fn of_tensor<D: Recipe<K, Components = C>, const K: usize>(
+        name: &str,
+        sigma: &D::Sym,
+        kbar: f64,
+    ) -> StateRecord<C> {
         StateRecord {
             name: name.to_owned(),
             eta: sigma.eta().unwrap_or(0.0),
             p: sigma.pressure(),
             q: sigma.q(),
-            sigma: [sigma.xx, sigma.yy, sigma.xy],
+            sigma: D::stress_components(sigma),
             porosity: 0.0,
             coordination: 0.0,
             coordination_no_rattlers: 0.0,
@@ -129,13 +166,13 @@ impl StateRecord {
 }
 
 /// Everything needed to resume the loading.
-#[derive(Debug, Clone, PartialEq, Encode, Decode)]
-struct Progress {
-    assembly: Assembly,
+#[derive(Debug, Clone, PartialEq)]
+struct Progress<D: Recipe<K> = Two, const K: usize = 3> {
+    assembly: Assembly<D, K>,
     /// Index of the next stored ratio.
     next: usize,
-    rows: Vec<LoadingRow>,
-    records: Vec<StateRecord>,
+    rows: Vec<D::Row>,
+    records: Vec<StateRecord<D::Components>>,
     /// True once the loading stage has been configured (a resumed run must
     /// not configure it again: that would reset the servo's estimates).
     started: bool,
@@ -143,17 +180,29 @@ struct Progress {
     done: bool,
 }
 
-impl crate::checkpointed::Progress for Progress {
-    const KIND: &'static str = "noncoax/loading";
+dem_core::codec!([D: Recipe<K>, const K: usize] Progress<D, K> {
+    assembly: Assembly<D, K>,
+    next: usize,
+    rows: Vec<D::Row>,
+    records: Vec<StateRecord<D::Components>>,
+    started: bool,
+    done: bool,
+});
+
+impl<D: Recipe<K>, const K: usize> crate::checkpointed::Progress for Progress<D, K> {
+    const KIND: &'static str = D::LOADING_KIND;
     const VERSION: u32 = 1;
 }
 
 /// The loading's checkpoint in `run`, saved with the loading curve and the
 /// list of states every `loading.checkpoint_interval` steps.
-fn checkpoint<'a>(scene: &Scene, run: &'a RunDir) -> Checkpoint<'a, Progress> {
+fn checkpoint<'a, D: Recipe<K>, const K: usize>(
+    scene: &Scene,
+    run: &'a RunDir,
+) -> Checkpoint<'a, Progress<D, K>> {
     Checkpoint::new(
         run.loading_checkpoint(),
-        Box::new(move |p: &Progress| {
+        Box::new(move |p: &Progress<D, K>| {
             write_csv(&run.loading_csv(), &p.rows)?;
             Ok(write_json(&run.states_json(), &p.records)?)
         }),
@@ -187,24 +236,29 @@ pub fn servo_config(scene: &Scene, max_inertial: f64, stress_tol: f64) -> ServoC
 
 /// Full stress control with fixed targets.
 pub fn stress_controls(sigma: &Sym2) -> [Control; 3] {
-    [
-        Control::Stress(Target::Fixed(sigma.xx)),
-        Control::Stress(Target::Fixed(sigma.yy)),
-        Control::Stress(Target::Fixed(sigma.xy)),
-    ]
+    controls_of(sigma)
+}
+
+/// [`stress_controls`] in any dimension.
+pub fn controls_of<S: Tensor<K>, const K: usize>(sigma: &S) -> [Control; K] {
+    sigma
+        .components()
+        .map(|c| Control::Stress(Target::Fixed(c)))
 }
 
 /// The loose packing of the scene, at rest, with compaction friction and
 /// an isotropic target.
-pub fn loose_assembly(scene: &Scene) -> Result<Assembly, StageError> {
+pub fn loose_assembly<D: Recipe<K>, const K: usize>(
+    scene: &Scene,
+) -> Result<Assembly<D, K>, StageError> {
     let p = &scene.packing;
-    let loose = random_loose(p.n, p.r_min, p.r_max, p.loose_fraction, scene.seed)
+    let loose = loose::<D>(p.n, p.r_min, p.r_max, p.loose_fraction, scene.seed)
         .map_err(|e| StageError::Scene(format!("packing: {e}")))?;
-    let discs = Discs::at_rest(&loose.centres, &loose.radii, p.density);
-    Ok(assembly_of(
+    let particles = Particles::<D>::at_rest(&loose.centres, &loose.radii, p.density);
+    Ok(assembly_in(
         scene,
-        discs,
-        Cell::rectangle(loose.side, loose.side),
+        particles,
+        Cell::at_rest(D::square(loose.side)),
     ))
 }
 
@@ -213,6 +267,15 @@ pub fn loose_assembly(scene: &Scene) -> Result<Assembly, StageError> {
 /// target at `p0`: the start of the compaction, for a random packing and
 /// for an imported one alike.
 pub fn assembly_of(scene: &Scene, discs: Discs, cell: Cell) -> Assembly {
+    assembly_in(scene, discs, cell)
+}
+
+/// [`assembly_of`] in any dimension.
+pub fn assembly_in<D: CellDim<K>, const K: usize>(
+    scene: &Scene,
+    discs: Particles<D>,
+    cell: Cell<D>,
+) -> Assembly<D, K> {
     let law = ContactLaw {
         young: scene.contact.young,
         stiffness_ratio: scene.contact.stiffness_ratio,
@@ -226,12 +289,12 @@ pub fn assembly_of(scene: &Scene, discs: Discs, cell: Cell) -> Assembly {
         damping: scene.integration.damping,
         skin: scene.integration.skin * scene.mean_radius(),
     };
-    let iso = Sym2::isotropic(-scene.p0());
+    let iso = D::Sym::isotropic(-scene.p0());
     Assembly::new(
         State::new(discs, params),
         cell,
         Servo::new(
-            stress_controls(&iso),
+            controls_of(&iso),
             servo_config(
                 scene,
                 scene.servo.max_inertial_compaction,
@@ -271,13 +334,14 @@ fn fixed_stress(controls: &[Control; 3]) -> Option<Sym2> {
 }
 
 /// The start of the compaction: the random loose packing, or the imported
-/// one (`packing.source = "imported-packing"`).
-fn initial_assembly(scene: &Scene, run: &RunDir) -> Result<Assembly, StageError> {
+/// one (`packing.source = "imported-packing"`, discs only).
+fn initial_assembly<D: Recipe<K>, const K: usize>(
+    scene: &Scene,
+    run: &RunDir,
+) -> Result<Assembly<D, K>, StageError> {
     match scene.packing.source {
         PackingSource::Random => loose_assembly(scene),
-        PackingSource::ImportedPacking | PackingSource::ImportedState => {
-            Ok(imported_assembly(scene, run)?.0)
-        }
+        PackingSource::ImportedPacking | PackingSource::ImportedState => D::imported(scene, run),
     }
 }
 
@@ -287,10 +351,10 @@ fn friction(f: Option<Friction>) -> Friction {
 
 /// The loose packing of `scene`, compacted isotropically to `p0` with the
 /// compaction friction until equilibrium.
-pub fn compacted(
+pub fn compacted<D: Recipe<K>, const K: usize>(
     scene: &Scene,
-    stepper: &mut Stepper,
-) -> Result<(Assembly, StageOutcome), StageError> {
+    stepper: &mut Stepper<D>,
+) -> Result<(Assembly<D, K>, StageOutcome), StageError> {
     compact(scene, loose_assembly(scene)?, stepper)
 }
 
@@ -298,7 +362,7 @@ pub fn compacted(
 /// shearing friction, under full stress control, until equilibrium by the
 /// loading's tolerances. Its own stress is the one the import gave it (the
 /// file's, or the Love–Weber stress of its contact forces as imported).
-fn relaxed_import(
+pub(crate) fn relaxed_import(
     scene: &Scene,
     run: &RunDir,
     stepper: &mut Stepper,
@@ -345,16 +409,16 @@ fn relaxed_import(
 
 /// `a` compacted isotropically to `p0` with the compaction friction until
 /// equilibrium.
-fn compact(
+fn compact<D: Recipe<K>, const K: usize>(
     scene: &Scene,
-    mut a: Assembly,
-    stepper: &mut Stepper,
-) -> Result<(Assembly, StageOutcome), StageError> {
+    mut a: Assembly<D, K>,
+    stepper: &mut Stepper<D>,
+) -> Result<(Assembly<D, K>, StageOutcome), StageError> {
     let p0 = scene.p0();
     let c = &scene.compaction;
     let stage = Stage {
         friction: friction(scene.friction.compaction.friction()),
-        controls: stress_controls(&Sym2::isotropic(-p0)),
+        controls: controls_of(&D::Sym::isotropic(-p0)),
         max_steps: c.max_steps,
         check_interval: c.check_interval,
         unbalanced_tol: c.unbalanced_tol,
@@ -365,7 +429,9 @@ fn compact(
         bar.set_position(a.state.step);
         bar.set_message(format!(
             "p/p0 {:.4}  unbalanced {:.1e}",
-            a.servo.stress().map_or(0.0, |s| s.pressure() / p0),
+            a.servo
+                .measured_stress::<D::Sym>()
+                .map_or(0.0, |s| s.pressure() / p0),
             m.unbalanced().unwrap_or(f64::NAN)
         ));
         true
@@ -388,12 +454,16 @@ fn compact(
 /// The stress at ratio `eta` on the isobaric path: `p = p0`, `σxy = 0`,
 /// y the major (more compressed) direction.
 pub fn target_stress(p0: f64, eta: f64) -> Sym2 {
-    Sym2::new(-p0 * (1.0 - eta), -p0 * (1.0 + eta), 0.0)
+    Two::target_stress(p0, eta, 0.0)
 }
 
 /// The record of the state `a`, stored as `name` after the stage `out`
 /// that brought it to equilibrium.
-pub(crate) fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecord {
+pub(crate) fn record<D: Recipe<K>, const K: usize>(
+    a: &Assembly<D, K>,
+    name: &str,
+    out: &StageOutcome,
+) -> StateRecord<D::Components> {
     let (sigma, _) = a.stress();
     let s = a.summary();
     StateRecord {
@@ -405,36 +475,19 @@ pub(crate) fn record(a: &Assembly, name: &str, out: &StageOutcome) -> StateRecor
         steps: out.steps,
         converged: out.converged,
         step: a.state.step,
-        axial_strain: -a.strain().yy,
+        axial_strain: D::axial_strain(&a.strain()),
         mobilisation: dem_cell::mobilisation(&a.state),
-        ..StateRecord::of_stress(name, &sigma, a.kbar())
+        ..StateRecord::of_tensor::<D, K>(name, &sigma, a.kbar())
     }
 }
 
-fn row(a: &Assembly, unbalanced: f64, p0: f64, stored: &str) -> LoadingRow {
-    let m = Measured::of(a, p0);
-    let (eps, s) = (m.eps, m.summary);
-    LoadingRow {
-        step: m.step,
-        axial_strain: -eps.yy,
-        volumetric_strain: -(eps.xx + eps.yy),
-        eps_xx: eps.xx,
-        eps_yy: eps.yy,
-        eps_xy: eps.xy,
-        sigma_xx: m.sigma.xx,
-        sigma_yy: m.sigma.yy,
-        sigma_xy: m.sigma.xy,
-        p: m.p,
-        q: m.q,
-        eta: m.eta,
-        porosity: s.porosity,
-        coordination: s.coordination,
-        coordination_no_rattlers: s.coordination_no_rattlers,
-        anisotropy: s.anisotropy,
-        unbalanced,
-        kinetic_ratio: m.kinetic_ratio,
-        stored: stored.to_owned(),
-    }
+fn row<D: Recipe<K>, const K: usize>(
+    a: &Assembly<D, K>,
+    unbalanced: f64,
+    p0: f64,
+    stored: &str,
+) -> D::Row {
+    D::row(&Measured::of(a, p0), unbalanced, stored)
 }
 
 /// What `prepare` did.
@@ -459,16 +512,28 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, StageError> {
     })?;
     crate::check_scene_matches(scene, run)?;
     run_folder::write_atomic(&run.scene(), scene.to_toml().as_bytes())?;
-    let mut stepper = Stepper::new(execution_for(scene.packing.n));
+    if scene.is_3d() {
+        prepare_in::<Three, 6>(scene, run)
+    } else {
+        prepare_in::<Two, 3>(scene, run)
+    }
+}
+
+/// [`prepare`] in the scene's dimension.
+fn prepare_in<D: Recipe<K>, const K: usize>(
+    scene: &Scene,
+    run: &RunDir,
+) -> Result<Prepared, StageError> {
+    let mut stepper = Stepper::<D>::new(execution_for(scene.packing.n));
     let p0 = scene.p0();
-    let mut ck = checkpoint(scene, run);
+    let mut ck = checkpoint::<D, K>(scene, run);
     let mut started = false;
     let mut prog = ck.load_or_start(|| {
         // Packing and compaction, or the imported state relaxed: then the
         // programme is complete.
         let only_state = scene.packing.source == PackingSource::ImportedState;
         let (mut a, out, name) = if only_state {
-            let (a, out) = relaxed_import(scene, run, &mut stepper)?;
+            let (a, out) = D::relaxed_import(scene, run, &mut stepper)?;
             (a, out, IMPORTED)
         } else {
             let start = initial_assembly(scene, run)?;
@@ -495,7 +560,7 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, StageError> {
     if prog.done {
         return Ok(Prepared {
             rows: prog.rows.len(),
-            states: prog.records,
+            states: D::plane_records(&prog.records),
             resumed_complete: !started,
         });
     }
@@ -504,7 +569,7 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, StageError> {
     ck.save(&prog)?;
     Ok(Prepared {
         rows: prog.rows.len(),
-        states: prog.records,
+        states: D::plane_records(&prog.records),
         resumed_complete: false,
     })
 }
@@ -512,12 +577,16 @@ pub fn prepare(scene: &Scene, run: &RunDir) -> Result<Prepared, StageError> {
 /// The loading controls at stress ratio `eta` on the way to the stored ratio
 /// `next`: `loading.inertial_number` within `loading.slow_window` of it, or
 /// with no faster rate set; `loading.fast_inertial_number` below that.
-fn loading_controls(scene: &Scene, eta: f64, next: Option<f64>) -> [Control; 3] {
+fn loading_controls<D: Recipe<K>, const K: usize>(
+    scene: &Scene,
+    eta: f64,
+    next: Option<f64>,
+) -> [Control; K] {
     let l = &scene.loading;
     if fast_at(l, eta, next) {
-        loading_at(scene, l.fast_inertial_number)
+        loading_at::<D, K>(scene, l.fast_inertial_number)
     } else {
-        loading_at(scene, l.inertial_number)
+        loading_at::<D, K>(scene, l.inertial_number)
     }
 }
 
@@ -527,22 +596,19 @@ fn fast_at(l: &scene::Loading, eta: f64, next: Option<f64>) -> bool {
     l.fast_inertial_number > 0.0 && next.is_some_and(|r| eta < r - l.slow_window)
 }
 
-/// Isobaric loading at the rate of inertial number `inertial`: `σxx`
-/// following `p0`, `yy` compressed, no shear.
-fn loading_at(scene: &Scene, inertial: f64) -> [Control; 3] {
-    [
-        Control::Stress(Target::Pressure(scene.p0())),
-        Control::StrainRate(-scene.strain_rate(inertial)),
-        Control::Stress(Target::Fixed(0.0)),
-    ]
+/// Isobaric loading at the rate of inertial number `inertial`
+/// ([`Recipe::loading_at`]): in the plane `σxx` following `p0`, `yy`
+/// compressed, no shear.
+fn loading_at<D: Recipe<K>, const K: usize>(scene: &Scene, inertial: f64) -> [Control; K] {
+    D::loading_at(scene.p0(), scene.strain_rate(inertial), scene.lode())
 }
 
-fn load_and_store(
+fn load_and_store<D: Recipe<K>, const K: usize>(
     scene: &Scene,
     run: &RunDir,
-    stepper: &mut Stepper,
-    prog: &mut Progress,
-    ck: &mut Checkpoint<'_, Progress>,
+    stepper: &mut Stepper<D>,
+    prog: &mut Progress<D, K>,
+    ck: &mut Checkpoint<'_, Progress<D, K>>,
 ) -> Result<(), StageError> {
     let l = &scene.loading;
     let p0 = scene.p0();
@@ -554,14 +620,14 @@ fn load_and_store(
         a.servo.config = servo_config(scene, scene.servo.max_inertial, l.stress_tol);
         let eta = a.stress().0.eta().unwrap_or(0.0);
         a.servo
-            .set_controls(loading_controls(scene, eta, storing_next(l, 0)));
+            .set_controls(loading_controls::<D, K>(scene, eta, storing_next(l, 0)));
         prog.started = true;
     }
     let target_eta = ratios.last().copied().unwrap_or(0.0);
     let bar = progress::stage_bar("loading", 1000);
     let storing = !l.curve_only;
-    let slow = loading_at(scene, l.inertial_number);
-    let continued = loading_at(scene, l.continue_inertial_number);
+    let slow = loading_at::<D, K>(scene, l.inertial_number);
+    let continued = loading_at::<D, K>(scene, l.continue_inertial_number);
     loop {
         if storing && prog.next >= ratios.len() {
             // Every state is stored: the curve goes on, faster, to
@@ -569,8 +635,8 @@ fn load_and_store(
             // so a resumed continuation keeps its rate).
             let a = &mut prog.assembly;
             let ended = prog.rows.last().is_some_and(|r| {
-                r.stored.is_empty()
-                    && r.axial_strain >= l.continue_to_strain.min(l.max_axial_strain)
+                r.stored().is_empty()
+                    && r.axial_strain() >= l.continue_to_strain.min(l.max_axial_strain)
             });
             if l.continue_to_strain <= 0.0 || ended {
                 break;
@@ -590,9 +656,12 @@ fn load_and_store(
         };
         let m = a.step(stepper, req)?;
         ck.tick();
-        let sigma = a.servo.stress().expect("loading is stress controlled");
+        let sigma = a
+            .servo
+            .measured_stress::<D::Sym>()
+            .expect("loading is stress controlled");
         let eta = sigma.eta().unwrap_or(0.0);
-        let axial = -a.strain().yy;
+        let axial = D::axial_strain(&a.strain());
         // Fast far from the next stored ratio, slow over the window before
         // it; once slow, slow until it is stored (no switching back on the
         // stress ratio's fluctuations).
@@ -608,10 +677,10 @@ fn load_and_store(
         }
         if storing && prog.next < ratios.len() && eta >= ratios[prog.next] {
             let name = state_name(ratios[prog.next]);
-            let target = target_stress(p0, ratios[prog.next]);
+            let target = D::target_stress(p0, ratios[prog.next], scene.lode());
             let stage = Stage {
                 friction: shearing,
-                controls: stress_controls(&target),
+                controls: controls_of(&target),
                 max_steps: l.max_steps,
                 check_interval: scene.compaction.check_interval,
                 unbalanced_tol: l.unbalanced_tol,
@@ -636,8 +705,11 @@ fn load_and_store(
                 .push(row(a, out.unbalanced.unwrap_or(0.0), p0, &name));
             prog.next += 1;
             let stored = prog.records.last().expect("just stored").eta;
-            a.servo
-                .set_controls(loading_controls(scene, stored, storing_next(l, prog.next)));
+            a.servo.set_controls(loading_controls::<D, K>(
+                scene,
+                stored,
+                storing_next(l, prog.next),
+            ));
             ck.save(prog)?;
             continue;
         }
@@ -645,7 +717,7 @@ fn load_and_store(
             if !storing || prog.next >= ratios.len() {
                 break;
             }
-            let peak = prog.rows.iter().map(|r| r.eta).fold(eta, f64::max);
+            let peak = prog.rows.iter().map(|r| r.eta()).fold(eta, f64::max);
             return Err(StageError::PeakBelowTarget {
                 peak,
                 target: ratios[prog.next],
@@ -760,7 +832,7 @@ mod tests {
         let mut scene = Scene::resolve("quick").unwrap();
         scene.packing.n = 50;
         scene.compaction.max_steps = 10;
-        let err = compacted(&scene, &mut Stepper::new(Execution::Serial))
+        let err = compacted::<Two, 3>(&scene, &mut Stepper::new(Execution::Serial))
             .expect_err("ten steps do not compact a packing")
             .to_string();
         assert!(

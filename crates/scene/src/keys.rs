@@ -105,6 +105,12 @@ pub const KEYS: &[Key] = &[
     ),
     key("seed", "seed of the random packing", "", AtLeast(0)),
     key(
+        "dimension",
+        "2: discs in a doubly periodic cell; 3: spheres in a triply periodic one (written in a run's `scene.toml` only when 3)",
+        "",
+        Rule("2 or 3"),
+    ),
+    key(
         "seeds",
         "seeds of an ensemble: `noncoax study` runs the scene once per seed (`seed` replaced) into `RUN/seeds/<seed>/` and combines them (`--seeds` overrides); empty for one study of `seed`",
         "",
@@ -259,6 +265,13 @@ pub const KEYS: &[Key] = &[
         Between(1e-9, 1.0),
     )
     .and("below `servo.max_inertial`"),
+    key(
+        "loading.lode",
+        "the Lode parameter `b = (σ2 − σ3)/(σ1 − σ3)` a 3D loading holds at constant mean stress (compression magnitudes; `0` is axisymmetric compression, the default 0.5 a true-triaxial path)",
+        "",
+        Between(0.0, 1.0),
+    )
+    .and("and only with `dimension = 3`"),
     key(
         "loading.stored_ratios",
         "stress ratios `η = q/p` at which states are stored",

@@ -215,6 +215,10 @@ pub struct Scene {
     /// Seed of the random packing.
     #[serde(default = "defaults::seed")]
     pub seed: u64,
+    /// 2: discs in a doubly periodic cell; 3: spheres in a triply periodic
+    /// one. Written only for a 3D scene.
+    #[serde(default = "defaults::dimension", skip_serializing_if = "defaults::is_plane")]
+    pub dimension: u8,
     /// Seeds of an ensemble: `noncoax study` runs one study per seed (the
     /// scene with `seed` replaced) and combines them; empty for one study
     /// of `seed`.
@@ -486,6 +490,11 @@ pub struct Loading {
     /// Width in `η` of the slow loading before each stored ratio, where
     /// `fast_inertial_number` is set.
     pub slow_window: f64,
+    /// The Lode parameter `b = (σ2 − σ3)/(σ1 − σ3)` held by a 3D loading
+    /// (compression magnitudes; 0 is axisymmetric compression); only for
+    /// `dimension = 3`, where it is [`DEFAULT_LODE`] unless set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lode: Option<f64>,
 }
 
 /// Stress probes.
@@ -687,7 +696,18 @@ mod defaults {
     pub fn seed() -> u64 {
         1
     }
+    pub fn dimension() -> u8 {
+        2
+    }
+    pub fn is_plane(d: &u8) -> bool {
+        *d == 2
+    }
 }
+
+/// The Lode parameter `b` of the 3D loading where a 3D scene does not set
+/// it: a true-triaxial path, so that the principal frame of the stored
+/// states is unique.
+pub const DEFAULT_LODE: f64 = 0.5;
 
 impl Default for Packing {
     fn default() -> Self {
@@ -772,6 +792,7 @@ impl Default for Loading {
             continue_dt_safety: Inherited::INTEGRATION,
             fast_inertial_number: 0.0,
             slow_window: QUASI_STATIC_WINDOW,
+            lode: None,
         }
     }
 }
@@ -955,9 +976,26 @@ impl Scene {
         self.contact.young * self.mean_radius()
     }
 
-    /// The confining pressure `p0`.
+    /// The confining pressure `p0`: `compaction.pressure_kbar·k̄` in the
+    /// plane (a force per length), `compaction.pressure_kbar·k̄/d̄` in space
+    /// (a force per area: the stiffness number `κ = k̄/(p0·d̄)` is the
+    /// inverse of the key).
     pub fn p0(&self) -> f64 {
-        self.compaction.pressure_kbar * self.kbar()
+        if self.dimension == 3 {
+            self.compaction.pressure_kbar * self.kbar() / (2.0 * self.mean_radius())
+        } else {
+            self.compaction.pressure_kbar * self.kbar()
+        }
+    }
+
+    /// True for spheres in a triply periodic cell.
+    pub fn is_3d(&self) -> bool {
+        self.dimension == 3
+    }
+
+    /// The Lode parameter of a 3D loading.
+    pub fn lode(&self) -> f64 {
+        self.loading.lode.unwrap_or(DEFAULT_LODE)
     }
 
     /// Strain rate of an inertial number `I` at the confining pressure:
@@ -1089,14 +1127,33 @@ impl Scene {
                 ),
             ));
         }
+        if self.dimension != 2 && self.dimension != 3 {
+            return Err(bad(
+                "dimension",
+                format!("must be 2 or 3, got {}", self.dimension),
+            ));
+        }
+        if self.dimension == 2 && l.lode.is_some() {
+            return Err(bad(
+                "loading.lode",
+                "applies only to a 3D loading (dimension = 3)".to_owned(),
+            ));
+        }
+        // η = q/p is below 1 in the plane (η = sin φ_mob) and below 3 in
+        // space (q = sqrt(3/2·s:s)).
+        let (limit, meaning) = if self.is_3d() {
+            (3.0, "q = sqrt(3/2·s:s), η < 3")
+        } else {
+            (1.0, "η = sin φ_mob")
+        };
         let mut last = 0.0;
         for (k, &eta) in l.stored_ratios.iter().enumerate() {
-            if !(eta.is_finite() && eta > last && eta < 1.0) {
+            if !(eta.is_finite() && eta > last && eta < limit) {
                 let field = format!("loading.stored_ratios[{k}]");
                 return Err(bad(
                     &field,
                     format!(
-                        "ratios must increase, each in (0, 1) (η = sin φ_mob), got {} after {}",
+                        "ratios must increase, each in (0, {limit}) ({meaning}), got {} after {}",
                         shown(&field, &toml::Value::Float(eta)),
                         keys::format_float(last)
                     ),
