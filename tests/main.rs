@@ -22,6 +22,7 @@ mod report;
 mod rotation;
 mod scene;
 mod slurm;
+mod spheres;
 mod static_elastic;
 mod static_probes;
 mod study;

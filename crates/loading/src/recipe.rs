@@ -16,9 +16,9 @@ use crate::programme::{LoadingRow, StateRecord};
 use bincode::{Decode, Encode};
 use dem_cell::{Assembly, CellDim, Control, SphereAssembly, StageOutcome, Target, Tensor};
 use dem_core::{Mat2, Mat3, Stepper, Three, Two};
+use plasticity::{Sym2, Sym3};
 use run_folder::RunDir;
 use scene::Scene;
-use plasticity::{Sym2, Sym3};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -330,7 +330,12 @@ mod tests {
 
     #[test]
     fn the_principal_stresses_have_the_mean_deviator_and_lode_asked_for() {
-        for (p, q, b) in [(1.0, 0.6, 0.5), (2.0, 1.5, 0.0), (1.0, 0.3, 1.0), (3.0, 1.0, 0.2)] {
+        for (p, q, b) in [
+            (1.0, 0.6, 0.5),
+            (2.0, 1.5, 0.0),
+            (1.0, 0.3, 1.0),
+            (3.0, 1.0, 0.2),
+        ] {
             let s = principal_stresses(p, q, b);
             let sigma = Sym3::new(-s[1], -s[2], -s[0], 0.0, 0.0, 0.0);
             assert!((sigma.pressure() - p).abs() < 1e-14 * p);

@@ -14,6 +14,7 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("quick", include_str!("../../../data/scenes/quick.toml")),
     ("default", include_str!("../../../data/scenes/default.toml")),
     ("paper", include_str!("../../../data/scenes/paper.toml")),
+    ("quick3d", include_str!("../../../data/scenes/quick3d.toml")),
 ];
 
 /// Why a scene could not be used.
@@ -217,7 +218,10 @@ pub struct Scene {
     pub seed: u64,
     /// 2: discs in a doubly periodic cell; 3: spheres in a triply periodic
     /// one. Written only for a 3D scene.
-    #[serde(default = "defaults::dimension", skip_serializing_if = "defaults::is_plane")]
+    #[serde(
+        default = "defaults::dimension",
+        skip_serializing_if = "defaults::is_plane"
+    )]
     pub dimension: u8,
     /// Seeds of an ensemble: `noncoax study` runs one study per seed (the
     /// scene with `seed` replaced) and combines them; empty for one study
@@ -951,7 +955,7 @@ impl Scene {
     pub fn loading_rate_warning(&self) -> Option<String> {
         let limit = self.quasi_static_loading();
         let l = &self.loading;
-        if !self.has_probes() {
+        if !self.has_probes() || self.is_3d() {
             None
         } else if l.inertial_number > 1.01 * limit {
             Some(format!(
@@ -1131,6 +1135,18 @@ impl Scene {
             return Err(bad(
                 "dimension",
                 format!("must be 2 or 3, got {}", self.dimension),
+            ));
+        }
+        if self.dimension == 3 && self.rotation.enabled {
+            return Err(bad(
+                "rotation.enabled",
+                "the rotation of the principal axes is of discs only (dimension = 2) in this version".to_owned(),
+            ));
+        }
+        if self.dimension == 3 && self.packing.source != PackingSource::Random {
+            return Err(bad(
+                "packing.source",
+                "a 3D scene starts from a random packing: imports are of discs".to_owned(),
             ));
         }
         if self.dimension == 2 && l.lode.is_some() {
