@@ -102,9 +102,12 @@ struct ImportArgs {
 /// `noncoax bench`'s arguments.
 #[derive(Args)]
 struct BenchArgs {
-    /// Discs.
+    /// Discs (spheres with `--dimension 3`).
     #[arg(long, default_value_t = 16000)]
     n: usize,
+    /// 2: discs (the `default` scene's packing); 3: spheres (`quick3d`'s).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    dimension: u8,
     /// Steps to time.
     #[arg(long, default_value_t = 2000)]
     steps: u64,
@@ -845,13 +848,12 @@ fn bench(args: &BenchArgs, threads: usize) -> Result<()> {
     if args.elastic {
         return bench_static(args.n, args.json);
     }
-    let m = loading::bench::measure(
-        args.n,
-        args.steps,
-        threads,
-        args.baseline,
-        args.request.request(),
-    )?;
+    let (n, steps, base, request) = (args.n, args.steps, args.baseline, args.request.request());
+    let m = if args.dimension == 3 {
+        loading::bench::measure_in::<dem_core::Three, 6>(n, steps, threads, base, request)?
+    } else {
+        loading::bench::measure(n, steps, threads, base, request)?
+    };
     if args.json {
         println!("{}", serde_json::to_string(&serde_json::to_value(&m)?)?);
         return Ok(());

@@ -79,7 +79,7 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
     let file = tmp.path().join("mine.toml");
     std::fs::write(&file, "name = \"mine\"\n[fit]\nbootstrap = 17\n").unwrap();
     let file = file.to_str().unwrap().to_owned();
-    for name in ["quick", "default", "paper", file.as_str()] {
+    for name in ["quick", "default", "paper", "quick3d", file.as_str()] {
         let loaded = scene::load_scene(name).unwrap();
         let text = scene::loaded::scene_listing(name).unwrap();
         let again = scene::load_scene_text(&text, "listing").unwrap();
@@ -89,6 +89,10 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
         assert_eq!(scene, loaded.scene, "{name}");
         // Every key of the table is printed, after its comment.
         for k in KEYS {
+            if k.path == "loading.lode" && !loaded.scene.is_3d() {
+                // A key of 3D scenes only.
+                continue;
+            }
             let (section, key) = k.split();
             let head = if section.is_empty() {
                 0

@@ -1,14 +1,16 @@
 //! Dense packings for throughput measurements, cached on disk.
 //!
 //! The packing of a benchmark is the compacted state of the `default` scene
-//! with `n` discs (frictionless isotropic compaction to `p0/k̄ = 5e-3`),
-//! then timed with the shearing friction in a fixed cell — the setting of the
-//! LAMMPS granular reference runs.
+//! with `n` discs (frictionless isotropic compaction to `p0/k̄ = 5e-3`), or
+//! of `quick3d` with `n` spheres (to the stiffness number κ = 200), then
+//! timed with the shearing friction in a fixed cell — the setting of the
+//! LAMMPS granular reference runs in 2D and 3D.
 
 use crate::StageError;
 use crate::programme::{compacted, execution_for};
+use crate::recipe::Recipe;
 use dem_cell::{Assembly, Control};
-use dem_core::{Execution, Request, Stepper};
+use dem_core::{Execution, Request, Stepper, Two};
 use scene::Scene;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -16,9 +18,20 @@ use std::time::Instant;
 
 /// The scene of a benchmark packing of `n` discs.
 pub fn scene(n: usize) -> Scene {
-    let mut s = Scene::resolve("default").expect("the embedded default scene is valid");
+    scene_in(2, n)
+}
+
+/// The scene of a benchmark packing of `n` particles in `dimension` 2
+/// (`default`) or 3 (`quick3d`).
+pub fn scene_in(dimension: u8, n: usize) -> Scene {
+    let base = if dimension == 3 { "quick3d" } else { "default" };
+    let mut s = Scene::resolve(base).expect("the embedded scenes are valid");
     s.packing.n = n;
-    s.name = format!("bench-{n}");
+    s.name = if dimension == 3 {
+        format!("bench3d-{n}")
+    } else {
+        format!("bench-{n}")
+    };
     s
 }
 
@@ -33,20 +46,30 @@ pub fn cache_dir() -> PathBuf {
 /// The compacted benchmark packing of `n` discs, made once and cached in
 /// `dir`.
 pub fn packing(n: usize, dir: &Path) -> Result<Assembly, StageError> {
+    packing_in::<Two, 3>(n, dir)
+}
+
+/// The compacted benchmark packing of `n` particles of dimension `D`, made
+/// once and cached in `dir`.
+pub fn packing_in<D: Recipe<K>, const K: usize>(
+    n: usize,
+    dir: &Path,
+) -> Result<Assembly<D, K>, StageError> {
     // The file name carries the checkpoint format, so that a packing of an
     // older format is made again rather than misread.
+    let prefix = if D::N == 3 { "spheres" } else { "packing" };
     let path = dir.join(format!(
-        "packing-n{n}-f{}.bin",
+        "{prefix}-n{n}-f{}.bin",
         dem_cell::CHECKPOINT_VERSION
     ));
-    if let Ok(a) = Assembly::load(&path) {
+    if let Ok(a) = Assembly::<D, K>::open(&path) {
         return Ok(a);
     }
-    let scene = scene(n);
+    let scene = scene_in(D::N as u8, n);
     let mut stepper = Stepper::new(execution_for(n));
-    let (mut a, _) = compacted(&scene, &mut stepper)?;
+    let (mut a, _) = compacted::<D, K>(&scene, &mut stepper)?;
     a.set_friction(scene.friction.shearing.friction().expect("valid"));
-    a.servo.set_controls([Control::StrainRate(0.0); 3]);
+    a.servo.set_controls([Control::StrainRate(0.0); K]);
     a.save(&path)?;
     Ok(a)
 }
@@ -81,8 +104,8 @@ pub struct Throughput {
 }
 
 /// Time `steps` steps of `a` (a copy is stepped) with `threads` threads.
-pub fn time_steps(
-    a: &Assembly,
+pub fn time_steps<D: Recipe<K>, const K: usize>(
+    a: &Assembly<D, K>,
     steps: u64,
     threads: usize,
     request: Request,
@@ -151,7 +174,19 @@ pub fn measure(
     baseline: bool,
     request: Request,
 ) -> Result<Measurement, StageError> {
-    let a = packing(n, &cache_dir())?;
+    measure_in::<Two, 3>(n, steps, threads, baseline, request)
+}
+
+/// [`measure`] of `n` particles of dimension `D` (`noncoax bench
+/// --dimension`).
+pub fn measure_in<D: Recipe<K>, const K: usize>(
+    n: usize,
+    steps: u64,
+    threads: usize,
+    baseline: bool,
+    request: Request,
+) -> Result<Measurement, StageError> {
+    let a = packing_in::<D, K>(n, &cache_dir())?;
     let t = time_steps(&a, steps, threads, request)?;
     let base = if baseline && threads > 1 {
         Some(time_steps(&a, steps, 1, request)?.particle_steps_per_s)
