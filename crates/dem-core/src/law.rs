@@ -278,20 +278,36 @@ impl ContactLaw {
 /// then turned about `n` by `angle` (radians).
 #[inline(always)]
 fn transport(ft: Vec3, n: Vec3, angle: f64) -> Vec3 {
-    let size = ft.norm();
-    if size == 0.0 {
+    let size2 = ft.norm2();
+    if size2 == 0.0 {
         return ft;
     }
     let inplane = ft - n * ft.dot(n);
-    let left = inplane.norm();
-    if left == 0.0 {
+    let left2 = inplane.norm2();
+    if left2 == 0.0 {
         // The spring lay along the new normal: no tangential direction is
         // left to carry it in.
         return Vec3::ZERO;
     }
-    let kept = inplane * (size / left);
-    let (s, c) = angle.sin_cos();
+    let kept = inplane * (size2 / left2).sqrt();
+    let (s, c) = small_sin_cos(angle);
     kept * c + n.cross(kept) * s
+}
+
+/// `(sin θ, cos θ)`: by their series to `θ⁵` where `|θ| < 1e-2` (a
+/// contact's turn in one time step; relative error below `1e-13`), by the
+/// library elsewhere.
+#[inline(always)]
+fn small_sin_cos(theta: f64) -> (f64, f64) {
+    if theta.abs() < 1e-2 {
+        let t2 = theta * theta;
+        (
+            theta * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0)),
+            1.0 - t2 / 2.0 * (1.0 - t2 / 12.0),
+        )
+    } else {
+        theta.sin_cos()
+    }
 }
 
 /// The motion of a sphere pair that the tangential update reads: the

@@ -156,6 +156,17 @@ fn an_oblique_collision_slides_at_the_coulomb_cap_and_spins_both_spheres_alike()
 /// random loose placement, then an affine compression with damping to the
 /// solid fraction `fraction`; the lattice is then held fixed.
 fn compressed(n: usize, seed: u64, fraction: f64, friction: Friction) -> (State3, Lattice<Mat3>) {
+    compressed_over(n, seed, fraction, friction, 4000)
+}
+
+/// [`compressed`] over `steps` steps (then a quarter of them at rest).
+fn compressed_over(
+    n: usize,
+    seed: u64,
+    fraction: f64,
+    friction: Friction,
+    steps: usize,
+) -> (State3, Lattice<Mat3>) {
     let p = loose::<Three>(n, 0.5, 1.0, 0.3, seed).unwrap();
     let spheres = Spheres::at_rest(&p.centres, &p.radii, 1.0);
     let params = Params {
@@ -166,7 +177,6 @@ fn compressed(n: usize, seed: u64, fraction: f64, friction: Friction) -> (State3
     };
     let mut state = State::new(spheres, params);
     let side_end = (state.discs.solid_measure() / fraction).cbrt();
-    let steps = 4000;
     let rate = (side_end / p.side).ln() / (steps as f64 * params.dt);
     let mut space = Lattice {
         h: Mat3::diag(p.side, p.side, p.side),
@@ -177,7 +187,7 @@ fn compressed(n: usize, seed: u64, fraction: f64, friction: Friction) -> (State3
         stepper.step(&mut state, &mut space, Request::NONE).unwrap();
     }
     space.l = Mat3::ZERO;
-    for _ in 0..1000 {
+    for _ in 0..steps / 4 {
         stepper.step(&mut state, &mut space, Request::NONE).unwrap();
     }
     (state, space)
@@ -394,8 +404,9 @@ fn run_on_pool(threads: usize, exec: Execution) -> Vec<u8> {
         .unwrap();
     pool.install(|| {
         // More spheres than a block of the force stage, so that pairs
-        // cross blocks.
-        let (mut state, mut space) = compressed(2500, 5, 0.6, Friction::Coulomb(0.5));
+        // cross blocks; a brisk compression (the test runs in the dev
+        // profile too).
+        let (mut state, mut space) = compressed_over(2100, 5, 0.6, Friction::Coulomb(0.5), 800);
         shake(&mut state, 0.01, 6);
         let mut stepper = Stepper::new(exec);
         let rebuilds = state.contacts.rebuilds;
