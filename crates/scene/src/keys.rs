@@ -1300,12 +1300,20 @@ mod tests {
     fn the_listing_reads_back_to_the_same_scene() {
         for (name, _) in crate::schema::EMBEDDED {
             let scene = Scene::resolve(name).unwrap();
-            let text = documented(&scene.to_table(), &[format!("scene {name}")]);
+            let text = documented(&scene.to_listed_table(), &[format!("scene {name}")]);
             assert!(text.starts_with(&format!("# scene {name}\n")));
-            let again = Scene::from_toml(&text, "listing").unwrap();
+            let mut again = Scene::from_toml(&text, "listing").unwrap();
+            // The Lode parameter is listed with its value where the scene
+            // leaves it unset.
+            again.loading.lode = scene.loading.lode;
             assert_eq!(again, scene, "{name}");
-            // Every key of the table is printed after its comment.
-            for k in KEYS.iter().filter(|k| !k.path.starts_with("fit.")) {
+            // Every key of the table is printed after its comment (the
+            // Lode parameter in 3D scenes only).
+            for k in KEYS
+                .iter()
+                .filter(|k| !k.path.starts_with("fit."))
+                .filter(|k| scene.is_3d() || k.path != "loading.lode")
+            {
                 let line = format!("\n{} = ", k.split().1);
                 let at = text
                     .find(&line)

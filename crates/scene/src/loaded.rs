@@ -63,19 +63,7 @@ pub fn run_scene(run: &RunDir) -> Result<Loaded> {
 /// A loaded scene as one table: every key with its value, the `[fit]`
 /// options with their defaults filled in.
 pub fn scene_table(loaded: &Loaded) -> Result<toml::Table> {
-    let scene = &loaded.scene;
-    let mut table = scene.to_table();
-    // The keys a run's `scene.toml` writes only for a 3D scene, with
-    // their values: the dimension always, the Lode parameter in 3D.
-    table.insert(
-        "dimension".into(),
-        toml::Value::Integer(scene.dimension.into()),
-    );
-    if scene.is_3d() {
-        if let Some(toml::Value::Table(l)) = table.get_mut("loading") {
-            l.insert("lode".into(), toml::Value::Float(scene.lode()));
-        }
-    }
+    let mut table = loaded.scene.to_listed_table();
     let fit = toml::Table::try_from(&loaded.fit).context("writing the [fit] options")?;
     table.insert("fit".into(), toml::Value::Table(fit));
     Ok(table)

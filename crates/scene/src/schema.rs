@@ -916,6 +916,23 @@ impl Scene {
         toml::Table::try_from(self).expect("a scene always serialises")
     }
 
+    /// [`Scene::to_table`] with the keys a run's `scene.toml` writes only
+    /// for a 3D scene filled in too: the dimension always, the Lode
+    /// parameter in 3D (the table `noncoax scene --print` lists).
+    pub fn to_listed_table(&self) -> toml::Table {
+        let mut table = self.to_table();
+        table.insert(
+            "dimension".into(),
+            toml::Value::Integer(self.dimension.into()),
+        );
+        if self.is_3d() {
+            if let Some(toml::Value::Table(l)) = table.get_mut("loading") {
+                l.insert("lode".into(), toml::Value::Float(self.lode()));
+            }
+        }
+        table
+    }
+
     /// Mean radius of the radius distribution (uniform in `[r_min, r_max]`).
     pub fn mean_radius(&self) -> f64 {
         0.5 * (self.packing.r_min + self.packing.r_max)

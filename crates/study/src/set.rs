@@ -153,6 +153,12 @@ pub fn open_study(
 ) -> Result<(RunSet, bool)> {
     let scene = &loaded.scene;
     if let Some(seeds) = ensemble::seeds_of(scene, seeds)? {
+        if scene.is_3d() {
+            bail!(
+                "an ensemble of seeds combines probed states: a 3D scene (dimension = 3) runs one seed in this version ({} asked)",
+                seeds.len()
+            );
+        }
         let root = out.map_or_else(|| scene.default_run_folder(true), Path::to_path_buf);
         let ens = Ensemble::create(loaded, &seeds, &root)?;
         return Ok((RunSet::of_ensemble(&ens), false));
