@@ -3,7 +3,8 @@
 //! holds the mean stress and the Lode parameter, the states are stored at
 //! their ratios without shear; a run killed during the loading resumes to
 //! the same states byte for byte, whatever the thread count; and the later
-//! stages say they are the plane's.
+//! stages say they are the plane's; the YADE file of a 3D state carries its
+//! first force evaluation.
 
 use dem_cell::SphereAssembly;
 use loading::recipe::{SphereLoadingRow, lode_of};
@@ -155,4 +156,31 @@ fn a_3d_study_prepares_and_says_the_later_stages_are_the_planes() {
     // A disc assembly is not read from a sphere state.
     let e = dem_cell::Assembly::load(&tmp.path().join("run/states/eta035.bin")).unwrap_err();
     assert!(e.to_string().contains("noncoax/assembly3d"), "{e}");
+    // The state for YADE: its first force evaluation's stress is the
+    // state's (up to the motion of the last step), every contact listed
+    // with its spring; other formats are refused.
+    let run = RunDir::new(tmp.path().join("run"));
+    let text = interchange::yade3d::export(&run, "eta035").unwrap();
+    let y: interchange::yade3d::State3 = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        (y.format.as_str(), y.spheres.x.len()),
+        ("noncoax-yade3d", 120)
+    );
+    let records: Vec<loading::StateRecord<[f64; 6]>> = read_json(&run.states_json()).unwrap();
+    let record = records.iter().find(|r| r.name == "eta035").unwrap();
+    for (got, want) in y.stress.iter().zip(record.sigma) {
+        assert!(
+            (got - want).abs() < 1e-4 * record.p,
+            "{:?} against {:?}",
+            y.stress,
+            record.sigma
+        );
+    }
+    let c = &y.contacts;
+    assert!(c.a.len() > 100 && c.tangential_force.len() == c.a.len());
+    assert!(c.a.iter().zip(&c.b).all(|(a, b)| a < b));
+    let out = tmp.path().join("x.csv");
+    let e =
+        interchange::export::export(&run, "eta035", interchange::Format::Csv, &out).unwrap_err();
+    assert!(e.to_string().contains("--format yade"), "{e}");
 }

@@ -37,6 +37,16 @@ pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
 
 /// Export state `state` of `run` in `format` to `out`.
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
+    if scene::run_scene(run)?.scene.is_3d() {
+        if format != Format::Yade {
+            bail!(
+                "a 3D state (dimension = 3) is exported for YADE only in this version: give --format yade"
+            );
+        }
+        let text = crate::yade3d::export(run, state)?;
+        run_folder::write_atomic(out, text.as_bytes())?;
+        return Ok(());
+    }
     if format == Format::Yade {
         let text = crate::yade::export(run, state, true)?;
         run_folder::write_atomic(out, text.as_bytes())?;

@@ -18,5 +18,6 @@ pub mod lammps;
 pub mod probe_table;
 pub mod vtk;
 pub mod yade;
+pub mod yade3d;
 
 pub use format::Format;

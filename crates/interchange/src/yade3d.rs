@@ -1,0 +1,221 @@
+//! A stored 3D state for YADE (`noncoax export RUN STATE --format yade` of
+//! a run with `dimension = 3`): the spheres, the triply periodic cell, the
+//! law's parameters, every contact with its tangential spring, and the
+//! stress and unbalanced-force ratio of the first force evaluation, which
+//! `tools/yade/noncoax_forces3d.py` rebuilds contact by contact in YADE and
+//! compares (`docs/validation.md`, "The same 3D state in YADE").
+//!
+//! Conventions: tension positive; stress components `[xx, yy, zz, yz, xz,
+//! xy]`; a contact is the pair `a < b` with `b`'s image at `x_b + H·image`,
+//! its `tangential_force` the spring force of `a` on `b` (YADE's
+//! `shearForce` of the interaction with `id1 = a`; its opposite where YADE
+//! takes `b` first); positions are the engine's, unwrapped; velocities are
+//! absolute (fluctuation plus `L·x`).
+
+use anyhow::{Context, Result, bail};
+use dem_cell::{SphereAssembly, love_weber_in};
+use dem_core::{Friction, Mat3, Three, Vec3};
+use loading::StateRecord;
+use run_folder::RunDir;
+use serde::{Deserialize, Serialize};
+
+/// The file's format name.
+pub const FORMAT: &str = "noncoax-yade3d";
+/// Its version.
+pub const VERSION: u32 = 1;
+
+/// The spheres, one array per quantity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Spheres {
+    /// Centres.
+    pub x: Vec<f64>,
+    /// Centres.
+    pub y: Vec<f64>,
+    /// Centres.
+    pub z: Vec<f64>,
+    /// Radii.
+    pub radius: Vec<f64>,
+    /// Absolute velocities.
+    pub v: Vec<[f64; 3]>,
+    /// Angular velocities.
+    pub spin: Vec<[f64; 3]>,
+    /// Masses `ρ·4/3·π·r³`.
+    pub mass: Vec<f64>,
+    /// Moments of inertia `2/5·m·r²`.
+    pub inertia: Vec<f64>,
+}
+
+/// The contacts of the first force evaluation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Contacts {
+    /// First sphere.
+    pub a: Vec<u32>,
+    /// Second sphere.
+    pub b: Vec<u32>,
+    /// Lattice offset of `b`'s image.
+    pub image: Vec<[i32; 3]>,
+    /// Overlap `r_a + r_b − |l|`.
+    pub overlap: Vec<f64>,
+    /// Normal force `k_n·overlap`.
+    pub normal_force: Vec<f64>,
+    /// Tangential spring force of `a` on `b`.
+    pub tangential_force: Vec<[f64; 3]>,
+}
+
+/// The file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct State3 {
+    /// [`FORMAT`].
+    pub format: String,
+    /// [`VERSION`].
+    pub version: u32,
+    /// What it is.
+    pub title: String,
+    /// The state's name.
+    pub state: String,
+    /// `E`: `k_n = E·2r_a r_b/(r_a + r_b)`.
+    pub young: f64,
+    /// `k_t/k_n`.
+    pub stiffness_ratio: f64,
+    /// `μ`, or `None` for no sliding.
+    pub friction: Option<f64>,
+    /// Time step.
+    pub dt: f64,
+    /// Cundall damping.
+    pub damping: f64,
+    /// The cell `H`, rows (columns are the cell vectors).
+    pub cell: [[f64; 3]; 3],
+    /// The velocity gradient, rows.
+    pub velocity_gradient: [[f64; 3]; 3],
+    /// The spheres.
+    pub spheres: Spheres,
+    /// The contacts.
+    pub contacts: Contacts,
+    /// Love–Weber stress of the first force evaluation.
+    pub stress: [f64; 6],
+    /// Unbalanced-force ratio of that evaluation: mean resultant on a
+    /// sphere over mean contact force.
+    pub unbalanced: f64,
+}
+
+fn arr(v: Vec3) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// The contacts of `a` at its current positions as a force evaluation
+/// without motion finds them, their stress and unbalanced-force ratio.
+pub fn contacts_at_rest(a: &SphereAssembly) -> (Contacts, [f64; 6], f64) {
+    let s = &a.state;
+    let c = &s.contacts;
+    let (pos, r) = (&s.discs.pos, &s.discs.radius);
+    let h = &a.cell.h;
+    let law = s.params.law;
+    let mut out = Contacts {
+        a: Vec::new(),
+        b: Vec::new(),
+        image: Vec::new(),
+        overlap: Vec::new(),
+        normal_force: Vec::new(),
+        tangential_force: Vec::new(),
+    };
+    let mut resultant = vec![Vec3::ZERO; s.discs.len()];
+    let mut moment = Mat3::ZERO;
+    let mut force_sum = 0.0;
+    for k in 0..c.len() {
+        let p = c.pair(k);
+        let (ra, rb) = (r[p.a as usize], r[p.b as usize]);
+        let l = c.branch(k, pos, h);
+        let dist = l.norm();
+        let overlap = ra + rb - dist;
+        if overlap <= 0.0 {
+            continue;
+        }
+        let n = l * (1.0 / dist);
+        let f_n = law.normal_stiffness(ra, rb) * overlap;
+        let ft = if law.friction == Friction::Frictionless {
+            Vec3::ZERO
+        } else {
+            p.ft
+        };
+        let f = n * f_n + ft;
+        resultant[p.b as usize] += f;
+        resultant[p.a as usize] -= f;
+        moment += f.outer(l);
+        force_sum += f.norm();
+        out.a.push(p.a);
+        out.b.push(p.b);
+        out.image.push(p.image);
+        out.overlap.push(overlap);
+        out.normal_force.push(f_n);
+        out.tangential_force.push(arr(ft));
+    }
+    let (sigma, _) = love_weber_in::<Three, 6>(&moment, h.det());
+    let nc = out.a.len();
+    let unbalanced = if nc == 0 || force_sum <= 0.0 {
+        f64::NAN
+    } else {
+        let sum: f64 = resultant.iter().map(|f| f.norm()).sum();
+        (sum / s.discs.len() as f64) / (force_sum / nc as f64)
+    };
+    let g = sigma;
+    (out, [g.xx, g.yy, g.zz, g.yz, g.xz, g.xy], unbalanced)
+}
+
+/// The file of the sphere assembly `a`, stored as `name`.
+pub fn state_file(a: &SphereAssembly, name: &str, title: &str) -> State3 {
+    let s = &a.state;
+    let d = &s.discs;
+    let l = &a.cell.l;
+    let (contacts, stress, unbalanced) = contacts_at_rest(a);
+    State3 {
+        format: FORMAT.to_owned(),
+        version: VERSION,
+        title: title.to_owned(),
+        state: name.to_owned(),
+        young: s.params.law.young,
+        stiffness_ratio: s.params.law.stiffness_ratio,
+        friction: match s.params.law.friction {
+            Friction::NoSliding => None,
+            f => Some(f.mu()),
+        },
+        dt: s.params.dt,
+        damping: s.params.damping,
+        cell: a.cell.h.m,
+        velocity_gradient: l.m,
+        spheres: Spheres {
+            x: d.pos.iter().map(|p| p.x).collect(),
+            y: d.pos.iter().map(|p| p.y).collect(),
+            z: d.pos.iter().map(|p| p.z).collect(),
+            radius: d.radius.clone(),
+            v: d.pos
+                .iter()
+                .zip(&d.vel)
+                .map(|(&x, &v)| arr(v + l.apply(x)))
+                .collect(),
+            spin: d.spin.iter().map(|&w| arr(w)).collect(),
+            mass: d.mass.clone(),
+            inertia: d.inertia.clone(),
+        },
+        contacts,
+        stress,
+        unbalanced,
+    }
+}
+
+/// The YADE file of the 3D state `state` of `run` (JSON; every number
+/// reads back to the same `f64`).
+pub fn export(run: &RunDir, state: &str) -> Result<String> {
+    let records: Vec<StateRecord<[f64; 6]>> = run.read_json(run_folder::File::States, &[])?;
+    if !records.iter().any(|r| r.name == state) {
+        let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
+        bail!(
+            "the run has no state `{state}`; its states: {}",
+            names.join(", ")
+        );
+    }
+    let path = run.require(run_folder::File::StateCheckpoint, &[state])?;
+    let a = SphereAssembly::open(&path).with_context(|| format!("reading {}", path.display()))?;
+    let scene = scene::run_scene(run)?.scene;
+    let title = format!("noncoax 3D state {state} of scene {}", scene.name);
+    Ok(serde_json::to_string(&state_file(&a, state, &title))?)
+}
