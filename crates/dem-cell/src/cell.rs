@@ -34,13 +34,6 @@ impl Cell {
     pub fn area(&self) -> f64 {
         self.h.det()
     }
-
-    /// The two perpendicular heights of the cell (distances between opposite
-    /// faces).
-    pub fn heights(&self) -> [f64; 2] {
-        let a = self.area().abs();
-        [a / self.h.column(1).norm(), a / self.h.column(0).norm()]
-    }
 }
 
 impl<D: Dim> Cell<D> {

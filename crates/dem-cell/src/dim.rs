@@ -6,7 +6,7 @@
 //! checkpoints are written once over it; `K` is the number of independent
 //! components (3 in the plane, 6 in space), the size of the servo's system.
 
-use dem_core::{Dim, Mat2, Mat3, Matrix, Three, Two, Vec2, Vec3};
+use dem_core::{Dim, Mat2, Mat3, Three, Two, Vec2, Vec3};
 use nalgebra::{SMatrix, SVector};
 use plasticity::{Mandel, Mandel6, SQRT_2, Sym2, Sym3};
 
@@ -130,14 +130,6 @@ pub trait CellDim<const K: usize>: Dim {
     fn velocity_gradient(d: &Self::Sym) -> Self::Mat;
     /// `sym(F) − I`: the small strain of a deformation gradient `F`.
     fn strain(f: &Self::Mat) -> Self::Sym;
-    /// The perpendicular heights of the cell spanned by the columns of `h`
-    /// (the first `N` of [`dem_core::Matrix::heights`]).
-    fn smallest_height(h: &Self::Mat) -> f64 {
-        h.heights()[..Self::N]
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-    }
     /// The Mandel vectors of `n⊗n` and of `sym(t⊗n)` for unit tangents `t`
     /// spanning the contact plane of the unit normal `n` (one in the plane,
     /// two in space): the affine stiffness of a contact is

@@ -501,13 +501,13 @@ impl Dim for Three {
         motion: impl FnOnce() -> SphereMotion,
     ) -> Option<Contact<Three>> {
         let c = law.sphere_sphere(ra, rb, branch, spring, dt, motion)?;
-        let t = c.normal.cross(c.f_t);
+        let (twist_a, twist_b) = c.twists();
         Some(Contact {
             force: c.force(),
             f_n: c.f_n,
             spring: c.f_t,
-            twist_a: t * c.arm_a,
-            twist_b: t * c.arm_b,
+            twist_a,
+            twist_b,
             k_n: c.k_n,
             k_t: c.k_t,
         })

@@ -351,11 +351,20 @@ impl SphereContact {
     }
 
     /// The torques on `a` and on `b`: the force `∓f` at the contact point,
-    /// `r'_a·n` from `a` and `−r'_b·n` from `b`.
+    /// `r'_a·n` from `a` and `−r'_b·n` from `b`; the opposites of
+    /// [`SphereContact::twists`].
     #[inline(always)]
     pub fn torques(&self) -> (Vec3, Vec3) {
+        let (ta, tb) = self.twists();
+        (-ta, -tb)
+    }
+
+    /// `r'_a·(n × f_t)` and `r'_b·(n × f_t)`: the torques on `a` and `b`
+    /// with the sign the step subtracts them with.
+    #[inline(always)]
+    pub fn twists(&self) -> (Vec3, Vec3) {
         let t = self.normal.cross(self.f_t);
-        (t * -self.arm_a, t * -self.arm_b)
+        (t * self.arm_a, t * self.arm_b)
     }
 }
 

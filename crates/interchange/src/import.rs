@@ -221,18 +221,18 @@ pub fn check(p: &FilePacking, scene: &Scene, tol: &Tolerances) -> Result<Checked
             fmt(b.y)
         );
     }
-    let cell = Cell { h, l: Mat2::ZERO };
+    let cell: Cell = Cell { h, l: Mat2::ZERO };
     let largest = (0..n)
         .max_by(|&i, &j| p.radius[i].total_cmp(&p.radius[j]))
         .expect("n ≥ 2");
     let r_max = p.radius[largest];
-    let [h0, h1] = cell.heights();
+    let height = cell.smallest_height();
     let mean = p.radius.iter().sum::<f64>() / n as f64;
     let reach = 2.0 * r_max + scene.integration.skin * mean;
-    if h0.min(h1) < reach {
+    if height < reach {
         bail!(
             "{file}: the cell's smallest height {} is below 2·r_max + skin = {}: too small for the largest disc (radius {}, line {})",
-            fmt(h0.min(h1)),
+            fmt(height),
             fmt(reach),
             fmt(r_max),
             p.line[largest]

@@ -25,8 +25,8 @@
 
 use crate::import::{FilePacking, number};
 use anyhow::{Context, Result, bail};
-use dem_cell::{Assembly, Control, Target, love_weber};
-use dem_core::{Friction, Mat2, Vec2};
+use dem_cell::{Assembly, CellDim, Control, Target, Tensor, love_weber_in};
+use dem_core::{Dim, Friction, Mat2, Matrix, Vec2, Vector};
 use loading::StateRecord;
 use probe::probes::{self, Kind, ProbeSetup, Task, Twin};
 use run_folder::RunDir;
@@ -173,26 +173,39 @@ fn mu(f: Friction) -> Option<f64> {
     }
 }
 
+/// One pair in contact in a force evaluation without motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtRest<D: Dim> {
+    /// First particle.
+    pub a: u32,
+    /// Second particle.
+    pub b: u32,
+    /// Lattice offset of `b`'s image.
+    pub image: D::Image,
+    /// Overlap `r_a + r_b − |l|`.
+    pub overlap: f64,
+    /// Normal force `k_n·overlap`.
+    pub normal_force: f64,
+    /// Tangential spring force as carried (zero without friction).
+    pub spring: D::Spring,
+}
+
 /// The contact forces of `a` at its current positions, as a YADE force
-/// evaluation without motion finds them: every tracked pair that overlaps,
-/// its normal force from the overlap and its tangential spring force as
-/// carried. Returns the contacts, their stress and unbalanced-force ratio.
-pub fn contacts_at_rest(a: &Assembly) -> (YadeContacts, [f64; 3], f64) {
+/// evaluation without motion finds them, in either dimension: every
+/// tracked pair that overlaps, its normal force from the overlap and its
+/// tangential spring force as carried. Returns the contacts, their
+/// Love–Weber stress and unbalanced-force ratio.
+pub fn forces_at_rest<D: CellDim<K>, const K: usize>(
+    a: &Assembly<D, K>,
+) -> (Vec<AtRest<D>>, D::Sym, f64) {
     let s = &a.state;
     let c = &s.contacts;
     let (pos, r) = (&s.discs.pos, &s.discs.radius);
     let h = &a.cell.h;
     let law = s.params.law;
-    let mut out = YadeContacts {
-        a: Vec::new(),
-        b: Vec::new(),
-        image: Vec::new(),
-        overlap: Vec::new(),
-        normal_force: Vec::new(),
-        tangential_force: Vec::new(),
-    };
-    let mut resultant = vec![Vec2::ZERO; s.discs.len()];
-    let mut moment = Mat2::ZERO;
+    let mut out = Vec::new();
+    let mut resultant = vec![D::Vec::ZERO; s.discs.len()];
+    let mut moment = D::Mat::ZERO;
     let mut force_sum = 0.0;
     for k in 0..c.len() {
         let p = c.pair(k);
@@ -204,33 +217,48 @@ pub fn contacts_at_rest(a: &Assembly) -> (YadeContacts, [f64; 3], f64) {
             continue;
         }
         let n = l * (1.0 / dist);
-        let fn_ = law.normal_stiffness(ra, rb) * overlap;
-        let ft = if law.friction == Friction::Frictionless {
-            0.0
+        let normal_force = law.normal_stiffness(ra, rb) * overlap;
+        let spring = if law.friction == Friction::Frictionless {
+            D::Spring::ZERO
         } else {
             p.ft
         };
-        let f = n * fn_ + n.perp() * ft;
+        let f = D::contact_force(n, normal_force, spring);
         resultant[p.b as usize] += f;
         resultant[p.a as usize] -= f;
-        moment += f.outer(l);
+        moment += D::Mat::outer(f, l);
         force_sum += f.norm();
-        out.a.push(p.a);
-        out.b.push(p.b);
-        out.image.push(p.image);
-        out.overlap.push(overlap);
-        out.normal_force.push(fn_);
-        out.tangential_force.push(ft);
+        out.push(AtRest {
+            a: p.a,
+            b: p.b,
+            image: p.image,
+            overlap,
+            normal_force,
+            spring,
+        });
     }
-    let (sigma, _) = love_weber(&moment, h.det());
-    let nc = out.a.len();
-    let unbalanced = if nc == 0 || force_sum <= 0.0 {
+    let (sigma, _) = love_weber_in::<D, K>(&moment, h.det());
+    let unbalanced = if out.is_empty() || force_sum <= 0.0 {
         f64::NAN
     } else {
-        let r: f64 = resultant.iter().map(|f| f.norm()).sum();
-        (r / s.discs.len() as f64) / (force_sum / nc as f64)
+        let sum: f64 = resultant.iter().map(|f| f.norm()).sum();
+        (sum / s.discs.len() as f64) / (force_sum / out.len() as f64)
     };
-    (out, [sigma.xx, sigma.yy, sigma.xy], unbalanced)
+    (out, sigma, unbalanced)
+}
+
+/// [`forces_at_rest`] of discs, as the file lists them.
+pub fn contacts_at_rest(a: &Assembly) -> (YadeContacts, [f64; 3], f64) {
+    let (contacts, sigma, unbalanced) = forces_at_rest(a);
+    let out = YadeContacts {
+        a: contacts.iter().map(|c| c.a).collect(),
+        b: contacts.iter().map(|c| c.b).collect(),
+        image: contacts.iter().map(|c| c.image).collect(),
+        overlap: contacts.iter().map(|c| c.overlap).collect(),
+        normal_force: contacts.iter().map(|c| c.normal_force).collect(),
+        tangential_force: contacts.iter().map(|c| c.spring).collect(),
+    };
+    (out, sigma.components(), unbalanced)
 }
 
 fn plan(task: &Task, setup: &ProbeSetup) -> Result<YadeProbe> {

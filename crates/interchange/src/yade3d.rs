@@ -12,9 +12,10 @@
 //! takes `b` first); positions are the engine's, unwrapped; velocities are
 //! absolute (fluctuation plus `L·x`).
 
+use crate::yade::forces_at_rest;
 use anyhow::{Context, Result, bail};
-use dem_cell::{SphereAssembly, love_weber_in};
-use dem_core::{Friction, Mat3, Three, Vec3};
+use dem_cell::{SphereAssembly, Tensor};
+use dem_core::{Friction, Vec3};
 use loading::StateRecord;
 use run_folder::RunDir;
 use serde::{Deserialize, Serialize};
@@ -103,62 +104,19 @@ fn arr(v: Vec3) -> [f64; 3] {
 }
 
 /// The contacts of `a` at its current positions as a force evaluation
-/// without motion finds them, their stress and unbalanced-force ratio.
+/// without motion finds them (`crate::yade::forces_at_rest`), their stress
+/// and unbalanced-force ratio.
 pub fn contacts_at_rest(a: &SphereAssembly) -> (Contacts, [f64; 6], f64) {
-    let s = &a.state;
-    let c = &s.contacts;
-    let (pos, r) = (&s.discs.pos, &s.discs.radius);
-    let h = &a.cell.h;
-    let law = s.params.law;
-    let mut out = Contacts {
-        a: Vec::new(),
-        b: Vec::new(),
-        image: Vec::new(),
-        overlap: Vec::new(),
-        normal_force: Vec::new(),
-        tangential_force: Vec::new(),
+    let (contacts, sigma, unbalanced) = forces_at_rest(a);
+    let out = Contacts {
+        a: contacts.iter().map(|c| c.a).collect(),
+        b: contacts.iter().map(|c| c.b).collect(),
+        image: contacts.iter().map(|c| c.image).collect(),
+        overlap: contacts.iter().map(|c| c.overlap).collect(),
+        normal_force: contacts.iter().map(|c| c.normal_force).collect(),
+        tangential_force: contacts.iter().map(|c| arr(c.spring)).collect(),
     };
-    let mut resultant = vec![Vec3::ZERO; s.discs.len()];
-    let mut moment = Mat3::ZERO;
-    let mut force_sum = 0.0;
-    for k in 0..c.len() {
-        let p = c.pair(k);
-        let (ra, rb) = (r[p.a as usize], r[p.b as usize]);
-        let l = c.branch(k, pos, h);
-        let dist = l.norm();
-        let overlap = ra + rb - dist;
-        if overlap <= 0.0 {
-            continue;
-        }
-        let n = l * (1.0 / dist);
-        let f_n = law.normal_stiffness(ra, rb) * overlap;
-        let ft = if law.friction == Friction::Frictionless {
-            Vec3::ZERO
-        } else {
-            p.ft
-        };
-        let f = n * f_n + ft;
-        resultant[p.b as usize] += f;
-        resultant[p.a as usize] -= f;
-        moment += f.outer(l);
-        force_sum += f.norm();
-        out.a.push(p.a);
-        out.b.push(p.b);
-        out.image.push(p.image);
-        out.overlap.push(overlap);
-        out.normal_force.push(f_n);
-        out.tangential_force.push(arr(ft));
-    }
-    let (sigma, _) = love_weber_in::<Three, 6>(&moment, h.det());
-    let nc = out.a.len();
-    let unbalanced = if nc == 0 || force_sum <= 0.0 {
-        f64::NAN
-    } else {
-        let sum: f64 = resultant.iter().map(|f| f.norm()).sum();
-        (sum / s.discs.len() as f64) / (force_sum / nc as f64)
-    };
-    let g = sigma;
-    (out, [g.xx, g.yy, g.zz, g.yz, g.xz, g.xy], unbalanced)
+    (out, sigma.components(), unbalanced)
 }
 
 /// The file of the sphere assembly `a`, stored as `name`.
