@@ -125,6 +125,10 @@ struct BenchArgs {
     /// instead of steps.
     #[arg(long)]
     elastic: bool,
+    /// Also write the timed packing as a LAMMPS data file, to time LAMMPS
+    /// on the same packing (`benches/lammps/`).
+    #[arg(long, value_name = "FILE")]
+    lammps: Option<PathBuf>,
 }
 
 /// Another code's probe table for `fit --probes` (docs/import.md).
@@ -849,6 +853,9 @@ fn bench(args: &BenchArgs, threads: usize) -> Result<()> {
         return bench_static(args.n, args.json);
     }
     let (n, steps, base, request) = (args.n, args.steps, args.baseline, args.request.request());
+    if let Some(file) = &args.lammps {
+        bench_lammps(args, file)?;
+    }
     let m = if args.dimension == 3 {
         loading::bench::measure_in::<dem_core::Three, 6>(n, steps, threads, base, request)?
     } else {
@@ -878,6 +885,24 @@ fn bench(args: &BenchArgs, threads: usize) -> Result<()> {
             b / 1e6
         );
     }
+    Ok(())
+}
+
+/// `noncoax bench --lammps FILE`: the benchmark packing as a LAMMPS data
+/// file.
+fn bench_lammps(args: &BenchArgs, file: &Path) -> Result<()> {
+    let dir = loading::bench::cache_dir();
+    let scene = loading::bench::scene_in(args.dimension, args.n);
+    let title = format!("the benchmark packing of noncoax bench --n {}", args.n);
+    let density = scene.packing.density;
+    let text = if args.dimension == 3 {
+        let a = loading::bench::packing_in::<dem_core::Three, 6>(args.n, &dir)?;
+        interchange::lammps3d::write(&a, &title, density)?
+    } else {
+        interchange::lammps::write(&loading::bench::packing(args.n, &dir)?, &title, density)?
+    };
+    run_folder::write_atomic(file, text.as_bytes())?;
+    eprintln!("wrote {}", file.display());
     Ok(())
 }
 

@@ -477,7 +477,7 @@ fn the_yade_export_reads_back_with_its_contacts_and_probe_plan() {
     let added = if scene.runs_twins() { 0 } else { dirs };
     assert_eq!(
         y.probes.len(),
-        scene::directions::runs_per_state(&scene.probes) + added
+        scene::directions::runs_per_state(&scene) + added
     );
     assert!(
         y.probes

@@ -6,7 +6,7 @@
 //! stages say they are the plane's; the YADE file of a 3D state carries its
 //! first force evaluation.
 
-use dem_cell::SphereAssembly;
+use dem_cell::{SphereAssembly, Tensor};
 use loading::recipe::{SphereLoadingRow, lode_of};
 use plasticity::Sym3;
 use run_folder::{RunDir, read_csv, read_json};
@@ -131,7 +131,7 @@ fn a_killed_3d_preparation_resumes_to_the_same_states_on_any_thread_count() {
 }
 
 #[test]
-fn a_3d_study_prepares_and_says_the_later_stages_are_the_planes() {
+fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
     let tmp = tempfile::tempdir().unwrap();
     let mut scene = small();
     scene.packing.n = 120;
@@ -149,10 +149,11 @@ fn a_3d_study_prepares_and_says_the_later_stages_are_the_planes() {
     );
     assert!(out.status.success(), "{said}");
     assert!(
-        said.contains("dimension = 3: the states are prepared"),
+        said.contains("dimension = 3: the states are prepared and probed"),
         "{said}"
     );
     assert!(tmp.path().join("run/states/eta035.bin").exists());
+    probed_along_the_principal_frame(&RunDir::new(tmp.path().join("run")), &scene);
     // A disc assembly is not read from a sphere state.
     let e = dem_cell::Assembly::load(&tmp.path().join("run/states/eta035.bin")).unwrap_err();
     assert!(e.to_string().contains("noncoax/assembly3d"), "{e}");
@@ -160,7 +161,7 @@ fn a_3d_study_prepares_and_says_the_later_stages_are_the_planes() {
     // state's (up to the motion of the last step), every contact listed
     // with its spring; other formats are refused.
     let run = RunDir::new(tmp.path().join("run"));
-    let text = interchange::yade3d::export(&run, "eta035").unwrap();
+    let text = interchange::yade3d::export(&run, "eta035", true).unwrap();
     let y: interchange::yade3d::State3 = serde_json::from_str(&text).unwrap();
     assert_eq!(
         (y.format.as_str(), y.spheres.x.len()),
@@ -178,9 +179,141 @@ fn a_3d_study_prepares_and_says_the_later_stages_are_the_planes() {
     }
     let c = &y.contacts;
     assert!(c.a.len() > 100 && c.tangential_force.len() == c.a.len());
+    // Its probe plan: every direction with its twin, each target of the
+    // probe size and the shears orthogonal to the stress.
+    let twins = y.probes.iter().filter(|p| p.friction.is_none()).count();
+    assert_eq!(twins, 6);
+    for p in y
+        .probes
+        .iter()
+        .filter(|p| p.task.kind == probe::probes::Kind::Direction)
+    {
+        let (t, sigma) = (
+            Sym3::from_components(p.target),
+            Sym3::from_components(p.sigma0),
+        );
+        assert!((t.norm() / (scene.probes.size * record.p) - 1.0).abs() < 1e-3);
+        if p.task.direction >= 3 {
+            assert!(t.ddot(&sigma).abs() < 1e-9 * t.norm() * sigma.norm());
+        }
+    }
     assert!(c.a.iter().zip(&c.b).all(|(a, b)| a < b));
     let out = tmp.path().join("x.csv");
     let e =
         interchange::export::export(&run, "eta035", interchange::Format::Csv, &out).unwrap_err();
     assert!(e.to_string().contains("--format yade"), "{e}");
+    lammps_file_keeps_every_contact(&run, tmp.path());
+}
+
+/// The LAMMPS data file of a 3D state: every sphere inside the box, and
+/// every contact's branch vector, as LAMMPS's minimum image finds it in
+/// the file's box, the engine's in length.
+fn lammps_file_keeps_every_contact(run: &RunDir, tmp: &std::path::Path) {
+    let out = tmp.join("eta035.data");
+    interchange::export::export(run, "eta035", interchange::Format::Lammps, &out).unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let num = |l: &str, k: usize| l.split_whitespace().nth(k).unwrap().parse::<f64>().unwrap();
+    let line = |suffix: &str| text.lines().find(|l| l.ends_with(suffix)).unwrap();
+    let (lx, ly, lz) = (
+        num(line("xlo xhi"), 1),
+        num(line("ylo yhi"), 1),
+        num(line("zlo zhi"), 1),
+    );
+    let tilt = text.lines().find(|l| l.ends_with("xy xz yz"));
+    let (xy, xz, yz) = tilt.map_or((0.0, 0.0, 0.0), |l| (num(l, 0), num(l, 1), num(l, 2)));
+    let atoms: Vec<[f64; 4]> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Atoms"))
+        .skip(2)
+        .take_while(|l| !l.is_empty())
+        .map(|l| [num(l, 2) / 2.0, num(l, 4), num(l, 5), num(l, 6)])
+        .collect();
+    let a = SphereAssembly::open(&run.state("eta035")).unwrap();
+    assert_eq!(atoms.len(), a.state.discs.len());
+    // Fractional coordinates of the upper-triangular box (LAMMPS's h).
+    let frac = |x: [f64; 3]| {
+        let s2 = x[2] / lz;
+        let s1 = (x[1] - yz * s2) / ly;
+        [(x[0] - xy * s1 - xz * s2) / lx, s1, s2]
+    };
+    for p in &atoms {
+        let s = frac([p[1], p[2], p[3]]);
+        assert!(
+            s.iter().all(|&v| (-1e-12..1.0 + 1e-12).contains(&v)),
+            "{p:?}"
+        );
+    }
+    let c = &a.state.contacts;
+    let mut checked = 0;
+    for k in c.active() {
+        let (i, j) = (c.a()[k] as usize, c.b()[k] as usize);
+        let l = c.branch(k, &a.state.discs.pos, &a.cell.h);
+        let mut d = frac([
+            atoms[j][1] - atoms[i][1],
+            atoms[j][2] - atoms[i][2],
+            atoms[j][3] - atoms[i][3],
+        ]);
+        for v in &mut d {
+            *v -= v.round();
+        }
+        let x = [
+            lx * d[0] + xy * d[1] + xz * d[2],
+            ly * d[1] + yz * d[2],
+            lz * d[2],
+        ];
+        let dist = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        assert!((dist - l.norm()).abs() < 1e-9 * l.norm(), "pair {i}-{j}");
+        assert!(dist < atoms[i][0] + atoms[j][0]);
+        checked += 1;
+    }
+    assert!(checked > 100);
+}
+
+/// The probes of a 3D state: six directions along its principal frame, each
+/// with its twin; the twins' compliance symmetric and above the affine
+/// (Voigt) bound of the contact network, the plastic strain of each total
+/// run the difference of the two, the table written.
+fn probed_along_the_principal_frame(run: &RunDir, scene: &Scene) {
+    let checks: Vec<probe::space::SpaceChecks> = read_json(&run.checks_json()).unwrap();
+    assert_eq!(checks.len(), 1);
+    let c = &checks[0];
+    assert_eq!((c.n_probes, c.n_converged), (6, 6), "{c:?}");
+    assert!((c.lode - 0.5).abs() < 5e-3, "{c:?}");
+    let e = c.elastic.as_ref().expect("six converged twins");
+    assert!(e.asymmetry < 0.05, "{e:?}");
+    assert!(e.bulk > 0.0 && e.shear.iter().all(|&g| g > 0.0), "{e:?}");
+    // Voigt: the network is no stiffer than its affine deformation, so
+    // uᵀ·C·u ≥ uᵀ·K_aff⁻¹·u for every direction u.
+    let a = SphereAssembly::open(&run.state("eta035")).unwrap();
+    let k = dem_cell::affine_stiffness(&a.state, &a.cell.h);
+    let bound = k.try_inverse().unwrap();
+    let cm = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| e.compliance[i][j]);
+    for i in 0..6 {
+        let u = nalgebra::SVector::<f64, 6>::from_fn(|j, _| f64::from(u8::from(i == j)));
+        let (got, voigt) = ((u.transpose() * cm * u)[0], (u.transpose() * bound * u)[0]);
+        assert!(got > 0.98 * voigt, "component {i}: {got} against {voigt}");
+    }
+    let text = std::fs::read_to_string(run.probe_csv("eta035")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), probe::space::header().join(","));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let col = |name: &str| {
+        probe::space::header()
+            .iter()
+            .position(|h| h == name)
+            .unwrap()
+    };
+    for r in &rows {
+        let v = |name: &str| r[col(name)].parse::<f64>().unwrap();
+        for comp in probe::space::COMPONENTS {
+            let (t, el, p) = (
+                v(&format!("deps_{comp}")),
+                v(&format!("deps_e_{comp}")),
+                v(&format!("deps_p_{comp}")),
+            );
+            assert!((t - el - p).abs() <= 1e-12 * t.abs().max(1e-12));
+        }
+    }
+    assert_eq!(scene::directions::runs_per_state(scene), 17);
 }

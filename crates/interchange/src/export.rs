@@ -37,13 +37,20 @@ pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
 
 /// Export state `state` of `run` in `format` to `out`.
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
-    if scene::run_scene(run)?.scene.is_3d() {
-        if format != Format::Yade {
-            bail!(
-                "a 3D state (dimension = 3) is exported for YADE only in this version: give --format yade"
-            );
-        }
-        let text = crate::yade3d::export(run, state)?;
+    let scene = scene::run_scene(run)?.scene;
+    if scene.is_3d() {
+        let text = match format {
+            Format::Yade => crate::yade3d::export(run, state, true)?,
+            Format::Lammps => {
+                let path = state_checkpoint::<[f64; 6]>(run, state)?;
+                let a = dem_cell::SphereAssembly::open(&path)
+                    .with_context(|| format!("reading {}", path.display()))?;
+                crate::lammps3d::write(&a, &title(run, state, &scene), scene.packing.density)?
+            }
+            Format::Csv => bail!(
+                "a 3D state (dimension = 3) is exported for YADE or LAMMPS in this version: give --format yade or --format lammps"
+            ),
+        };
         run_folder::write_atomic(out, text.as_bytes())?;
         return Ok(());
     }
@@ -52,7 +59,22 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
         run_folder::write_atomic(out, text.as_bytes())?;
         return Ok(());
     }
-    let records: Vec<StateRecord> = run.read_json(File::States, &[])?;
+    let path = state_checkpoint::<[f64; 3]>(run, state)?;
+    let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
+    let title = title(run, state, &scene);
+    let text = match format {
+        Format::Csv => crate::csv::write(&a, &title, scene.packing.density),
+        Format::Lammps => crate::lammps::write(&a, &title, scene.packing.density)?,
+        Format::Yade => unreachable!("written above"),
+    };
+    run_folder::write_atomic(out, text.as_bytes())?;
+    Ok(())
+}
+
+/// The checkpoint of stored state `state` of `run` (its stress components
+/// `C`), or an error listing the run's states.
+fn state_checkpoint<C: serde::de::DeserializeOwned>(run: &RunDir, state: &str) -> Result<PathBuf> {
+    let records: Vec<StateRecord<C>> = run.read_json(File::States, &[])?;
     if !records.iter().any(|r| r.name == state) {
         let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
         bail!(
@@ -61,21 +83,16 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
             names.join(", ")
         );
     }
-    let path = run.require(File::StateCheckpoint, &[state])?;
-    let a = Assembly::load(&path).with_context(|| format!("reading {}", path.display()))?;
-    let scene = scene::run_scene(run)?.scene;
-    let title = format!(
+    Ok(run.require(File::StateCheckpoint, &[state])?)
+}
+
+/// The title line of an exported state.
+fn title(run: &RunDir, state: &str, scene: &scene::Scene) -> String {
+    format!(
         "noncoax state {state} of run {} (scene {})",
         run.root().display(),
         scene.name
-    );
-    let text = match format {
-        Format::Csv => crate::csv::write(&a, &title, scene.packing.density),
-        Format::Lammps => crate::lammps::write(&a, &title, scene.packing.density)?,
-        Format::Yade => unreachable!("written above"),
-    };
-    run_folder::write_atomic(out, text.as_bytes())?;
-    Ok(())
+    )
 }
 
 /// A number as text that reads back to the same `f64`.

@@ -15,6 +15,7 @@ pub mod export;
 pub mod format;
 pub mod import;
 pub mod lammps;
+pub mod lammps3d;
 pub mod probe_table;
 pub mod vtk;
 pub mod yade;

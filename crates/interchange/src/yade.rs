@@ -28,7 +28,7 @@ use anyhow::{Context, Result, bail};
 use dem_cell::{Assembly, CellDim, Control, Target, Tensor, love_weber_in};
 use dem_core::{Dim, Friction, Mat2, Matrix, Vec2, Vector};
 use loading::StateRecord;
-use probe::probes::{self, Kind, ProbeSetup, Task, Twin};
+use probe::probes::{self, Kind, ProbeSetup, Probed, Task, Twin};
 use run_folder::RunDir;
 use scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -125,15 +125,16 @@ pub struct YadeContacts {
 /// One probe run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct YadeProbe {
+pub struct YadeProbe<C = [f64; 3]> {
     /// The task, as in a result file.
     pub task: Task,
     /// Result file name in `RUN/probes/<state>/`.
     pub file: String,
-    /// Stress at the start, `[xx, yy, xy]` (the servo's last measurement).
-    pub sigma0: [f64; 3],
-    /// Target increment, `[xx, yy, xy]`.
-    pub target: [f64; 3],
+    /// Stress at the start, `[xx, yy, xy]` (in space `[xx, yy, zz, yz, xz,
+    /// xy]`; the servo's last measurement).
+    pub sigma0: C,
+    /// Target increment, in the same components.
+    pub target: C,
     /// Friction coefficient (`null`: no sliding).
     pub friction: Option<f64>,
     /// `"linear"` or `"cosine"`: how the target moves from `sigma0` to
@@ -153,7 +154,7 @@ pub struct YadeProbe {
     /// The servo's gains, caps and tolerances during the probe
     /// (`dem_cell::ServoConfig`, with its own field names: `gain`,
     /// `max_rate`, `stiffness_interval`, `stiffness_floor`, `stress_tol` —
-    /// relative to `max(p, |target_xx|/2, |target_yy|/2)` — and
+    /// relative to `max(p, |target_ii|/2)` over the normal components — and
     /// `stall_steps`).
     pub servo: dem_cell::ServoConfig,
     /// Time step of the probe.
@@ -261,19 +262,21 @@ pub fn contacts_at_rest(a: &Assembly) -> (YadeContacts, [f64; 3], f64) {
     (out, sigma.components(), unbalanced)
 }
 
-fn plan(task: &Task, setup: &ProbeSetup) -> Result<YadeProbe> {
+fn plan<D: Probed<K>, const K: usize>(
+    task: &Task,
+    setup: &ProbeSetup<D::Sym, K>,
+) -> Result<YadeProbe<D::Components>> {
     let st = &setup.stage;
     let (shape, steps) = match st.controls[0] {
         Control::Stress(Target::Ramp { steps, .. }) => ("linear", steps),
         Control::Stress(Target::CosineRamp { steps, .. }) => ("cosine", steps),
         other => bail!("a probe's xx control is a ramp of its stress target, not {other:?}"),
     };
-    let v = |s: &plasticity::Sym2| [s.xx, s.yy, s.xy];
     Ok(YadeProbe {
         task: task.clone(),
         file: task.file_name(),
-        sigma0: v(&setup.sigma0),
-        target: v(&setup.target),
+        sigma0: D::stress_components(&setup.sigma0),
+        target: D::stress_components(&setup.target),
         friction: mu(st.friction),
         ramp_shape: shape.to_owned(),
         ramp_steps: steps,
@@ -285,6 +288,38 @@ fn plan(task: &Task, setup: &ProbeSetup) -> Result<YadeProbe> {
         dt: setup.dt,
         damping: setup.damping,
     })
+}
+
+/// The probe runs of `scene` on the stored state `record`, loaded as `a`,
+/// as YADE runs them. With `twins`, every direction also gets its dynamic
+/// elastic twin, whatever `probes.elastic` says (YADE has no static solve).
+pub fn probe_plan<D: Probed<K>, const K: usize>(
+    a: &Assembly<D, K>,
+    scene: &Scene,
+    record: &StateRecord<D::Components>,
+    twins: bool,
+) -> Result<Vec<YadeProbe<D::Components>>> {
+    let mut tasks = probes::tasks(scene, &[record]);
+    if twins && !tasks.iter().any(|t| t.twin == Twin::Elastic) {
+        let mut with = Vec::with_capacity(2 * tasks.len());
+        for t in tasks {
+            let twin = (t.kind == Kind::Direction).then(|| Task {
+                twin: Twin::Elastic,
+                ..t.clone()
+            });
+            with.push(t);
+            with.extend(twin);
+        }
+        tasks = with;
+    }
+    tasks
+        .iter()
+        .map(|t| {
+            let setup = probes::setup_in(scene, t, a)
+                .with_context(|| format!("the probe plan of {}", t.file_name()))?;
+            plan::<D, K>(t, &setup)
+        })
+        .collect()
 }
 
 /// The file of state `name` of `scene`, loaded as `a`, with the probe runs
@@ -307,27 +342,7 @@ pub fn yade_state(
         .map(|(&x, &v)| v + l.apply(x))
         .collect();
     let (contacts, stress, unbalanced) = contacts_at_rest(a);
-    let mut tasks = probes::tasks(scene, &[record]);
-    if twins && !tasks.iter().any(|t| t.twin == Twin::Elastic) {
-        let mut with = Vec::with_capacity(2 * tasks.len());
-        for t in tasks {
-            let twin = (t.kind == Kind::Direction).then(|| Task {
-                twin: Twin::Elastic,
-                ..t.clone()
-            });
-            with.push(t);
-            with.extend(twin);
-        }
-        tasks = with;
-    }
-    let probes = tasks
-        .iter()
-        .map(|t| {
-            let setup = probes::setup(scene, t, a)
-                .with_context(|| format!("the probe plan of {}", t.file_name()))?;
-            plan(t, &setup)
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let probes = probe_plan(a, scene, record, twins)?;
     Ok(YadeState {
         format: FORMAT.to_owned(),
         version: VERSION,

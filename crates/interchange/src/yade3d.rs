@@ -1,9 +1,10 @@
 //! A stored 3D state for YADE (`noncoax export RUN STATE --format yade` of
 //! a run with `dimension = 3`): the spheres, the triply periodic cell, the
-//! law's parameters, every contact with its tangential spring, and the
-//! stress and unbalanced-force ratio of the first force evaluation, which
-//! `tools/yade/noncoax_forces3d.py` rebuilds contact by contact in YADE and
-//! compares (`docs/validation.md`, "The same 3D state in YADE").
+//! law's parameters, every contact with its tangential spring, the stress
+//! and unbalanced-force ratio of the first force evaluation, and the probe
+//! plan of the scene on the state, which `tools/yade/noncoax_probe3d.py`
+//! rebuilds contact by contact in YADE, compares and probes
+//! (`docs/validation.md`, "The same 3D state in YADE").
 //!
 //! Conventions: tension positive; stress components `[xx, yy, zz, yz, xz,
 //! xy]`; a contact is the pair `a < b` with `b`'s image at `x_b + H·image`,
@@ -12,7 +13,7 @@
 //! takes `b` first); positions are the engine's, unwrapped; velocities are
 //! absolute (fluctuation plus `L·x`).
 
-use crate::yade::forces_at_rest;
+use crate::yade::{YadeProbe, forces_at_rest, probe_plan};
 use anyhow::{Context, Result, bail};
 use dem_cell::{SphereAssembly, Tensor};
 use dem_core::{Friction, Vec3};
@@ -97,6 +98,10 @@ pub struct State3 {
     /// Unbalanced-force ratio of that evaluation: mean resultant on a
     /// sphere over mean contact force.
     pub unbalanced: f64,
+    /// The probe runs of the scene on this state, as the plane's file has
+    /// them (`crate::yade::YadeProbe`, with six stress components).
+    #[serde(default)]
+    pub probes: Vec<YadeProbe<[f64; 6]>>,
 }
 
 fn arr(v: Vec3) -> [f64; 3] {
@@ -119,8 +124,13 @@ pub fn contacts_at_rest(a: &SphereAssembly) -> (Contacts, [f64; 6], f64) {
     (out, sigma.components(), unbalanced)
 }
 
-/// The file of the sphere assembly `a`, stored as `name`.
-pub fn state_file(a: &SphereAssembly, name: &str, title: &str) -> State3 {
+/// The file of the sphere assembly `a`, with `probes` to run on it.
+pub fn state_file(
+    a: &SphereAssembly,
+    name: &str,
+    title: &str,
+    probes: Vec<YadeProbe<[f64; 6]>>,
+) -> State3 {
     let s = &a.state;
     let d = &s.discs;
     let l = &a.cell.l;
@@ -157,23 +167,27 @@ pub fn state_file(a: &SphereAssembly, name: &str, title: &str) -> State3 {
         contacts,
         stress,
         unbalanced,
+        probes,
     }
 }
 
 /// The YADE file of the 3D state `state` of `run` (JSON; every number
 /// reads back to the same `f64`).
-pub fn export(run: &RunDir, state: &str) -> Result<String> {
+pub fn export(run: &RunDir, state: &str, twins: bool) -> Result<String> {
     let records: Vec<StateRecord<[f64; 6]>> = run.read_json(run_folder::File::States, &[])?;
-    if !records.iter().any(|r| r.name == state) {
+    let Some(record) = records.iter().find(|r| r.name == state) else {
         let names: Vec<&str> = records.iter().map(|r| r.name.as_str()).collect();
         bail!(
             "the run has no state `{state}`; its states: {}",
             names.join(", ")
         );
-    }
+    };
     let path = run.require(run_folder::File::StateCheckpoint, &[state])?;
     let a = SphereAssembly::open(&path).with_context(|| format!("reading {}", path.display()))?;
     let scene = scene::run_scene(run)?.scene;
     let title = format!("noncoax 3D state {state} of scene {}", scene.name);
-    Ok(serde_json::to_string(&state_file(&a, state, &title))?)
+    let probes = probe_plan(&a, &scene, record, twins)?;
+    Ok(serde_json::to_string(&state_file(
+        &a, state, &title, probes,
+    ))?)
 }

@@ -18,6 +18,7 @@ pub mod rotation;
 
 pub use programme::{
     LoadingRow, Prepared, StateRecord, prepare, prepare_part, share_prepared, stored_states,
+    stored_states_of,
 };
 
 use run_folder::{FolderError, RunDir};

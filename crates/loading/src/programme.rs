@@ -820,6 +820,14 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
 
 /// The stored states of a run folder, as `RUN/states.json` lists them.
 pub fn stored_states(run: &RunDir) -> Result<Vec<StateRecord>, StageError> {
+    stored_states_of(run)
+}
+
+/// The stored states of `run` with their stress components `C` (`[f64; 6]`
+/// for a 3D run).
+pub fn stored_states_of<C: serde::de::DeserializeOwned>(
+    run: &RunDir,
+) -> Result<Vec<StateRecord<C>>, StageError> {
     Ok(run_folder::read_json(&run.states_json())?)
 }
 

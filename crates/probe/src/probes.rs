@@ -8,12 +8,13 @@
 //! exists is not run again, so an interrupted set resumes where it stopped,
 //! and the results are the same whatever the number of threads or machines.
 
-use dem_cell::{Assembly, Control, Stage, Target};
-use dem_core::Stepper;
+use dem_cell::{Assembly, Control, Stage, Target, Tensor};
+use dem_core::{Stepper, Three, Two};
 use loading::programme::{StateRecord, execution_for, servo_config};
+use loading::recipe::Recipe;
 use loading::{StageError, progress};
 use plasticity::flow::Compliance;
-use plasticity::{ProbeDirection, StressBasis, Sym2};
+use plasticity::{ProbeDirection, StressBasis, StressBasis3, Sym2, Sym3};
 use rayon::prelude::*;
 use run_folder::{RunDir, read_json, write_csv, write_json};
 use scene::directions;
@@ -77,19 +78,20 @@ impl Task {
 }
 
 /// The outcome of one probe run. Stresses and strains as tensor components
-/// `[xx, yy, xy]`; strain from the cell at the start of the probe.
+/// `C`: `[xx, yy, xy]` in the plane, `[xx, yy, zz, yz, xz, xy]` in space;
+/// strain from the cell at the start of the probe.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ProbeResult {
+pub struct ProbeResult<C = [f64; 3]> {
     /// The task.
     pub task: Task,
     /// Stress at the start (measured).
-    pub sigma0: [f64; 3],
+    pub sigma0: C,
     /// Target stress increment.
-    pub target: [f64; 3],
+    pub target: C,
     /// Achieved stress increment (measured).
-    pub dsigma: [f64; 3],
+    pub dsigma: C,
     /// Strain increment.
-    pub deps: [f64; 3],
+    pub deps: C,
     /// Steps taken.
     pub steps: u64,
     /// Whether equilibrium was reached within the step cap.
@@ -133,13 +135,32 @@ pub struct StaticProbe {
 
 /// The states a scene probes: those of `records` named by `probes.states`
 /// (which may include the compacted state `iso`), or all stored ones.
-pub fn probed_states<'a>(scene: &Scene, records: &'a [StateRecord]) -> Vec<&'a StateRecord> {
+pub fn probed_states<'a, C>(
+    scene: &Scene,
+    records: &'a [StateRecord<C>],
+) -> Vec<&'a StateRecord<C>> {
     let names = scene.named_or_all(&scene.probes.states);
     records.iter().filter(|r| names.contains(&r.name)).collect()
 }
 
+/// The names of the states of `run` that its scene probes, from
+/// `RUN/states.json` in the scene's dimension.
+pub fn probed_names(scene: &Scene, run: &RunDir) -> Result<Vec<String>, StageError> {
+    fn names<C>(scene: &Scene, records: &[StateRecord<C>]) -> Vec<String> {
+        probed_states(scene, records)
+            .iter()
+            .map(|r| r.name.clone())
+            .collect()
+    }
+    Ok(if scene.is_3d() {
+        names(scene, &loading::stored_states_of::<[f64; 6]>(run)?)
+    } else {
+        names(scene, &loading::stored_states(run)?)
+    })
+}
+
 /// Every probe run of the scene for the given states, in a fixed order.
-pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
+pub fn tasks<C>(scene: &Scene, states: &[&StateRecord<C>]) -> Vec<Task> {
     let p = &scene.probes;
     let twins: &[Twin] = if scene.runs_twins() {
         &[Twin::Total, Twin::Elastic]
@@ -148,21 +169,21 @@ pub fn tasks(scene: &Scene, states: &[&StateRecord]) -> Vec<Task> {
     };
     let mut out = Vec::new();
     for s in states {
-        for d in directions::selected(p) {
+        for direction in directions::selected_indices(scene) {
             for &twin in twins {
                 out.push(Task {
                     state: s.name.clone(),
                     kind: Kind::Direction,
-                    direction: d.index,
+                    direction,
                     twin,
                 });
             }
         }
-        for d in directions::homogeneity(p) {
+        for direction in directions::homogeneity_indices(scene) {
             out.push(Task {
                 state: s.name.clone(),
                 kind: Kind::Double,
-                direction: d.index,
+                direction,
                 twin: Twin::Total,
             });
         }
@@ -190,13 +211,13 @@ pub fn null_steps(scene: &Scene) -> u64 {
 /// probe of [`run_task`] and the export of a probe plan to another DEM code
 /// both take it from here.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProbeSetup {
+pub struct ProbeSetup<S = Sym2, const K: usize = 3> {
     /// Stress at the start (the servo's last measurement).
-    pub sigma0: Sym2,
+    pub sigma0: S,
     /// Target stress increment.
-    pub target: Sym2,
+    pub target: S,
     /// The stage: friction, controls, step cap, equilibrium test.
-    pub stage: Stage,
+    pub stage: Stage<K>,
     /// The servo's gains, caps and tolerances during the probe.
     pub servo: dem_cell::ServoConfig,
     /// Time step of the probe (`probes.dt_safety`; the state's own where it
@@ -206,27 +227,96 @@ pub struct ProbeSetup {
     pub damping: f64,
 }
 
+/// A dimension's part of a probe: the direction set of its states and the
+/// stress increment of a direction.
+pub trait Probed<const K: usize>: Recipe<K> {
+    /// The tensor of a result's components.
+    fn tensor(c: &Self::Components) -> Self::Sym;
+    /// The increment of size `size` (a stress, `|dσ|`) along direction
+    /// `index` of the scene's set, on a state of stress `sigma0`; an error
+    /// in words where the state has no probe frame or the set no such
+    /// direction.
+    fn increment(
+        scene: &Scene,
+        sigma0: &Self::Sym,
+        index: usize,
+        size: f64,
+    ) -> Result<Self::Sym, String>;
+}
+
+impl Probed<3> for Two {
+    fn tensor(c: &[f64; 3]) -> Sym2 {
+        Sym2::from_array(*c)
+    }
+    fn increment(scene: &Scene, sigma0: &Sym2, index: usize, size: f64) -> Result<Sym2, String> {
+        let basis = probe_basis(sigma0, scene).map_err(|e| e.to_string())?;
+        let all = directions::all(&scene.probes);
+        let dir: &ProbeDirection = all
+            .get(index)
+            .ok_or_else(|| format!("direction {index} not in the set of {}", all.len()))?;
+        Ok(dir.increment(&basis, size))
+    }
+}
+
+impl Probed<6> for Three {
+    fn tensor(c: &[f64; 6]) -> Sym3 {
+        Sym3::from_components(*c)
+    }
+    fn increment(scene: &Scene, sigma0: &Sym3, index: usize, size: f64) -> Result<Sym3, String> {
+        let basis = probe_basis3(sigma0, scene).map_err(|e| e.to_string())?;
+        let unit = match index {
+            0..3 => basis.coaxial[index],
+            3..6 => basis.shears[index - 3],
+            _ => {
+                return Err(format!(
+                    "direction {index} not in the set of {}",
+                    directions::SPACE.len()
+                ));
+            }
+        };
+        Ok(Sym3::from_mandel(unit * size))
+    }
+}
+
+/// The principal frame in which a 3D state is probed: that of its stress,
+/// or at an isotropic state (`η` within the compaction's stress tolerance)
+/// that of the loading to come (`zz` the major principal stress, `xx` the
+/// intermediate one at the scene's Lode parameter).
+pub fn probe_basis3(sigma: &Sym3, scene: &Scene) -> Result<StressBasis3, plasticity::BasisError> {
+    if sigma
+        .eta()
+        .is_none_or(|eta| eta <= scene.compaction.stress_tol)
+    {
+        StressBasis3::of(&Three::target_stress(1.0, 0.5, scene.lode()))
+    } else {
+        StressBasis3::of(sigma)
+    }
+}
+
 /// The setup of `task` on the stored state `a` (loaded, not yet stepped).
 pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, StageError> {
+    setup_in(scene, task, a)
+}
+
+/// [`setup`] in either dimension.
+pub fn setup_in<D: Probed<K>, const K: usize>(
+    scene: &Scene,
+    task: &Task,
+    a: &Assembly<D, K>,
+) -> Result<ProbeSetup<D::Sym, K>, StageError> {
     let p = &scene.probes;
-    let sigma0 = a.servo.stress().unwrap_or_else(|| a.stress().0);
+    let sigma0 = a
+        .servo
+        .measured_stress::<D::Sym>()
+        .unwrap_or_else(|| a.stress().0);
     let pressure = sigma0.pressure();
-    let basis = probe_basis(&sigma0, scene)
-        .map_err(|e| StageError::Scene(format!("state {} cannot be probed: {e}", task.state)))?;
-    let all = directions::all(p);
-    let dir: &ProbeDirection = all.get(task.direction).ok_or_else(|| {
-        StageError::Scene(format!(
-            "direction {} not in the set of {}",
-            task.direction,
-            all.len()
-        ))
-    })?;
     let size = match task.kind {
         Kind::Direction => p.size * pressure,
         Kind::Double => 2.0 * p.size * pressure,
         Kind::Null => 0.0,
     };
-    let target = dir.increment(&basis, size);
+    let target = D::increment(scene, &sigma0, task.direction, size)
+        .map_err(|e| StageError::Scene(format!("state {} cannot be probed: {e}", task.state)))?;
     let friction = match task.twin {
         Twin::Total => scene.friction.shearing,
         Twin::Elastic => scene.friction.elastic,
@@ -251,11 +341,8 @@ pub fn setup(scene: &Scene, task: &Task, a: &Assembly) -> Result<ProbeSetup, Sta
             },
         })
     };
-    let controls = [
-        ramp(sigma0.xx, target.xx),
-        ramp(sigma0.yy, target.yy),
-        ramp(sigma0.xy, target.xy),
-    ];
+    let (from, by) = (sigma0.components(), target.components());
+    let controls = std::array::from_fn(|i| ramp(from[i], by[i]));
     let (max_steps, min_steps, tol) = match task.kind {
         Kind::Null => (null_steps(scene), null_steps(scene), 0.0),
         _ => (p.max_steps, p.ramp_steps + p.hold_steps, p.unbalanced_tol),
@@ -356,8 +443,18 @@ fn run_static(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, S
 
 /// A probe by a dynamic run of the packing.
 fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
+    run_dynamic_in::<Two, 3>(scene, run, task)
+}
+
+/// A probe by a dynamic run of the packing, in either dimension (in space
+/// every probe is dynamic).
+pub fn run_dynamic_in<D: Probed<K>, const K: usize>(
+    scene: &Scene,
+    run: &RunDir,
+    task: &Task,
+) -> Result<ProbeResult<D::Components>, StageError> {
     let path = run.require(run_folder::File::StateCheckpoint, &[&task.state])?;
-    let mut a = Assembly::load(&path)?;
+    let mut a = Assembly::<D, K>::open(&path)?;
     let ProbeSetup {
         sigma0,
         target,
@@ -365,20 +462,25 @@ fn run_dynamic(scene: &Scene, run: &RunDir, task: &Task) -> Result<ProbeResult, 
         servo,
         dt,
         damping,
-    } = setup(scene, task, &a)?;
+    } = setup_in(scene, task, &a)?;
     a.servo.config = servo;
     a.state.params.dt = dt;
     a.state.params.damping = damping;
     a.reset_reference();
     let mut stepper = Stepper::new(execution_for(scene.packing.n));
     let out = a.run_stage(&mut stepper, &stage, |_, _| true)?;
-    let sigma1 = a.servo.stress().expect("probes are stress controlled");
+    let sigma1: D::Sym = a
+        .servo
+        .measured_stress()
+        .expect("probes are stress controlled");
+    let (s1, s0) = (sigma1.components(), sigma0.components());
+    let dsigma = D::Sym::from_components(std::array::from_fn(|i| s1[i] - s0[i]));
     Ok(ProbeResult {
         task: task.clone(),
-        sigma0: sigma0.to_array(),
-        target: target.to_array(),
-        dsigma: (sigma1 - sigma0).to_array(),
-        deps: a.strain().to_array(),
+        sigma0: D::stress_components(&sigma0),
+        target: D::stress_components(&target),
+        dsigma: D::stress_components(&dsigma),
+        deps: D::stress_components(&a.strain()),
         steps: out.steps,
         // A null probe runs for its fixed duration by design.
         converged: out.converged || task.kind == Kind::Null,
@@ -446,8 +548,12 @@ pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, StageError> {
     bar.set_position((jobs.len() - todo.len()) as u64);
     todo.par_iter()
         .map(|j| {
-            let r = run_task(j.scene, j.run, j.task)?;
-            write_json(&j.result_path(), &r)?;
+            if j.scene.is_3d() {
+                let r = run_dynamic_in::<Three, 6>(j.scene, j.run, j.task)?;
+                write_json(&j.result_path(), &r)?;
+            } else {
+                write_json(&j.result_path(), &run_task(j.scene, j.run, j.task)?)?;
+            }
             bar.inc(1);
             Ok(())
         })
@@ -458,6 +564,15 @@ pub fn run_jobs(scene: &Scene, jobs: &[Job<'_>]) -> Result<usize, StageError> {
 
 /// Read the result of a task.
 pub fn read_result(run: &RunDir, task: &Task) -> Result<ProbeResult, StageError> {
+    read_result_of(run, task)
+}
+
+/// Read the result of a task, with stress components `C` (`[f64; 6]` in
+/// space).
+pub fn read_result_of<C: serde::de::DeserializeOwned>(
+    run: &RunDir,
+    task: &Task,
+) -> Result<ProbeResult<C>, StageError> {
     Ok(read_json(&task.result_path(run))?)
 }
 
@@ -777,35 +892,65 @@ pub fn basic_checks(
     rows: &[ProbeRow],
 ) -> Result<BasicChecks, StageError> {
     let norm = |a: &[f64; 3]| Sym2::from_array(*a).norm();
+    let table: Vec<RowCheck> = rows
+        .iter()
+        .map(|r| RowCheck {
+            index: r.index,
+            strain: norm(&[r.deps_xx, r.deps_yy, r.deps_xy]),
+            steps: r.steps,
+            converged: r.converged_all(),
+        })
+        .collect();
+    basic_checks_in::<Two, 3>(scene, run, state, &table)
+}
+
+/// What the basic checks read of a row of a probe table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowCheck {
+    /// The direction index.
+    pub index: usize,
+    /// `|dε|` of its total run.
+    pub strain: f64,
+    /// Steps of its total run.
+    pub steps: u64,
+    /// Its total run, and its elastic twin where there is one, reached
+    /// equilibrium.
+    pub converged: bool,
+}
+
+/// [`basic_checks`] in either dimension, from the rows' strains.
+pub fn basic_checks_in<D: Probed<K>, const K: usize>(
+    scene: &Scene,
+    run: &RunDir,
+    state: &str,
+    rows: &[RowCheck],
+) -> Result<BasicChecks, StageError> {
+    let norm = |a: &D::Components| D::tensor(a).norm();
     let mut ratios = Vec::new();
-    for d in directions::homogeneity(&scene.probes) {
-        let single = rows.iter().find(|r| r.index == d.index);
-        let double = read_result(
+    for index in directions::homogeneity_indices(scene) {
+        let single = rows.iter().find(|r| r.index == index);
+        let double = read_result_of::<D::Components>(
             run,
             &Task {
                 state: state.to_owned(),
                 kind: Kind::Double,
-                direction: d.index,
+                direction: index,
                 twin: Twin::Total,
             },
         )?;
         if let Some(r) = single {
-            let n1 = norm(&[r.deps_xx, r.deps_yy, r.deps_xy]);
-            if n1 > 0.0 {
-                ratios.push(norm(&double.deps) / (2.0 * n1));
+            if r.strain > 0.0 {
+                ratios.push(norm(&double.deps) / (2.0 * r.strain));
             }
         }
     }
-    let mut sizes: Vec<f64> = rows
-        .iter()
-        .map(|r| norm(&[r.deps_xx, r.deps_yy, r.deps_xy]))
-        .collect();
+    let mut sizes: Vec<f64> = rows.iter().map(|r| r.strain).collect();
     sizes.sort_by(f64::total_cmp);
     let median = sizes.get(sizes.len() / 2).copied().unwrap_or(0.0);
     let mut steps: Vec<u64> = rows.iter().map(|r| r.steps).collect();
     steps.sort_unstable();
     let (null_drift_ratio, null_steps) = if scene.probes.null_probe {
-        let null = read_result(
+        let null = read_result_of::<D::Components>(
             run,
             &Task {
                 state: state.to_owned(),
@@ -828,6 +973,6 @@ pub fn basic_checks(
         null_steps,
         median_steps: steps.get(steps.len() / 2).copied().unwrap_or(0),
         n_probes: rows.len(),
-        n_converged: rows.iter().filter(|r| r.converged_all()).count(),
+        n_converged: rows.iter().filter(|r| r.converged).count(),
     })
 }

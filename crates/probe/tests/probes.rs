@@ -151,7 +151,7 @@ fn the_tasks_of_a_state_are_its_directions_twins_doubles_and_null_in_order() {
     want.push(task(Kind::Double, 0, Twin::Total));
     want.push(task(Kind::Null, 0, Twin::Total));
     assert_eq!(list, want);
-    assert_eq!(scene::directions::runs_per_state(&s.probes), 12);
+    assert_eq!(scene::directions::runs_per_state(&s), 12);
     // Two states: the same list for each, one after the other.
     let other = StateRecord::of_stress("other", &Sym2::new(-1.0, -0.9, 0.0), 1.0);
     let two = tasks(&s, &[&record, &other]);
@@ -175,11 +175,11 @@ fn the_tasks_of_a_state_are_its_directions_twins_doubles_and_null_in_order() {
         task(Kind::Double, 4, Twin::Total),
     ];
     assert_eq!(list, want);
-    assert_eq!(scene::directions::runs_per_state(&t.probes), 6);
+    assert_eq!(scene::directions::runs_per_state(&t), 6);
     // Elastic twins asked for but not run dynamically: none in the count.
     t.probes.elastic_twin = false;
     t.probes.elastic = ElasticMethod::Dynamic;
-    assert_eq!(scene::directions::runs_per_state(&t.probes), 6);
+    assert_eq!(scene::directions::runs_per_state(&t), 6);
     assert_eq!(tasks(&t, &[&record]).len(), 6);
 }
 

@@ -118,9 +118,9 @@ pub fn scene_list() -> Result<String> {
         out.push_str(&format!(
             "{name:<8} {} discs, {} directions, {} states, {} probe runs  {about}\n",
             scene.packing.n,
-            crate::directions::selected(&scene.probes).len(),
+            crate::directions::selected_indices(&scene).len(),
             states,
-            states * crate::directions::runs_per_state(&scene.probes),
+            states * crate::directions::runs_per_state(&scene),
         ));
     }
     Ok(out)

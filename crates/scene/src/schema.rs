@@ -1160,6 +1160,21 @@ impl Scene {
                 "the rotation of the principal axes is of discs only (dimension = 2) in this version".to_owned(),
             ));
         }
+        if self.dimension == 3 {
+            let pr = &self.probes;
+            if pr.method == ProbeMethod::Static {
+                return Err(bad(
+                    "probes.method",
+                    "a 3D state is probed dynamically: the static solve is of discs only (dimension = 2) in this version".to_owned(),
+                ));
+            }
+            if pr.elastic == ElasticMethod::Static && pr.elastic_twin {
+                return Err(bad(
+                    "probes.elastic",
+                    "a 3D state's elastic response comes from its dynamic twins: the static solve is of discs only (dimension = 2) in this version".to_owned(),
+                ));
+            }
+        }
         if self.dimension == 3 && self.packing.source != PackingSource::Random {
             return Err(bad(
                 "packing.source",
@@ -1260,7 +1275,7 @@ impl Scene {
                 ));
             }
         }
-        let nd = crate::directions::count(pr);
+        let nd = crate::directions::size(self);
         for &d in &pr.directions {
             if d >= nd {
                 return Err(bad(

@@ -24,9 +24,14 @@ use scene::{Loaded, run_scene};
 /// error where the run stores no state to probe.
 pub fn tasks(loaded: &Loaded, run: &RunDir) -> Result<Vec<probes::Task>> {
     let scene = &loaded.scene;
-    let records = loading::stored_states(run)?;
-    let probed = probes::probed_states(scene, &records);
-    if probed.is_empty() {
+    let tasks = if scene.is_3d() {
+        let records = loading::stored_states_of::<[f64; 6]>(run)?;
+        probes::tasks(scene, &probes::probed_states(scene, &records))
+    } else {
+        let records = loading::stored_states(run)?;
+        probes::tasks(scene, &probes::probed_states(scene, &records))
+    };
+    if tasks.is_empty() {
         bail!(
             "{} has no stored state to probe (the scene stores {}; loading.curve_only = {})",
             run.root().display(),
@@ -34,13 +39,17 @@ pub fn tasks(loaded: &Loaded, run: &RunDir) -> Result<Vec<probes::Task>> {
             scene.loading.curve_only
         );
     }
-    Ok(probes::tasks(scene, &probed))
+    Ok(tasks)
 }
 
 /// Once every probe run of the run is done: the static elastic tensors,
 /// the probe tables and the engine self-checks (`RUN/checks.json`).
 pub fn gather(run: &RunDir) -> Result<Vec<Checks>> {
     let Loaded { scene, .. } = run_scene(run)?;
+    if scene.is_3d() {
+        let all = probe::space::gather(&scene, run)?;
+        return Ok(all.iter().map(Checks::from).collect());
+    }
     let records = loading::stored_states(run)?;
     let probed = probes::probed_states(&scene, &records);
     let t1 = Instant::now();
