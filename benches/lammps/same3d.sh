@@ -23,7 +23,7 @@ for n in ${sizes[@]}; do
     kn=$(sed -n 's/^# Mean pair stiffness: kbar = \(.*\)\.$/\1/p' "$data")
     for r in $(seq "$rounds"); do
         $noncoax bench --dimension 3 --n "$n" --steps 2000 --json |
-            python3 -c 'import json,sys; t=json.load(sys.stdin)["throughput"]; print("noncoax n=%d round='"$r"' particle-steps/s=%.4g contacts/particle=%.3f" % (t["n"], t["particle_steps_per_s"], t["contacts_per_particle"]))'
+            python3 -c 'import json,sys; t=json.load(sys.stdin); print("noncoax n=%d round='"$r"' particle-steps/s=%.4g contacts/particle=%.3f" % (t["n"], t["particle_steps_per_s"], t["contacts_per_particle"]))'
         lmp -in benches/lammps/in.same3d -var data "$data" -var kn "$kn" -var dt "$dt" -var steps 2000 \
             -log "$work/lammps-$n.log" -screen none
         python3 - "$work/lammps-$n.log" "$r" <<'PY'
