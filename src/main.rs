@@ -243,7 +243,8 @@ enum Command {
         /// File format.
         #[arg(long, value_enum, default_value_t = interchange::Format::Csv)]
         format: interchange::Format,
-        /// Output file (default RUN/export/<state>.csv or .data).
+        /// Output file (default RUN/export/<state>.csv or .data); for
+        /// `vtk` the folder of its three files (default RUN/export/<state>.vtk/).
         #[arg(long)]
         out: Option<PathBuf>,
     },

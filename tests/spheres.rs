@@ -4,7 +4,8 @@
 //! their ratios without shear; a run killed during the loading resumes to
 //! the same states byte for byte, whatever the thread count; and the later
 //! stages say they are the plane's; the YADE file of a 3D state carries its
-//! first force evaluation.
+//! first force evaluation, and the LAMMPS and VTK files its spheres and
+//! contacts.
 
 use dem_cell::{SphereAssembly, Tensor};
 use loading::recipe::{SphereLoadingRow, lode_of};
@@ -203,6 +204,83 @@ fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
         interchange::export::export(&run, "eta035", interchange::Format::Csv, &out).unwrap_err();
     assert!(e.to_string().contains("--format yade"), "{e}");
     lammps_file_keeps_every_contact(&run, tmp.path());
+    vtk_files_hold_every_sphere_and_contact(&run, tmp.path());
+}
+
+fn vtk_piece(path: &std::path::Path) -> vtkio::model::UnstructuredGridPiece {
+    use vtkio::model::{DataSet, Piece};
+    let vtk = vtkio::Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e:?}", path.display()));
+    let DataSet::UnstructuredGrid { mut pieces, .. } = vtk.data else {
+        panic!("{}: not an unstructured grid", path.display())
+    };
+    match pieces.remove(0) {
+        Piece::Inline(p) => *p,
+        other => panic!("{}: piece {other:?}", path.display()),
+    }
+}
+
+fn vtk_array(attrs: &[vtkio::model::Attribute], name: &str) -> Vec<f64> {
+    attrs
+        .iter()
+        .find_map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) if d.name == name => d.data.cast_into::<f64>(),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no array {name}"))
+}
+
+/// `noncoax export --format vtk` of a 3D state: every sphere at its
+/// wrapped centre with a spin vector, the spheres' stresses adding up to
+/// the cell's Love–Weber stress, every contact with its spring vector, and
+/// the cell a hexahedron of the cell's volume.
+fn vtk_files_hold_every_sphere_and_contact(run: &RunDir, tmp: &std::path::Path) {
+    use vtkio::model::CellType;
+    let dir = tmp.join("vtk");
+    interchange::export::export(run, "eta035", interchange::Format::Vtk, &dir).unwrap();
+    let a = SphereAssembly::open(&run.state("eta035")).unwrap();
+    let n = a.state.discs.len();
+    let spheres = vtk_piece(&dir.join("eta035-discs.vtu"));
+    assert_eq!(spheres.num_points(), n);
+    assert!(spheres.cells.types.iter().all(|t| *t == CellType::Vertex));
+    assert_eq!(
+        vtk_array(&spheres.data.point, "angular_velocity").len(),
+        3 * n
+    );
+    let pts = spheres.points.cast_into::<f64>().unwrap();
+    for (i, x) in a.state.discs.pos.iter().enumerate() {
+        let w = a.cell.wrap(*x);
+        assert_eq!(
+            [pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]],
+            [w.x, w.y, w.z]
+        );
+    }
+    let stress = vtk_array(&spheres.data.point, "stress");
+    let volume = a.cell.volume();
+    let mut total = [0.0; 9];
+    for (i, r) in a.state.discs.radius.iter().enumerate() {
+        let w = 4.0 / 3.0 * std::f64::consts::PI * r * r * r / volume;
+        for (t, v) in total.iter_mut().zip(&stress[9 * i..9 * i + 9]) {
+            *t += w * v;
+        }
+    }
+    let (sigma, _) = a.stress();
+    let scale = sigma.norm();
+    for (k, want) in [sigma.xx, sigma.yy, sigma.zz].into_iter().enumerate() {
+        assert!(
+            (total[4 * k] - want).abs() < 1e-9 * scale,
+            "{total:?} against {sigma:?}"
+        );
+    }
+    let contacts = vtk_piece(&dir.join("eta035-contacts.vtu"));
+    let active = a.state.contacts.active().count();
+    assert_eq!(contacts.cells.num_cells(), active);
+    assert_eq!(
+        vtk_array(&contacts.data.cell, "tangential_force").len(),
+        3 * active
+    );
+    let cell = vtk_piece(&dir.join("eta035-cell.vtu"));
+    assert_eq!(cell.cells.types, vec![CellType::Hexahedron]);
+    assert_eq!(vtk_array(&cell.data.cell, "volume"), vec![volume]);
 }
 
 /// The LAMMPS data file of a 3D state: every sphere inside the box, and

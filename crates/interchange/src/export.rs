@@ -38,6 +38,15 @@ pub fn default_path(run: &RunDir, state: &str, format: Format) -> PathBuf {
 /// Export state `state` of `run` in `format` to `out`.
 pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<()> {
     let scene = scene::run_scene(run)?.scene;
+    if format == Format::Vtk {
+        let files = if scene.is_3d() {
+            crate::vtk::write_checkpoint3(&state_checkpoint::<[f64; 6]>(run, state)?, state, out)?
+        } else {
+            crate::vtk::write_checkpoint(&state_checkpoint::<[f64; 3]>(run, state)?, state, out)?
+        };
+        let _ = files;
+        return Ok(());
+    }
     if scene.is_3d() {
         let text = match format {
             Format::Yade => crate::yade3d::export(run, state, true)?,
@@ -48,8 +57,9 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
                 crate::lammps3d::write(&a, &title(run, state, &scene), scene.packing.density)?
             }
             Format::Csv => bail!(
-                "a 3D state (dimension = 3) is exported for YADE or LAMMPS in this version: give --format yade or --format lammps"
+                "a 3D state (dimension = 3) is exported for YADE, LAMMPS or VTK in this version: give --format yade, lammps or vtk"
             ),
+            Format::Vtk => unreachable!("written above"),
         };
         run_folder::write_atomic(out, text.as_bytes())?;
         return Ok(());
@@ -65,7 +75,7 @@ pub fn export(run: &RunDir, state: &str, format: Format, out: &Path) -> Result<(
     let text = match format {
         Format::Csv => crate::csv::write(&a, &title, scene.packing.density),
         Format::Lammps => crate::lammps::write(&a, &title, scene.packing.density)?,
-        Format::Yade => unreachable!("written above"),
+        Format::Yade | Format::Vtk => unreachable!("written above"),
     };
     run_folder::write_atomic(out, text.as_bytes())?;
     Ok(())

@@ -24,6 +24,10 @@ pub enum Format {
     /// `cell hxx hxy hyx hyy`, then `x y r` and optionally `vx vy wz` per
     /// sphere).
     Yade,
+    /// VTK for ParaView ([`crate::vtk`]), written only: the three `.vtu`
+    /// files of a state (particles, contacts, cell) into the folder `--out`
+    /// names.
+    Vtk,
 }
 
 impl FromStr for Format {
@@ -33,7 +37,10 @@ impl FromStr for Format {
             "csv" => Ok(Format::Csv),
             "lammps" => Ok(Format::Lammps),
             "yade" => Ok(Format::Yade),
-            other => Err(format!("unknown format `{other}`: use csv, lammps or yade")),
+            "vtk" => Ok(Format::Vtk),
+            other => Err(format!(
+                "unknown format `{other}`: use csv, lammps, yade or vtk"
+            )),
         }
     }
 }
@@ -45,6 +52,7 @@ impl Format {
             Format::Csv => "csv",
             Format::Lammps => "data",
             Format::Yade => "yade.json",
+            Format::Vtk => "vtk",
         }
     }
 

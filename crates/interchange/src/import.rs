@@ -155,12 +155,19 @@ pub(crate) fn number(path: &Path, line: u64, field: &str, text: &str) -> Result<
 
 /// Read `path` in `format`.
 pub fn read(path: &Path, format: Format) -> Result<FilePacking> {
+    if format == Format::Vtk {
+        anyhow::bail!(
+            "{}: VTK files are written for ParaView, not read: give --format csv|lammps|yade",
+            path.display()
+        );
+    }
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     match format {
         Format::Csv => crate::csv::read(&text, path),
         Format::Lammps => crate::lammps::read(&text, path),
         Format::Yade => crate::yade::read(&text, path),
+        Format::Vtk => unreachable!("refused above"),
     }
 }
 

@@ -17,6 +17,13 @@
 //!   (with Coulomb friction only);
 //! - `<state>-cell.vtu`: the periodic cell as one `VTK_QUAD`.
 //!
+//! A 3D state (`dimension = 3`) is written the same way with the files'
+//! own names: its spheres in `<state>-discs.vtu` (no `angle`; the angular
+//! velocity a vector; the stress `(1/V_i) Σ_c f_ic ⊗ (x_c − x_i)` over the
+//! sphere's volume, the pressure `−tr/3`), the contacts' `tangential_force`
+//! the spring vector, and the cell one `VTK_HEXAHEDRON` with its `volume`
+//! ([`VtkDim`] holds what differs).
+//!
 //! The disc stress is `σ_i = (1/(π r_i²)) Σ_c f_ic ⊗ (x_c − x_i)` over its
 //! contacts, `f_ic` the force on disc `i` and `x_c` the contact point (mid
 //! overlap); tension positive. It adds up to the Love–Weber stress of the
@@ -25,8 +32,8 @@
 //! vectors as 3 (z = 0).
 
 use anyhow::{Context, Result};
-use dem_cell::Assembly;
-use dem_core::{Friction, Mat2, Vec2};
+use dem_cell::{Assembly, Cell, CellDim};
+use dem_core::{Dim, Friction, Mat2, Mat3, Matrix, Three, Two, Vec2, Vec3, Vector};
 use run_folder::File;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -37,30 +44,117 @@ const VERTEX: u8 = 1;
 const LINE: u8 = 3;
 /// `VTK_QUAD`.
 const QUAD: u8 = 9;
+/// `VTK_HEXAHEDRON`.
+const HEXAHEDRON: u8 = 12;
+
+/// What the VTK files of a dimension write differently.
+pub trait VtkDim<const K: usize>: CellDim<K> {
+    /// Components of a spin as written (1 about z in the plane, 3 in space).
+    const SPIN: usize;
+    /// Components of a contact's tangential force (1 along `t`, or 3).
+    const SPRING: usize;
+    /// A vector's three components as text (z = 0 in the plane).
+    fn vec3(v: Self::Vec) -> [String; 3];
+    /// A spin's components as text.
+    fn spin(w: Self::Spin) -> Vec<String>;
+    /// A tangential force's components as text.
+    fn spring(s: Self::Spring) -> Vec<String>;
+    /// A tensor as 9 components, row-major 3×3.
+    fn tensor9(m: &Self::Mat) -> [String; 9];
+    /// `−tr/N` of a particle's stress.
+    fn pressure(m: &Self::Mat) -> f64;
+    /// The particle's rotation angle, where it keeps one.
+    fn angle(a: Self::Angle) -> Option<f64>;
+    /// The cell's corners from the origin, in the order of its one VTK cell,
+    /// that cell's type, and the name of its measure (`area`, `volume`).
+    fn corners(h: &Self::Mat) -> (Vec<Self::Vec>, u8, &'static str);
+}
+
+impl VtkDim<3> for Two {
+    const SPIN: usize = 1;
+    const SPRING: usize = 1;
+    fn vec3(v: Vec2) -> [String; 3] {
+        [f(v.x), f(v.y), "0".into()]
+    }
+    fn spin(w: f64) -> Vec<String> {
+        vec![f(w)]
+    }
+    fn spring(s: f64) -> Vec<String> {
+        vec![f(s)]
+    }
+    fn tensor9(m: &Mat2) -> [String; 9] {
+        let z = || "0".to_owned();
+        [f(m.xx), f(m.xy), z(), f(m.yx), f(m.yy), z(), z(), z(), z()]
+    }
+    fn pressure(m: &Mat2) -> f64 {
+        -0.5 * m.trace()
+    }
+    fn angle(a: f64) -> Option<f64> {
+        Some(a)
+    }
+    fn corners(h: &Mat2) -> (Vec<Vec2>, u8, &'static str) {
+        let (ca, cb) = (h.column(0), h.column(1));
+        (vec![Vec2::ZERO, ca, ca + cb, cb], QUAD, "area")
+    }
+}
+
+impl VtkDim<6> for Three {
+    const SPIN: usize = 3;
+    const SPRING: usize = 3;
+    fn vec3(v: Vec3) -> [String; 3] {
+        [f(v.x), f(v.y), f(v.z)]
+    }
+    fn spin(w: Vec3) -> Vec<String> {
+        Three::vec3(w).to_vec()
+    }
+    fn spring(s: Vec3) -> Vec<String> {
+        Three::vec3(s).to_vec()
+    }
+    fn tensor9(m: &Mat3) -> [String; 9] {
+        let r = m.m;
+        std::array::from_fn(|k| f(r[k / 3][k % 3]))
+    }
+    fn pressure(m: &Mat3) -> f64 {
+        -m.trace() / 3.0
+    }
+    fn angle((): ()) -> Option<f64> {
+        None
+    }
+    fn corners(h: &Mat3) -> (Vec<Vec3>, u8, &'static str) {
+        let (a, b, c) = (h.column(0), h.column(1), h.column(2));
+        let o = Vec3::ZERO;
+        // VTK's hexahedron: the bottom face, then the top face above it.
+        (
+            vec![o, a, a + b, b, c, a + c, a + b + c, b + c],
+            HEXAHEDRON,
+            "volume",
+        )
+    }
+}
 
 /// The per-disc fields of a state that the VTK files hold.
 #[derive(Debug, Clone, PartialEq)]
-pub struct DiscFields {
+pub struct DiscFields<D: Dim = Two> {
     /// Centres wrapped into the cell.
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<D::Vec>,
     /// Absolute velocities `v_fluct + L·x` at the wrapped centres.
-    pub vel: Vec<Vec2>,
+    pub vel: Vec<D::Vec>,
     /// Contacts per disc.
     pub contacts: Vec<u32>,
     /// Average stress of each disc (unsymmetrised).
-    pub stress: Vec<Mat2>,
+    pub stress: Vec<D::Mat>,
 }
 
 /// The per-disc fields of `a`.
-pub fn disc_fields(a: &Assembly) -> DiscFields {
+pub fn disc_fields<D: VtkDim<K>, const K: usize>(a: &Assembly<D, K>) -> DiscFields<D> {
     let d = &a.state.discs;
     let c = &a.state.contacts;
     let h = &a.cell.h;
     let n = d.len();
-    let pos: Vec<Vec2> = d.pos.iter().map(|&x| a.cell.wrap(x)).collect();
+    let pos: Vec<D::Vec> = d.pos.iter().map(|&x| a.cell.wrap(x)).collect();
     let vel = (0..n).map(|i| d.vel[i] + a.cell.l.apply(pos[i])).collect();
     let mut contacts = vec![0u32; n];
-    let mut moment = vec![Mat2::ZERO; n];
+    let mut moment = vec![D::Mat::ZERO; n];
     for k in c.active() {
         let (ia, ib) = (c.a()[k] as usize, c.b()[k] as usize);
         let l = c.branch(k, &d.pos, h);
@@ -71,15 +165,15 @@ pub fn disc_fields(a: &Assembly) -> DiscFields {
         let ra = nrm * (d.radius[ia] - 0.5 * overlap);
         let rb = ra - l;
         let f = c.force_on_b(k, &d.pos, h);
-        moment[ib] += f.outer(rb);
-        moment[ia] += (f * -1.0).outer(ra);
+        moment[ib] += D::Mat::outer(f, rb);
+        moment[ia] += D::Mat::outer(f * -1.0, ra);
         contacts[ia] += 1;
         contacts[ib] += 1;
     }
     let stress = moment
         .iter()
         .zip(&d.radius)
-        .map(|(m, r)| *m * (1.0 / (std::f64::consts::PI * r * r)))
+        .map(|(m, r)| *m * (1.0 / D::measure(*r)))
         .collect();
     DiscFields {
         pos,
@@ -101,7 +195,11 @@ pub struct StateFiles {
 }
 
 /// Write the VTK files of state `name` of assembly `a` into `dir`.
-pub fn write_state(a: &Assembly, name: &str, dir: &Path) -> Result<StateFiles> {
+pub fn write_state<D: VtkDim<K>, const K: usize>(
+    a: &Assembly<D, K>,
+    name: &str,
+    dir: &Path,
+) -> Result<StateFiles> {
     let in_dir = |f| dir.join(run_folder::entry(f).file_name(&[name]));
     let files = StateFiles {
         discs: in_dir(File::VtkDiscs),
@@ -111,7 +209,7 @@ pub fn write_state(a: &Assembly, name: &str, dir: &Path) -> Result<StateFiles> {
     let f = disc_fields(a);
     run_folder::write_atomic(&files.discs, discs_vtu(a, &f).as_bytes())?;
     run_folder::write_atomic(&files.contacts, contacts_vtu(a, &f).as_bytes())?;
-    run_folder::write_atomic(&files.cell, cell_vtu(a).as_bytes())?;
+    run_folder::write_atomic(&files.cell, cell_vtu(&a.cell).as_bytes())?;
     Ok(files)
 }
 
@@ -120,6 +218,13 @@ pub fn write_state(a: &Assembly, name: &str, dir: &Path) -> Result<StateFiles> {
 pub fn write_checkpoint(checkpoint: &Path, name: &str, dir: &Path) -> Result<StateFiles> {
     let a =
         Assembly::load(checkpoint).with_context(|| format!("reading {}", checkpoint.display()))?;
+    write_state(&a, name, dir)
+}
+
+/// [`write_checkpoint`] of a 3D state.
+pub fn write_checkpoint3(checkpoint: &Path, name: &str, dir: &Path) -> Result<StateFiles> {
+    let a = dem_cell::SphereAssembly::open(checkpoint)
+        .with_context(|| format!("reading {}", checkpoint.display()))?;
     write_state(&a, name, dir)
 }
 
@@ -155,15 +260,6 @@ fn f(v: f64) -> String {
     format!("{v:e}")
 }
 
-fn vec3(v: Vec2) -> [String; 3] {
-    [f(v.x), f(v.y), "0".into()]
-}
-
-fn tensor9(m: &Mat2) -> [String; 9] {
-    let z = || "0".to_owned();
-    [f(m.xx), f(m.xy), z(), f(m.yx), f(m.yy), z(), z(), z(), z()]
-}
-
 fn header(points: usize, cells: usize) -> String {
     format!(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <UnstructuredGrid>\n    <Piece NumberOfPoints=\"{points}\" NumberOfCells=\"{cells}\">\n"
@@ -172,14 +268,14 @@ fn header(points: usize, cells: usize) -> String {
 
 const FOOTER: &str = "    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
 
-fn points(out: &mut String, pts: &[Vec2]) {
+fn points<D: VtkDim<K>, const K: usize>(out: &mut String, pts: &[D::Vec]) {
     out.push_str("      <Points>\n");
     array(
         out,
         "Float64",
         Some("Points"),
         3,
-        pts.iter().flat_map(|&p| vec3(p)),
+        pts.iter().flat_map(|&p| D::vec3(p)),
     );
     out.push_str("      </Points>\n");
 }
@@ -211,7 +307,7 @@ fn cells(out: &mut String, connectivity: &[usize], per_cell: usize, ty: u8) {
     out.push_str("      </Cells>\n");
 }
 
-fn discs_vtu(a: &Assembly, fl: &DiscFields) -> String {
+fn discs_vtu<D: VtkDim<K>, const K: usize>(a: &Assembly<D, K>, fl: &DiscFields<D>) -> String {
     let d = &a.state.discs;
     let n = d.len();
     let mut out = header(n, n);
@@ -242,29 +338,32 @@ fn discs_vtu(a: &Assembly, fl: &DiscFields) -> String {
         "Float64",
         Some("velocity"),
         3,
-        fl.vel.iter().flat_map(|&v| vec3(v)),
+        fl.vel.iter().flat_map(|&v| D::vec3(v)),
     );
     array(
         &mut out,
         "Float64",
         Some("fluctuation_velocity"),
         3,
-        d.vel.iter().flat_map(|&v| vec3(v)),
+        d.vel.iter().flat_map(|&v| D::vec3(v)),
     );
     array(
         &mut out,
         "Float64",
         Some("angular_velocity"),
-        1,
-        d.spin.iter().map(|&w| f(w)),
+        D::SPIN,
+        d.spin.iter().flat_map(|&w| D::spin(w)),
     );
-    array(
-        &mut out,
-        "Float64",
-        Some("angle"),
-        1,
-        d.angle.iter().map(|&w| f(w)),
-    );
+    let angles: Option<Vec<f64>> = d.angle.iter().map(|&a| D::angle(a)).collect();
+    if let Some(angles) = angles {
+        array(
+            &mut out,
+            "Float64",
+            Some("angle"),
+            1,
+            angles.iter().map(|&w| f(w)),
+        );
+    }
     array(
         &mut out,
         "Int32",
@@ -277,30 +376,30 @@ fn discs_vtu(a: &Assembly, fl: &DiscFields) -> String {
         "Float64",
         Some("force"),
         3,
-        d.force.iter().flat_map(|&v| vec3(v)),
+        d.force.iter().flat_map(|&v| D::vec3(v)),
     );
     array(
         &mut out,
         "Float64",
         Some("stress"),
         9,
-        fl.stress.iter().flat_map(tensor9),
+        fl.stress.iter().flat_map(D::tensor9),
     );
     array(
         &mut out,
         "Float64",
         Some("pressure"),
         1,
-        fl.stress.iter().map(|m| f(-0.5 * m.trace())),
+        fl.stress.iter().map(|m| f(D::pressure(m))),
     );
     out.push_str("      </PointData>\n");
-    points(&mut out, &fl.pos);
+    points::<D, K>(&mut out, &fl.pos);
     cells(&mut out, &(0..n).collect::<Vec<_>>(), 1, VERTEX);
     out.push_str(FOOTER);
     out
 }
 
-fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
+fn contacts_vtu<D: VtkDim<K>, const K: usize>(a: &Assembly<D, K>, fl: &DiscFields<D>) -> String {
     let d = &a.state.discs;
     let c = &a.state.contacts;
     let h = &a.cell.h;
@@ -344,22 +443,22 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
         &mut out,
         "Float64",
         Some("tangential_force"),
-        1,
-        active.iter().map(|&k| f(c.ft[k])),
+        D::SPRING,
+        active.iter().flat_map(|&k| D::spring(c.ft[k])),
     );
     array(
         &mut out,
         "Float64",
         Some("force"),
         3,
-        force.iter().flat_map(|&v| vec3(v)),
+        force.iter().flat_map(|&v| D::vec3(v)),
     );
     array(
         &mut out,
         "Float64",
         Some("branch"),
         3,
-        branch.iter().flat_map(|&v| vec3(v)),
+        branch.iter().flat_map(|&v| D::vec3(v)),
     );
     array(
         &mut out,
@@ -368,7 +467,7 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
         1,
         active
             .iter()
-            .map(|&k| u8::from(c.image()[k] != [0, 0]).to_string()),
+            .map(|&k| u8::from(c.image()[k] != D::Image::default()).to_string()),
     );
     if let Friction::Coulomb(mu) = a.state.params.law.friction {
         array(
@@ -378,32 +477,31 @@ fn contacts_vtu(a: &Assembly, fl: &DiscFields) -> String {
             1,
             active
                 .iter()
-                .map(|&k| f(c.ft[k].abs() / (mu * c.normal_force[k]))),
+                .map(|&k| f(c.ft[k].norm() / (mu * c.normal_force[k]))),
         );
     }
     out.push_str("      </CellData>\n");
-    points(&mut out, &pts);
+    points::<D, K>(&mut out, &pts);
     cells(&mut out, &(0..2 * m).collect::<Vec<_>>(), 2, LINE);
     out.push_str(FOOTER);
     out
 }
 
-fn cell_vtu(a: &Assembly) -> String {
-    let h = &a.cell.h;
-    let (ca, cb) = (h.column(0), h.column(1));
-    let corners = [Vec2::ZERO, ca, ca + cb, cb];
-    let mut out = header(4, 1);
+fn cell_vtu<D: VtkDim<K>, const K: usize>(cell: &Cell<D>) -> String {
+    let (corners, ty, measure) = D::corners(&cell.h);
+    let n = corners.len();
+    let mut out = header(n, 1);
     out.push_str("      <CellData>\n");
     array(
         &mut out,
         "Float64",
-        Some("area"),
+        Some(measure),
         1,
-        std::iter::once(f(a.cell.area())),
+        std::iter::once(f(cell.volume())),
     );
     out.push_str("      </CellData>\n");
-    points(&mut out, &corners);
-    cells(&mut out, &[0, 1, 2, 3], 4, QUAD);
+    points::<D, K>(&mut out, &corners);
+    cells(&mut out, &(0..n).collect::<Vec<_>>(), n, ty);
     out.push_str(FOOTER);
     out
 }
