@@ -160,8 +160,11 @@ fn the_list_of_scenes_counts_what_each_would_run() {
         let refs: Vec<&loading::StateRecord> = records.iter().collect();
         let runs = probe::probes::tasks(&scene, &refs).len();
         assert!(
-            line.contains(&format!(" {} discs, ", scene.packing.n))
-                && line.contains(&format!(" {runs} probe runs")),
+            line.contains(&format!(
+                " {} {}, ",
+                scene.packing.n,
+                if scene.is_3d() { "spheres" } else { "discs" }
+            )) && line.contains(&format!(" {runs} probe runs")),
             "{line}"
         );
     }

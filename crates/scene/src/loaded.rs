@@ -116,8 +116,9 @@ pub fn scene_list() -> Result<String> {
             .map(str::trim)
             .unwrap_or("");
         out.push_str(&format!(
-            "{name:<8} {} discs, {} directions, {} states, {} probe runs  {about}\n",
+            "{name:<9} {} {}, {} directions, {} states, {} probe runs  {about}\n",
             scene.packing.n,
+            if scene.is_3d() { "spheres" } else { "discs" },
             crate::directions::selected_indices(&scene).len(),
             states,
             states * crate::directions::runs_per_state(&scene),

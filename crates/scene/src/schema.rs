@@ -15,6 +15,10 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("default", include_str!("../../../data/scenes/default.toml")),
     ("paper", include_str!("../../../data/scenes/paper.toml")),
     ("quick3d", include_str!("../../../data/scenes/quick3d.toml")),
+    (
+        "default3d",
+        include_str!("../../../data/scenes/default3d.toml"),
+    ),
 ];
 
 /// Why a scene could not be used.
