@@ -129,6 +129,11 @@ struct BenchArgs {
     /// on the same packing (`benches/lammps/`).
     #[arg(long, value_name = "FILE")]
     lammps: Option<PathBuf>,
+    /// Also write the timed packing of spheres (`--dimension 3`) as a YADE
+    /// state file, to time YADE on the same packing
+    /// (`tools/yade/noncoax_probe3d.py state=FILE bench=STEPS`).
+    #[arg(long, value_name = "FILE")]
+    yade: Option<PathBuf>,
 }
 
 /// Another code's probe table for `fit --probes` (docs/import.md).
@@ -857,6 +862,9 @@ fn bench(args: &BenchArgs, threads: usize) -> Result<()> {
     if let Some(file) = &args.lammps {
         bench_lammps(args, file)?;
     }
+    if let Some(file) = &args.yade {
+        bench_yade(args, file)?;
+    }
     let m = if args.dimension == 3 {
         loading::bench::measure_in::<dem_core::Three, 6>(n, steps, threads, base, request)?
     } else {
@@ -903,6 +911,24 @@ fn bench_lammps(args: &BenchArgs, file: &Path) -> Result<()> {
         interchange::lammps::write(&loading::bench::packing(args.n, &dir)?, &title, density)?
     };
     run_folder::write_atomic(file, text.as_bytes())?;
+    eprintln!("wrote {}", file.display());
+    Ok(())
+}
+
+/// `noncoax bench --dimension 3 --yade FILE`: the benchmark packing of
+/// spheres as a YADE state file (no probe plan).
+fn bench_yade(args: &BenchArgs, file: &Path) -> Result<()> {
+    if args.dimension != 3 {
+        anyhow::bail!("--yade writes a packing of spheres: give --dimension 3");
+    }
+    let dir = loading::bench::cache_dir();
+    let a = loading::bench::packing_in::<dem_core::Three, 6>(args.n, &dir)?;
+    let title = format!(
+        "the benchmark packing of noncoax bench --dimension 3 --n {}",
+        args.n
+    );
+    let y = interchange::yade3d::state_file(&a, "bench", &title, Vec::new());
+    run_folder::write_atomic(file, serde_json::to_string(&y)?.as_bytes())?;
     eprintln!("wrote {}", file.display());
     Ok(())
 }

@@ -553,3 +553,50 @@ fn the_readme_s_results_are_the_committed_comparison() {
         );
     }
 }
+
+/// The `paper` study's wall time, wherever a page quotes it as "about N
+/// minutes" (or "min"), is the committed run's own: the sum of the stages
+/// in `data/results/paper/timings.json`, in whole minutes.
+#[test]
+fn the_paper_study_s_wall_time_is_its_timings_on_every_page() {
+    let t: serde_json::Map<String, serde_json::Value> = serde_json::from_str(
+        &std::fs::read_to_string(root().join("data/results/paper/timings.json")).unwrap(),
+    )
+    .unwrap();
+    for stage in ["prepare", "probe", "fit", "report"] {
+        assert!(t.contains_key(stage), "timings.json has no {stage}");
+    }
+    let seconds: f64 = t.values().filter_map(serde_json::Value::as_f64).sum();
+    let minutes = (seconds / 60.0).round() as u64;
+    let mut quoted = 0;
+    for page in [
+        "README.md",
+        "docs/paper-scale.md",
+        "docs/performance.md",
+        "docs/tutorial.md",
+        "docs/tradeoff.md",
+        "docs/cluster.md",
+    ] {
+        let text = std::fs::read_to_string(root().join(page)).unwrap();
+        for (at, _) in text.match_indices("about ") {
+            let rest = &text[at + "about ".len()..];
+            let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
+            let after = rest[digits.len()..].trim_start_matches('*');
+            if digits.is_empty() || !(after.starts_with(" min")) {
+                continue;
+            }
+            let before = &text[at.saturating_sub(300)..at];
+            if !before.contains("paper") {
+                continue;
+            }
+            let line = text[..at].lines().count() + 1;
+            assert_eq!(
+                digits.parse::<u64>().unwrap(),
+                minutes,
+                "{page}:{line} quotes about {digits} minutes for the paper study; its timings.json sums to {seconds:.0} s"
+            );
+            quoted += 1;
+        }
+    }
+    assert!(quoted >= 4, "{quoted} quotes found");
+}

@@ -371,6 +371,21 @@ fn probed_along_the_principal_frame(run: &RunDir, scene: &Scene) {
         let (got, voigt) = ((u.transpose() * cm * u)[0], (u.transpose() * bound * u)[0]);
         assert!(got > 0.98 * voigt, "component {i}: {got} against {voigt}");
     }
+    // The static solve of the same network (without the terms of the
+    // carried forces) is the twins' compliance within a few per cent, and
+    // exactly above the affine bound: its fluctuations only relax.
+    let st = c.static_elastic.as_ref().expect("a static tensor");
+    assert!(c.static_vs_twins.unwrap() < 0.05, "{c:?}");
+    let cs = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| st.compliance[i][j]);
+    assert!((cs - cs.transpose()).norm() < 1e-9 * cs.norm());
+    for i in 0..6 {
+        let u = nalgebra::SVector::<f64, 6>::from_fn(|j, _| f64::from(u8::from(i == j)));
+        let (got, voigt) = ((u.transpose() * cs * u)[0], (u.transpose() * bound * u)[0]);
+        assert!(
+            got >= voigt * (1.0 - 1e-9),
+            "static {i}: {got} against {voigt}"
+        );
+    }
     let text = std::fs::read_to_string(run.probe_csv("eta035")).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), probe::space::header().join(","));

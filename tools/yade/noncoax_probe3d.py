@@ -4,6 +4,7 @@ noncoax's procedure.
 
     yade -j 1 -n -x tools/yade/noncoax_probe3d.py state=FILE check=OUT.json
     yade -j 1 -n -x tools/yade/noncoax_probe3d.py state=FILE out=DIR [only=NAMES]
+    yade -j 1 -n -x tools/yade/noncoax_probe3d.py state=FILE bench=STEPS
 
 FILE is written by `noncoax export RUN STATE --format yade` of a run with
 `dimension = 3`. With check=, the script rebuilds the state and writes (and
@@ -13,7 +14,11 @@ ratio against the file's, and their largest relative differences.
 With out=, it runs the file's probe plan and writes one result file per
 probe run into DIR, in the format of RUN/probes/<state>/ (a probe whose
 file exists is skipped, so an interrupted set resumes);
-`only=d0000-total.json,d0000-elastic.json` limits the runs.
+`only=d0000-total.json,d0000-elastic.json` limits the runs. With bench=,
+it times STEPS steps of the rebuilt state with the file's friction, time
+step and damping and prints the particle-steps per second and the contacts
+per sphere (`noncoax bench --dimension 3 --yade FILE` writes the
+benchmark's packing; docs/performance.md).
 
 The rebuild:
 - spheres at the file's (unwrapped) positions, with its masses and inertias
@@ -53,11 +58,11 @@ from yade import *  # noqa: F401,F403 (YADE's own namespace: O, Matrix3, ...)
 from yade import utils
 
 SQ2 = math.sqrt(2.0)
-ARGS = dict(state='', out='', only='', check='')
+ARGS = dict(state='', out='', only='', check='', bench='')
 for a in sys.argv[1:]:
     k, _, v = a.partition('=')
     if k not in ARGS:
-        raise SystemExit('unknown argument %r: use state=, check= or out=, only=' % k)
+        raise SystemExit('unknown argument %r: use state=, check=, bench= or out=, only=' % k)
     ARGS[k] = v
 if not ARGS['state']:
     raise SystemExit('state=FILE is required (noncoax export RUN STATE --format yade)')
@@ -286,6 +291,16 @@ def probe(p):
                 unbalanced=unb, stress_error=servo.error), time.time() - t0
 
 
+if ARGS['bench']:
+    build(S['friction'], S['damping'])
+    steps = int(ARGS['bench'])
+    t0 = time.time()
+    O.run(steps, True)
+    wall = time.time() - t0
+    pairs = sum(1 for i in O.interactions if i.isReal and i.phys.normalForce.norm() > 0)
+    print(json.dumps(dict(n=N, steps=steps, wall_s=wall, particle_steps_per_s=N * steps / wall,
+                          contacts_per_particle=pairs / N)), flush=True)
+    sys.exit(0)
 if ARGS['check']:
     text = json.dumps(check(), indent=1)
     print(text, flush=True)
@@ -293,7 +308,7 @@ if ARGS['check']:
         f.write(text + '\n')
     sys.exit(0)
 if not ARGS['out']:
-    raise SystemExit('check=FILE or out=DIR is required')
+    raise SystemExit('check=FILE, bench=STEPS or out=DIR is required')
 os.makedirs(ARGS['out'], exist_ok=True)
 only = set(x for x in ARGS['only'].split(',') if x)
 todo = [p for p in S.get('probes', []) if (not only or p['file'] in only)]

@@ -22,7 +22,7 @@ pub use cell::{Cell, velocity_gradient};
 pub use dim::{CellDim, FabricShape, Stiffness, Tensor};
 pub use measure::{
     Mobilisation, Summary, affine_stiffness, love_weber, love_weber_in, mobilisation,
-    network_discs, summary,
+    network_discs, network_discs_with, summary,
 };
 pub use servo::{Control, Servo, ServoConfig, ServoStatus, Target};
 pub use stage::{Stage, StageOutcome, StopReason};

@@ -215,6 +215,13 @@ pub fn mobilisation<D: dem_core::Dim>(state: &State<D>) -> Option<Mobilisation> 
 /// with fewer (the rattlers). The result is the graph's 2-core, whatever
 /// the order of removal.
 pub fn network_discs(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
+    network_discs_with(n, pairs, 2)
+}
+
+/// [`network_discs`] with the particles of fewer than `min` contacts
+/// removed repeatedly (a sphere needs three sticking contacts to be held:
+/// with two it turns about the line through them).
+pub fn network_discs_with(n: usize, pairs: &[(usize, usize)], min: u32) -> Vec<bool> {
     let mut degree = vec![0u32; n];
     let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); n];
     for &(a, b) in pairs {
@@ -224,7 +231,7 @@ pub fn network_discs(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
         adjacent[b].push(a);
     }
     let mut kept = vec![true; n];
-    let mut stack: Vec<usize> = (0..n).filter(|&i| degree[i] < 2).collect();
+    let mut stack: Vec<usize> = (0..n).filter(|&i| degree[i] < min).collect();
     while let Some(i) = stack.pop() {
         if !kept[i] {
             continue;
@@ -233,7 +240,7 @@ pub fn network_discs(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
         for &j in &adjacent[i] {
             if kept[j] && j != i {
                 degree[j] -= 1;
-                if degree[j] < 2 {
+                if degree[j] < min {
                     stack.push(j);
                 }
             }

@@ -90,6 +90,17 @@ pub struct SpaceChecks {
     /// The elastic response of its twins (all six directions run with
     /// twins, every twin converged).
     pub elastic: Option<SpaceElastic>,
+    /// The static elastic tensor of its network (`statics::spheres`), or
+    /// why it has none.
+    #[serde(default)]
+    pub static_elastic: Option<statics::SphereElastic>,
+    /// Why the state has no static elastic tensor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_error: Option<String>,
+    /// `‖C_static − C_twins‖/‖C_twins‖` (Frobenius, Mandel), where both
+    /// exist.
+    #[serde(default)]
+    pub static_vs_twins: Option<f64>,
     /// `|dε(2Δσ)|/(2|dε(Δσ)|)`, 1 when first-order homogeneous.
     pub homogeneity_ratio: Option<f64>,
     /// Null-probe strain over the median probe strain.
@@ -256,6 +267,18 @@ pub fn elastic_of(rows: &[SpaceRow], basis: &StressBasis3) -> Option<SpaceElasti
     })
 }
 
+/// `‖a − b‖/‖b‖` (Frobenius).
+fn distance(a: &Mandel66, b: &Mandel66) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (ra, rb) in a.iter().zip(b) {
+        for (x, y) in ra.iter().zip(rb) {
+            num += (x - y) * (x - y);
+            den += y * y;
+        }
+    }
+    (num / den).sqrt()
+}
+
 /// Once every probe run of a 3D run is done: each probed state's table and
 /// checks, written to `RUN/checks.json`.
 pub fn gather(scene: &Scene, run: &RunDir) -> Result<Vec<SpaceChecks>, StageError> {
@@ -275,11 +298,21 @@ pub fn gather(scene: &Scene, run: &RunDir) -> Result<Vec<SpaceChecks>, StageErro
         let basic = basic_checks_in::<Three, 6>(scene, run, &rec.name, &table)?;
         let basis = crate::probes::probe_basis3(&Sym3::from_components(rec.sigma), scene)
             .map_err(|e| StageError::Scene(format!("state {}: {e}", rec.name)))?;
+        let elastic = elastic_of(&rows, &basis);
+        let a = dem_cell::SphereAssembly::open(&run.state(&rec.name))?;
+        let stat = statics::sphere_elastic_tensor(&a.state, &a.cell.h);
+        let static_vs_twins = match (&stat, &elastic) {
+            (Ok(s), Some(t)) => Some(distance(&s.compliance, &t.compliance)),
+            _ => None,
+        };
         all.push(SpaceChecks {
             state: rec.name.clone(),
             eta: rec.eta,
             lode: basis.b,
-            elastic: elastic_of(&rows, &basis),
+            elastic,
+            static_error: stat.as_ref().err().map(|e| e.to_string()),
+            static_elastic: stat.ok(),
+            static_vs_twins,
             homogeneity_ratio: basic.homogeneity_ratio,
             null_drift_ratio: basic.null_drift_ratio,
             n_probes: basic.n_probes,

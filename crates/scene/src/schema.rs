@@ -980,7 +980,7 @@ impl Scene {
             None
         } else if l.inertial_number > 1.01 * limit {
             Some(format!(
-                "loading.inertial_number = {} is faster than the quasi-static limit {limit:.1e} for {} discs: the stored states' plastic compliances come out low (by a quarter to a third at 1e-4 and 4,000 discs; docs/tradeoff.md, \"Loading rate\")",
+                "loading.inertial_number = {} is faster than the quasi-static limit {limit:.1e} for {} discs: the stored states' plastic compliances come out low (by about a fifth at 1e-4 and 4,000 discs; docs/tradeoff.md, \"Loading rate\")",
                 l.inertial_number, self.packing.n
             ))
         } else if l.fast_inertial_number > 1.01 * limit

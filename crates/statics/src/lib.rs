@@ -39,6 +39,7 @@
 mod increment;
 mod network;
 mod solve;
+pub mod spheres;
 mod update;
 
 // The networks of the integration tests, for the unit tests too.
@@ -50,6 +51,7 @@ mod builders;
 pub use increment::{BranchCounts, IncrementOptions, IncrementResponse, Outcome, stress_increment};
 pub use network::{Branch, Law, Link, Network, NetworkOptions};
 pub use solve::{ElasticTensor, Moduli, elastic_tensor, elastic_tensor_with};
+pub use spheres::{SphereElastic, sphere_elastic_tensor};
 
 use thiserror::Error;
 

@@ -310,7 +310,7 @@ pub(crate) fn dense_solve(size: usize, c: &[f64], b: &mut [Vec<f64>]) -> bool {
 /// A square sparse matrix from `(row, col, value)` entries, duplicates
 /// added up: sorted by column then row, so that the result does not depend
 /// on the order of the entries.
-fn compressed(
+pub(crate) fn compressed(
     n: usize,
     entries: impl Iterator<Item = (usize, usize, f64)>,
 ) -> SparseColMat<usize, f64> {
