@@ -353,7 +353,7 @@ enum SlurmCommand {
         submit: bool,
         /// One core's throughput for the predicted cost, particle-steps per
         /// second (the default is conservative: this machine's cores ran the
-        /// paper study's probe runs at 23 M each, docs/paper-scale.md).
+        /// paper study's probe runs at 13.9 M each, docs/paper-scale.md).
         #[arg(long, default_value_t = 12e6)]
         core_rate: f64,
         /// Steps of one probe run for the predicted cost, where the run holds

@@ -405,7 +405,7 @@ fn markdown(d: &RunData, t: &Sections<'_>) -> String {
     }
     let _ = writeln!(
         o,
-        "\n`noncoax export {} STATE --format csv|lammps|yade --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file, or the state with its contacts and probe plan for YADE (`docs/validation.md`).",
+        "\n`noncoax export {} STATE --format csv|lammps|yade|vtk --out FILE` writes a state's discs and cell as CSV or as a LAMMPS data file, the state with its contacts and probe plan for YADE (`docs/validation.md`), or its VTK files into the folder FILE.",
         run_label(run)
     );
     o

@@ -291,6 +291,55 @@ pub(crate) fn residual(
     worst
 }
 
+/// Solve the symmetric positive definite system `K·X = B` by a sparse
+/// Cholesky factorization: `K` the `n × n` matrix of the triplets `k`
+/// (both triangles, duplicates added up), `B` and `X` by rows of `M`
+/// columns. The solution and the largest relative residual
+/// `‖K·x_j − b_j‖/‖b_j‖` of its columns (NaN where one is NaN); `None`
+/// where `K` is not positive definite.
+pub(crate) fn cholesky_solve<const M: usize>(
+    n: usize,
+    k: &[(usize, usize, f64)],
+    b: &[[f64; M]],
+) -> Option<(Vec<[f64; M]>, f64)> {
+    let m = compressed(n, k.iter().copied());
+    let llt = m.sp_cholesky(Side::Lower).ok()?;
+    let bm = Mat::<f64>::from_fn(n, M, |i, j| b[i][j]);
+    let mut x = bm.clone();
+    llt.solve_in_place(x.as_mut());
+    let mut worst: f64 = 0.0;
+    for j in 0..M {
+        let mut r = bm.col(j).to_owned();
+        for &(i, c, v) in k {
+            r[i] -= v * x[(c, j)];
+        }
+        let bn = bm.col(j).norm_l2();
+        let rel = if bn > 0.0 {
+            r.norm_l2() / bn
+        } else {
+            r.norm_l2()
+        };
+        worst = if rel.is_nan() || worst.is_nan() {
+            f64::NAN
+        } else {
+            worst.max(rel)
+        };
+    }
+    Some((
+        (0..n).map(|i| std::array::from_fn(|j| x[(i, j)])).collect(),
+        worst,
+    ))
+}
+
+/// The inverse of a small dense matrix by LU with partial pivoting (not
+/// finite where it is singular).
+pub(crate) fn dense_inverse<const M: usize>(a: &[[f64; M]; M]) -> [[f64; M]; M] {
+    let m = Mat::<f64>::from_fn(M, M, |i, j| a[i][j]);
+    let mut inv = Mat::<f64>::identity(M, M);
+    m.partial_piv_lu().solve_in_place(inv.as_mut());
+    std::array::from_fn(|i| std::array::from_fn(|j| inv[(i, j)]))
+}
+
 /// Solve the dense square system `c·x = b` (row-major `c`) for the
 /// columns `b`, overwritten by the `x`, by LU with partial pivoting;
 /// `false` where an answer is not finite (`c` singular).
@@ -310,7 +359,7 @@ pub(crate) fn dense_solve(size: usize, c: &[f64], b: &mut [Vec<f64>]) -> bool {
 /// A square sparse matrix from `(row, col, value)` entries, duplicates
 /// added up: sorted by column then row, so that the result does not depend
 /// on the order of the entries.
-pub(crate) fn compressed(
+fn compressed(
     n: usize,
     entries: impl Iterator<Item = (usize, usize, f64)>,
 ) -> SparseColMat<usize, f64> {

@@ -26,10 +26,8 @@
 //! translation of the packing.
 
 use crate::StaticError;
-use crate::solve::compressed;
+use crate::solve::{cholesky_solve, dense_inverse};
 use dem_core::{Mat3, State, Three, Vec3};
-use faer::linalg::solvers::Solve;
-use faer::{Mat, Side};
 use plasticity::SQRT_2;
 use serde::{Deserialize, Serialize};
 
@@ -178,46 +176,20 @@ pub fn sphere_elastic_tensor(state: &State<Three>, h: &Mat3) -> Result<SphereEla
             }
         }
     }
-    let k = compressed(n_dof, k_uu.iter().copied());
-    let llt = k.sp_cholesky(Side::Lower).map_err(|e| {
-        StaticError::Unstable(format!(
-            "the network's stiffness is not positive definite ({e:?})"
-        ))
+    let rhs: Vec<[f64; 6]> = k_ue.iter().map(|r| r.map(|v| -v)).collect();
+    let (x, residual) = cholesky_solve(n_dof, &k_uu, &rhs).ok_or_else(|| {
+        StaticError::Unstable("the network's stiffness is not positive definite".to_owned())
     })?;
-    let b = Mat::<f64>::from_fn(n_dof, 6, |i, j| -k_ue[i][j]);
-    let mut x = b.clone();
-    llt.solve_in_place(x.as_mut());
-    let mut residual: f64 = 0.0;
-    for j in 0..6 {
-        let mut r = b.col(j).to_owned();
-        for &(i, col, v) in &k_uu {
-            r[i] -= v * x[(col, j)];
-        }
-        let bn = b.col(j).norm_l2();
-        let rel = if bn > 0.0 {
-            r.norm_l2() / bn
-        } else {
-            r.norm_l2()
-        };
-        residual = if rel.is_nan() {
-            f64::NAN
-        } else {
-            residual.max(rel)
-        };
-    }
     if residual.is_nan() || residual > 1e-8 {
         return Err(StaticError::Singular { residual });
     }
     let volume = h.det();
     let stiffness: [[f64; 6]; 6] = std::array::from_fn(|m| {
         std::array::from_fn(|e| {
-            (k_ee[m][e] + (0..n_dof).map(|i| k_ue[i][m] * x[(i, e)]).sum::<f64>()) / volume
+            (k_ee[m][e] + (0..n_dof).map(|i| k_ue[i][m] * x[i][e]).sum::<f64>()) / volume
         })
     });
-    let dm = Mat::<f64>::from_fn(6, 6, |i, j| stiffness[i][j]);
-    let mut inv = Mat::<f64>::identity(6, 6);
-    dm.partial_piv_lu().solve_in_place(inv.as_mut());
-    let compliance: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|j| inv[(i, j)]));
+    let compliance = dense_inverse(&stiffness);
     if compliance.iter().flatten().any(|v| !v.is_finite()) {
         return Err(StaticError::CondensedSingular { det: f64::NAN });
     }
