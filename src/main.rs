@@ -1003,7 +1003,9 @@ mod tests {
             assert!(text.contains(word), "{text}");
         }
         assert!(Cli::try_parse_from(["noncoax", "bench", "--request", "some"]).is_err());
-        assert!(Cli::try_parse_from(["noncoax", "export", "r", "iso", "--format", "vtk"]).is_err());
+        assert!(
+            Cli::try_parse_from(["noncoax", "export", "r", "iso", "--format", "paraview"]).is_err()
+        );
         let cli =
             Cli::try_parse_from(["noncoax", "export", "r", "iso", "--format", "lammps"]).unwrap();
         assert!(matches!(
