@@ -89,7 +89,7 @@ fn the_listing_of_every_scene_reads_back_to_the_same_scene_and_fit_options() {
         assert_eq!(scene, loaded.scene, "{name}");
         // Every key of the table is printed, after its comment.
         for k in KEYS {
-            if k.path == "loading.lode" && !loaded.scene.is_3d() {
+            if scene::SPACE_ONLY.contains(&k.path) && !loaded.scene.is_3d() {
                 // A key of 3D scenes only.
                 continue;
             }

@@ -132,11 +132,14 @@ fn a_killed_3d_preparation_resumes_to_the_same_states_on_any_thread_count() {
 }
 
 #[test]
-fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
+fn a_3d_study_prepares_probes_fits_and_reports() {
     let tmp = tempfile::tempdir().unwrap();
     let mut scene = small();
     scene.packing.n = 120;
     scene.loading.stored_ratios = vec![0.35];
+    // The coarsest set: the six axes of the frame and −d̂, −ŝ, −ŵ.
+    scene.probes.coaxial_spacing = Some(90.0);
+    scene.probes.shear_spacing = Some(90.0);
     let file = write_scene(tmp.path(), &scene);
     let out = Command::new(env!("CARGO_BIN_EXE_noncoax"))
         .args(["study", file.to_str().unwrap(), "--out"])
@@ -149,12 +152,9 @@ fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(out.status.success(), "{said}");
-    assert!(
-        said.contains("dimension = 3: the states are prepared and probed"),
-        "{said}"
-    );
     assert!(tmp.path().join("run/states/eta035.bin").exists());
     probed_along_the_principal_frame(&RunDir::new(tmp.path().join("run")), &scene);
+    fitted_and_reported(&RunDir::new(tmp.path().join("run")));
     // A disc assembly is not read from a sphere state.
     let e = dem_cell::Assembly::load(&tmp.path().join("run/states/eta035.bin")).unwrap_err();
     assert!(e.to_string().contains("noncoax/assembly3d"), "{e}");
@@ -183,7 +183,7 @@ fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
     // Its probe plan: every direction with its twin, each target of the
     // probe size and the shears orthogonal to the stress.
     let twins = y.probes.iter().filter(|p| p.friction.is_none()).count();
-    assert_eq!(twins, 6);
+    assert_eq!(twins, 9);
     for p in y
         .probes
         .iter()
@@ -194,7 +194,7 @@ fn a_3d_study_prepares_and_probes_and_says_the_fit_is_the_planes() {
             Sym3::from_components(p.sigma0),
         );
         assert!((t.norm() / (scene.probes.size * record.p) - 1.0).abs() < 1e-3);
-        if p.task.direction >= 3 {
+        if p.task.direction >= 6 {
             assert!(t.ddot(&sigma).abs() < 1e-9 * t.norm() * sigma.norm());
         }
     }
@@ -347,15 +347,15 @@ fn lammps_file_keeps_every_contact(run: &RunDir, tmp: &std::path::Path) {
     assert!(checked > 100);
 }
 
-/// The probes of a 3D state: six directions along its principal frame, each
-/// with its twin; the twins' compliance symmetric and above the affine
+/// The probes of a 3D state: nine directions along the axes of its
+/// principal frame, each with its twin; the twins' compliance symmetric and above the affine
 /// (Voigt) bound of the contact network, the plastic strain of each total
 /// run the difference of the two, the table written.
 fn probed_along_the_principal_frame(run: &RunDir, scene: &Scene) {
     let checks: Vec<probe::space::SpaceChecks> = read_json(&run.checks_json()).unwrap();
     assert_eq!(checks.len(), 1);
     let c = &checks[0];
-    assert_eq!((c.n_probes, c.n_converged), (6, 6), "{c:?}");
+    assert_eq!((c.n_probes, c.n_converged), (9, 9), "{c:?}");
     assert!((c.lode - 0.5).abs() < 5e-3, "{c:?}");
     let e = c.elastic.as_ref().expect("six converged twins");
     assert!(e.asymmetry < 0.05, "{e:?}");
@@ -390,7 +390,7 @@ fn probed_along_the_principal_frame(run: &RunDir, scene: &Scene) {
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), probe::space::header().join(","));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 9);
     let col = |name: &str| {
         probe::space::header()
             .iter()
@@ -408,5 +408,37 @@ fn probed_along_the_principal_frame(run: &RunDir, scene: &Scene) {
             assert!((t - el - p).abs() <= 1e-12 * t.abs().max(1e-12));
         }
     }
-    assert_eq!(scene::directions::runs_per_state(scene), 17);
+    assert_eq!(scene::directions::runs_per_state(scene), 23);
+}
+
+/// The fit of a 3D run: the rule of its state, whose prediction of its own
+/// probes is better than a coaxial rule's, the models side by side and a
+/// report that shows them.
+fn fitted_and_reported(run: &RunDir) {
+    let fits: Vec<calib::space::SpaceFitRow> = read_json(&run.fits_json()).unwrap();
+    assert_eq!(fits.len(), 1);
+    let f = &fits[0];
+    assert_eq!((f.state.as_str(), f.n), ("eta035", 9));
+    let k1 = f.rule.mechanisms[0].k;
+    assert!(k1 > 0.0 && k1.is_finite(), "{f:?}");
+    let models: Vec<baselines::space::SpaceBaselineRow> = read_json(&run.baselines_json()).unwrap();
+    assert_eq!(models.len(), 4);
+    let in_sample = |m: &str| {
+        models
+            .iter()
+            .find(|r| r.model == m)
+            .and_then(|r| r.score)
+            .and_then(|s| s.rms_all)
+            .unwrap()
+    };
+    assert!(
+        in_sample("non_coaxial") < in_sample("coaxial"),
+        "{models:?}"
+    );
+    let md = std::fs::read_to_string(run.report_md()).unwrap();
+    assert!(
+        md.contains("## The flow rule") && md.contains("| eta035 | non_coaxial |"),
+        "{md}"
+    );
+    assert!(run.root().join("report.html").exists());
 }

@@ -20,6 +20,10 @@
 //!   a state into [`BaselineRow`]s (`baselines.json`), in sample and out of
 //!   sample.
 //!
+//! - [`space`]: the same comparison at a 3D state (the rule with one and
+//!   with two coaxial mechanisms, coaxial plasticity, Tsutsumi &
+//!   Hashiguchi), [`space::compare_space`].
+//!
 //! It depends on `plasticity` (tensors, the [`FlowRule`] trait the rules
 //! implement) and `calib` (probe sets and the least-squares fits: the
 //! constrained forms of the rule and the slope through the origin), with
@@ -29,6 +33,7 @@
 mod coaxial;
 mod double_shearing;
 mod hashiguchi;
+pub mod space;
 
 pub use coaxial::CoaxialRule;
 pub use double_shearing::{DoubleShearing, principal_sides};

@@ -226,10 +226,10 @@ fn norm<const N: usize>(a: &[f64; N]) -> f64 {
 pub(crate) struct Run<const N: usize> {
     pub(crate) g: [f64; N],
     pub(crate) objective: f64,
-    condition: f64,
+    pub(crate) condition: f64,
     pub(crate) iterations: usize,
     pub(crate) status: HingeStatus,
-    mask: Vec<bool>,
+    pub(crate) mask: Vec<bool>,
     residuals: Vec<f64>,
 }
 
@@ -302,7 +302,7 @@ pub(crate) fn starts<const N: usize>(
     Ok(out)
 }
 
-fn hinge<const N: usize>(
+pub(crate) fn hinge<const N: usize>(
     x: &[[f64; N]],
     y: &[f64],
     max_iterations: usize,
@@ -325,6 +325,21 @@ fn hinge<const N: usize>(
         needed: N,
     })?;
     finish(best, x, y)
+}
+
+/// The descent of [`hinge`] from `start` alone (no other start), for a
+/// refit near a known minimum.
+pub(crate) fn hinge_from<const N: usize>(
+    x: &[[f64; N]],
+    y: &[f64],
+    max_iterations: usize,
+    start: [f64; N],
+) -> Result<Run<N>, FitError> {
+    let run = iterate(x, y, start, max_iterations).map_err(|zone| FitError::NoLoadingProbes {
+        loading: zone,
+        needed: N,
+    })?;
+    finish(run, x, y)
 }
 
 /// Refuses `g = 0` and fills in the residuals.

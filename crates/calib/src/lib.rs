@@ -24,6 +24,9 @@
 //!   squares), [`fit_hinge`] (`g = K1·M̂1`, hinge regression with the loading
 //!   zone found by the fit, ending with an exact search over loading zones), [`fit_slope`] (`K2`), [`fit_linear`] (constant
 //!   compliance, also the engine's elastic-linearity check).
+//! - [`space`]: the same for a 3D state, [`space::fit_space_rule`] with a
+//!   [`space::SpaceForm`] (one or two coaxial mechanisms, the non-coaxial
+//!   moduli of the three principal planes) and its bootstrap.
 //! - [`synthetic`]: probe sets generated from known parameters.
 //!
 //! Every degenerate input is a [`FitError`] naming what is wrong (too few
@@ -38,6 +41,7 @@ mod hinge;
 mod lstsq;
 mod probe;
 mod row;
+pub mod space;
 mod state;
 pub mod synthetic;
 

@@ -172,6 +172,34 @@ pub(crate) fn principal_axis(
     }))
 }
 
+/// A principal axis in `N` dimensions: the unit direction (sign arbitrary)
+/// and the singular values of the data matrix, largest first.
+pub(crate) type AxisN<const N: usize> = ([f64; N], [f64; N]);
+
+/// The principal axis of `points` in `N` dimensions, or `None` where all
+/// points are zero.
+pub(crate) fn principal_axis_n<const N: usize>(
+    fit: &'static str,
+    points: &[[f64; N]],
+) -> Result<Option<AxisN<N>>, FitError> {
+    let n = points.len();
+    if n == 0 || points.iter().all(|p| p.iter().all(|&v| v == 0.0)) {
+        return Ok(None);
+    }
+    // Zero rows pad a set of fewer points than dimensions: they change
+    // neither the right singular vectors nor the singular values.
+    let rows = n.max(N);
+    let data = Mat::from_fn(rows, N, |i, j| if i < n { points[i][j] } else { 0.0 });
+    let svd = data
+        .thin_svd()
+        .map_err(|_| FitError::NoConvergence { fit })?;
+    let (s, v) = (svd.S(), svd.V());
+    let mut direction: [f64; N] = std::array::from_fn(|i| v[(i, 0)]);
+    let r = direction.iter().map(|x| x * x).sum::<f64>().sqrt();
+    direction = direction.map(|x| x / r);
+    Ok(Some((direction, std::array::from_fn(|j| s[j]))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,3 +7,4 @@ mod footprint;
 mod hinge;
 mod recovery;
 mod rows;
+mod space;

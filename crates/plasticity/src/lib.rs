@@ -27,6 +27,9 @@
 //! - [`flow`]: the [`FlowRule`] trait, [`Compliance`], the general
 //!   [`MultiMechanism`] rule and the calibrated [`NonCoaxialRule`]
 //!   `dε_p = K1·N̂1·<M̂1:dσ> + K2·dσ_q`.
+//! - [`flow3`]: the rule in three dimensions, [`SpaceRule`]: coaxial
+//!   mechanisms on the principal frame and a 3×3 non-coaxial modulus over
+//!   the principal planes.
 //! - [`material`]: the rule as a material model, [`ElastoPlastic`] (an
 //!   [`ElasticCompliance`] plus the rule), driven by stress increments or by
 //!   strain increments (the stress increment, its [`Zone`] and the
@@ -35,7 +38,8 @@
 //! - [`path`]: a material model integrated along a stress path, with the
 //!   parameters of one state or interpolated in `η` between states
 //!   ([`path::EtaTable`]).
-//! - [`directions`]: the stress-probe direction set on `(d̂, ŝ, q̂)`.
+//! - [`directions`]: the stress-probe direction sets, on `(d̂, ŝ, q̂)` in
+//!   the plane and on the principal frame in space ([`SpaceDesign`]).
 //! - [`docs`]: the modelling choices (isotropic states, the compliance of a
 //!   piecewise-linear rule, increments with `dσ_q < 0`).
 //!
@@ -64,6 +68,7 @@ pub mod basis3;
 pub mod directions;
 pub mod docs;
 pub mod flow;
+pub mod flow3;
 pub mod material;
 pub mod path;
 pub mod tensor;
@@ -71,11 +76,14 @@ pub mod tensor3;
 
 pub use basis::{BasisError, Components, ISOTROPY_THRESHOLD, StressBasis};
 pub use basis3::{COINCIDENCE_THRESHOLD, Components3, Plane, StressBasis3};
-pub use directions::{ProbeDirection, probe_directions};
+pub use directions::{
+    ProbeDirection, SpaceDesign, SpaceDirection, coaxial_sphere, probe_directions, space_directions,
+};
 pub use flow::{
     Compliance, FlowError, FlowRule, Mechanism, MechanismKind, MultiMechanism, NonCoaxialRule,
     QBranch, Stiffness,
 };
+pub use flow3::{SpaceMechanism, SpaceRule};
 pub use material::{
     Candidate, ElasticCompliance, ElastoPlastic, MaterialError, SINGULAR_CONDITION,
     StrainIncrement, StressUpdate, Zone,

@@ -264,17 +264,11 @@ impl Probed<6> for Three {
     }
     fn increment(scene: &Scene, sigma0: &Sym3, index: usize, size: f64) -> Result<Sym3, String> {
         let basis = probe_basis3(sigma0, scene).map_err(|e| e.to_string())?;
-        let unit = match index {
-            0..3 => basis.coaxial[index],
-            3..6 => basis.shears[index - 3],
-            _ => {
-                return Err(format!(
-                    "direction {index} not in the set of {}",
-                    directions::SPACE.len()
-                ));
-            }
-        };
-        Ok(Sym3::from_mandel(unit * size))
+        let all = directions::space(scene);
+        let dir = all
+            .get(index)
+            .ok_or_else(|| format!("direction {index} not in the set of {}", all.len()))?;
+        Ok(dir.increment(&basis, size))
     }
 }
 

@@ -2,12 +2,13 @@
 //! each state, `RUN/probes/<state>.csv`, and its checks with the elastic
 //! compliance of its twins, `RUN/checks.json`.
 //!
-//! A 3D state is probed along the six unit tensors of its principal frame
-//! (`scene::directions::SPACE`): `d̂`, `ŝ`, `ŵ` and the shears `q̂₂₃`, `q̂₁₃`,
-//! `q̂₁₂`. Six independent directions determine a linear response: the six
-//! elastic twins give the state's 6×6 elastic compliance exactly, `C` with
-//! `dε_e = C·dσ` on Mandel vectors, and the plastic strain of each total
-//! run is its strain less its twin's.
+//! A 3D state is probed along the directions of its scene's set
+//! (`scene::directions::space`): its coaxial sphere and the directions
+//! leaning from it towards each principal plane's shear. The elastic twins
+//! give the state's 6×6 elastic compliance, `C` with `dε_e = C·dσ` on
+//! Mandel vectors (least squares over the twins; exact for six independent
+//! directions), and the plastic strain of each total run is its strain
+//! less its twin's.
 
 use crate::probes::{
     Checks, Kind, ProbeResult, RowCheck, Task, Twin, basic_checks_in, read_result_of,
@@ -33,8 +34,10 @@ pub type Mandel66 = [[f64; 6]; 6];
 /// runs, as tensor components and on the state's principal frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpaceRow {
-    /// Direction index in [`directions::SPACE`].
+    /// Direction index in the scene's set ([`directions::space`]).
     pub index: usize,
+    /// Its group: `coaxial`, or the shear it leans towards.
+    pub group: &'static str,
     /// Target `dσ`.
     pub target: [f64; 6],
     /// Achieved `dσ` of the total run.
@@ -132,6 +135,7 @@ pub fn gather_state(
         let c = basis.components(&Sym3::from_components(*a));
         [c.d, c.s, c.w, c.q[0], c.q[1], c.q[2]]
     };
+    let set = directions::space(scene);
     let mut rows = Vec::new();
     for index in directions::selected_indices(scene) {
         let task = |twin| Task {
@@ -150,6 +154,7 @@ pub fn gather_state(
         let deps_p = deps_e.map(|de| std::array::from_fn(|k| t.deps[k] - de[k]));
         rows.push(SpaceRow {
             index,
+            group: set[index].group(),
             target: t.target,
             dsigma: t.dsigma,
             deps: t.deps,
@@ -197,7 +202,7 @@ fn write_table(path: &std::path::Path, rows: &[SpaceRow]) -> Result<(), FolderEr
     };
     let opt = |v: Option<String>| v.unwrap_or_default();
     for r in rows {
-        let mut rec = vec![r.index.to_string(), directions::SPACE[r.index].to_owned()];
+        let mut rec = vec![r.index.to_string(), r.group.to_owned()];
         for v in [
             Some(r.target),
             Some(r.dsigma),
@@ -345,4 +350,89 @@ impl From<&SpaceChecks> for Checks {
             ramp_crossings: None,
         }
     }
+}
+
+/// A row of a 3D probe table as a fit reads it: the direction, its
+/// achieved stress increment and plastic strain on the state's principal
+/// frame, and whether both of its runs converged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpaceTableRow {
+    /// Direction index.
+    pub index: usize,
+    /// Its group (`coaxial`, `q23`, `q13`, `q12`).
+    pub group: String,
+    /// `dσ` on `(d̂, ŝ, ŵ, q̂₂₃, q̂₁₃, q̂₁₂)`.
+    pub dsigma: [f64; 6],
+    /// `dε_p` on the same frame (none without twins).
+    pub deps_p: Option<[f64; 6]>,
+    /// Both runs converged.
+    pub converged: bool,
+}
+
+/// The rows of the 3D probe table `RUN/probes/<state>.csv`; an error naming
+/// the file, line and column of a missing or unreadable cell.
+pub fn read_table(run: &RunDir, state: &str) -> Result<Vec<SpaceTableRow>, FolderError> {
+    let path = run.require(run_folder::File::ProbeTable, &[state])?;
+    let bad = |detail: String| FolderError::Format {
+        path: path.clone(),
+        detail,
+    };
+    let mut r = csv::Reader::from_path(&path).map_err(|e| bad(e.to_string()))?;
+    let head: Vec<String> = r
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let col = |name: &str| {
+        head.iter()
+            .position(|h| h == name)
+            .ok_or_else(|| bad(format!("no column {name}")))
+    };
+    let frame = |part: &str| -> Result<[usize; 6], FolderError> {
+        let mut out = [0; 6];
+        for (k, c) in directions::SPACE.iter().enumerate() {
+            out[k] = col(&format!("{part}_{c}"))?;
+        }
+        Ok(out)
+    };
+    let (ds, dp) = (frame("dsig")?, frame("deps_p")?);
+    let (index, group, conv, conv_e) = (
+        col("index")?,
+        col("direction")?,
+        col("converged")?,
+        col("converged_elastic")?,
+    );
+    let mut rows = Vec::new();
+    for (line, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| bad(e.to_string()))?;
+        let at = |c: usize| bad(format!("line {}, column {}", line + 2, head[c]));
+        let num = |c: usize| rec[c].parse::<f64>().map_err(|_| at(c));
+        let six = |cols: [usize; 6]| -> Result<[f64; 6], FolderError> {
+            let mut out = [0.0; 6];
+            for (k, &c) in cols.iter().enumerate() {
+                out[k] = num(c)?;
+            }
+            Ok(out)
+        };
+        let deps_p = if rec[dp[0]].is_empty() {
+            None
+        } else {
+            Some(six(dp)?)
+        };
+        let flag = |c: usize| match &rec[c] {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            "" => Ok(true),
+            _ => Err(at(c)),
+        };
+        rows.push(SpaceTableRow {
+            index: rec[index].parse().map_err(|_| at(index))?,
+            group: rec[group].to_owned(),
+            dsigma: six(ds)?,
+            deps_p,
+            converged: flag(conv)? && flag(conv_e)?,
+        });
+    }
+    Ok(rows)
 }

@@ -26,6 +26,7 @@ pub mod figures;
 pub mod html;
 pub mod plot;
 pub mod rotation;
+pub mod space;
 pub mod sweep;
 pub mod tables;
 
@@ -60,6 +61,9 @@ pub fn make_dir(path: &Path) -> Result<()> {
 /// Build the report of `run` from its files; records its wall time in
 /// `RUN/timings.json` under `report`.
 pub fn report(run: &RunDir) -> Result<Report> {
+    if scene::run_scene(run)?.scene.is_3d() {
+        return space::report(run);
+    }
     let start = Instant::now();
     let d = RunData::load(run)?;
     let (fig_dir, tab_dir, vtk_dir) = (run.figures_dir(), run.tables_dir(), run.vtk_dir());

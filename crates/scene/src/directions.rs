@@ -1,22 +1,28 @@
 //! The probe directions a scene asks for.
 //!
 //! In the plane the set is rings of directions on the unit sphere of
-//! `(d̂, ŝ, q̂)` ([`all`]); in space it is the six unit tensors of the state's
-//! principal frame ([`SPACE`]). Either way a direction is an index into the
+//! `(d̂, ŝ, q̂)` ([`all`]); in space, the coaxial sphere of the state's
+//! principal frame and the directions leaning from it towards each
+//! principal plane's shear ([`space`]). Either way a direction is an index into the
 //! whole set, and the selection of a subset, the doubled directions and the
 //! count of runs are the same for both ([`selected_indices`],
 //! [`homogeneity_indices`], [`runs_per_state`]).
 
 use crate::Scene;
 use crate::schema::Probes;
-use plasticity::{ProbeDirection, probe_directions};
+use plasticity::{ProbeDirection, SpaceDirection, probe_directions, space_directions};
 
-/// The probe set of a 3D state, in this order: the unit tensors of its
-/// principal frame, `d̂`, `ŝ`, `ŵ` (coaxial: isotropic, deviatoric, Lode)
-/// and `q̂₂₃`, `q̂₁₃`, `q̂₁₂` (non-coaxial: the shears of the principal
-/// planes). Six independent directions: with their elastic twins they give
-/// the state's 6×6 elastic compliance, and their total runs its tangent.
+/// The unit tensors of a 3D state's principal frame, the axes its probe
+/// tables give components on, in this order: `d̂`, `ŝ`, `ŵ` (coaxial:
+/// isotropic, deviatoric, Lode) and `q̂₂₃`, `q̂₁₃`, `q̂₁₂` (non-coaxial: the
+/// shears of the principal planes).
 pub const SPACE: [&str; 6] = ["d", "s", "w", "q23", "q13", "q12"];
+
+/// The whole direction set of a 3D scene (before any subset is taken), on
+/// the principal frame of each state (`plasticity::SpaceDesign`).
+pub fn space(scene: &Scene) -> Vec<SpaceDirection> {
+    space_directions(&scene.space_design())
+}
 
 /// The whole direction set of a plane scene (before any subset is taken).
 pub fn all(p: &Probes) -> Vec<ProbeDirection> {
@@ -31,7 +37,7 @@ pub fn count(p: &Probes) -> usize {
 /// Size of the whole direction set of `scene`, in its dimension.
 pub fn size(scene: &Scene) -> usize {
     if scene.is_3d() {
-        SPACE.len()
+        space(scene).len()
     } else {
         count(&scene.probes)
     }

@@ -494,6 +494,20 @@ pub const KEYS: &[Key] = &[
         "",
         Rule("indices of the direction set"),
     ),
+    key(
+        "probes.coaxial_spacing",
+        "3D: spacing of the directions on the unit sphere of the coaxial stress increments `(d̂, ŝ, ŵ)` (90: the six axes `±d̂, ±ŝ, ±ŵ`; 30, the default: 46 directions)",
+        "degrees",
+        Between(1.0, 90.0),
+    )
+    .and("and only with `dimension = 3`"),
+    key(
+        "probes.shear_spacing",
+        "3D: spacing of the directions leaning from the coaxial sphere towards each principal plane's shear `q̂ₖ`, with `dσ:q̂ₖ > 0` (90: the three poles `q̂ₖ` alone; 45, the default: 9 directions a plane)",
+        "degrees",
+        Between(1.0, 90.0),
+    )
+    .and("and only with `dimension = 3`"),
     // [report]
     key(
         "report.figures",
@@ -1306,13 +1320,15 @@ mod tests {
             // The Lode parameter is listed with its value where the scene
             // leaves it unset.
             again.loading.lode = scene.loading.lode;
+            again.probes.coaxial_spacing = scene.probes.coaxial_spacing;
+            again.probes.shear_spacing = scene.probes.shear_spacing;
             assert_eq!(again, scene, "{name}");
             // Every key of the table is printed after its comment (the
             // Lode parameter in 3D scenes only).
             for k in KEYS
                 .iter()
                 .filter(|k| !k.path.starts_with("fit."))
-                .filter(|k| scene.is_3d() || k.path != "loading.lode")
+                .filter(|k| scene.is_3d() || !crate::schema::SPACE_ONLY.contains(&k.path))
             {
                 let line = format!("\n{} = ", k.split().1);
                 let at = text

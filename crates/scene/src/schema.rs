@@ -569,6 +569,16 @@ pub struct Probes {
     pub states: Vec<String>,
     /// Probe only these direction indices; empty for all.
     pub directions: Vec<usize>,
+    /// Spacing in degrees of the directions on the coaxial sphere of a 3D
+    /// state (`plasticity::SpaceDesign`); only for `dimension = 3`, where
+    /// it is [`DEFAULT_COAXIAL_SPACING`] unless set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coaxial_spacing: Option<f64>,
+    /// Spacing in degrees of the directions leaning towards each principal
+    /// plane's shear of a 3D state; only for `dimension = 3`, where it is
+    /// [`DEFAULT_SHEAR_SPACING`] unless set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shear_spacing: Option<f64>,
 }
 
 /// The fastest loading rate (inertial number) whose stored states give K1,
@@ -717,6 +727,23 @@ mod defaults {
 /// states is unique.
 pub const DEFAULT_LODE: f64 = 0.5;
 
+/// The keys a scene takes only with `dimension = 3` (a 2D scene that sets
+/// one is refused), each written to a run's `scene.toml` only in 3D.
+pub const SPACE_ONLY: [&str; 3] = [
+    "loading.lode",
+    "probes.coaxial_spacing",
+    "probes.shear_spacing",
+];
+
+/// The spacing in degrees of a 3D state's directions on its coaxial sphere
+/// where a 3D scene does not set `probes.coaxial_spacing`.
+pub const DEFAULT_COAXIAL_SPACING: f64 = 30.0;
+
+/// The spacing in degrees of a 3D state's directions towards each
+/// principal plane's shear where a 3D scene does not set
+/// `probes.shear_spacing`.
+pub const DEFAULT_SHEAR_SPACING: f64 = 45.0;
+
 impl Default for Packing {
     fn default() -> Self {
         Packing {
@@ -861,6 +888,8 @@ impl Default for Probes {
             homogeneity_directions: 4,
             states: Vec::new(),
             directions: Vec::new(),
+            coaxial_spacing: None,
+            shear_spacing: None,
         }
     }
 }
@@ -932,6 +961,17 @@ impl Scene {
         if self.is_3d() {
             if let Some(toml::Value::Table(l)) = table.get_mut("loading") {
                 l.insert("lode".into(), toml::Value::Float(self.lode()));
+            }
+            if let Some(toml::Value::Table(p)) = table.get_mut("probes") {
+                let d = self.space_design();
+                p.insert(
+                    "coaxial_spacing".into(),
+                    toml::Value::Float(d.coaxial_spacing_deg),
+                );
+                p.insert(
+                    "shear_spacing".into(),
+                    toml::Value::Float(d.shear_spacing_deg),
+                );
             }
         }
         table
@@ -1021,6 +1061,18 @@ impl Scene {
     /// The Lode parameter of a 3D loading.
     pub fn lode(&self) -> f64 {
         self.loading.lode.unwrap_or(DEFAULT_LODE)
+    }
+
+    /// The probe directions of a 3D state: the scene's spacings, or the
+    /// defaults.
+    pub fn space_design(&self) -> plasticity::SpaceDesign {
+        plasticity::SpaceDesign {
+            coaxial_spacing_deg: self
+                .probes
+                .coaxial_spacing
+                .unwrap_or(DEFAULT_COAXIAL_SPACING),
+            shear_spacing_deg: self.probes.shear_spacing.unwrap_or(DEFAULT_SHEAR_SPACING),
+        }
     }
 
     /// Strain rate of an inertial number `I` at the confining pressure:
@@ -1190,6 +1242,17 @@ impl Scene {
                 "loading.lode",
                 "applies only to a 3D loading (dimension = 3)".to_owned(),
             ));
+        }
+        for (field, v) in [
+            ("probes.coaxial_spacing", self.probes.coaxial_spacing),
+            ("probes.shear_spacing", self.probes.shear_spacing),
+        ] {
+            if self.dimension == 2 && v.is_some() {
+                return Err(bad(
+                    field,
+                    "applies only to the probes of a 3D state (dimension = 3); the plane's are `probes.rings` and `probes.per_ring`".to_owned(),
+                ));
+            }
         }
         // η = q/p is below 1 in the plane (η = sin φ_mob) and below 3 in
         // space (q = sqrt(3/2·s:s)).

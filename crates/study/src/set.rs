@@ -325,15 +325,12 @@ pub fn report(set: &RunSet) -> Result<Report> {
 /// twins, the rotation with `rotation.enabled`; never the stages outside a
 /// study ([`Stage::STUDY`]).
 pub fn asked(stage: Stage, scene: &Scene, report: bool) -> bool {
-    // A 3D study prepares and probes its states; the later stages are the
-    // plane's.
-    let plane = !scene.is_3d();
     match stage {
         Stage::Prepare => true,
         Stage::Probe => scene.has_probes(),
-        Stage::Fit => plane && scene.has_fits(),
-        Stage::Rotate => plane && scene.rotation.enabled,
-        Stage::Report => plane && report,
+        Stage::Fit => scene.has_fits(),
+        Stage::Rotate => scene.rotation.enabled,
+        Stage::Report => report,
         Stage::Export | Stage::Import | Stage::JobArray => false,
     }
 }
@@ -344,9 +341,6 @@ fn skipped(stage: Stage, scene: &Scene) -> Option<&'static str> {
         Stage::Probe => {
             Some("loading.curve_only = true: no probes or fits; the report holds the loading curve")
         }
-        Stage::Fit if scene.is_3d() && scene.has_probes() => Some(
-            "dimension = 3: the states are prepared and probed along the six unit tensors of their principal frames (RUN/probes/, the twins' elastic compliance in RUN/checks.json); the fit and the report are the plane's only in this version",
-        ),
         Stage::Fit if scene.has_probes() => Some(
             "probes.elastic_twin = false: plastic strains unknown, no fits; the probe tables hold the total response",
         ),

@@ -245,6 +245,10 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
         );
     }
     let _time = StageTimer::new(run, Stage::Fit);
+    if scene.is_3d() {
+        fit_space(run, &scene, &fit)?;
+        return Ok((Vec::new(), Vec::new()));
+    }
     let records = loading::stored_states(run)?;
     // A folder made from another code's probe table fits every state it
     // records; ours, the states the scene probes.
@@ -308,4 +312,73 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
         bail!("no state could be fitted: {}", why.join("; "));
     }
     Ok((fits, table))
+}
+
+/// The fit of a 3D run: every probed state's rule ([`calib::space`]) in
+/// `RUN/fits.json`, the models side by side in `RUN/baselines.json`, the
+/// states that could not be fitted in `RUN/fit-errors.json`.
+fn fit_space(
+    run: &RunDir,
+    scene: &scene::Scene,
+    opts: &calib::FitOptions,
+) -> Result<Vec<calib::space::SpaceFitRow>> {
+    let records = loading::stored_states_of::<[f64; 6]>(run)?;
+    let unit = |rec: &StateRecord<[f64; 6]>| rec.kbar / (2.0 * scene.mean_radius());
+    let mut fits = Vec::new();
+    let mut table = Vec::new();
+    let mut failures = Vec::new();
+    for rec in probes::probed_states(scene, &records) {
+        let rows = probe::space::read_table(run, &rec.name)?;
+        let samples: Vec<calib::space::SpaceSample> = rows
+            .iter()
+            .filter(|r| r.converged || opts.use_unconverged)
+            .filter_map(|r| {
+                Some(calib::space::SpaceSample {
+                    dsigma: r.dsigma,
+                    deps_p: r.deps_p?,
+                })
+            })
+            .collect();
+        let isotropic = rec.eta <= scene.compaction.stress_tol;
+        let outcome = if isotropic {
+            Err(anyhow::anyhow!(
+                "isotropic state (η = {:.1e}, within the stress tolerance): its principal frame is that of the loading to come, not of its stress, so the rule has no frame",
+                rec.eta
+            ))
+        } else {
+            calib::space::fit_space_state(&rec.name, rec.eta, &samples, unit(rec), opts)
+                .map_err(anyhow::Error::from)
+        };
+        match outcome {
+            Ok(row) => {
+                fits.push(row);
+                table.extend(baselines::space::compare_space(
+                    &rec.name,
+                    rec.eta,
+                    &samples,
+                    opts.cv_folds,
+                    opts.max_iterations,
+                ));
+            }
+            Err(e) => {
+                eprintln!("state {} not fitted: {e:#}", rec.name);
+                failures.push(FitFailure {
+                    state: rec.name.clone(),
+                    eta: rec.eta,
+                    error: format!("{e:#}"),
+                });
+            }
+        }
+    }
+    write_json(&run.fits_json(), &fits)?;
+    write_json(&run.baselines_json(), &table)?;
+    write_json(&run.fit_errors_json(), &failures)?;
+    if fits.is_empty() {
+        let why: Vec<String> = failures
+            .iter()
+            .map(|f| format!("{}: {}", f.state, f.error))
+            .collect();
+        bail!("no state could be fitted: {}", why.join("; "));
+    }
+    Ok(fits)
 }
