@@ -441,4 +441,11 @@ fn fitted_and_reported(run: &RunDir) {
         "{md}"
     );
     assert!(run.root().join("report.html").exists());
+    for fig in ["space-mechanism-eta035", "space-shear-eta035"] {
+        assert!(md.contains(&format!("figures/{fig}.png")), "{md}");
+        assert!(
+            run.figures_dir().join(format!("{fig}.svg")).exists(),
+            "{fig}"
+        );
+    }
 }

@@ -5,9 +5,11 @@
 #
 #   tools/yade/crosscheck3d.sh [WORK]        (default: runs/yade-3d)
 #
-# 1. `noncoax study quick3d`: 1,000 spheres, three stored states, each
-#    probed along the six unit tensors of its principal frame with dynamic
-#    elastic twins;
+# 1. `noncoax study` of quick3d with the coarsest direction set (the axes
+#    of the principal frame: probes.coaxial_spacing = shear_spacing = 90):
+#    1,000 spheres, three stored states, each probed with dynamic elastic
+#    twins; YADE runs the six unit tensors d̂, ŝ, ŵ, q̂₂₃, q̂₁₃, q̂₁₂
+#    (directions 0, 1, 4, 6, 7, 8 of that set);
 # 2. each state exported with `noncoax export --format yade`, rebuilt in
 #    YADE contact by contact (its first force evaluation compared, in
 #    WORK/yade/first-force-<state>.json) and probed there with the same
@@ -20,10 +22,13 @@ work=${1:-runs/yade-3d}
 tools/yade/install.sh >/dev/null
 cargo build --release --quiet
 noncoax=target/release/noncoax
-$noncoax study quick3d --out "$work/noncoax"
+mkdir -p "$work"
+sed '/^\[probes\]/,$d' data/scenes/quick3d.toml > "$work/quick3d-axes.toml"
+printf '[probes]\ncoaxial_spacing = 90.0\nshear_spacing = 90.0\n' >> "$work/quick3d-axes.toml"
+$noncoax study "$work/quick3d-axes.toml" --out "$work/noncoax"
 out="$work/yade"
 mkdir -p "$out"
-only=$(for d in 0 1 2 3 4 5; do printf 'd%04d-total.json,d%04d-elastic.json,' "$d" "$d"; done)
+only=$(for d in 0 1 4 6 7 8; do printf 'd%04d-total.json,d%04d-elastic.json,' "$d" "$d"; done)
 for s in eta035 eta070 eta090; do
     [[ -s $out/$s.yade.json ]] || $noncoax export "$work/noncoax" "$s" --format yade --out "$out/$s.yade.json"
     [[ -s $out/first-force-$s.json ]] ||

@@ -431,7 +431,9 @@ pub fn parameters(rule: &SpaceRule) -> Vec<f64> {
 /// The names of [`parameters`] for `mechanisms` mechanisms.
 pub fn parameter_names(mechanisms: usize) -> Vec<String> {
     let mut out = Vec::new();
-    for i in 1..=mechanisms {
+    // The first mechanism is "1", the second "1b": K2 is the non-coaxial
+    // modulus, in 3D as in the plane (the diagonal of K_q).
+    for i in ["1", "1b"].into_iter().take(mechanisms) {
         out.push(format!("k{i}"));
         for c in ["d", "s", "w"] {
             out.push(format!("n{i}_{c}"));

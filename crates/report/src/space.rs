@@ -14,6 +14,143 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use crate::Report;
+use crate::plot::{Figure, GREY, INK, Item, Legend, Marker, Panel, padded, palette};
+use calib::space::SpaceSample;
+use plasticity::SpaceRule;
+
+/// The probes of a 3D state as its fit used them (converged, with twins).
+fn samples(run: &RunDir, state: &str) -> Result<Vec<SpaceSample>> {
+    Ok(probe::space::read_table(run, state)?
+        .into_iter()
+        .filter(|r| r.converged)
+        .filter_map(|r| {
+            Some(SpaceSample {
+                dsigma: r.dsigma,
+                deps_p: r.deps_p?,
+            })
+        })
+        .collect())
+}
+
+/// The figures of a fitted 3D state: its loading mechanism, its
+/// non-coaxial flow per plane, and every plastic strain component the rule
+/// predicts against the measured one. Strains and increments are divided
+/// by the probe size `Δσ` and read in `d̄/k̄`, as the moduli.
+fn figures(f: &SpaceFitRow, probes: &[SpaceSample]) -> Vec<Figure> {
+    let size = probes
+        .iter()
+        .map(|s| s.dsigma.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .fold(0.0_f64, f64::max);
+    let u = f.stiffness_unit;
+    // The rule in the units of the probes.
+    let mut rule: SpaceRule = f.rule.clone();
+    for m in &mut rule.mechanisms {
+        m.k /= u;
+    }
+    for v in rule.kq.iter_mut().flatten() {
+        *v /= u;
+    }
+    let strain = |e: f64| e * u / size;
+    // One panel per mechanism: the coaxial plastic strain less the other
+    // mechanisms' share, along its flow direction, against its loading.
+    let mut mechanisms: Vec<Panel> = Vec::new();
+    for (i, m) in rule.mechanisms.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = probes
+            .iter()
+            .map(|s| {
+                let mut e = [s.deps_p[0], s.deps_p[1], s.deps_p[2]];
+                for (j, o) in rule.mechanisms.iter().enumerate() {
+                    if j != i {
+                        let l = o.k * o.loading(&s.dsigma).max(0.0);
+                        for (v, n) in e.iter_mut().zip(o.n) {
+                            *v -= l * n;
+                        }
+                    }
+                }
+                let y = (0..3).map(|k| m.n[k] * e[k]).sum::<f64>();
+                (m.loading(&s.dsigma) / size, strain(y))
+            })
+            .collect();
+        let k = f.rule.mechanisms[i].k;
+        let (x0, x1) = padded(pts.iter().map(|p| p.0), true);
+        let (y0, y1) = padded(pts.iter().map(|p| p.1).chain([k * x1.max(0.0)]), true);
+        // The second mechanism is 1b: K2 is the non-coaxial modulus.
+        let n = ["1", "1b"][i.min(1)];
+        mechanisms.push(
+            Panel::new(
+                format!("mechanism {n}: K{n} = {k:.4} d̄/k̄"),
+                format!("M̂{n}:dσ̃/Δσ"),
+                format!("N̂{n}:dε_p·k̄/(d̄·Δσ), the others' share removed"),
+            )
+            .with(Item::points(pts, palette(0), Marker::Dot))
+            .with(
+                Item::line(vec![(x0, 0.0), (0.0, 0.0), (x1, k * x1)], INK, 2)
+                    .labelled(format!("K{n}·<M̂{n}:dσ̃>")),
+            )
+            .ranges((x0, x1), (y0, y1))
+            .legend_at(Legend::UpperLeft),
+        );
+    }
+    let planes = ["q̂₂₃", "q̂₁₃", "q̂₁₂"];
+    let shear: Vec<Panel> = (0..3)
+        .map(|k| {
+            let pts: Vec<(f64, f64)> = probes
+                .iter()
+                .map(|s| (s.dsigma[3 + k] / size, strain(s.deps_p[3 + k])))
+                .collect();
+            let kk = f.rule.kq[k][k];
+            let (x0, x1) = padded(pts.iter().map(|p| p.0), true);
+            let (y0, y1) = padded(pts.iter().map(|p| p.1).chain([kk * x1]), true);
+            Panel::new(
+                format!("{}: K_q = {kk:.4} d̄/k̄", planes[k]),
+                format!("dσ:{}/Δσ", planes[k]),
+                format!("dε_p:{}·k̄/(d̄·Δσ)", planes[k]),
+            )
+            .with(Item::points(pts, palette(1), Marker::Dot))
+            .with(Item::line(vec![(x0, kk * x0), (x1, kk * x1)], INK, 2))
+            .ranges((x0, x1), (y0, y1))
+        })
+        .collect();
+    let names = ["d", "s", "w", "q23", "q13", "q12"];
+    let mut parity = Panel::new(
+        "Each component of every probe's plastic strain",
+        "measured ·k̄/(d̄·Δσ)",
+        "the rule's ·k̄/(d̄·Δσ)",
+    );
+    let mut all = Vec::new();
+    for (c, name) in names.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = probes
+            .iter()
+            .map(|s| (strain(s.deps_p[c]), strain(rule.on_frame(&s.dsigma)[c])))
+            .collect();
+        all.extend(pts.iter().flat_map(|p| [p.0, p.1]));
+        parity = parity.with(Item::points(pts, palette(c), Marker::Dot).labelled(*name));
+    }
+    let (a, b) = padded(all.into_iter(), true);
+    let parity = parity
+        .with(Item::line(vec![(a, a), (b, b)], GREY, 1).dashed())
+        .ranges((a, b), (a, b))
+        .legend_at(Legend::UpperLeft);
+    let title = |what: &str| format!("{what} at {} (η = {:.2})", f.state, f.eta);
+    let cols = mechanisms.len() + 1;
+    mechanisms.push(parity);
+    vec![
+        Figure::grid(
+            format!("space-mechanism-{}", f.state),
+            title("The coaxial mechanisms and the rule against the probes"),
+            (1, cols),
+            (560, 520),
+            mechanisms,
+        ),
+        Figure::grid(
+            format!("space-shear-{}", f.state),
+            title("Non-coaxial flow of each principal plane"),
+            (1, 3),
+            (480, 440),
+            shear,
+        ),
+    ]
+}
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "–".to_owned(), |v| format!("{v:.digits$}"))
@@ -131,7 +268,7 @@ pub fn report(run: &RunDir) -> Result<Report> {
         );
         let _ = writeln!(
             md,
-            "| state | η | probes | mechanisms (CV error with 1, 2) | K1 | N̂1 (d, s, w) | t1 (q23, q13, q12) | M̂1 (d, s, w, q23, q13, q12) | K_q diagonal | K_q/K1 | coupling | coupled terms |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "| state | η | probes | mechanisms (CV error with 1, 2) | K1 | N̂1 (d, s, w) | t1 (q23, q13, q12) | M̂1 (d, s, w, q23, q13, q12) | K2 of each plane (K_q diagonal) | K2/K1 | coupling | coupled terms |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for f in &fits {
             let m = &f.rule.mechanisms[0];
@@ -193,14 +330,32 @@ pub fn report(run: &RunDir) -> Result<Report> {
             );
         }
     }
+    let mut files = Vec::new();
+    if scene.report.figures && !fits.is_empty() {
+        let dir = run.figures_dir();
+        crate::make_dir(&dir)?;
+        let _ = writeln!(md, "\n## Figures\n");
+        for f in &fits {
+            for fig in figures(f, &samples(run, &f.state)?) {
+                files.extend(fig.write(&dir)?);
+                let _ = writeln!(
+                    md,
+                    "![{t}](figures/{n}.png)\n\n*{t}* ([SVG](figures/{n}.svg))\n",
+                    t = fig.title,
+                    n = fig.name
+                );
+            }
+        }
+    }
     let markdown = run.report_md();
     run_folder::write_atomic(&markdown, md.as_bytes())?;
     let html = crate::html::write(&markdown)?;
     let seconds = start.elapsed().as_secs_f64();
     run_folder::record_time(run, run_folder::Stage::Report, seconds)?;
+    files.extend([html, markdown.clone()]);
     Ok(Report {
-        markdown: markdown.clone(),
-        files: vec![html, markdown],
+        markdown,
+        files,
         seconds,
     })
 }

@@ -1,0 +1,106 @@
+//! How many directions the fit of a 3D state needs: the rule with one
+//! coaxial mechanism fitted to random subsets of a dense probe set, against
+//! the fit of the whole set.
+//!
+//! ```text
+//! cargo run --release --example space_subsampling -- RUN STATE [DRAWS]
+//! ```
+//!
+//! For each subset size it draws `DRAWS` (default 100) subsets without
+//! replacement (ChaCha8, seed 1), fits each and prints, as JSON, the share
+//! of draws whose `K1` and three non-coaxial moduli `K_q,kk` are all within
+//! 5 % of the whole set's and whose `M̂1` is within 0.02 of it (Euclidean
+//! distance of the unit vectors), with the 90th percentiles of those
+//! errors.
+
+use anyhow::{Context, Result, bail};
+use calib::space::{SpaceForm, SpaceSample, fit_space_rule};
+use rand::SeedableRng;
+use rand::seq::index::sample;
+use rand_chacha::ChaCha8Rng;
+use run_folder::RunDir;
+
+fn errors(fit: &plasticity::SpaceRule, full: &plasticity::SpaceRule) -> (f64, f64) {
+    let (m, f) = (&fit.mechanisms[0], &full.mechanisms[0]);
+    let mut k = (m.k / f.k - 1.0).abs();
+    for j in 0..3 {
+        k = k.max((fit.kq[j][j] / full.kq[j][j] - 1.0).abs());
+    }
+    let dm = (0..6)
+        .map(|c| (m.m[c] - f.m[c]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    (k, dm)
+}
+
+fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((p * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)]
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 2 {
+        bail!("usage: space_subsampling RUN STATE [DRAWS]");
+    }
+    let run = RunDir::new(&args[0]);
+    let draws: usize = args
+        .get(2)
+        .map_or(Ok(100), |d| d.parse())
+        .context("DRAWS")?;
+    let samples: Vec<SpaceSample> = probe::space::read_table(&run, &args[1])?
+        .into_iter()
+        .filter(|r| r.converged)
+        .filter_map(|r| {
+            Some(SpaceSample {
+                dsigma: r.dsigma,
+                deps_p: r.deps_p?,
+            })
+        })
+        .collect();
+    let full = fit_space_rule(&samples, SpaceForm::RULE, 100, None)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut rows = Vec::new();
+    for size in [20, 30, 45, 60, 75, 100, 150, 200, 300, 400] {
+        if size >= samples.len() {
+            break;
+        }
+        let (mut ke, mut me, mut within, mut failed) = (Vec::new(), Vec::new(), 0, 0);
+        for _ in 0..draws {
+            let pick: Vec<SpaceSample> = sample(&mut rng, samples.len(), size)
+                .into_iter()
+                .map(|i| samples[i])
+                .collect();
+            match fit_space_rule(&pick, SpaceForm::RULE, 100, None) {
+                Ok(f) => {
+                    let (k, m) = errors(&f.rule, &full.rule);
+                    within += usize::from(k <= 0.05 && m <= 0.02);
+                    ke.push(k);
+                    me.push(m);
+                }
+                Err(_) => failed += 1,
+            }
+        }
+        let fitted = ke.len().max(1);
+        rows.push(serde_json::json!({
+            "directions": size,
+            "draws": draws,
+            "failed": failed,
+            "within": within as f64 / draws as f64,
+            "k_error_p90": if ke.is_empty() { None } else { Some(percentile(ke.clone(), 0.9)) },
+            "m_error_p90": if me.is_empty() { None } else { Some(percentile(me.clone(), 0.9)) },
+            "fitted": fitted,
+        }));
+    }
+    let m = &full.rule.mechanisms[0];
+    let out = serde_json::json!({
+        "what": "the 3D rule with one coaxial mechanism fitted to random subsets of a dense probe set: the share of draws with K1 and the three K_q,kk within 5 % of the whole set's fit and M̂1 within 0.02 of it, and the 90th percentiles of those errors",
+        "command": format!("cargo run --release --example space_subsampling -- {} {} {draws}", args[0], args[1]),
+        "state": args[1],
+        "probes": samples.len(),
+        "whole_set": {"k1": m.k, "m1": m.m, "kq_diagonal": [full.rule.kq[0][0], full.rule.kq[1][1], full.rule.kq[2][2]]},
+        "subsets": rows,
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
