@@ -155,6 +155,14 @@ fn a_3d_study_prepares_probes_fits_and_reports() {
     assert!(tmp.path().join("run/states/eta035.bin").exists());
     probed_along_the_principal_frame(&RunDir::new(tmp.path().join("run")), &scene);
     fitted_and_reported(&RunDir::new(tmp.path().join("run")));
+    // Another probe design shares the prepared states.
+    let mut other = scene.clone();
+    other.probes.coaxial_spacing = Some(45.0);
+    let shared = RunDir::new(tmp.path().join("shared"));
+    assert!(
+        loading::share_prepared(&other, &RunDir::new(tmp.path().join("run")), &shared).unwrap()
+    );
+    assert!(shared.state("eta035").exists() && shared.loading_checkpoint().exists());
     // A disc assembly is not read from a sphere state.
     let e = dem_cell::Assembly::load(&tmp.path().join("run/states/eta035.bin")).unwrap_err();
     assert!(e.to_string().contains("noncoax/assembly3d"), "{e}");

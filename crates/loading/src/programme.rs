@@ -754,7 +754,7 @@ pub fn prepare_part(scene: &Scene) -> Scene {
 
 /// The files `prepare` writes besides `scene.toml` (the loading curve, its
 /// checkpoint, the list of states) and the state checkpoints.
-fn prepared_files(run: &RunDir, states: &[StateRecord]) -> Vec<std::path::PathBuf> {
+fn prepared_files<C>(run: &RunDir, states: &[StateRecord<C>]) -> Vec<std::path::PathBuf> {
     let mut files = vec![
         run.loading_csv(),
         run.loading_checkpoint(),
@@ -785,7 +785,12 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
             source.root().display()
         )));
     }
-    let done = Checkpoint::<Progress>::read(&source.loading_checkpoint())?.is_some_and(|p| p.done);
+    let done = if scene.is_3d() {
+        Checkpoint::<Progress<dem_core::Three, 6>>::read(&source.loading_checkpoint())?
+            .is_some_and(|p| p.done)
+    } else {
+        Checkpoint::<Progress>::read(&source.loading_checkpoint())?.is_some_and(|p| p.done)
+    };
     if !done {
         return Err(StageError::Scene(format!(
             "{} has not finished preparing: run `noncoax prepare` there first",
@@ -796,7 +801,8 @@ pub fn share_prepared(scene: &Scene, source: &RunDir, run: &RunDir) -> Result<bo
         return Ok(false);
     }
     crate::check_scene_matches(scene, run)?;
-    let records = stored_states(source)?;
+    // The states' names (their stress components are not read here).
+    let records: Vec<StateRecord<Vec<f64>>> = stored_states_of(source)?;
     let states_dir = run.state(ISOTROPIC);
     let states_dir = states_dir.parent().expect("a state file lies in a folder");
     std::fs::create_dir_all(states_dir).map_err(|error| FolderError::Io {

@@ -30,6 +30,8 @@
 //! - [`flow3`]: the rule in three dimensions, [`SpaceRule`]: coaxial
 //!   mechanisms on the principal frame and a 3×3 non-coaxial modulus over
 //!   the principal planes.
+//! - [`material3`]: the 3D rule as a material model, [`SpaceMaterial`],
+//!   driven by strain increments with the consistent tangent of its zone.
 //! - [`material`]: the rule as a material model, [`ElastoPlastic`] (an
 //!   [`ElasticCompliance`] plus the rule), driven by stress increments or by
 //!   strain increments (the stress increment, its [`Zone`] and the
@@ -70,6 +72,7 @@ pub mod docs;
 pub mod flow;
 pub mod flow3;
 pub mod material;
+pub mod material3;
 pub mod path;
 pub mod tensor;
 pub mod tensor3;
@@ -88,5 +91,6 @@ pub use material::{
     Candidate, ElasticCompliance, ElastoPlastic, MaterialError, SINGULAR_CONDITION,
     StrainIncrement, StressUpdate, Zone,
 };
+pub use material3::{SpaceMaterial, SpaceMaterialError, SpaceUpdate};
 pub use tensor::{Mandel, SQRT_2, Sym2, axis_angle_between};
 pub use tensor3::{Mandel6, Sym3};
