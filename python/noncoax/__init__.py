@@ -23,7 +23,7 @@ and ``baselines`` of the noncoax workspace, through ``noncoax._native``.
 from ._native import __version__
 from .fitting import FIT_FORMS, compare_models, fit, fit_options, fit_rule
 from .frame import Frame, components, frame, from_components, split
-from .model import Material, PathResult, Rule, StressUpdate, Zone, rotation_path
+from .model import Material, PathResult, Rule, SpaceRule, StressUpdate, Zone, rotation_path
 from .run import Run, read_run
 from .run import columns as probe_columns
 
@@ -35,6 +35,7 @@ __all__ = [
     "PathResult",
     "Rule",
     "Run",
+    "SpaceRule",
     "StressUpdate",
     "Zone",
     "compare_models",

@@ -74,6 +74,36 @@ class Rule:
         return f"Rule(k1={self.k1!r}, k2={self.k2!r}, n1={self.n1.tolist()!r}, m1={self.m1.tolist()!r})"
 
 
+class SpaceRule:
+    """The rule of a 3D state, ``dε_p = Σ Kᵢ·(N̂ᵢ + tᵢ)·<M̂ᵢ:dσ̃> + K_q·dσ_q``
+    on its principal frame ``(d, s, w, q23, q13, q12)``: the ``rule`` of a
+    row of a 3D run's ``fits.json`` (a dict), whose moduli are in ``d̄/k̄``
+    (``K·k̄/d̄``), as are its strains per unit stress."""
+
+    def __init__(self, rule):
+        import json
+
+        self._json = json.dumps(rule)
+        self.rule = rule
+
+    @classmethod
+    def from_fit(cls, row):
+        """The rule of a row of a 3D run's ``fits.json``."""
+        return cls(row["rule"])
+
+    def plastic_strain(self, dsigma):
+        """``dε_p`` of the frame stress increment ``dsigma`` (six numbers)."""
+        return np.array(_native.space_plastic_strain(self._json, [float(v) for v in dsigma]))
+
+    def stress_increment(self, elastic, deps):
+        """The stress increment of the frame strain increment ``deps`` with the
+        6×6 elastic compliance ``elastic`` (rows, on the frame):
+        ``(dsigma, tangent, loading)``."""
+        e = [[float(v) for v in row] for row in np.asarray(elastic)]
+        ds, tangent, loading = _native.space_stress_increment(self._json, e, [float(v) for v in deps])
+        return np.array(ds), np.array(tangent), tuple(loading)
+
+
 @dataclass(frozen=True)
 class StressUpdate:
     """The result of a strain-driven update."""

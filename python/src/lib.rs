@@ -29,6 +29,8 @@ type Tensor = [f64; 3];
 type Matrix = [[f64; 3]; 3];
 /// A rule as `(k1, k2, n1, m1)`, directions as `[d, s, q]`.
 type RuleTuple = (f64, f64, [f64; 3], [f64; 3]);
+/// A 3D update as `(dsigma, tangent rows, loading)`.
+type SpaceUpdateTuple = ([f64; 6], [[f64; 6]; 6], [bool; 2]);
 /// A zone as `(loading, dσ_q ≥ 0)`.
 type ZoneTuple = (bool, bool);
 
@@ -296,6 +298,29 @@ fn default_fit_options() -> PyResult<String> {
     to_json(&FitOptions::default())
 }
 
+/// The plastic strain of the 3D rule (the JSON of `plasticity::SpaceRule`,
+/// as the `rule` of a 3D run's `fits.json` row) for a stress increment, both
+/// on the principal frame `(d, s, w, q23, q13, q12)`.
+#[pyfunction]
+fn space_plastic_strain(rule_json: &str, dsigma: [f64; 6]) -> PyResult<[f64; 6]> {
+    let rule: plasticity::SpaceRule = serde_json::from_str(rule_json).map_err(value_error)?;
+    Ok(rule.on_frame(&dsigma))
+}
+
+/// The strain-driven update of the 3D rule with the elastic compliance
+/// `elastic` (rows, on the frame): `(dsigma, tangent rows, loading)`.
+#[pyfunction]
+fn space_stress_increment(
+    rule_json: &str,
+    elastic: [[f64; 6]; 6],
+    deps: [f64; 6],
+) -> PyResult<SpaceUpdateTuple> {
+    let rule: plasticity::SpaceRule = serde_json::from_str(rule_json).map_err(value_error)?;
+    let m = plasticity::SpaceMaterial { elastic, rule };
+    let u = m.stress_increment(&deps).map_err(value_error)?;
+    Ok((u.dsigma, u.tangent, u.loading))
+}
+
 /// The native module of the Python package `noncoax`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -314,6 +339,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_rule, m)?)?;
     m.add_function(wrap_pyfunction!(compare_models, m)?)?;
     m.add_function(wrap_pyfunction!(default_fit_options, m)?)?;
+    m.add_function(wrap_pyfunction!(space_plastic_strain, m)?)?;
+    m.add_function(wrap_pyfunction!(space_stress_increment, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

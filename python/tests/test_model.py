@@ -95,3 +95,24 @@ def test_a_compliance_that_is_not_positive_definite_is_refused():
         noncoax.Material(rule, np.diag([1.0, -1.0, 1.0]))
     with pytest.raises(ValueError, match="compliance"):
         noncoax.Material(rule, np.eye(2))
+
+
+def test_the_3d_rule_by_hand_and_driven_back_by_strain():
+    rule = noncoax.SpaceRule(
+        {
+            "mechanisms": [{"k": 2.0, "n": [0.0, 1.0, 0.0], "m": [0.0, 0.6, 0.0, 0.8, 0.0, 0.0], "t": [0.0, 0.0, 0.0]}],
+            "kq": [[0.5, 0.0, 0.0], [0.0, 0.4, 0.0], [0.0, 0.0, 0.3]],
+        }
+    )
+    # Along +s: M:dσ̃ = 0.6·0.01, plastic strain K·0.006 along ŝ.
+    assert rule.plastic_strain([0, 0.01, 0, 0, 0, 0]) == pytest.approx([0, 0.012, 0, 0, 0, 0], abs=1e-15)
+    # Along −q23 the shear is taken by magnitude: the mechanism loads as
+    # along +q23, and the non-coaxial strain turns with the shear.
+    assert rule.plastic_strain([0, 0, 0, -0.01, 0, 0]) == pytest.approx([0, 0.016, 0, -0.005, 0, 0], abs=1e-15)
+    elastic = np.diag([1.0, 2.0, 2.0, 2.0, 2.0, 2.0])
+    ds = np.array([0.001, 0.01, -0.002, 0.003, -0.001, 0.002])
+    de = elastic @ ds + rule.plastic_strain(ds)
+    back, tangent, loading = rule.stress_increment(elastic, de)
+    assert back == pytest.approx(ds, abs=1e-14)
+    assert tangent @ de == pytest.approx(ds, abs=1e-14)
+    assert loading == (True, False)

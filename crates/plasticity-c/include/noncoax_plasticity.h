@@ -126,6 +126,41 @@ typedef struct NcxUpdate {
   int32_t on_boundary;
 } NcxUpdate;
 
+/**
+ * The rule of a 3D state on its principal frame `(d, s, w, q23, q13,
+ * q12)` (Mandel components on the frame's unit tensors):
+ * `dε_p = Σᵢ kᵢ·(nᵢ + tᵢ)·<mᵢ:dσ̃> + kq·dσ_q`, `dσ̃` the increment with
+ * its shears by magnitude; the `rule` of a row of a 3D run's `fits.json`,
+ * moduli in the units the caller's stresses are in.
+ */
+typedef struct NcxSpaceRule {
+  /**
+   * Coaxial mechanisms, 0 to 2 (the entries past it are ignored).
+   */
+  uint32_t mechanisms;
+  /**
+   * Each mechanism's modulus `k ≥ 0`.
+   */
+  double k[2];
+  /**
+   * Each mechanism's flow direction `n` on `(d, s, w)`.
+   */
+  double n[2][3];
+  /**
+   * Each mechanism's loading direction `m` on `(d, s, w, |q23|, |q13|,
+   * |q12|)`.
+   */
+  double m[2][6];
+  /**
+   * The shears `t` that come with each mechanism's flow.
+   */
+  double t[2][3];
+  /**
+   * The non-coaxial moduli, row `j` the plastic shear of plane `j`.
+   */
+  double kq[3][3];
+} NcxSpaceRule;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -184,6 +219,34 @@ enum NcxStatus ncx_strain(const struct NcxModel *model,
                           const struct NcxTensor *dsigma,
                           struct NcxTensor *elastic,
                           struct NcxTensor *plastic);
+
+/**
+ * The plastic strain increment `plastic` of the 3D rule for the frame
+ * stress increment `dsigma` (six numbers each).
+ *
+ * # Safety
+ *
+ * Each pointer must be null or valid; all are required.
+ */
+enum NcxStatus ncx_space_plastic_strain(const struct NcxSpaceRule *rule,
+                                        const double (*dsigma)[6],
+                                        double (*plastic)[6]);
+
+/**
+ * The strain-driven update of the 3D rule with the elastic compliance
+ * `elastic` (6×6, row-major, on the frame): the stress increment `dsigma`
+ * of the frame strain increment `deps` and its zone's consistent tangent
+ * `tangent` (6×6, row-major).
+ *
+ * # Safety
+ *
+ * Each pointer must be null or valid; all are required.
+ */
+enum NcxStatus ncx_space_stress_increment(const struct NcxSpaceRule *rule,
+                                          const double (*elastic)[6][6],
+                                          const double (*deps)[6],
+                                          double (*dsigma)[6],
+                                          double (*tangent)[6][6]);
 
 /**
  * The message of the last failed call on this thread (empty if none

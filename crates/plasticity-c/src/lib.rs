@@ -6,7 +6,9 @@
 //! code creates a model once ([`ncx_model_new`]), then at each integration
 //! point and iteration asks for the stress increment of a strain increment
 //! and the consistent tangent ([`ncx_stress_increment`]), or the strain of
-//! a stress increment ([`ncx_strain`]). The header,
+//! a stress increment ([`ncx_strain`]). The rule of a 3D state is
+//! [`NcxSpaceRule`], evaluated by [`ncx_space_plastic_strain`] and driven
+//! by strain by [`ncx_space_stress_increment`]. The header,
 //! `include/noncoax_plasticity.h`, is generated from this file by cbindgen.
 //!
 //! Conventions (those of the workspace): tension and extension positive;
@@ -342,6 +344,161 @@ pub unsafe extern "C" fn ncx_strain(
     })
 }
 
+/// The rule of a 3D state on its principal frame `(d, s, w, q23, q13,
+/// q12)` (Mandel components on the frame's unit tensors):
+/// `dε_p = Σᵢ kᵢ·(nᵢ + tᵢ)·<mᵢ:dσ̃> + kq·dσ_q`, `dσ̃` the increment with
+/// its shears by magnitude; the `rule` of a row of a 3D run's `fits.json`,
+/// moduli in the units the caller's stresses are in.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NcxSpaceRule {
+    /// Coaxial mechanisms, 0 to 2 (the entries past it are ignored).
+    pub mechanisms: u32,
+    /// Each mechanism's modulus `k ≥ 0`.
+    pub k: [f64; 2],
+    /// Each mechanism's flow direction `n` on `(d, s, w)`.
+    pub n: [[f64; 3]; 2],
+    /// Each mechanism's loading direction `m` on `(d, s, w, |q23|, |q13|,
+    /// |q12|)`.
+    pub m: [[f64; 6]; 2],
+    /// The shears `t` that come with each mechanism's flow.
+    pub t: [[f64; 3]; 2],
+    /// The non-coaxial moduli, row `j` the plastic shear of plane `j`.
+    pub kq: [[f64; 3]; 3],
+}
+
+fn space_rule(r: &NcxSpaceRule) -> Result<plasticity::SpaceRule, String> {
+    if r.mechanisms > 2 {
+        return Err(format!(
+            "a 3D rule has 0 to 2 mechanisms, got {}",
+            r.mechanisms
+        ));
+    }
+    let all =
+        r.k.iter()
+            .chain(r.n.iter().flatten())
+            .chain(r.m.iter().flatten());
+    if !all
+        .chain(r.t.iter().flatten())
+        .chain(r.kq.iter().flatten())
+        .all(|v| v.is_finite())
+    {
+        return Err("a 3D rule with a non-finite entry".to_owned());
+    }
+    Ok(plasticity::SpaceRule {
+        mechanisms: (0..r.mechanisms as usize)
+            .map(|i| plasticity::SpaceMechanism {
+                k: r.k[i],
+                n: r.n[i],
+                m: r.m[i],
+                t: r.t[i],
+            })
+            .collect(),
+        kq: r.kq,
+    })
+}
+
+/// The plastic strain increment `plastic` of the 3D rule for the frame
+/// stress increment `dsigma` (six numbers each).
+///
+/// # Safety
+///
+/// Each pointer must be null or valid; all are required.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn ncx_space_plastic_strain(
+    rule: *const NcxSpaceRule,
+    dsigma: *const [f64; 6],
+    plastic: *mut [f64; 6],
+) -> NcxStatus {
+    guarded(|| {
+        // SAFETY: valid or null, null checked.
+        let (Some(r), Some(d)) = (unsafe { (rule.as_ref(), dsigma.as_ref()) }) else {
+            return null(first_null(&[
+                ("rule", rule.is_null()),
+                ("dsigma", dsigma.is_null()),
+            ]));
+        };
+        if plastic.is_null() {
+            return null("plastic");
+        }
+        if !d.iter().all(|v| v.is_finite()) {
+            return fail(NcxStatus::NcxNoFrame, "dsigma has a non-finite entry");
+        }
+        match space_rule(r) {
+            Ok(rule) => {
+                // SAFETY: not null, valid.
+                unsafe { *plastic = rule.on_frame(d) };
+                NcxStatus::NcxOk
+            }
+            Err(e) => fail(NcxStatus::NcxInvalidModel, e),
+        }
+    })
+}
+
+/// The strain-driven update of the 3D rule with the elastic compliance
+/// `elastic` (6×6, row-major, on the frame): the stress increment `dsigma`
+/// of the frame strain increment `deps` and its zone's consistent tangent
+/// `tangent` (6×6, row-major).
+///
+/// # Safety
+///
+/// Each pointer must be null or valid; all are required.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn ncx_space_stress_increment(
+    rule: *const NcxSpaceRule,
+    elastic: *const [[f64; 6]; 6],
+    deps: *const [f64; 6],
+    dsigma: *mut [f64; 6],
+    tangent: *mut [[f64; 6]; 6],
+) -> NcxStatus {
+    guarded(|| {
+        // SAFETY: valid or null, null checked.
+        let (Some(r), Some(c), Some(e)) =
+            (unsafe { (rule.as_ref(), elastic.as_ref(), deps.as_ref()) })
+        else {
+            return null(first_null(&[
+                ("rule", rule.is_null()),
+                ("elastic", elastic.is_null()),
+                ("deps", deps.is_null()),
+            ]));
+        };
+        if dsigma.is_null() || tangent.is_null() {
+            return null(if dsigma.is_null() {
+                "dsigma"
+            } else {
+                "tangent"
+            });
+        }
+        let rule = match space_rule(r) {
+            Ok(rule) => rule,
+            Err(e) => return fail(NcxStatus::NcxInvalidModel, e),
+        };
+        let m = plasticity::SpaceMaterial { elastic: *c, rule };
+        match m.stress_increment(e) {
+            Ok(u) => {
+                // SAFETY: not null, valid.
+                unsafe {
+                    *dsigma = u.dsigma;
+                    *tangent = u.tangent;
+                }
+                NcxStatus::NcxOk
+            }
+            Err(err) => {
+                let status = match err {
+                    plasticity::SpaceMaterialError::NonFinite(_) => NcxStatus::NcxNoFrame,
+                    plasticity::SpaceMaterialError::NoConsistentZone { .. } => {
+                        NcxStatus::NcxNoSolution
+                    }
+                    plasticity::SpaceMaterialError::Ambiguous { .. } => {
+                        NcxStatus::NcxSeveralSolutions
+                    }
+                };
+                fail(status, err)
+            }
+        }
+    })
+}
+
 fn first_null(ptrs: &[(&'static str, bool)]) -> &'static str {
     ptrs.iter().find(|p| p.1).map_or("an argument", |p| p.0)
 }
@@ -351,4 +508,66 @@ fn first_null(ptrs: &[(&'static str, bool)]) -> &'static str {
 #[unsafe(no_mangle)]
 pub extern "C" fn ncx_last_error() -> *const c_char {
     LAST_ERROR.with(|e| e.borrow().as_ptr())
+}
+
+#[cfg(test)]
+mod space_tests {
+    //! The 3D rule through the C boundary: the plastic strain of a stress
+    //! increment, and that stress increment driven back by its total
+    //! strain.
+    use super::*;
+
+    fn rule() -> NcxSpaceRule {
+        NcxSpaceRule {
+            mechanisms: 1,
+            k: [2.0, 0.0],
+            n: [[0.0, 1.0, 0.0], [0.0; 3]],
+            m: [[0.0, 0.6, 0.0, 0.8, 0.0, 0.0], [0.0; 6]],
+            t: [[0.0; 3]; 2],
+            kq: [[0.5, 0.0, 0.0], [0.0, 0.4, 0.0], [0.0, 0.0, 0.3]],
+        }
+    }
+
+    #[test]
+    fn the_3d_rule_by_hand_and_driven_back_by_strain() {
+        let r = rule();
+        let mut out = [0.0; 6];
+        let ds = [0.0, 0.0, 0.0, -0.01, 0.0, 0.0];
+        // SAFETY: valid pointers.
+        let st = unsafe { ncx_space_plastic_strain(&r, &ds, &mut out) };
+        assert_eq!(st, NcxStatus::NcxOk);
+        let want = [0.0, 0.016, 0.0, -0.005, 0.0, 0.0];
+        for k in 0..6 {
+            assert!((out[k] - want[k]).abs() < 1e-15, "{out:?}");
+        }
+        let mut elastic = [[0.0; 6]; 6];
+        for (k, row) in elastic.iter_mut().enumerate() {
+            row[k] = if k == 0 { 1.0 } else { 2.0 };
+        }
+        let ds = [0.001, 0.01, -0.002, 0.003, -0.001, 0.002];
+        // SAFETY: valid pointers.
+        unsafe { ncx_space_plastic_strain(&r, &ds, &mut out) };
+        let de: [f64; 6] = std::array::from_fn(|k| elastic[k][k] * ds[k] + out[k]);
+        let (mut back, mut tangent) = ([0.0; 6], [[0.0; 6]; 6]);
+        // SAFETY: valid pointers.
+        let st = unsafe { ncx_space_stress_increment(&r, &elastic, &de, &mut back, &mut tangent) };
+        assert_eq!(st, NcxStatus::NcxOk);
+        for k in 0..6 {
+            assert!((back[k] - ds[k]).abs() < 1e-14, "{back:?}");
+        }
+        // A null pointer and a bad rule are refused by name.
+        // SAFETY: null is allowed.
+        let st = unsafe { ncx_space_plastic_strain(&r, std::ptr::null(), &mut out) };
+        assert_eq!(st, NcxStatus::NcxNullPointer);
+        // SAFETY: the message is a valid C string.
+        let msg = unsafe { std::ffi::CStr::from_ptr(ncx_last_error()) };
+        assert!(msg.to_str().unwrap().contains("dsigma"));
+        let bad = NcxSpaceRule {
+            mechanisms: 3,
+            ..rule()
+        };
+        // SAFETY: valid pointers.
+        let st = unsafe { ncx_space_plastic_strain(&bad, &ds, &mut out) };
+        assert_eq!(st, NcxStatus::NcxInvalidModel);
+    }
 }

@@ -182,11 +182,13 @@ mod tests {
     /// The `default3d` state at η = 0.70 in its units (one mechanism,
     /// rounded): an isotropic elastic compliance and the fitted rule.
     fn material() -> SpaceMaterial {
-        let mut elastic = [[0.0; 6]; 6];
-        elastic[0][0] = 1.0 / (3.0 * 0.2);
-        for k in 1..6 {
-            elastic[k][k] = 1.0 / (2.0 * 0.22);
-        }
+        let elastic: [[f64; 6]; 6] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| match (i, j) {
+                (0, 0) => 1.0 / (3.0 * 0.2),
+                _ if i == j => 1.0 / (2.0 * 0.22),
+                _ => 0.0,
+            })
+        });
         SpaceMaterial {
             elastic,
             rule: SpaceRule {
