@@ -11,7 +11,7 @@
 //! of draws whose `K1` and three non-coaxial moduli `K_q,kk` are all within
 //! 5 % of the whole set's and whose `M̂1` is within 0.02 of it (Euclidean
 //! distance of the unit vectors), with the 90th percentiles of those
-//! errors.
+//! errors (and those of `K1` and of the `K_q,kk` apart).
 
 use anyhow::{Context, Result, bail};
 use calib::space::{SpaceForm, SpaceSample, fit_space_rule};
@@ -20,17 +20,22 @@ use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use run_folder::RunDir;
 
-fn errors(fit: &plasticity::SpaceRule, full: &plasticity::SpaceRule) -> (f64, f64) {
+/// The largest relative error of the moduli (K1 and the three K_q,kk),
+/// the distance of M̂1, and the relative errors of K1 and of the K_q,kk
+/// alone.
+fn errors(fit: &plasticity::SpaceRule, full: &plasticity::SpaceRule) -> (f64, f64, f64, f64) {
     let (m, f) = (&fit.mechanisms[0], &full.mechanisms[0]);
-    let mut k = (m.k / f.k - 1.0).abs();
+    let k1 = (m.k / f.k - 1.0).abs();
+    let mut kq = 0.0_f64;
     for j in 0..3 {
-        k = k.max((fit.kq[j][j] / full.kq[j][j] - 1.0).abs());
+        kq = kq.max((fit.kq[j][j] / full.kq[j][j] - 1.0).abs());
     }
+    let k = k1.max(kq);
     let dm = (0..6)
         .map(|c| (m.m[c] - f.m[c]).powi(2))
         .sum::<f64>()
         .sqrt();
-    (k, dm)
+    (k, dm, k1, kq)
 }
 
 fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
@@ -66,6 +71,7 @@ fn main() -> Result<()> {
             break;
         }
         let (mut ke, mut me, mut within, mut failed) = (Vec::new(), Vec::new(), 0, 0);
+        let (mut k1e, mut kqe) = (Vec::new(), Vec::new());
         for _ in 0..draws {
             let pick: Vec<SpaceSample> = sample(&mut rng, samples.len(), size)
                 .into_iter()
@@ -73,10 +79,12 @@ fn main() -> Result<()> {
                 .collect();
             match fit_space_rule(&pick, SpaceForm::RULE, 100, None) {
                 Ok(f) => {
-                    let (k, m) = errors(&f.rule, &full.rule);
+                    let (k, m, k1, kq) = errors(&f.rule, &full.rule);
                     within += usize::from(k <= 0.05 && m <= 0.02);
                     ke.push(k);
                     me.push(m);
+                    k1e.push(k1);
+                    kqe.push(kq);
                 }
                 Err(_) => failed += 1,
             }
@@ -89,6 +97,8 @@ fn main() -> Result<()> {
             "within": within as f64 / draws as f64,
             "k_error_p90": if ke.is_empty() { None } else { Some(percentile(ke.clone(), 0.9)) },
             "m_error_p90": if me.is_empty() { None } else { Some(percentile(me.clone(), 0.9)) },
+            "k1_error_p90": if k1e.is_empty() { None } else { Some(percentile(k1e.clone(), 0.9)) },
+            "kq_error_p90": if kqe.is_empty() { None } else { Some(percentile(kqe.clone(), 0.9)) },
             "fitted": fitted,
         }));
     }
