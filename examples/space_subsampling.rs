@@ -53,16 +53,7 @@ fn main() -> Result<()> {
         .get(2)
         .map_or(Ok(100), |d| d.parse())
         .context("DRAWS")?;
-    let samples: Vec<SpaceSample> = probe::space::read_table(&run, &args[1])?
-        .into_iter()
-        .filter(|r| r.converged)
-        .filter_map(|r| {
-            Some(SpaceSample {
-                dsigma: r.dsigma,
-                deps_p: r.deps_p?,
-            })
-        })
-        .collect();
+    let samples = results::space_samples(&run, &args[1], false)?;
     let full = fit_space_rule(&samples, SpaceForm::RULE, 100, None)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut rows = Vec::new();

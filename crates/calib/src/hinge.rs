@@ -167,25 +167,13 @@ pub fn fit_hinge_from(
     start: Components,
 ) -> Result<HingeFit, FitError> {
     check_input(x, y, max_iterations)?;
-    fn one<const N: usize>(
-        x: &[[f64; N]],
-        y: &[f64],
-        max_iterations: usize,
-        g0: [f64; N],
-    ) -> Result<Run<N>, FitError> {
-        let run = iterate(x, y, g0, max_iterations).map_err(|zone| FitError::NoLoadingProbes {
-            loading: zone,
-            needed: N,
-        })?;
-        finish(run, x, y)
-    }
     if in_plane {
         let xs: Vec<[f64; 2]> = x.iter().map(|c| [c.d, c.s]).collect();
-        let run = one(&xs, y, max_iterations, [start.d, start.s])?;
+        let run = hinge_from(&xs, y, max_iterations, [start.d, start.s])?;
         Ok(run.into_fit(|g| Components::new(g[0], g[1], 0.0), y))
     } else {
         let xs: Vec<[f64; 3]> = x.iter().map(Components::to_array).collect();
-        let run = one(&xs, y, max_iterations, start.to_array())?;
+        let run = hinge_from(&xs, y, max_iterations, start.to_array())?;
         Ok(run.into_fit(|g| Components::new(g[0], g[1], g[2]), y))
     }
 }

@@ -18,20 +18,6 @@ use crate::plot::{Figure, GREY, INK, Item, Legend, Marker, Panel, padded, palett
 use calib::space::SpaceSample;
 use plasticity::SpaceRule;
 
-/// The probes of a 3D state as its fit used them (converged, with twins).
-fn samples(run: &RunDir, state: &str) -> Result<Vec<SpaceSample>> {
-    Ok(probe::space::read_table(run, state)?
-        .into_iter()
-        .filter(|r| r.converged)
-        .filter_map(|r| {
-            Some(SpaceSample {
-                dsigma: r.dsigma,
-                deps_p: r.deps_p?,
-            })
-        })
-        .collect())
-}
-
 /// The figures of a fitted 3D state: its loading mechanism, its
 /// non-coaxial flow per plane, and every plastic strain component the rule
 /// predicts against the measured one. Strains and increments are divided
@@ -336,7 +322,10 @@ pub fn report(run: &RunDir) -> Result<Report> {
         crate::make_dir(&dir)?;
         let _ = writeln!(md, "\n## Figures\n");
         for f in &fits {
-            for fig in figures(f, &samples(run, &f.state)?) {
+            for fig in figures(
+                f,
+                &results::space_samples(run, &f.state, loaded.fit.use_unconverged)?,
+            ) {
                 files.extend(fig.write(&dir)?);
                 let _ = writeln!(
                     md,

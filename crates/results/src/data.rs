@@ -284,6 +284,26 @@ fn state_data(
     })
 }
 
+/// The probes of a 3D state as its fit takes them, from its table
+/// `RUN/probes/<state>.csv`: those with a plastic strain (an elastic twin),
+/// converged unless `use_unconverged`.
+pub fn space_samples(
+    run: &RunDir,
+    state: &str,
+    use_unconverged: bool,
+) -> Result<Vec<calib::space::SpaceSample>> {
+    Ok(probe::space::read_table(run, state)?
+        .into_iter()
+        .filter(|r| r.converged || use_unconverged)
+        .filter_map(|r| {
+            Some(calib::space::SpaceSample {
+                dsigma: r.dsigma,
+                deps_p: r.deps_p?,
+            })
+        })
+        .collect())
+}
+
 /// The probe table of a state as a calibration set; an error where a probe
 /// has no elastic twin (plastic strains unknown).
 pub fn probe_set(record: &StateRecord, rows: &[ProbeRow]) -> Result<ProbeSet> {

@@ -20,4 +20,4 @@ pub mod stats;
 pub mod sweep;
 pub mod unloading;
 
-pub use data::{RunData, probe_set};
+pub use data::{RunData, probe_set, space_samples};

@@ -298,19 +298,7 @@ pub fn fit(run: &RunDir) -> Result<(Vec<FitRow>, Vec<baselines::BaselineRow>)> {
             }
         }
     }
-    write_json(&run.fits_json(), &fits)?;
-    write_json(&run.baselines_json(), &table)?;
-    write_json(&run.fit_errors_json(), &failures)?;
-    if fits.is_empty() {
-        let why: Vec<String> = failures
-            .iter()
-            .map(|f| format!("{}: {}", f.state, f.error))
-            .collect();
-        if why.is_empty() {
-            bail!("{} has no probed state to fit", run.root().display());
-        }
-        bail!("no state could be fitted: {}", why.join("; "));
-    }
+    write_fit_files(run, &fits, &table, &failures)?;
     Ok((fits, table))
 }
 
@@ -328,17 +316,7 @@ fn fit_space(
     let mut table = Vec::new();
     let mut failures = Vec::new();
     for rec in probes::probed_states(scene, &records) {
-        let rows = probe::space::read_table(run, &rec.name)?;
-        let samples: Vec<calib::space::SpaceSample> = rows
-            .iter()
-            .filter(|r| r.converged || opts.use_unconverged)
-            .filter_map(|r| {
-                Some(calib::space::SpaceSample {
-                    dsigma: r.dsigma,
-                    deps_p: r.deps_p?,
-                })
-            })
-            .collect();
+        let samples = results::space_samples(run, &rec.name, opts.use_unconverged)?;
         let isotropic = rec.eta <= scene.compaction.stress_tol;
         let outcome = if isotropic {
             Err(anyhow::anyhow!(
@@ -370,6 +348,19 @@ fn fit_space(
             }
         }
     }
+    write_fit_files(run, &fits, &table, &failures)?;
+    Ok(fits)
+}
+
+/// The files of the fit stage, in either dimension: `RUN/fits.json`,
+/// `RUN/baselines.json` and `RUN/fit-errors.json`; an error where no state
+/// could be fitted, saying why for each.
+fn write_fit_files<F: Serialize, B: Serialize>(
+    run: &RunDir,
+    fits: &[F],
+    table: &[B],
+    failures: &[FitFailure],
+) -> Result<()> {
     write_json(&run.fits_json(), &fits)?;
     write_json(&run.baselines_json(), &table)?;
     write_json(&run.fit_errors_json(), &failures)?;
@@ -378,7 +369,10 @@ fn fit_space(
             .iter()
             .map(|f| format!("{}: {}", f.state, f.error))
             .collect();
+        if why.is_empty() {
+            bail!("{} has no probed state to fit", run.root().display());
+        }
         bail!("no state could be fitted: {}", why.join("; "));
     }
-    Ok(fits)
+    Ok(())
 }
